@@ -1,0 +1,42 @@
+# Every folder of cpp/ is a sub-namespace of ttbot (ttbot::world, ttbot::rt, ...). All sources
+# except the binary's main and the Python bindings go into one static library.
+file(GLOB TTBOT_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/wire/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/world/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/kinematics/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cc)
+
+add_library(ttbot_core STATIC ${TTBOT_CORE_SOURCES})
+target_include_directories(ttbot_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
+target_link_libraries(ttbot_core PUBLIC
+  Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs)
+target_compile_options(ttbot_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
+
+add_executable(ttbot-rt app/ttbot_rt_main.cc)
+target_link_libraries(ttbot-rt PRIVATE ttbot_core)
+if(DEFINED SKBUILD_SCRIPTS_DIR)
+  install(TARGETS ttbot-rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+else()
+  install(TARGETS ttbot-rt RUNTIME DESTINATION bin)
+endif()
+
+if(TTBOT_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB TTBOT_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cc)
+  pybind11_add_module(_core ${TTBOT_BINDING_SOURCES})
+  target_link_libraries(_core PRIVATE ttbot_core)
+  # The development tree keeps the extension and the generated messages under build/py/ttbot,
+  # which python/ttbot/__init__.py adds to the package path.
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/py/ttbot)
+  add_custom_command(TARGET _core POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${TTBOT_MSGS_PY_DIR}/ttbot_msgs ${CMAKE_BINARY_DIR}/py/ttbot/msgs)
+  install(TARGETS _core LIBRARY DESTINATION ttbot)
+  install(DIRECTORY ${TTBOT_MSGS_PY_DIR}/ttbot_msgs/ DESTINATION ttbot/msgs)
+  if(TTBOT_MSGS_JAR)
+    install(FILES ${TTBOT_MSGS_JAR} DESTINATION ttbot/share)
+  endif()
+endif()

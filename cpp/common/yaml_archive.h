@@ -1,0 +1,187 @@
+#pragma once
+// YAML loading and printing of parameter structs through their `Serialize` visitor.
+//
+// LoadYamlFile(path, &config) merges a YAML document over the struct's defaults. Every key must
+// name a field (an unknown key is an error), every value must have the field's type and lie in
+// its Limits. Errors throw ConfigError whose message names the file and the dotted key path,
+// e.g. `config.yaml: world.ball.k_drag: 7 is out of range [0, 1]`.
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "common/serialize.h"
+
+namespace ttbot::common {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace internal {
+std::string FormatNumber(double v);
+}
+
+/// Reads a YAML mapping into a struct, field by field (merge over defaults).
+class YamlReader {
+ public:
+  YamlReader(YAML::Node node, std::string source, std::string prefix = "")
+      : node_(std::move(node)), source_(std::move(source)), prefix_(std::move(prefix)) {}
+
+  template <typename T>
+  void Visit(const char* name, T* value, const char* /*doc*/, Limits limits = {}) {
+    seen_.insert(name);
+    if (!node_.IsMap()) return;
+    const YAML::Node child = node_[name];
+    if (!child) return;
+    Read(child, Path(name), value, limits);
+  }
+
+  /// Throws if the mapping holds a key that no Visit call named.
+  void CheckNoUnknownKeys() const {
+    if (!node_ || node_.IsNull()) return;
+    if (!node_.IsMap()) Fail(prefix_.empty() ? "<root>" : prefix_, "expected a mapping");
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (!seen_.count(key)) Fail(Path(key.c_str()), "unknown key");
+    }
+  }
+
+  template <typename T>
+  static void ReadStruct(const YAML::Node& node, const std::string& source, const std::string& prefix, T* value) {
+    YamlReader sub(node, source, prefix);
+    value->Serialize(&sub);
+    sub.CheckNoUnknownKeys();
+  }
+
+ private:
+  std::string Path(const char* name) const { return prefix_.empty() ? name : prefix_ + "." + name; }
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& what) const {
+    throw ConfigError(source_ + ": " + path + ": " + what);
+  }
+
+  template <typename T>
+  void Read(const YAML::Node& n, const std::string& path, T* value, const Limits& limits) {
+    if constexpr (IsSerializable<T>::value) {
+      if (!n.IsMap()) Fail(path, "expected a mapping");
+      ReadStruct(n, source_, path, value);
+    } else if constexpr (IsStdArray<T>::value) {
+      if (!n.IsSequence() || n.size() != value->size())
+        Fail(path, "expected a list of " + std::to_string(value->size()) + " values");
+      for (std::size_t i = 0; i < value->size(); ++i)
+        Read(n[i], path + "[" + std::to_string(i) + "]", &(*value)[i], limits);
+    } else if constexpr (IsStdVector<T>::value) {
+      if (!n.IsSequence()) Fail(path, "expected a list");
+      value->assign(n.size(), typename T::value_type{});
+      for (std::size_t i = 0; i < n.size(); ++i)
+        Read(n[i], path + "[" + std::to_string(i) + "]", &(*value)[i], limits);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      if (!n.IsScalar()) Fail(path, "expected true or false");
+      try { *value = n.as<bool>(); } catch (const YAML::Exception&) { Fail(path, "'" + n.Scalar() + "' is not a boolean"); }
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      if (!n.IsScalar()) Fail(path, "expected a number");
+      T v{};
+      try { v = n.as<T>(); } catch (const YAML::Exception&) {
+        Fail(path, "'" + n.Scalar() + "' is not " + (std::is_integral_v<T> ? "an integer" : "a number"));
+      }
+      if (std::is_floating_point_v<T> && !std::isfinite(static_cast<double>(v))) Fail(path, "must be finite");
+      if (static_cast<double>(v) < limits.lo || static_cast<double>(v) > limits.hi)
+        Fail(path, n.Scalar() + " is out of range [" + internal::FormatNumber(limits.lo) + ", " +
+                       internal::FormatNumber(limits.hi) + "]");
+      *value = v;
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (!n.IsScalar()) Fail(path, "expected a string");
+      const std::string s = n.Scalar();
+      if (!limits.choices.empty()) {
+        bool ok = false;
+        std::string all;
+        for (const auto& c : limits.choices) { ok |= (c == s); all += (all.empty() ? "" : ", ") + c; }
+        if (!ok) Fail(path, "'" + s + "' is not one of {" + all + "}");
+      }
+      *value = s;
+    } else {
+      static_assert(sizeof(T) == 0, "YamlReader: unsupported field type");
+    }
+  }
+
+  YAML::Node node_;
+  std::string source_;
+  std::string prefix_;
+  std::set<std::string> seen_;
+};
+
+/// Writes a struct as YAML, each field preceded by its description as a comment.
+class YamlWriter {
+ public:
+  explicit YamlWriter(YAML::Emitter* out) : out_(out) {}
+
+  template <typename T>
+  void Visit(const char* name, T* value, const char* doc, Limits = {}) {
+    if (doc && *doc) *out_ << YAML::Comment(doc);
+    *out_ << YAML::Key << name << YAML::Value;
+    Write(*value);
+  }
+
+  template <typename T>
+  void Write(T& v) {
+    if constexpr (IsSerializable<T>::value) {
+      *out_ << YAML::BeginMap;
+      v.Serialize(this);
+      *out_ << YAML::EndMap;
+    } else if constexpr (IsStdArray<T>::value || IsStdVector<T>::value) {
+      *out_ << YAML::Flow << YAML::BeginSeq;
+      for (auto& e : v) Write(e);
+      *out_ << YAML::EndSeq;
+    } else if constexpr (std::is_floating_point_v<T>) {
+      *out_ << internal::FormatNumber(v);
+    } else {
+      *out_ << v;
+    }
+  }
+
+ private:
+  YAML::Emitter* out_;
+};
+
+/// Merges the YAML file over `*config`'s current values. Throws ConfigError.
+template <typename T>
+void LoadYamlFile(const std::string& path, T* config) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open the file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  YamlReader::ReadStruct(root, path, "", config);
+}
+
+/// Same, from YAML text; `source` names it in error messages.
+template <typename T>
+void LoadYamlString(const std::string& text, const std::string& source, T* config) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ": YAML syntax error: " + e.what());
+  }
+  YamlReader::ReadStruct(root, source, "", config);
+}
+
+template <typename T>
+std::string ToYaml(const T& config) {
+  YAML::Emitter out;
+  YamlWriter w(&out);
+  T copy = config;
+  w.Write(copy);
+  return out.c_str();
+}
+
+}  // namespace ttbot::common

@@ -1,0 +1,11 @@
+# One gtest executable per tests/cpp/<folder>/<name>_test.cc, mirroring cpp/<folder>/.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB_RECURSE TTBOT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(_src ${TTBOT_TEST_SOURCES})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_link_libraries(${_name} PRIVATE ttbot_core GTest::gtest_main ${CMAKE_DL_LIBS})
+  target_compile_definitions(${_name} PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()
