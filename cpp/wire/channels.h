@@ -1,0 +1,43 @@
+#pragma once
+// LCM channel names: the one list, used by ttbot-rt and exposed to Python as
+// ttbot._core.CHANNELS (name -> message type).
+
+namespace ttbot::wire {
+
+struct ChannelInfo {
+  const char* name;
+  const char* type;  ///< LCM type in package ttbot_msgs
+  const char* what;
+};
+
+inline constexpr const char kBallTruth[] = "TT_BALL_TRUTH";
+inline constexpr const char kBallDetections[] = "TT_BALL_DETECTIONS";
+inline constexpr const char kBallPosition[] = "TT_BALL_POSITION";
+inline constexpr const char kBallState[] = "TT_BALL_STATE";
+inline constexpr const char kOpponentRacket[] = "TT_OPPONENT_RACKET";
+inline constexpr const char kOpponentRacketTruth[] = "TT_OPPONENT_RACKET_TRUTH";
+inline constexpr const char kRobotRacket[] = "TT_ROBOT_RACKET";
+inline constexpr const char kRobotState[] = "TT_ROBOT_STATE";
+inline constexpr const char kRobotCommand[] = "TT_ROBOT_COMMAND";
+inline constexpr const char kStrikePlan[] = "TT_STRIKE_PLAN";
+inline constexpr const char kStrokeResult[] = "TT_STROKE_RESULT";
+inline constexpr const char kLoopStats[] = "TT_LOOP_STATS";
+inline constexpr const char kControl[] = "TT_CONTROL";
+
+inline constexpr ChannelInfo kChannels[] = {
+    {kBallTruth, "ball_truth_t", "simulator truth of the ball (sim only)"},
+    {kBallDetections, "ball_detections_t", "ball candidates of one camera frame"},
+    {kBallPosition, "ball_position_t", "triangulated 3D ball point"},
+    {kBallState, "ball_state_t", "ball state estimate that feeds the planner"},
+    {kOpponentRacket, "racket_pose_t", "opponent racket pose as perception reports it"},
+    {kOpponentRacketTruth, "racket_pose_t", "opponent racket pose, simulator truth (sim only)"},
+    {kRobotRacket, "racket_pose_t", "robot racket pose from forward kinematics"},
+    {kRobotState, "robot_state_t", "arm state at the control rate"},
+    {kRobotCommand, "robot_command_t", "desired joint state for the controller"},
+    {kStrikePlan, "strike_plan_t", "every striking decision"},
+    {kStrokeResult, "stroke_result_t", "outcome of each robot stroke"},
+    {kLoopStats, "loop_stats_t", "executive statistics per task"},
+    {kControl, "control_command_t", "operator commands to ttbot-rt (start, stop, serve, shutdown)"},
+};
+
+}  // namespace ttbot::wire
