@@ -1,0 +1,45 @@
+#include "rt/clock.h"
+
+#include <cerrno>
+#include <ctime>
+#include <stdexcept>
+
+namespace ttbot::rt {
+
+ClockMode ParseClockMode(const std::string& name) {
+  if (name == "realtime") return ClockMode::kRealtime;
+  if (name == "fast") return ClockMode::kFast;
+  throw std::invalid_argument("clock must be 'realtime' or 'fast', got '" + name + "'");
+}
+
+const char* ClockModeName(ClockMode mode) { return mode == ClockMode::kRealtime ? "realtime" : "fast"; }
+
+int64_t MonotonicNowNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+ExecutiveClock::ExecutiveClock(ClockMode mode) : mode_(mode) {}
+
+void ExecutiveClock::Start() {
+  origin_ns_ = MonotonicNowNs();
+  sim_ns_ = 0;
+}
+
+int64_t ExecutiveClock::NowNs() const {
+  return mode_ == ClockMode::kFast ? sim_ns_ : MonotonicNowNs() - origin_ns_;
+}
+
+void ExecutiveClock::SleepUntilNs(int64_t t_ns) {
+  if (mode_ == ClockMode::kFast) {
+    if (t_ns > sim_ns_) sim_ns_ = t_ns;
+    return;
+  }
+  const int64_t abs_ns = origin_ns_ + t_ns;
+  timespec ts{static_cast<time_t>(abs_ns / 1000000000LL), static_cast<long>(abs_ns % 1000000000LL)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace ttbot::rt

@@ -1,0 +1,36 @@
+#pragma once
+// The executive's two clocks.
+//  - realtime: CLOCK_MONOTONIC; waiting is clock_nanosleep(TIMER_ABSTIME) on an absolute deadline.
+//  - fast: a simulated clock in lock step with the tasks; waiting jumps the clock to the deadline,
+//    so a run is as fast as the CPU allows and deterministic for a given seed.
+
+#include <cstdint>
+#include <string>
+
+namespace ttbot::rt {
+
+enum class ClockMode { kRealtime, kFast };
+
+ClockMode ParseClockMode(const std::string& name);  ///< "realtime" | "fast"; throws otherwise
+const char* ClockModeName(ClockMode mode);
+
+/// Nanoseconds of CLOCK_MONOTONIC.
+int64_t MonotonicNowNs();
+
+class ExecutiveClock {
+ public:
+  explicit ExecutiveClock(ClockMode mode);
+  ClockMode mode() const { return mode_; }
+  /// Nanoseconds since Start().
+  int64_t NowNs() const;
+  /// Returns when NowNs() >= t_ns (realtime: sleeps; fast: sets the clock to t_ns).
+  void SleepUntilNs(int64_t t_ns);
+  void Start();
+
+ private:
+  ClockMode mode_;
+  int64_t origin_ns_ = 0;  // monotonic time of Start() (realtime)
+  int64_t sim_ns_ = 0;     // simulated time (fast)
+};
+
+}  // namespace ttbot::rt

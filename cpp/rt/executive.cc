@@ -1,0 +1,65 @@
+#include "rt/executive.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "rt/tick_scope.h"
+
+namespace ttbot::rt {
+
+Executive::Executive(ClockMode mode) : clock_(mode) {}
+
+int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn) {
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
+    throw std::invalid_argument("task '" + name + "': rate must be positive");
+  Task t;
+  t.name = name;
+  t.rate_hz = rate_hz;
+  t.period_ns = 1e9 / rate_hz;
+  t.fn = std::move(fn);
+  tasks_.push_back(std::move(t));
+  return static_cast<int>(tasks_.size()) - 1;
+}
+
+void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std::function<void()>& between_ticks) {
+  if (tasks_.empty()) throw std::logic_error("Executive::Run: no task");
+  const int64_t end_ns = duration_s > 0 ? static_cast<int64_t>(std::llround(duration_s * 1e9)) : INT64_MAX;
+  const int64_t wall0 = MonotonicNowNs();
+  clock_.Start();
+  bool reached_end = false;
+  while (!(stop && stop->load(std::memory_order_relaxed))) {
+    Task* next = &tasks_[0];
+    int64_t release = next->Release(next->k);
+    for (auto& t : tasks_) {
+      const int64_t r = t.Release(t.k);
+      if (r < release) { release = r; next = &t; }
+    }
+    if (release >= end_ns) { reached_end = true; break; }
+    if (between_ticks) between_ticks();
+    clock_.SleepUntilNs(release);
+
+    const int64_t start = clock_.NowNs();
+    const int64_t exec0 = MonotonicNowNs();
+    {
+      TickScope scope;
+      next->fn(Tick{next->k, release, start, next->period_ns * 1e-9});
+    }
+    const int64_t exec_ns = MonotonicNowNs() - exec0;
+    next->stats.Record(start - release, exec_ns);
+
+    const int64_t deadline = next->Release(next->k + 1);
+    const int64_t done = clock_.NowNs();
+    if (clock_.mode() == ClockMode::kRealtime && done > deadline) next->stats.AddMissed(1);
+    ++next->k;
+    // Re-synchronise after an overrun of more than a period: releases already past are skipped.
+    if (clock_.mode() == ClockMode::kRealtime && done > next->Release(next->k) + next->period_ns) {
+      const int64_t k_now = static_cast<int64_t>(std::floor(done / next->period_ns));
+      next->stats.AddMissed(k_now - next->k);
+      next->k = k_now;
+    }
+  }
+  elapsed_ns_ = reached_end ? end_ns : clock_.NowNs();
+  wall_ns_ = MonotonicNowNs() - wall0;
+}
+
+}  // namespace ttbot::rt

@@ -1,0 +1,74 @@
+#pragma once
+// A multi-rate executive on absolute deadlines (ros2_control style).
+//
+// Each task i has a rate f_i; its k-th release is r_i(k) = round(k * 1e9 / f_i) ns after start,
+// so no drift accumulates. The loop, in pseudocode:
+//
+//   clock.Start()
+//   while not stopped and min_i r_i(k_i) < duration:
+//     between_ticks()                       // outside any tick: command handling, back-pressure
+//     i = argmin_i r_i(k_i)                 // ties: the task added first (physics) runs first
+//     clock.SleepUntil(r_i(k_i))            // realtime: sleep; fast: jump the simulated clock
+//     t0 = now; { TickScope; task_i(tick) }; t1 = now
+//     stats_i.Record(lateness = t0 - r_i(k_i), exec = t1 - t0)
+//     if t1 > r_i(k_i + 1): missed_i += 1   // finished after its deadline (the next release)
+//     k_i += 1; if now > r_i(k_i) + period_i: skip the releases already past, count them missed
+//
+// Tasks must not allocate or block (see tick_scope.h). Run() itself allocates nothing.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "rt/clock.h"
+#include "rt/period_stats.h"
+
+namespace ttbot::rt {
+
+struct Tick {
+  int64_t index;       ///< k, from 0
+  int64_t release_ns;  ///< scheduled start, executive clock
+  int64_t start_ns;    ///< actual start
+  double period_s;     ///< nominal period 1/f
+};
+
+class Executive {
+ public:
+  using TaskFn = std::function<void(const Tick&)>;
+
+  explicit Executive(ClockMode mode);
+
+  /// Adds a task; returns its index. Call before Run().
+  int AddTask(const std::string& name, double rate_hz, TaskFn fn);
+  /// Runs until `duration_s` of executive time has passed (<= 0: forever) or *stop is true.
+  void Run(double duration_s, const std::atomic<bool>* stop, const std::function<void()>& between_ticks = {});
+
+  int num_tasks() const { return static_cast<int>(tasks_.size()); }
+  const std::string& task_name(int i) const { return tasks_[i].name; }
+  double task_rate_hz(int i) const { return tasks_[i].rate_hz; }
+  const PeriodStats& task_stats(int i) const { return tasks_[i].stats; }
+  ClockMode mode() const { return clock_.mode(); }
+  int64_t now_ns() const { return clock_.NowNs(); }
+  /// Executive time at the end of the last Run() [s], and the wall time it took.
+  double elapsed_s() const { return elapsed_ns_ * 1e-9; }
+  double wall_s() const { return wall_ns_ * 1e-9; }
+
+ private:
+  struct Task {
+    std::string name;
+    double rate_hz;
+    double period_ns;
+    TaskFn fn;
+    int64_t k = 0;
+    PeriodStats stats;
+    int64_t Release(int64_t k_) const { return static_cast<int64_t>(std::llround(k_ * period_ns)); }
+  };
+  ExecutiveClock clock_;
+  std::vector<Task> tasks_;
+  int64_t elapsed_ns_ = 0;
+  int64_t wall_ns_ = 0;
+};
+
+}  // namespace ttbot::rt

@@ -1,0 +1,53 @@
+#pragma once
+// Parameters of the realtime executive and of the wire.
+
+#include <cstdint>
+#include <string>
+
+#include "common/serialize.h"
+
+namespace ttbot::rt {
+
+struct ExecutiveConfig {
+  std::string clock = "realtime";  ///< "realtime" (wall clock) or "fast" (simulated, lock step)
+  double duration_s = 0.0;         ///< 0: run until stopped
+  int64_t seed = 1;
+  double physics_hz = 1000.0;
+  double control_hz = 500.0;
+  double ball_camera_hz = 200.0;
+  double racket_camera_hz = 60.0;
+  double stats_hz = 1.0;
+  int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
+  bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
+  int cpu = -1;               ///< pin the loop thread to this CPU; -1: no pinning
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("clock", &clock, "executive clock: realtime (wall) or fast (simulated, lock step)",
+             Limits::OneOf({"realtime", "fast"}));
+    a->Visit("duration_s", &duration_s, "run length [s]; 0 runs until stopped", Limits::AtLeast(0));
+    a->Visit("seed", &seed, "seed of every random draw of the simulated world", Limits::AtLeast(0));
+    a->Visit("physics_hz", &physics_hz, "world physics rate [Hz]", Limits::Range(1000, 20000));
+    a->Visit("control_hz", &control_hz, "inverse-dynamics control rate [Hz]", Limits::Range(50, 5000));
+    a->Visit("ball_camera_hz", &ball_camera_hz, "ball camera frame rate [Hz]", Limits::Range(1, 1000));
+    a->Visit("racket_camera_hz", &racket_camera_hz, "opponent camera frame rate [Hz]", Limits::Range(1, 1000));
+    a->Visit("stats_hz", &stats_hz, "TT_LOOP_STATS publication rate [Hz]", Limits::Range(0.01, 100));
+    a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none", Limits::Range(0, 99));
+    a->Visit("lock_memory", &lock_memory, "lock the process memory (mlockall) when permitted");
+    a->Visit("cpu", &cpu, "CPU to pin the loop thread to, -1 = none", Limits::Range(-1, 1023));
+  }
+};
+
+struct LcmConfig {
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";  ///< ttl=0: never leaves the host
+  int queue_capacity = 8192;
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("url", &url, "LCM provider URL (memq:// keeps everything in the process)");
+    a->Visit("queue_capacity", &queue_capacity, "messages buffered between the loop and the wire",
+             Limits::Range(16, 1 << 20));
+  }
+};
+
+}  // namespace ttbot::rt

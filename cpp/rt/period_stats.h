@@ -1,0 +1,39 @@
+#pragma once
+// Statistics of one periodic task: period error (start lateness against the absolute release
+// time), execution time, missed deadlines. Percentiles come from a fixed histogram (1 us bins up
+// to 100 ms) allocated at construction, so Record() never allocates.
+
+#include <cstdint>
+#include <vector>
+
+namespace ttbot::rt {
+
+class PeriodStats {
+ public:
+  PeriodStats();
+  /// lateness_ns: start time minus release time (>= 0); exec_ns: time spent in the callback.
+  void Record(int64_t lateness_ns, int64_t exec_ns);
+  void AddMissed(int64_t n) { missed_ += n; }
+
+  int64_t ticks() const { return ticks_; }
+  int64_t missed() const { return missed_; }
+  double lateness_mean_ms() const;
+  double lateness_max_ms() const { return lateness_max_ns_ * 1e-6; }
+  /// Quantile q in [0, 1] of the lateness, at 1 us resolution (the max above the histogram).
+  double lateness_quantile_ms(double q) const;
+  double exec_mean_ms() const;
+  double exec_max_ms() const { return exec_max_ns_ * 1e-6; }
+
+ private:
+  static constexpr int64_t kBinNs = 1000;
+  static constexpr int kBins = 100000;
+  std::vector<int64_t> histogram_;  // lateness histogram, kBins bins of kBinNs
+  int64_t ticks_ = 0;
+  int64_t missed_ = 0;
+  double lateness_sum_ns_ = 0;
+  int64_t lateness_max_ns_ = 0;
+  double exec_sum_ns_ = 0;
+  int64_t exec_max_ns_ = 0;
+};
+
+}  // namespace ttbot::rt

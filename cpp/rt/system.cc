@@ -1,0 +1,257 @@
+#include "rt/system.h"
+
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <ttbot_msgs/ball_truth_t.hpp>
+#include <ttbot_msgs/racket_pose_t.hpp>
+
+#include "wire/channels.h"
+
+namespace ttbot::rt {
+namespace {
+
+void CopyVec3(const Eigen::Vector3d& v, double out[3]) {
+  for (int i = 0; i < 3; ++i) out[i] = v[i];
+}
+
+void ApplySchedulingPolicy(const ExecutiveConfig& c) {
+  if (c.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    std::fprintf(stderr, "ttbot-rt: mlockall not permitted; page faults may delay ticks\n");
+  if (c.rt_priority > 0) {
+    sched_param p{};
+    p.sched_priority = c.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
+      std::fprintf(stderr, "ttbot-rt: SCHED_FIFO %d not permitted; normal scheduling\n", c.rt_priority);
+  }
+  if (c.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(c.cpu, &set);
+    if (sched_setaffinity(0, sizeof(set), &set) != 0)
+      std::fprintf(stderr, "ttbot-rt: cannot pin to CPU %d\n", c.cpu);
+  }
+}
+
+}  // namespace
+
+System::System(const SystemConfig& config, const RunOptions& options)
+    : config_(config),
+      options_(options),
+      executive_(ParseClockMode(config.executive.clock)),
+      sensing_rng_(static_cast<uint64_t>(config.executive.seed) ^ 0x5e45ull) {
+  const double dt = 1.0 / config_.executive.physics_hz;
+  world_ = std::make_unique<world::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
+  controller_ = std::make_unique<control::InverseDynamicsController>(world_->model(), config_.controller);
+  publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
+  commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
+
+  const auto& e = config_.executive;
+  executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
+  executive_.AddTask("ball_cameras", e.ball_camera_hz, [this](const Tick& t) { BallCameras(t); });
+  executive_.AddTask("racket_cameras", e.racket_camera_hz, [this](const Tick& t) { RacketCameras(t); });
+  executive_.AddTask("stats", e.stats_hz, [this](const Tick& t) { Stats(t); });
+  executive_.AddTask("physics", e.physics_hz, [this](const Tick&) { world_->Step(); });
+
+  // Variable-length message fields are sized once here, so ticks never allocate.
+  const int n = executive_.num_tasks();
+  loop_stats_.n_tasks = static_cast<int16_t>(n);
+  loop_stats_.name.resize(n);
+  for (int i = 0; i < n; ++i) loop_stats_.name[i] = executive_.task_name(i);
+  loop_stats_.rate_hz.resize(n);
+  loop_stats_.ticks.resize(n);
+  loop_stats_.period_error_mean_ms.resize(n);
+  loop_stats_.period_error_p99_ms.resize(n);
+  loop_stats_.period_error_max_ms.resize(n);
+  loop_stats_.exec_time_mean_ms.resize(n);
+  loop_stats_.exec_time_max_ms.resize(n);
+  loop_stats_.missed.resize(n);
+}
+
+System::~System() {
+  commands_.reset();  // stop the listener before the publisher destroys the LCM instance
+  publisher_.reset();
+}
+
+int64_t System::utime() const { return static_cast<int64_t>(std::llround(world_->time() * 1e6)); }
+
+void System::Run(const std::atomic<bool>* stop) {
+  ApplySchedulingPolicy(config_.executive);
+  run_wall_start_ns_ = MonotonicNowNs();
+  last_status_wall_ns_ = run_wall_start_ns_;
+  std::atomic<bool> stop_now{false};
+  executive_.Run(config_.executive.duration_s, &stop_now, [&] {
+    if ((stop && stop->load()) || commands_->shutdown_requested()) stop_now.store(true);
+    for (int n = commands_->TakeServeRequests(); n > 0; --n) world_->Serve();
+    world_->set_serving(commands_->running());
+    if (executive_.mode() == ClockMode::kFast) publisher_->WaitBelow(publisher_->capacity() / 2);
+    if (options_.status_interval_s > 0) {
+      const int64_t now = MonotonicNowNs();
+      if (now - last_status_wall_ns_ >= options_.status_interval_s * 1e9) {
+        last_status_wall_ns_ = now;
+        const double wall = (now - run_wall_start_ns_) * 1e-9;
+        std::fprintf(stderr, "[ttbot-rt] sim %.2f s  wall %.2f s  x%.1f  flights %d  published %llu  dropped %llu\n",
+                     world_->time(), wall, world_->time() / std::max(wall, 1e-9), world_->flight_id(),
+                     static_cast<unsigned long long>(publisher_->published()),
+                     static_cast<unsigned long long>(publisher_->dropped()));
+      }
+    }
+  });
+  // A last statistics message, so that a log always ends with the totals.
+  FillLoopStats(&loop_stats_);
+  publisher_->Publish(wire::kLoopStats, loop_stats_);
+  publisher_->Flush();
+}
+
+void System::Control(const Tick&) {
+  const world::ArmState& s = world_->arm();
+  const auto& out = controller_->Compute(s.q, s.qd, config_.world.wam.awaiting_pose_vec(),
+                                         control::Vector7d::Zero(), control::Vector7d::Zero());
+  world_->SetArmTorque(out.torque);
+  for (int j = 0; j < 7; ++j)
+    max_torque_ratio_ = std::max(max_torque_ratio_, std::abs(out.torque[j]) / config_.world.wam.torque_limit[j]);
+
+  robot_state_.utime = utime();
+  for (int j = 0; j < 7; ++j) {
+    robot_state_.q[j] = s.q[j];
+    robot_state_.qd[j] = s.qd[j];
+    robot_state_.torque[j] = out.torque[j];
+    robot_state_.q_des[j] = config_.world.wam.awaiting_pose[j];
+    robot_state_.qd_des[j] = 0.0;
+  }
+  robot_state_.phase = ttbot_msgs::robot_state_t::PHASE_AWAITING;
+  robot_state_.fault_flags = out.saturated_any ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0;
+  const world::RacketState r = world_->robot_racket();
+  CopyVec3(r.center, robot_state_.racket_pos);
+  CopyVec3(r.normal, robot_state_.racket_normal);
+  publisher_->Publish(wire::kRobotState, robot_state_);
+
+  ttbot_msgs::racket_pose_t pose{};
+  pose.utime = robot_state_.utime;
+  pose.owner = ttbot_msgs::racket_pose_t::OWNER_ROBOT;
+  pose.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH;
+  CopyVec3(r.center, pose.center);
+  CopyVec3(r.normal, pose.normal);
+  CopyVec3(r.velocity, pose.velocity);
+  pose.confidence = 1.0;
+  publisher_->Publish(wire::kRobotRacket, pose);
+}
+
+void System::BallCameras(const Tick&) {
+  const world::BallTruth& b = world_->ball();
+  ttbot_msgs::ball_truth_t m{};
+  m.utime = utime();
+  CopyVec3(b.state.pos, m.pos);
+  CopyVec3(b.state.vel, m.vel);
+  CopyVec3(b.state.spin, m.spin);
+  m.flight_id = b.flight_id;
+  m.in_play = b.in_play;
+  m.last_contact = static_cast<int8_t>(b.last_contact);
+  m.k_drag = b.coefficients.k_drag;
+  m.k_magnus = b.coefficients.k_magnus;
+  publisher_->Publish(wire::kBallTruth, m);
+}
+
+void System::RacketCameras(const Tick&) {
+  const world::RacketState r = world_->opponent_racket();
+  ttbot_msgs::racket_pose_t m{};
+  m.utime = utime();
+  m.owner = ttbot_msgs::racket_pose_t::OWNER_OPPONENT;
+  m.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH;
+  CopyVec3(r.center, m.center);
+  CopyVec3(r.normal, m.normal);
+  CopyVec3(r.velocity, m.velocity);
+  m.confidence = 1.0;
+  publisher_->Publish(wire::kOpponentRacketTruth, m);
+
+  // Truth plus noise on the perception channel until the racket tracker exists.
+  const auto& s = config_.sensing;
+  Eigen::Vector3d n = r.normal;
+  for (int i = 0; i < 3; ++i) {
+    m.center[i] += s.racket_position_sigma * sensing_rng_.Normal();
+    m.velocity[i] += s.racket_velocity_sigma * sensing_rng_.Normal();
+    n[i] += s.racket_normal_sigma * sensing_rng_.Normal();
+  }
+  CopyVec3(n.normalized(), m.normal);
+  m.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH_PLUS_NOISE;
+  publisher_->Publish(wire::kOpponentRacket, m);
+}
+
+void System::FillLoopStats(ttbot_msgs::loop_stats_t* msg) const {
+  msg->utime = utime();
+  msg->sim_time_s = world_->time();
+  msg->wall_time_s = (MonotonicNowNs() - run_wall_start_ns_) * 1e-9;
+  msg->clock_mode = executive_.mode() == ClockMode::kRealtime ? ttbot_msgs::loop_stats_t::CLOCK_REALTIME
+                                                               : ttbot_msgs::loop_stats_t::CLOCK_FAST;
+  for (int i = 0; i < executive_.num_tasks(); ++i) {
+    const PeriodStats& st = executive_.task_stats(i);
+    msg->rate_hz[i] = executive_.task_rate_hz(i);
+    msg->ticks[i] = st.ticks();
+    msg->period_error_mean_ms[i] = st.lateness_mean_ms();
+    msg->period_error_p99_ms[i] = st.lateness_quantile_ms(0.99);
+    msg->period_error_max_ms[i] = st.lateness_max_ms();
+    msg->exec_time_mean_ms[i] = st.exec_mean_ms();
+    msg->exec_time_max_ms[i] = st.exec_max_ms();
+    msg->missed[i] = st.missed();
+  }
+  msg->dropped_messages = static_cast<int64_t>(publisher_->dropped());
+}
+
+void System::Stats(const Tick&) {
+  FillLoopStats(&loop_stats_);
+  publisher_->Publish(wire::kLoopStats, loop_stats_);
+}
+
+std::string System::SummaryJson() const {
+  std::ostringstream o;
+  o.precision(9);
+  o << "{\n  \"clock\": \"" << ClockModeName(executive_.mode()) << "\",\n";
+  o << "  \"seed\": " << config_.executive.seed << ",\n";
+  o << "  \"sim_time_s\": " << world_->time() << ",\n";
+  o << "  \"wall_time_s\": " << executive_.wall_s() << ",\n";
+  o << "  \"realtime_factor\": " << world_->time() / std::max(executive_.wall_s(), 1e-12) << ",\n";
+  o << "  \"messages\": {\"published\": " << publisher_->published() << ", \"dropped\": " << publisher_->dropped()
+    << "},\n";
+  o << "  \"world\": {\"flights\": " << world_->flight_id() << ", \"max_torque_ratio\": " << max_torque_ratio_
+    << "},\n";
+  o << "  \"tasks\": {";
+  for (int i = 0; i < executive_.num_tasks(); ++i) {
+    const PeriodStats& st = executive_.task_stats(i);
+    o << (i ? ",\n" : "\n") << "    \"" << executive_.task_name(i) << "\": {\"rate_hz\": " << executive_.task_rate_hz(i)
+      << ", \"ticks\": " << st.ticks() << ", \"period_error_mean_ms\": " << st.lateness_mean_ms()
+      << ", \"period_error_p99_ms\": " << st.lateness_quantile_ms(0.99)
+      << ", \"period_error_max_ms\": " << st.lateness_max_ms() << ", \"exec_time_mean_ms\": " << st.exec_mean_ms()
+      << ", \"exec_time_max_ms\": " << st.exec_max_ms() << ", \"missed\": " << st.missed() << "}";
+  }
+  o << "\n  }\n}\n";
+  return o.str();
+}
+
+std::string System::SummaryText() const {
+  std::ostringstream o;
+  char line[256];
+  std::snprintf(line, sizeof(line), "ttbot-rt: %s clock, %.3f s simulated in %.3f s wall (x%.1f), %llu messages, %llu dropped\n",
+                ClockModeName(executive_.mode()), world_->time(), executive_.wall_s(),
+                world_->time() / std::max(executive_.wall_s(), 1e-12),
+                static_cast<unsigned long long>(publisher_->published()),
+                static_cast<unsigned long long>(publisher_->dropped()));
+  o << line;
+  std::snprintf(line, sizeof(line), "  %-15s %8s %9s %10s %10s %10s %10s %7s\n", "task", "rate_hz", "ticks", "err_mean",
+                "err_p99", "err_max", "exec_max", "missed");
+  o << line;
+  for (int i = 0; i < executive_.num_tasks(); ++i) {
+    const PeriodStats& st = executive_.task_stats(i);
+    std::snprintf(line, sizeof(line), "  %-15s %8.1f %9lld %8.4fms %8.4fms %8.4fms %8.4fms %7lld\n",
+                  executive_.task_name(i).c_str(), executive_.task_rate_hz(i), static_cast<long long>(st.ticks()),
+                  st.lateness_mean_ms(), st.lateness_quantile_ms(0.99), st.lateness_max_ms(), st.exec_max_ms(),
+                  static_cast<long long>(st.missed()));
+    o << line;
+  }
+  return o.str();
+}
+
+}  // namespace ttbot::rt

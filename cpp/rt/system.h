@@ -1,0 +1,79 @@
+#pragma once
+// ttbot-rt's loop: the simulated world, the controller and the wire, as tasks of one Executive.
+//
+// Tasks, in tie-break order (a task added earlier runs first when releases coincide, so every
+// sensing/control task at time t sees the world at t, before physics advances it):
+//   control         500 Hz  robot state -> inverse-dynamics controller -> arm torques;
+//                           publishes TT_ROBOT_STATE, TT_ROBOT_RACKET
+//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH (perception will render and detect here)
+//   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET
+//   stats             1 Hz  publishes TT_LOOP_STATS
+//   physics        1000 Hz  advances the world by one step (arm, ball, launcher)
+// Between ticks: TT_CONTROL commands (start/stop serving, serve, shutdown) and, on the fast
+// clock, back-pressure on the publisher so that no message is ever dropped there.
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include <ttbot_msgs/loop_stats_t.hpp>
+#include <ttbot_msgs/robot_state_t.hpp>
+
+#include "common/random.h"
+#include "control/inverse_dynamics_controller.h"
+#include "rt/executive.h"
+#include "rt/system_config.h"
+#include "wire/command_listener.h"
+#include "wire/publisher.h"
+#include "world/world.h"
+
+namespace ttbot::rt {
+
+struct RunOptions {
+  std::string log_path;          ///< LCM event log of everything published; "" for none
+  double status_interval_s = 0;  ///< > 0: one status line on stderr per interval (wall clock)
+};
+
+class System {
+ public:
+  explicit System(const SystemConfig& config, const RunOptions& options = {});
+  ~System();
+
+  /// Runs for config.executive.duration_s (0: until stopped) or until *stop or a shutdown command.
+  void Run(const std::atomic<bool>* stop);
+
+  /// Summary of the last run as JSON: sim_time_s, wall_time_s, tasks{...}, messages, world.
+  std::string SummaryJson() const;
+  /// Human-readable table of the task statistics.
+  std::string SummaryText() const;
+
+  const Executive& executive() const { return executive_; }
+  const world::World& world() const { return *world_; }
+  const wire::Publisher& publisher() const { return *publisher_; }
+  double max_abs_torque_ratio() const { return max_torque_ratio_; }
+
+ private:
+  void Control(const Tick& tick);
+  void BallCameras(const Tick& tick);
+  void RacketCameras(const Tick& tick);
+  void Stats(const Tick& tick);
+  void BetweenTicks();
+  void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
+  int64_t utime() const;
+
+  SystemConfig config_;
+  RunOptions options_;
+  std::unique_ptr<world::World> world_;
+  std::unique_ptr<control::InverseDynamicsController> controller_;
+  std::unique_ptr<wire::Publisher> publisher_;
+  std::unique_ptr<wire::CommandListener> commands_;
+  Executive executive_;
+  common::Rng sensing_rng_;
+  ttbot_msgs::robot_state_t robot_state_;
+  ttbot_msgs::loop_stats_t loop_stats_;
+  double max_torque_ratio_ = 0.0;
+  int64_t last_status_wall_ns_ = 0;
+  int64_t run_wall_start_ns_ = 0;
+};
+
+}  // namespace ttbot::rt

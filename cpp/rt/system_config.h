@@ -1,0 +1,42 @@
+#pragma once
+// The whole configuration of ttbot-rt: one struct, loaded from YAML at the program's edge
+// (cpp/common/yaml_archive.h) and merged over these defaults.
+
+#include "common/serialize.h"
+#include "control/inverse_dynamics_controller.h"
+#include "rt/executive_config.h"
+#include "world/world_config.h"
+
+namespace ttbot::rt {
+
+/// Simulated sensing before perception exists: truth plus Gaussian noise.
+struct SensingConfig {
+  double racket_position_sigma = 0.005;  ///< [m]
+  double racket_normal_sigma = 0.02;     ///< [rad]
+  double racket_velocity_sigma = 0.05;   ///< [m/s]
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("racket_position_sigma", &racket_position_sigma, "opponent racket position noise [m]", Limits::Range(0, 1));
+    a->Visit("racket_normal_sigma", &racket_normal_sigma, "opponent racket normal noise [rad]", Limits::Range(0, 1));
+    a->Visit("racket_velocity_sigma", &racket_velocity_sigma, "opponent racket velocity noise [m/s]", Limits::Range(0, 10));
+  }
+};
+
+struct SystemConfig {
+  ExecutiveConfig executive;
+  LcmConfig lcm;
+  world::WorldConfig world;
+  control::ControllerConfig controller;
+  SensingConfig sensing;
+
+  template <class A> void Serialize(A* a) {
+    a->Visit("executive", &executive, "realtime executive: clock, task rates, scheduling");
+    a->Visit("lcm", &lcm, "the wire");
+    a->Visit("world", &world, "the simulated world");
+    a->Visit("controller", &controller, "inverse-dynamics joint controller");
+    a->Visit("sensing", &sensing, "simulated sensing noise (until perception lands)");
+  }
+};
+
+}  // namespace ttbot::rt
