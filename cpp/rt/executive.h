@@ -17,6 +17,7 @@
 // Tasks must not allocate or block (see tick_scope.h). Run() itself allocates nothing.
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
