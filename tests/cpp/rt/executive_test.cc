@@ -1,0 +1,93 @@
+// The multi-rate executive: exact tick counts on absolute deadlines, tie-break order, and
+// percentile bookkeeping against a sorted reference.
+#include "rt/executive.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+namespace ttbot::rt {
+namespace {
+
+TEST(Executive, FastClockRunsEveryReleaseExactlyOnce) {
+  Executive ex(ClockMode::kFast);
+  std::vector<int64_t> count(5, 0);
+  std::vector<int64_t> last_release(5, -1);
+  const double rates[] = {500, 200, 60, 1, 1000};
+  for (int i = 0; i < 5; ++i)
+    ex.AddTask("t" + std::to_string(i), rates[i], [&, i](const Tick& t) {
+      EXPECT_EQ(t.index, count[i]);
+      EXPECT_GT(t.release_ns, last_release[i]);
+      // Absolute deadlines: release k is round(k * 1e9 / f), no drift.
+      EXPECT_EQ(t.release_ns, static_cast<int64_t>(std::llround(t.index * 1e9 / rates[i])));
+      EXPECT_EQ(t.start_ns, t.release_ns);  // the fast clock jumps exactly to the release
+      last_release[i] = t.release_ns;
+      ++count[i];
+    });
+  ex.Run(2.0, nullptr);
+  EXPECT_EQ(count[0], 1000);
+  EXPECT_EQ(count[1], 400);
+  EXPECT_EQ(count[2], 120);  // releases at k/60 s for k = 0..119 lie before 2 s
+  EXPECT_EQ(count[3], 2);
+  EXPECT_EQ(count[4], 2000);
+  EXPECT_DOUBLE_EQ(ex.elapsed_s(), 2.0);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(ex.task_stats(i).missed(), 0);
+}
+
+TEST(Executive, TiesRunInTheOrderTasksWereAdded) {
+  Executive ex(ClockMode::kFast);
+  std::vector<int> order;
+  ex.AddTask("sense", 500, [&](const Tick&) { order.push_back(0); });
+  ex.AddTask("physics", 1000, [&](const Tick&) { order.push_back(1); });
+  ex.Run(0.003, nullptr);
+  // t=0: sense, physics; t=1ms: physics; t=2ms: sense, physics.
+  EXPECT_EQ(order, (std::vector<int>{0, 1, 1, 0, 1}));
+}
+
+TEST(Executive, StopFlagEndsTheRun) {
+  Executive ex(ClockMode::kFast);
+  std::atomic<bool> stop{false};
+  int n = 0;
+  ex.AddTask("t", 1000, [&](const Tick&) {
+    if (++n == 10) stop.store(true);
+  });
+  ex.Run(0, &stop);  // 0 = forever, so only the flag ends it
+  EXPECT_EQ(n, 10);
+}
+
+TEST(Executive, RealtimeClockKeepsItsRate) {
+  Executive ex(ClockMode::kRealtime);
+  int n = 0;
+  ex.AddTask("t", 500, [&](const Tick&) { ++n; });
+  ex.Run(0.2, nullptr);
+  // 100 releases lie before 0.2 s; a late one still runs, only a skipped one (counted missed)
+  // would not, and a loaded machine may skip a few.
+  EXPECT_GE(n, 95);
+  EXPECT_LE(n, 100);
+  EXPECT_GE(ex.wall_s(), 0.198);
+}
+
+TEST(PeriodStats, QuantilesMatchASortedReference) {
+  PeriodStats st;
+  std::mt19937 rng(4);
+  std::exponential_distribution<double> d(1.0 / 40000.0);  // mean 40 us
+  std::vector<int64_t> values;
+  for (int i = 0; i < 20000; ++i) {
+    const auto v = static_cast<int64_t>(d(rng));
+    values.push_back(v);
+    st.Record(v, 10);
+  }
+  std::sort(values.begin(), values.end());
+  const double ref_p99_ms = values[static_cast<size_t>(std::ceil(0.99 * values.size())) - 1] * 1e-6;
+  EXPECT_NEAR(st.lateness_quantile_ms(0.99), ref_p99_ms, 0.001);  // 1 us bins
+  EXPECT_DOUBLE_EQ(st.lateness_max_ms(), values.back() * 1e-6);
+  double sum = 0;
+  for (auto v : values) sum += v;
+  EXPECT_NEAR(st.lateness_mean_ms(), sum / values.size() * 1e-6, 1e-12);
+  EXPECT_EQ(st.ticks(), 20000);
+}
+
+}  // namespace
+}  // namespace ttbot::rt
