@@ -1,0 +1,139 @@
+"""The ``ttbot`` command line. Each subcommand is a thin shell over one module:
+
+    ttbot run        ttbot.run      launch ttbot-rt, show status, summary and log info
+    ttbot spy        ttbot.spy      lcm-spy with ttbot's message types
+    ttbot log info   ttbot.logs     what an LCM log holds, per channel
+    ttbot config     ttbot.paths    where the default config is, and what a config says
+    ttbot netns run  ttbot.netns    run a command in a fresh private network namespace
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+
+def _cmd_run(args) -> int:
+    from ttbot import run
+
+    return run.run(run.RunOptions(
+        config=args.config, clock=args.clock, duration=args.duration, seed=args.seed,
+        lcm_url=args.lcm_url, log=args.log, summary=args.summary,
+        status_interval=args.status_interval, netns=args.netns))
+
+
+def _cmd_spy(args) -> int:
+    from ttbot import spy
+
+    return spy.run_spy(args.lcm_url, args.netns, args.print_command)
+
+
+def _cmd_log_info(args) -> int:
+    from ttbot import logs
+
+    info = logs.log_info(args.file, strict=False)  # show what is readable, then fail
+    print(logs.format_info(info))
+    if args.json:
+        Path(args.json).write_text(json.dumps(info, indent=2) + "\n")
+    return 1 if info["error"] else 0
+
+
+def _cmd_config_path(args) -> int:
+    from ttbot import paths
+
+    print(paths.default_config())
+    return 0
+
+
+def _cmd_config_show(args) -> int:
+    import yaml
+
+    from ttbot import paths
+
+    path = Path(args.file) if args.file else paths.default_config()
+    text = path.read_text()
+    try:
+        yaml.safe_load(text)  # a syntax error is worth saying before anything runs it
+    except yaml.YAMLError as e:
+        raise ValueError(f"{path}: not valid YAML: {e}") from None
+    print(f"# {path}")
+    print(text, end="" if text.endswith("\n") else "\n")
+    return 0
+
+
+def _cmd_netns_run(args) -> int:
+    from ttbot import netns
+
+    cmd = args.cmd[1:] if args.cmd[:1] == ["--"] else args.cmd
+    if not cmd:
+        raise ValueError("ttbot netns run: give the command after --, e.g. ttbot netns run -- ip link")
+    return netns.run_in_private_namespace(cmd, prefix=args.prefix)
+
+
+def _parser() -> argparse.ArgumentParser:
+    from ttbot import __version__
+
+    p = argparse.ArgumentParser(prog="ttbot", description="ttbot: a robot table tennis player")
+    p.add_argument("--version", action="version", version=f"ttbot {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    r = sub.add_parser("run", help="run ttbot-rt; show live status, then summary and log info")
+    r.add_argument("--config", type=Path, help="YAML config (default: the package's default.yaml)")
+    r.add_argument("--clock", choices=["realtime", "fast"])
+    r.add_argument("--duration", type=float, metavar="SECONDS")
+    r.add_argument("--seed", type=int)
+    r.add_argument("--lcm-url", help="LCM URL (default memq://, in-process only; "
+                                     "with --netns udpm://239.255.76.67:7667?ttl=0)")
+    r.add_argument("--log", type=Path, help="LCM log to write (default out/ttbot-<time>.lcmlog)")
+    r.add_argument("--summary", type=Path, help="summary JSON (default: next to the log)")
+    r.add_argument("--status-interval", type=float, default=1.0, metavar="SECONDS")
+    r.add_argument("--netns", action="store_true",
+                   help="run inside a fresh private network namespace (needs root)")
+    r.set_defaults(func=_cmd_run)
+
+    s = sub.add_parser("spy", help="start lcm-spy with ttbot's message types (needs a display)")
+    s.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0")
+    s.add_argument("--netns", metavar="NAME", help="join this running network namespace "
+                                                   "(the one `ttbot run --netns` prints)")
+    s.add_argument("--print-command", action="store_true", help="print the java command, don't run")
+    s.set_defaults(func=_cmd_spy)
+
+    lg = sub.add_parser("log", help="LCM logs").add_subparsers(dest="log_command", required=True,
+                                                              metavar="LOGCOMMAND")
+    li = lg.add_parser("info", help="events per channel, rates, time span")
+    li.add_argument("file", type=Path)
+    li.add_argument("--json", type=Path, metavar="PATH", help="also write the info as JSON")
+    li.set_defaults(func=_cmd_log_info)
+
+    c = sub.add_parser("config", help="configs").add_subparsers(dest="config_command", required=True,
+                                                               metavar="CONFIGCOMMAND")
+    c.add_parser("path", help="print the default config's path").set_defaults(func=_cmd_config_path)
+    cs = c.add_parser("show", help="print a config (default: the default config)")
+    cs.add_argument("file", nargs="?", type=Path)
+    cs.set_defaults(func=_cmd_config_show)
+
+    n = sub.add_parser("netns", help="private network namespaces").add_subparsers(
+        dest="netns_command", required=True, metavar="NETNSCOMMAND")
+    nr = n.add_parser("run", help="run CMD in a fresh private namespace (deleted afterwards)")
+    nr.add_argument("--prefix", default="ttbot", help="namespace name prefix")
+    nr.add_argument("cmd", nargs=argparse.REMAINDER, metavar="-- CMD")
+    nr.set_defaults(func=_cmd_netns_run)
+    return p
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    args = _parser().parse_args(argv)
+    from ttbot import logs, netns  # the error types a user can cause
+
+    try:
+        return args.func(args)
+    except (FileNotFoundError, ValueError, KeyError, netns.NetnsError, logs.LogCorruptError) as e:
+        print(f"ttbot: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

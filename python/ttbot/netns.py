@@ -1,0 +1,162 @@
+"""Private network namespaces for LCM over UDP multicast.
+
+The project's rule: LCM over UDP multicast (``udpm://``) runs only inside a private network
+namespace, so tests and runs never send packets onto, or receive them from, the host's network
+or another test. A namespace here has only a loopback device, brought up with multicast on and
+a route for 224.0.0.0/4, which is all LCM needs::
+
+    with netns.private_namespace() as ns:
+        sub = ns.popen([sys.executable, "subscriber.py"])
+        ns.run([sys.executable, "publisher.py"], check=True)
+
+Creating one needs root or CAP_NET_ADMIN and iproute2 (``ip``); :func:`available` checks both.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import shutil
+import signal
+import subprocess
+import time
+from typing import Iterator, List, Optional, Sequence
+
+#: The LCM URL to use inside a namespace; ttl=0 keeps packets on the loopback device anyway.
+UDPM_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+_CAP_NET_ADMIN = 12  # bit of CapEff in /proc/self/status (linux/capability.h)
+
+
+class NetnsError(RuntimeError):
+    """An `ip netns` command failed; the message holds the command and its stderr."""
+
+
+def unavailable_reason() -> Optional[str]:
+    """None when namespaces can be made here, else why not (for skip messages)."""
+    if shutil.which("ip") is None:
+        return "iproute2 `ip` is not installed"
+    if os.geteuid() != 0 and not _has_cap_net_admin():
+        return "creating a network namespace needs root or CAP_NET_ADMIN"
+    return None
+
+
+def available() -> bool:
+    """True when this process can create network namespaces (root/CAP_NET_ADMIN and `ip`)."""
+    return unavailable_reason() is None
+
+
+def _has_cap_net_admin() -> bool:
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("CapEff:"):
+                    return bool(int(line.split()[1], 16) >> _CAP_NET_ADMIN & 1)
+    except OSError:
+        pass
+    return False
+
+
+def unique_name(prefix: str = "ttbot") -> str:
+    """A fresh namespace name: prefix, pid and random bits, so parallel runs never collide."""
+    return f"{prefix}-{os.getpid()}-{secrets.token_hex(3)}"
+
+
+def _ip(*args: str) -> str:
+    cmd = ["ip", *args]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise NetnsError(f"`{' '.join(cmd)}` failed ({res.returncode}): {res.stderr.strip()}")
+    return res.stdout
+
+
+def exists(name: str) -> bool:
+    """Whether a namespace of that name is listed by `ip netns list`."""
+    return any(line.split()[0] == name for line in _ip("netns", "list").splitlines() if line.strip())
+
+
+class Namespace:
+    """A created network namespace; runs commands inside it with `ip netns exec`."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"Namespace({self.name!r})"
+
+    def command(self, cmd: Sequence[str]) -> List[str]:
+        """`cmd` prefixed so that it runs inside this namespace."""
+        return ["ip", "netns", "exec", self.name, *cmd]
+
+    def run(self, cmd: Sequence[str], **kwargs) -> subprocess.CompletedProcess:
+        """subprocess.run inside the namespace (same keyword arguments)."""
+        return subprocess.run(self.command(cmd), **kwargs)
+
+    def popen(self, cmd: Sequence[str], **kwargs) -> subprocess.Popen:
+        """subprocess.Popen inside the namespace (same keyword arguments)."""
+        return subprocess.Popen(self.command(cmd), **kwargs)
+
+    def pids(self) -> List[int]:
+        """Processes still running inside the namespace."""
+        return [int(p) for p in _ip("netns", "pids", self.name).split()]
+
+
+def create(name: Optional[str] = None) -> Namespace:
+    """Creates a namespace with loopback up, multicast on and a multicast route on lo."""
+    name = name or unique_name()
+    _ip("netns", "add", name)
+    try:
+        _ip("-n", name, "link", "set", "lo", "up")
+        _ip("-n", name, "link", "set", "lo", "multicast", "on")
+        _ip("-n", name, "route", "add", "224.0.0.0/4", "dev", "lo")
+    except NetnsError:
+        delete(name)
+        raise
+    return Namespace(name)
+
+
+def delete(name: str, grace_s: float = 2.0) -> None:
+    """Ends what still runs inside the namespace, then deletes it.
+
+    Every process in a private namespace was started through it by us, so ending them is
+    ours to do; without it a leftover process would keep the namespace's sockets alive.
+    """
+    ns = Namespace(name)
+    with contextlib.suppress(NetnsError):
+        _signal_all(ns, signal.SIGTERM)
+        deadline = time.monotonic() + grace_s
+        while ns.pids() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        _signal_all(ns, signal.SIGKILL)
+    _ip("netns", "delete", name)
+
+
+def _signal_all(ns: Namespace, sig: int) -> None:
+    for pid in ns.pids():
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, sig)
+
+
+@contextlib.contextmanager
+def private_namespace(prefix: str = "ttbot") -> Iterator[Namespace]:
+    """A fresh namespace for the duration of the block; always deleted afterwards."""
+    reason = unavailable_reason()
+    if reason is not None:
+        raise NetnsError(f"cannot create a network namespace: {reason}")
+    ns = create(unique_name(prefix))
+    try:
+        yield ns
+    finally:
+        delete(ns.name)
+
+
+def run_in_private_namespace(cmd: Sequence[str], prefix: str = "ttbot") -> int:
+    """Runs `cmd` in a fresh namespace (deleted afterwards) and returns its exit code."""
+    if not cmd:
+        raise ValueError("no command given to run inside the namespace")
+    with private_namespace(prefix) as ns:
+        try:
+            return ns.run(cmd).returncode
+        except KeyboardInterrupt:
+            return 130
