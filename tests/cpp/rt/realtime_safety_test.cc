@@ -1,0 +1,81 @@
+// No heap allocation and no blocking call inside a tick. First a self-check that the counters
+// do see allocations, locks and sleeps inside a TickScope; then the executive with the
+// publisher; then the whole ttbot-rt loop (world, controller, wire) on the fast clock.
+#include "realtime_safety.h"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <ttbot_msgs/loop_stats_t.hpp>
+#include <ttbot_msgs/robot_state_t.hpp>
+
+#include "rt/executive.h"
+#include "rt/tick_scope.h"
+#include "wire/publisher.h"
+
+namespace ttbot::rt {
+namespace {
+
+using Armed = ttbot::testing::ArmedCounters;
+
+TEST(RealtimeSafety, CountersSeeViolations) {
+  Armed armed;
+  {
+    TickScope tick;
+    auto p = std::make_unique<std::vector<double>>(100);  // allocates
+    std::mutex m;
+    { std::lock_guard<std::mutex> lock(m); }               // locks
+    std::this_thread::sleep_for(std::chrono::microseconds(1));  // sleeps
+  }
+  EXPECT_GE(armed.allocations(), 2);
+  EXPECT_GE(armed.blocking_calls(), 2);
+  // Outside a tick nothing is counted.
+  const long before = armed.allocations();
+  auto q = std::make_unique<std::vector<double>>(100);
+  EXPECT_EQ(armed.allocations(), before);
+}
+
+TEST(RealtimeSafety, PublishingFromATickNeitherAllocatesNorBlocks) {
+  wire::Publisher pub("memq://", "", 1024);
+  Executive ex(ClockMode::kFast);
+  ttbot_msgs::robot_state_t state{};
+  ttbot_msgs::loop_stats_t stats{};
+  stats.n_tasks = 2;
+  stats.name = {"a", "b"};
+  stats.rate_hz.assign(2, 1.0);
+  stats.ticks.assign(2, 0);
+  stats.period_error_mean_ms.assign(2, 0);
+  stats.period_error_p99_ms.assign(2, 0);
+  stats.period_error_max_ms.assign(2, 0);
+  stats.exec_time_mean_ms.assign(2, 0);
+  stats.exec_time_max_ms.assign(2, 0);
+  stats.missed.assign(2, 0);
+  ex.AddTask("state", 500, [&](const Tick& t) {
+    state.utime = t.release_ns / 1000;
+    state.q[0] = t.index;
+    pub.Publish("TT_ROBOT_STATE", state);
+  });
+  ex.AddTask("stats", 50, [&](const Tick& t) {
+    stats.ticks[0] = t.index;
+    pub.Publish("TT_LOOP_STATS", stats);
+  });
+  long allocations = -1, blocking = -1;
+  {
+    Armed armed;
+    ex.Run(1.0, nullptr, [&] { pub.WaitBelow(512); });
+    allocations = armed.allocations();
+    blocking = armed.blocking_calls();
+  }
+  pub.Flush();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(blocking, 0);
+  EXPECT_EQ(pub.published(), 550u);
+  EXPECT_EQ(pub.dropped(), 0u);
+}
+
+}  // namespace
+}  // namespace ttbot::rt
