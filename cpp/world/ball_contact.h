@@ -23,6 +23,7 @@
 // slip. Allocation-free.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "world/ball_model.h"
 

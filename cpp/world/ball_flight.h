@@ -11,6 +11,7 @@
 // allocates.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "world/ball_model.h"
 

@@ -6,6 +6,7 @@
 // spin ω in rad/s in the world frame.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 
 #include "common/random.h"
