@@ -1,0 +1,339 @@
+// Every message type of msgs/*.lcm, filled with distinct non-default values (variable-length
+// arrays and strings included), goes out and comes back through lcm-cpp on memq:// and must
+// decode equal, field by field. The encoded size is checked against the layout written out by
+// hand from the .lcm file, and the fingerprint against its recorded value: both change only
+// when a message definition changes, which breaks every recorded log, so that must be a
+// deliberate edit of this file too.
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <ttbot_msgs/ball_detections_t.hpp>
+#include <ttbot_msgs/ball_position_t.hpp>
+#include <ttbot_msgs/ball_state_t.hpp>
+#include <ttbot_msgs/ball_truth_t.hpp>
+#include <ttbot_msgs/control_command_t.hpp>
+#include <ttbot_msgs/loop_stats_t.hpp>
+#include <ttbot_msgs/racket_pose_t.hpp>
+#include <ttbot_msgs/robot_command_t.hpp>
+#include <ttbot_msgs/robot_state_t.hpp>
+#include <ttbot_msgs/strike_plan_t.hpp>
+#include <ttbot_msgs/stroke_result_t.hpp>
+
+namespace ttbot::wire {
+namespace {
+
+using namespace ttbot_msgs;
+
+// Distinct values per array element (k) and per field (base), so a swapped or shifted field
+// cannot decode equal by accident.
+template <typename A>
+void Ramp(A* a, double base) {
+  for (size_t k = 0; k < sizeof(*a) / sizeof((*a)[0]); ++k) (*a)[k] = base + 0.25 * k;
+}
+std::vector<double> RampVec(int n, double base) {
+  std::vector<double> v(n);
+  for (int k = 0; k < n; ++k) v[k] = base - 1.5 * k;
+  return v;
+}
+
+#define EXPECT_FIELD(f) EXPECT_EQ(got.f, want.f) << #f
+#define EXPECT_ARRAY(f)                                                                  \
+  for (size_t k = 0; k < sizeof(want.f) / sizeof(want.f[0]); ++k)                        \
+    EXPECT_EQ(got.f[k], want.f[k]) << #f "[" << k << "]"
+
+// --- one Fill / ExpectEqual / EncodedSize / kFingerprint per type -----------------------
+
+void Fill(ball_detections_t* m) {
+  m->utime = 1'700'000'000'000'001;
+  m->camera_id = 3;
+  m->frame_seq = 987'654'321;
+  m->n = 3;
+  m->u = RampVec(3, 640.5);
+  m->v = RampVec(3, 360.25);
+  m->radius_px = RampVec(3, 7.5);
+  m->score = {0.9, 0.5, 0.125};
+}
+void ExpectEqual(const ball_detections_t& got, const ball_detections_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(camera_id); EXPECT_FIELD(frame_seq); EXPECT_FIELD(n);
+  EXPECT_FIELD(u); EXPECT_FIELD(v); EXPECT_FIELD(radius_px); EXPECT_FIELD(score);
+}
+int EncodedSize(const ball_detections_t& m) { return 8 + 8 + 2 + 8 + 2 + 4 * m.n * 8; }
+constexpr uint64_t Fingerprint(const ball_detections_t*) { return 0xf5995011ceb2b149ull; }
+
+void Fill(ball_position_t* m) {
+  m->utime = 1'700'000'000'000'002;
+  Ramp(&m->pos, -0.75);
+  Ramp(&m->cov, 1e-4);
+  m->camera_mask = 0b1011;
+  m->reprojection_error_px = 0.375;
+}
+void ExpectEqual(const ball_position_t& got, const ball_position_t& want) {
+  EXPECT_FIELD(utime); EXPECT_ARRAY(pos); EXPECT_ARRAY(cov); EXPECT_FIELD(camera_mask);
+  EXPECT_FIELD(reprojection_error_px);
+}
+int EncodedSize(const ball_position_t&) { return 8 + 8 + 3 * 8 + 9 * 8 + 2 + 8; }
+constexpr uint64_t Fingerprint(const ball_position_t*) { return 0x3014ba6b6a96be86ull; }
+
+void Fill(ball_state_t* m) {
+  m->utime = 1'700'000'000'000'003;
+  Ramp(&m->pos, 1.25);
+  Ramp(&m->vel, -4.5);
+  Ramp(&m->spin, 30.0);
+  Ramp(&m->cov, 2e-3);
+  m->status = ball_state_t::STATUS_TRACKING;
+  m->source = ball_state_t::SOURCE_KALMAN;
+  m->flight_id = 41;
+}
+void ExpectEqual(const ball_state_t& got, const ball_state_t& want) {
+  EXPECT_FIELD(utime); EXPECT_ARRAY(pos); EXPECT_ARRAY(vel); EXPECT_ARRAY(spin);
+  EXPECT_ARRAY(cov); EXPECT_FIELD(status); EXPECT_FIELD(source); EXPECT_FIELD(flight_id);
+}
+int EncodedSize(const ball_state_t&) { return 8 + 8 + 3 * 3 * 8 + 36 * 8 + 1 + 1 + 4; }
+constexpr uint64_t Fingerprint(const ball_state_t*) { return 0xb4c9023221ff9345ull; }
+
+void Fill(ball_truth_t* m) {
+  m->utime = 1'700'000'000'000'004;
+  Ramp(&m->pos, -1.0);
+  Ramp(&m->vel, 5.5);
+  Ramp(&m->spin, -120.0);
+  m->flight_id = 7;
+  m->in_play = true;
+  m->last_contact = ball_truth_t::CONTACT_OPPONENT_RACKET;
+  m->k_drag = 0.1234;
+  m->k_magnus = 0.0567;
+}
+void ExpectEqual(const ball_truth_t& got, const ball_truth_t& want) {
+  EXPECT_FIELD(utime); EXPECT_ARRAY(pos); EXPECT_ARRAY(vel); EXPECT_ARRAY(spin);
+  EXPECT_FIELD(flight_id); EXPECT_FIELD(in_play); EXPECT_FIELD(last_contact);
+  EXPECT_FIELD(k_drag); EXPECT_FIELD(k_magnus);
+}
+int EncodedSize(const ball_truth_t&) { return 8 + 8 + 3 * 3 * 8 + 4 + 1 + 1 + 8 + 8; }
+constexpr uint64_t Fingerprint(const ball_truth_t*) { return 0x3446c08e09b0f255ull; }
+
+void Fill(control_command_t* m) {
+  m->utime = 1'700'000'000'000'005;
+  m->command = control_command_t::SERVE;
+}
+void ExpectEqual(const control_command_t& got, const control_command_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(command);
+}
+int EncodedSize(const control_command_t&) { return 8 + 8 + 1; }
+constexpr uint64_t Fingerprint(const control_command_t*) { return 0x622b926a802c232dull; }
+
+void Fill(loop_stats_t* m) {
+  m->utime = 1'700'000'000'000'006;
+  m->sim_time_s = 12.5;
+  m->wall_time_s = 12.625;
+  m->clock_mode = loop_stats_t::CLOCK_MODE_FAST;
+  m->n_tasks = 3;
+  m->name = {"control", "ball_cameras", "physics"};
+  m->rate_hz = {500.0, 200.0, 1000.0};
+  m->ticks = {6250, 2500, 12500};
+  m->period_error_mean_ms = RampVec(3, 0.01);
+  m->period_error_p99_ms = RampVec(3, 0.05);
+  m->period_error_max_ms = RampVec(3, 0.25);
+  m->exec_time_mean_ms = RampVec(3, 0.3);
+  m->exec_time_max_ms = RampVec(3, 0.9);
+  m->missed = {1, 0, 2};
+  m->dropped_messages = 17;
+}
+void ExpectEqual(const loop_stats_t& got, const loop_stats_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(sim_time_s); EXPECT_FIELD(wall_time_s);
+  EXPECT_FIELD(clock_mode); EXPECT_FIELD(n_tasks); EXPECT_FIELD(name); EXPECT_FIELD(rate_hz);
+  EXPECT_FIELD(ticks); EXPECT_FIELD(period_error_mean_ms); EXPECT_FIELD(period_error_p99_ms);
+  EXPECT_FIELD(period_error_max_ms); EXPECT_FIELD(exec_time_mean_ms);
+  EXPECT_FIELD(exec_time_max_ms); EXPECT_FIELD(missed); EXPECT_FIELD(dropped_messages);
+}
+int EncodedSize(const loop_stats_t& m) {
+  int names = 0;  // each string: int32 length, bytes, NUL
+  for (const std::string& s : m.name) names += 4 + static_cast<int>(s.size()) + 1;
+  return 8 + 8 + 8 + 8 + 1 + 2 + names + 8 * m.n_tasks * 8 + 8;
+}
+constexpr uint64_t Fingerprint(const loop_stats_t*) { return 0xf3ad5d61eaf96e90ull; }
+
+void Fill(racket_pose_t* m) {
+  m->utime = 1'700'000'000'000'007;
+  m->owner = racket_pose_t::OWNER_OPPONENT;
+  m->source = racket_pose_t::SOURCE_VISION;
+  Ramp(&m->center, 1.5);
+  Ramp(&m->normal, -0.5);
+  Ramp(&m->velocity, 3.0);
+  m->confidence = 0.875;
+  m->camera_mask = 0b110;
+}
+void ExpectEqual(const racket_pose_t& got, const racket_pose_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(owner); EXPECT_FIELD(source); EXPECT_ARRAY(center);
+  EXPECT_ARRAY(normal); EXPECT_ARRAY(velocity); EXPECT_FIELD(confidence);
+  EXPECT_FIELD(camera_mask);
+}
+int EncodedSize(const racket_pose_t&) { return 8 + 8 + 1 + 1 + 3 * 3 * 8 + 8 + 2; }
+constexpr uint64_t Fingerprint(const racket_pose_t*) { return 0x89916ea453861575ull; }
+
+void Fill(robot_command_t* m) {
+  m->utime = 1'700'000'000'000'008;
+  m->mode = robot_command_t::MODE_TRACK;
+  Ramp(&m->q_des, 0.1);
+  Ramp(&m->qd_des, -2.0);
+  Ramp(&m->qdd_des, 15.0);
+}
+void ExpectEqual(const robot_command_t& got, const robot_command_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(mode); EXPECT_ARRAY(q_des); EXPECT_ARRAY(qd_des);
+  EXPECT_ARRAY(qdd_des);
+}
+int EncodedSize(const robot_command_t&) { return 8 + 8 + 1 + 3 * 7 * 8; }
+constexpr uint64_t Fingerprint(const robot_command_t*) { return 0x00db3641e7e49af2ull; }
+
+void Fill(robot_state_t* m) {
+  m->utime = 1'700'000'000'000'009;
+  Ramp(&m->q, -0.3);
+  Ramp(&m->qd, 1.1);
+  Ramp(&m->torque, 25.0);
+  Ramp(&m->q_des, -0.2);
+  Ramp(&m->qd_des, 0.9);
+  m->phase = robot_state_t::PHASE_HITTING;
+  m->fault_flags = robot_state_t::FAULT_TORQUE_SATURATED | robot_state_t::FAULT_UNSAFE_PLAN;
+  Ramp(&m->racket_pos, -1.25);
+  Ramp(&m->racket_normal, 0.125);
+}
+void ExpectEqual(const robot_state_t& got, const robot_state_t& want) {
+  EXPECT_FIELD(utime); EXPECT_ARRAY(q); EXPECT_ARRAY(qd); EXPECT_ARRAY(torque);
+  EXPECT_ARRAY(q_des); EXPECT_ARRAY(qd_des); EXPECT_FIELD(phase); EXPECT_FIELD(fault_flags);
+  EXPECT_ARRAY(racket_pos); EXPECT_ARRAY(racket_normal);
+}
+int EncodedSize(const robot_state_t&) { return 8 + 8 + 5 * 7 * 8 + 1 + 4 + 2 * 3 * 8; }
+constexpr uint64_t Fingerprint(const robot_state_t*) { return 0xa0c99189fa501580ull; }
+
+void Fill(strike_plan_t* m) {
+  m->utime = 1'700'000'000'000'010;
+  m->plan_id = 12;
+  m->flight_id = 41;
+  m->preparation_pose = strike_plan_t::POSE_BACKHAND;
+  m->hit_utime = 1'700'000'000'400'000;
+  Ramp(&m->hit_pos, -1.4);
+  Ramp(&m->ball_vel_in, -3.5);
+  Ramp(&m->racket_normal, 0.6);
+  Ramp(&m->racket_vel, 2.25);
+  Ramp(&m->q_hit, 0.4);
+  Ramp(&m->qd_hit, -1.75);
+  m->feasible = true;
+  m->safe = false;
+  m->reason = "joint 4 velocity over limit";
+}
+void ExpectEqual(const strike_plan_t& got, const strike_plan_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(plan_id); EXPECT_FIELD(flight_id);
+  EXPECT_FIELD(preparation_pose); EXPECT_FIELD(hit_utime); EXPECT_ARRAY(hit_pos);
+  EXPECT_ARRAY(ball_vel_in); EXPECT_ARRAY(racket_normal); EXPECT_ARRAY(racket_vel);
+  EXPECT_ARRAY(q_hit); EXPECT_ARRAY(qd_hit); EXPECT_FIELD(feasible); EXPECT_FIELD(safe);
+  EXPECT_FIELD(reason);
+}
+int EncodedSize(const strike_plan_t& m) {
+  return 8 + 8 + 4 + 4 + 1 + 8 + 4 * 3 * 8 + 2 * 7 * 8 + 1 + 1 +
+         (4 + static_cast<int>(m.reason.size()) + 1);
+}
+constexpr uint64_t Fingerprint(const strike_plan_t*) { return 0x7a52fea483d68587ull; }
+
+void Fill(stroke_result_t* m) {
+  m->utime = 1'700'000'000'000'011;
+  m->flight_id = 41;
+  m->hit = true;
+  m->over_net = true;
+  m->landed = false;
+  m->on_opponent_half = true;
+  m->landing[0] = 0.85;
+  m->landing[1] = -0.3;
+  m->min_distance = 0.0125;
+  m->reward = 0.625;
+  m->reward_pos = 0.75;
+  m->reward_vel = 0.5;
+  m->hit_utime = 1'700'000'000'400'001;
+}
+void ExpectEqual(const stroke_result_t& got, const stroke_result_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(hit); EXPECT_FIELD(over_net);
+  EXPECT_FIELD(landed); EXPECT_FIELD(on_opponent_half); EXPECT_ARRAY(landing);
+  EXPECT_FIELD(min_distance); EXPECT_FIELD(reward); EXPECT_FIELD(reward_pos);
+  EXPECT_FIELD(reward_vel); EXPECT_FIELD(hit_utime);
+}
+int EncodedSize(const stroke_result_t&) { return 8 + 8 + 4 + 4 * 1 + 2 * 8 + 4 * 8 + 8; }
+constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0xab5f6b6559760abdull; }
+
+// --- the typed tests ----------------------------------------------------------------------
+
+template <typename T>
+struct Catcher {
+  std::vector<T> got;
+  std::vector<std::string> channels;
+  void On(const lcm::ReceiveBuffer*, const std::string& channel, const T* msg) {
+    got.push_back(*msg);
+    channels.push_back(channel);
+  }
+};
+
+template <typename T>
+class LcmRoundtrip : public ::testing::Test {};
+
+using MessageTypes =
+    ::testing::Types<ball_detections_t, ball_position_t, ball_state_t, ball_truth_t,
+                     control_command_t, loop_stats_t, racket_pose_t, robot_command_t,
+                     robot_state_t, strike_plan_t, stroke_result_t>;
+
+struct TypeName {
+  template <typename T>
+  static std::string GetName(int) { return T::getTypeName(); }
+};
+TYPED_TEST_SUITE(LcmRoundtrip, MessageTypes, TypeName);
+
+TYPED_TEST(LcmRoundtrip, MemqPublishReceiveDecodesEqual) {
+  lcm::LCM lc("memq://");
+  ASSERT_TRUE(lc.good());
+  Catcher<TypeParam> catcher;
+  const std::string channel = std::string("TT_TEST_") + TypeParam::getTypeName();
+  lc.subscribe(channel, &Catcher<TypeParam>::On, &catcher);
+
+  TypeParam want;
+  Fill(&want);
+  ASSERT_EQ(lc.publish(channel, &want), 0);
+  // memq delivers on the next handle(); a zero timeout keeps a lost message from hanging.
+  while (lc.handleTimeout(0) > 0) {
+  }
+  ASSERT_EQ(catcher.got.size(), 1u);
+  EXPECT_EQ(catcher.channels[0], channel);
+  ExpectEqual(catcher.got[0], want);
+}
+
+TYPED_TEST(LcmRoundtrip, FilledDiffersFromDefault) {
+  // Guards the test itself: a round trip of default values would prove nothing. lcm-gen's
+  // classes have no constructor, so `{}` (value-initialisation) is what zeroes the blank.
+  TypeParam filled, blank{};
+  Fill(&filled);
+  std::vector<uint8_t> a(filled.getEncodedSize()), b(blank.getEncodedSize());
+  filled.encode(a.data(), 0, static_cast<int>(a.size()));
+  blank.encode(b.data(), 0, static_cast<int>(b.size()));
+  EXPECT_NE(a, b);
+}
+
+TYPED_TEST(LcmRoundtrip, EncodedSizeAndFingerprintStable) {
+  TypeParam m;
+  Fill(&m);
+  EXPECT_EQ(m.getEncodedSize(), EncodedSize(m));
+  EXPECT_EQ(static_cast<uint64_t>(TypeParam::getHash()), Fingerprint(static_cast<TypeParam*>(nullptr)))
+      << std::hex << "0x" << static_cast<uint64_t>(TypeParam::getHash());
+
+  std::vector<uint8_t> first(m.getEncodedSize()), second(m.getEncodedSize());
+  ASSERT_EQ(m.encode(first.data(), 0, static_cast<int>(first.size())), static_cast<int>(first.size()));
+  ASSERT_EQ(m.encode(second.data(), 0, static_cast<int>(second.size())), static_cast<int>(second.size()));
+  EXPECT_EQ(first, second);
+  // The first 8 bytes on the wire are the fingerprint, big-endian.
+  uint64_t wire = 0;
+  for (int k = 0; k < 8; ++k) wire = (wire << 8) | first[k];
+  EXPECT_EQ(wire, Fingerprint(static_cast<TypeParam*>(nullptr)));
+  // A buffer one byte short must be refused, not overrun.
+  TypeParam back;
+  EXPECT_LT(back.decode(first.data(), 0, static_cast<int>(first.size()) - 1), 0);
+}
+
+}  // namespace
+}  // namespace ttbot::wire
