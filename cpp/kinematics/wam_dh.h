@@ -1,0 +1,79 @@
+#pragma once
+// Kinematics of the 7-DoF Barrett WAM from its DH table (shared/PHYSICS.md, Barrett's published
+// kinematics), Spong (standard) convention:
+//
+//   A_i(θ_i) = Rot_z(θ_i) · Trans_z(d_i) · Trans_x(a_i) · Rot_x(α_i),   i = 1..7
+//   world_T_0 = base (the mount),  world_T_i = world_T_{i-1} · A_i(q_i),  world_T_tool = world_T_7 · tool
+//
+// Joint i turns about the z axis of frame i-1 through its origin. Frame 7 is the flange; the tool
+// transform (flange -> racket blade centre, z = blade normal) comes from WamConfig.
+// The MuJoCo scene (world/scene_mjcf.h) is built from the same table, so its body frames agree
+// with these to rounding (tests/python/test_wam_kinematics.py checks 1e-9).
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace ttbot::kinematics {
+
+constexpr int kWamDof = 7;
+using JointVector = Eigen::Matrix<double, kWamDof, 1>;
+using WamJacobianMatrix = Eigen::Matrix<double, 6, kWamDof>;
+
+/// One row of the DH table: α [rad], a [m], d [m]; θ is the joint angle.
+struct DhRow {
+  double alpha;
+  double a;
+  double d;
+};
+
+/// PHYSICS.md, "Barrett WAM 7-DoF".
+inline constexpr std::array<DhRow, kWamDof> kWamDhTable = {{
+    {-M_PI / 2, 0.0, 0.0},
+    {M_PI / 2, 0.0, 0.0},
+    {-M_PI / 2, 0.045, 0.55},
+    {M_PI / 2, -0.045, 0.0},
+    {-M_PI / 2, 0.0, 0.30},
+    {M_PI / 2, 0.0, 0.0},
+    {0.0, 0.0, 0.0609},
+}};
+
+/// The joint-independent part Trans_z(d) · Trans_x(a) · Rot_x(α) of A_i.
+Eigen::Isometry3d DhFixedPart(const DhRow& row);
+
+/// A_i(θ) = Rot_z(θ) · DhFixedPart(row).
+Eigen::Isometry3d DhTransform(const DhRow& row, double theta);
+
+/// Poses in the world of frames 0..7 (frame[0] = base, frame[7] = flange) and of the tool.
+struct WamFrames {
+  std::array<Eigen::Isometry3d, kWamDof + 1> frame;
+  Eigen::Isometry3d tool;
+};
+
+/// Forward kinematics, allocation-free. q (dim 7) [rad]; base = world_T_0; tool = 7_T_tool.
+void WamForwardKinematics(const JointVector& q, const Eigen::Isometry3d& base,
+                          const Eigen::Isometry3d& tool, WamFrames* out);
+
+WamFrames WamForwardKinematics(const JointVector& q,
+                               const Eigen::Isometry3d& base = Eigen::Isometry3d::Identity(),
+                               const Eigen::Isometry3d& tool = Eigen::Isometry3d::Identity());
+
+/// Geometric Jacobian (6×7) of the tool frame's origin p, in world coordinates:
+///   [v; ω] = J q̇,   column i = [z_{i-1} × (p − o_{i-1});  z_{i-1}]
+/// where z_{i-1}, o_{i-1} are the z axis and origin of frame i-1.
+WamJacobianMatrix WamToolJacobian(const WamFrames& frames);
+
+WamJacobianMatrix WamToolJacobian(const JointVector& q,
+                                  const Eigen::Isometry3d& base = Eigen::Isometry3d::Identity(),
+                                  const Eigen::Isometry3d& tool = Eigen::Isometry3d::Identity());
+
+/// world_R = Rot_z(yaw) · Rot_y(pitch) · Rot_x(roll) (extrinsic x-y-z), the convention of every
+/// roll/pitch/yaw triple in the configs.
+Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw);
+
+/// Isometry from a position and a roll/pitch/yaw triple (RotationFromRpy).
+Eigen::Isometry3d PoseFromPositionRpy(const Eigen::Vector3d& position, double roll, double pitch,
+                                      double yaw);
+
+}  // namespace ttbot::kinematics
