@@ -82,12 +82,19 @@ def format_summary(summary: dict) -> str:
 
 
 def _wait(proc: subprocess.Popen) -> int:
-    """Waits for ttbot-rt; Ctrl-C reaches it through the terminal, so just let it finish."""
+    """Waits for ttbot-rt to end. On Ctrl-C the terminal has already sent SIGINT to it too, so
+    give it time to stop cleanly (and write its log) before forwarding the signal ourselves,
+    which is needed only when we alone were interrupted (e.g. `kill -INT` of this process)."""
     while True:
         try:
             return proc.wait()
         except KeyboardInterrupt:
-            proc.send_signal(signal.SIGINT)
+            try:
+                return proc.wait(timeout=2.0)
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGINT)
+            except KeyboardInterrupt:
+                proc.send_signal(signal.SIGINT)
 
 
 def _report(opts: RunOptions, out=sys.stdout) -> None:
