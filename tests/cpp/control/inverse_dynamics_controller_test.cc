@@ -1,0 +1,185 @@
+// The inverse-dynamics controller on the full scene: it holds the awaiting pose under gravity,
+// respects the motor limits on a step it cannot follow, and its feed-forward reproduces the
+// desired acceleration through MuJoCo's Euler step (which treats damping implicitly).
+#include "control/inverse_dynamics_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include "world/scene_mjcf.h"
+
+// Counts heap allocations so the test can assert that Compute() makes none.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace ttbot::control {
+namespace {
+
+using world::MujocoModel;
+
+constexpr int kStepsPerTick = 2;  // 1 kHz physics, 500 Hz control
+
+struct Rig {
+  MujocoModel model{world::BuildDefaultSceneMjcf(0.001)};
+  world::MujocoData data = model.MakeData();
+  world::WamConfig wam;
+
+  JointVector q() const { return JointVector(data->qpos); }
+  JointVector qd() const { return JointVector(data->qvel); }
+  void Set(const JointVector& q, const JointVector& qd) {
+    for (int i = 0; i < 7; ++i) data->qpos[i] = q[i], data->qvel[i] = qd[i];
+    mj_forward(model.get(), data.get());
+  }
+};
+
+// Coulomb friction alone could hold a pose still, so the hold is also run without it.
+TEST(InverseDynamicsController, HoldsAwaitingPoseUnderGravity) {
+  for (const bool with_friction : {true, false}) {
+    Rig rig;
+    if (!with_friction)
+      for (int i = 0; i < 7; ++i) rig.model.mutable_model()->dof_frictionloss[i] = 0.0;
+    InverseDynamicsController c(rig.model, ControllerConfig{});
+    const JointVector q_des = rig.wam.awaiting(), zero = JointVector::Zero();
+    rig.Set(q_des, zero);
+    double max_err = 0.0, max_ratio = 0.0;
+    for (int tick = 0; tick < 2500; ++tick) {  // 5 s
+      const ControllerOutput& out = c.Compute(rig.q(), rig.qd(), q_des, zero, zero);
+      for (int i = 0; i < 7; ++i) {
+        rig.data->ctrl[i] = out.torque[i];
+        max_ratio = std::max(max_ratio, std::abs(out.torque[i]) / c.torque_limit()[i]);
+      }
+      for (int s = 0; s < kStepsPerTick; ++s) {
+        mj_step(rig.model.get(), rig.data.get());
+        max_err = std::max(max_err, (rig.q() - q_des).cwiseAbs().maxCoeff());
+      }
+    }
+    std::printf("hold awaiting pose 5 s (%s friction): max |q - q_des| = %.3g rad, max |tau|/tau_max = %.3f\n",
+                with_friction ? "with" : "without", max_err, max_ratio);
+    EXPECT_LE(max_err, 1e-2);
+    EXPECT_LE(max_err, 1e-6) << "a perfect-model computed-torque loop should hold far better than 1e-2";
+    EXPECT_LE(max_ratio, 1.0);
+  }
+}
+
+TEST(InverseDynamicsController, StepCommandSaturatesButNeverExceedsLimits) {
+  Rig rig;
+  InverseDynamicsController c(rig.model, ControllerConfig{});
+  const JointVector q0 = rig.wam.awaiting(), zero = JointVector::Zero();
+  JointVector q_des = q0;
+  q_des[0] -= 1.0;  // 1 rad on joint 1, stays inside its limits
+  rig.Set(q0, zero);
+  int saturated_ticks = 0;
+  double worst = 0.0;
+  for (int tick = 0; tick < 1500; ++tick) {  // 3 s
+    const ControllerOutput& out = c.Compute(rig.q(), rig.qd(), q_des, zero, zero);
+    for (int i = 0; i < 7; ++i) {
+      ASSERT_LE(std::abs(out.torque[i]), c.torque_limit()[i]) << "tick " << tick << " joint " << i;
+      ASSERT_EQ(out.saturated[i], std::abs(out.torque_unsaturated[i]) > c.torque_limit()[i]);
+      rig.data->ctrl[i] = out.torque[i];
+    }
+    saturated_ticks += out.saturated[0];
+    for (int s = 0; s < kStepsPerTick; ++s) {
+      mj_step(rig.model.get(), rig.data.get());
+      for (int i = 0; i < 7; ++i) worst = std::max(worst, std::abs(rig.data->actuator_force[i]) / c.torque_limit()[i]);
+    }
+  }
+  const double final_err = (rig.q() - q_des).cwiseAbs().maxCoeff();
+  std::printf("1 rad step on J1: %d saturated ticks on J1, max |tau|/tau_max = %.3f, error after 3 s = %.3g rad\n",
+              saturated_ticks, worst, final_err);
+  EXPECT_GT(saturated_ticks, 5);
+  EXPECT_LE(worst, 1.0);
+  EXPECT_LE(final_err, 1e-3);
+}
+
+// ID with no PD, applied for one Euler step, must give back q̈_des. A plain mj_inverse of q̈_des
+// (no handling of the implicit damping) must not: that is what makes the test able to fail.
+TEST(InverseDynamicsController, FeedForwardReproducesDesiredAcceleration) {
+  Rig rig;
+  ControllerConfig no_pd;
+  no_pd.kp.fill(0.0);
+  no_pd.kd.fill(0.0);
+  InverseDynamicsController c(rig.model, no_pd);
+  const mjModel* m = rig.model.get();
+  const double h = m->opt.timestep;
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0, worst_without_damping_term = 0.0;
+  int tested = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    JointVector q, qd, qdd;
+    for (int i = 0; i < 7; ++i) {
+      const double mid = 0.5 * (rig.wam.joint_lower[i] + rig.wam.joint_upper[i]);
+      const double half = 0.5 * (rig.wam.joint_upper[i] - rig.wam.joint_lower[i]) - 0.2;
+      q[i] = mid + half * u(gen);
+      qd[i] = 3.0 * u(gen);
+      qdd[i] = 30.0 * u(gen);
+    }
+    const ControllerOutput& out = c.Compute(q, qd, q, qd, qdd);
+    if (out.any_saturated) continue;
+    ++tested;
+    const JointVector tau = out.torque;
+    rig.Set(q, qd);
+    for (int i = 0; i < 7; ++i) rig.data->qacc[i] = qdd[i];
+    mj_inverse(m, rig.data.get());
+    const JointVector tau_plain(rig.data->qfrc_inverse);
+    for (int variant = 0; variant < 2; ++variant) {
+      rig.Set(q, qd);
+      for (int i = 0; i < 7; ++i) rig.data->ctrl[i] = variant ? tau_plain[i] : tau[i];
+      mj_step(m, rig.data.get());
+      const double err = ((rig.qd() - qd) / h - qdd).cwiseAbs().maxCoeff();
+      (variant ? worst_without_damping_term : worst) = std::max(variant ? worst_without_damping_term : worst, err);
+    }
+  }
+  std::printf("feed-forward over %d states: max |qdd - qdd_des| = %.3g rad/s^2 (plain mj_inverse: %.3g)\n", tested, worst,
+              worst_without_damping_term);
+  ASSERT_GT(tested, 100);
+  EXPECT_LE(worst, 1e-6);
+  EXPECT_GT(worst_without_damping_term, 1e-3);
+}
+
+TEST(InverseDynamicsController, LinkMassesAreBarrettSpec) {
+  const double spec[7] = {10.768, 3.8749, 1.8023, 2.4007, 0.12376, 0.41797, 0.068648};  // PHYSICS.md
+  Rig rig;
+  for (int i = 0; i < 7; ++i)
+    EXPECT_DOUBLE_EQ(rig.model.get()->body_mass[rig.model.BodyId("wam_link" + std::to_string(i + 1))], spec[i]);
+}
+
+TEST(InverseDynamicsController, ComputeIsFastAndAllocationFree) {
+  Rig rig;
+  InverseDynamicsController c(rig.model, ControllerConfig{});
+  const JointVector q = rig.wam.awaiting(), qd = JointVector::Constant(0.5), a = JointVector::Constant(1.0);
+  c.Compute(q, qd, q, qd, a);
+  constexpr int kCalls = 20000;
+  const long before = g_allocations.load();
+  const auto t0 = std::chrono::steady_clock::now();
+  double sink = 0.0;
+  for (int k = 0; k < kCalls; ++k) sink += c.Compute(q, qd, q, qd, a).torque[0];
+  const auto t1 = std::chrono::steady_clock::now();
+  const long allocations = g_allocations.load() - before;
+  const double us = std::chrono::duration<double, std::micro>(t1 - t0).count() / kCalls;
+  std::printf("Compute(): %.2f us per call, %ld heap allocations in %d calls (sink %g)\n", us, allocations, kCalls, sink);
+  EXPECT_EQ(allocations, 0);
+  EXPECT_LT(us, 50.0);
+}
+
+TEST(InverseDynamicsController, RejectsAModelThatIsNotTheWam) {
+  const MujocoModel pendulum(
+      "<mujoco><worldbody><body><joint type=\"hinge\"/><inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"1 1 1\"/>"
+      "</body></worldbody></mujoco>");
+  EXPECT_THROW(InverseDynamicsController(pendulum, ControllerConfig{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ttbot::control
