@@ -31,6 +31,7 @@ template <class T>
 class PropertyBinder {
  public:
   explicit PropertyBinder(py::class_<T>* cls) : cls_(cls) {}
+  void Bind() { base_.Serialize(this); }
   template <typename F>
   void Visit(const char* name, F* field, const char* doc, common::Limits limits = {}) {
     const std::ptrdiff_t off = reinterpret_cast<char*>(field) - reinterpret_cast<char*>(&base_);
@@ -80,9 +81,7 @@ py::class_<T> BindConfig(py::module_& m, const char* name, const char* doc) {
     for (auto item : kw) py::setattr(obj, item.first, item.second);
     return value;
   }));
-  PropertyBinder<T> binder(&cls);
-  T probe;
-  probe.Serialize(&binder);
+  PropertyBinder<T>(&cls).Bind();
   cls.def("to_dict", [](const T& self) { return ToPyDict(self); });
   cls.def_static("field_docs", []() { return FieldDocs(T{}); });
   cls.def("update_yaml", [name](T& self, const std::string& text) {

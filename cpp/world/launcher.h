@@ -12,7 +12,7 @@
 // angle up to spin_axis_spread about a random perpendicular direction. For a ball flying
 // towards −x, â = (0, −1, 0) is topspin and (0, 1, 0) backspin.
 //
-// The defaults serve 5–6 m/s balls with light topspin from x = 1.6 m, z = 1.0 m that clear the
+// The defaults serve 5.4–6.0 m/s balls with light topspin from x = 1.6 m, z = 1.0 m that clear the
 // net, bounce once on the robot's half and arrive at the robot's forehand (y < 0) side.
 
 #include <array>
@@ -26,18 +26,18 @@
 namespace ttbot::world {
 
 struct LauncherConfig {
-  std::array<double, 3> position_mean = {1.6, -0.15, 1.0};  ///< exit point [m]
+  std::array<double, 3> position_mean = {1.6, 0.0, 1.0};  ///< exit point [m]
   std::array<double, 3> position_spread = {0.02, 0.05, 0.02};  ///< half-width or σ [m]
   std::string position_distribution = "uniform";
-  double speed_mean = 5.5;            ///< [m/s]
+  double speed_mean = 5.7;            ///< [m/s]
   double speed_spread = 0.3;          ///< half-width [m/s], uniform
-  double elevation_mean_deg = 14.0;   ///< [deg]
+  double elevation_mean_deg = 24.0;   ///< [deg]
   double elevation_spread_deg = 1.5;  ///< half-width [deg], uniform
-  double azimuth_mean_deg = 3.0;      ///< [deg], > 0 towards +y
-  double azimuth_spread_deg = 3.0;    ///< half-width [deg], uniform
+  double azimuth_mean_deg = -5.0;     ///< [deg], > 0 towards +y
+  double azimuth_spread_deg = 2.0;    ///< half-width [deg], uniform
   std::array<double, 3> spin_axis = {0.0, -1.0, 0.0};  ///< world frame, normalised on use
   double spin_axis_spread_deg = 10.0;  ///< largest tilt of the axis [deg]
-  double spin_mean = 60.0;            ///< |ω| [rad/s]
+  double spin_mean = 40.0;            ///< |ω| [rad/s]
   double spin_spread = 20.0;          ///< half-width [rad/s], uniform
   double first_serve_time = 1.0;      ///< [s] after the launcher starts
   double serve_interval = 2.0;        ///< mean time between serves [s]
