@@ -5,8 +5,9 @@
 
 namespace ttbot::control {
 
-InverseDynamicsController::InverseDynamicsController(const world::MujocoModel& model, const ControllerConfig& config)
-    : model_(model.get()), scratch_(model.MakeData()), config_(config) {
+InverseDynamicsController::InverseDynamicsController(const mjModel* model, const ControllerConfig& config)
+    : model_(model), config_(config) {
+  if (!model) throw std::invalid_argument("InverseDynamicsController: null model");
   const mjModel* m = model_;
   constexpr int n = kinematics::kWamDof;
   if (m->nv != n || m->nq != n || m->nu != n)
@@ -29,6 +30,8 @@ InverseDynamicsController::InverseDynamicsController(const world::MujocoModel& m
     kd_[i] = config.kd[i];
   }
   // The RK4 integrator treats damping explicitly, so only Euler needs the h·B term.
+  scratch_.reset(mj_makeData(m));
+  if (!scratch_) throw std::runtime_error("InverseDynamicsController: mj_makeData failed");
 }
 
 const ControllerOutput& InverseDynamicsController::Compute(const JointVector& q, const JointVector& qd,

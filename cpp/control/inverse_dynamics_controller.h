@@ -64,7 +64,9 @@ class InverseDynamicsController {
   /// `model` must hold exactly the 7 WAM dofs (nv = 7, hinge joints 0..6) and 7 direct motors
   /// (actuator i on joint i, gear 1, ctrllimited); torque limits are the motors' ctrlrange.
   /// Throws std::invalid_argument otherwise.
-  InverseDynamicsController(const world::MujocoModel& model, const ControllerConfig& config);
+  InverseDynamicsController(const mjModel* model, const ControllerConfig& config);
+  InverseDynamicsController(const world::MujocoModel& model, const ControllerConfig& config)
+      : InverseDynamicsController(model.model(), config) {}
 
   /// One control tick. q, qd: measured [rad, rad/s]; q_des, qd_des, qdd_des: desired (dim 7).
   const ControllerOutput& Compute(const JointVector& q, const JointVector& qd, const JointVector& q_des,

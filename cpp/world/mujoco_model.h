@@ -4,7 +4,7 @@
 //
 //   MujocoModel model(BuildDefaultSceneMjcf());
 //   MujocoData data = model.MakeData();           // one mjData per simulation/scratch user
-//   data->qpos[...] = ...; mj_kinematics(model.get(), data.get());
+//   data->qpos[...] = ...; mj_kinematics(model.model(), data.get());
 //   const int site = model.SiteId("racket_centre");
 
 #include <memory>
@@ -36,7 +36,7 @@ class MujocoModel {
   MujocoModel(const MujocoModel&) = delete;
   MujocoModel& operator=(const MujocoModel&) = delete;
 
-  const mjModel* get() const { return model_; }
+  const mjModel* model() const { return model_; }
   /// For tests and tools that tweak options (e.g. the timestep) after loading.
   mjModel* mutable_model() { return model_; }
 

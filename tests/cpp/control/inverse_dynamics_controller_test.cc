@@ -40,7 +40,7 @@ struct Rig {
   JointVector qd() const { return JointVector(data->qvel); }
   void Set(const JointVector& q, const JointVector& qd) {
     for (int i = 0; i < 7; ++i) data->qpos[i] = q[i], data->qvel[i] = qd[i];
-    mj_forward(model.get(), data.get());
+    mj_forward(model.model(), data.get());
   }
 };
 
@@ -61,7 +61,7 @@ TEST(InverseDynamicsController, HoldsAwaitingPoseUnderGravity) {
         max_ratio = std::max(max_ratio, std::abs(out.torque[i]) / c.torque_limit()[i]);
       }
       for (int s = 0; s < kStepsPerTick; ++s) {
-        mj_step(rig.model.get(), rig.data.get());
+        mj_step(rig.model.model(), rig.data.get());
         max_err = std::max(max_err, (rig.q() - q_des).cwiseAbs().maxCoeff());
       }
     }
@@ -91,7 +91,7 @@ TEST(InverseDynamicsController, StepCommandSaturatesButNeverExceedsLimits) {
     }
     saturated_ticks += out.saturated[0];
     for (int s = 0; s < kStepsPerTick; ++s) {
-      mj_step(rig.model.get(), rig.data.get());
+      mj_step(rig.model.model(), rig.data.get());
       for (int i = 0; i < 7; ++i) worst = std::max(worst, std::abs(rig.data->actuator_force[i]) / c.torque_limit()[i]);
     }
   }
@@ -111,7 +111,7 @@ TEST(InverseDynamicsController, FeedForwardReproducesDesiredAcceleration) {
   no_pd.kp.fill(0.0);
   no_pd.kd.fill(0.0);
   InverseDynamicsController c(rig.model, no_pd);
-  const mjModel* m = rig.model.get();
+  const mjModel* m = rig.model.model();
   const double h = m->opt.timestep;
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -153,7 +153,7 @@ TEST(InverseDynamicsController, LinkMassesAreBarrettSpec) {
   const double spec[7] = {10.768, 3.8749, 1.8023, 2.4007, 0.12376, 0.41797, 0.068648};  // PHYSICS.md
   Rig rig;
   for (int i = 0; i < 7; ++i)
-    EXPECT_DOUBLE_EQ(rig.model.get()->body_mass[rig.model.BodyId("wam_link" + std::to_string(i + 1))], spec[i]);
+    EXPECT_DOUBLE_EQ(rig.model.model()->body_mass[rig.model.BodyId("wam_link" + std::to_string(i + 1))], spec[i]);
 }
 
 TEST(InverseDynamicsController, ComputeIsFastAndAllocationFree) {

@@ -11,7 +11,7 @@ namespace {
 
 TEST(SceneMjcf, DefaultSceneLoadsWithNamedObjects) {
   const MujocoModel model(BuildDefaultSceneMjcf());
-  const mjModel* m = model.get();
+  const mjModel* m = model.model();
   EXPECT_EQ(m->nq, 7);
   EXPECT_EQ(m->nv, 7);
   EXPECT_EQ(m->nu, 7);
@@ -34,7 +34,7 @@ TEST(SceneMjcf, JointRangesAndTorqueLimitsArePhysicsMd) {
   const double hi[7] = {2.6, 2.0, 2.8, 3.1, 1.24, 1.6, 3.0};
   const double tau[7] = {60, 60, 45, 30, 10, 10, 10};
   const MujocoModel model(BuildDefaultSceneMjcf());
-  const mjModel* m = model.get();
+  const mjModel* m = model.model();
   for (int i = 0; i < 7; ++i) {
     const int j = model.JointId("j" + std::to_string(i + 1));
     EXPECT_EQ(j, i);
@@ -52,7 +52,7 @@ TEST(SceneMjcf, JointRangesAndTorqueLimitsArePhysicsMd) {
 
 TEST(SceneMjcf, OptionsAreEulerWithoutContacts) {
   const MujocoModel model(BuildDefaultSceneMjcf(0.002));
-  const mjModel* m = model.get();
+  const mjModel* m = model.model();
   EXPECT_DOUBLE_EQ(m->opt.timestep, 0.002);
   EXPECT_EQ(m->opt.integrator, mjINT_EULER);
   EXPECT_TRUE(m->opt.disableflags & mjDSBL_CONTACT);
@@ -61,7 +61,7 @@ TEST(SceneMjcf, OptionsAreEulerWithoutContacts) {
 
 TEST(SceneMjcf, BallIsMocapWithoutCollision) {
   const MujocoModel model(BuildDefaultSceneMjcf());
-  const mjModel* m = model.get();
+  const mjModel* m = model.model();
   const int b = model.BodyId("ball");
   EXPECT_GE(m->body_mocapid[b], 0);
   const int g = m->body_geomadr[b];
