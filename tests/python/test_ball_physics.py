@@ -248,8 +248,13 @@ def test_ball_never_passes_through_a_racket(speed, angle, racket_speed):
     n_steps = int(0.25 / speed / dt) + 40
     events, states = run(sim, n_steps, dt, rackets_at)
     side = [n @ (np.array(s.pos) - racket_center(k + 1)) for k, s in enumerate(states)]
-    assert any(e.kind == c.ContactEvent.kRacket and e.racket_id == 3 for _, e in events)
+    hits = [(k, e) for k, e in events if e.kind == c.ContactEvent.kRacket and e.racket_id == 3]
+    assert hits
     assert min(side) > 0.0, f"ball reached the far side: min signed distance {min(side):.4f} m"
+    # Swept contact: the impact is found where the ball touches the face, not inside the blade.
+    k, e = hits[0]
+    c_hit = racket_center(k) + e.time_in_step / dt * (racket_center(k + 1) - racket_center(k))
+    assert n @ (np.array(e.pos) - c_hit) == pytest.approx(0.006 + R, abs=1e-6)
     assert sim.deep_penetrations() == 0
 
 
@@ -263,8 +268,26 @@ def test_ball_never_passes_through_the_net(speed, angle):
     sim.set_coefficients(no_air(gravity=0.0))
     sim.reset(c.BallState(pos=target - 0.5 * direction, vel=speed * direction))
     events, states = run(sim, int(0.5 / speed / 1e-3) + 40)
-    assert any(e.kind == c.ContactEvent.kNet for _, e in events)
+    hits = [e for _, e in events if e.kind == c.ContactEvent.kNet]
+    assert hits and hits[0].pos[0] == pytest.approx(-0.002 - R, abs=1e-6)
     assert max(s.pos[0] for s in states) < 0.0
+
+
+@pytest.mark.parametrize("clearance", [0.005, 0.012, 0.017, 0.0195])
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_net_cord_clips_are_never_missed(speed, clearance):
+    """A ball skimming the net's top edge with its centre `clearance` above it must touch it:
+    near r the ball overlaps the edge over less than one step's travel, which a check of
+    positions only at the step ends misses."""
+    net_top = TABLE_TOP + 0.1525
+    for phase in np.linspace(0.0, 1.0, 7, endpoint=False):  # where in a step the edge is reached
+        sim = c.BallSimulator()
+        sim.set_coefficients(no_air(gravity=0.0))
+        sim.reset(c.BallState(pos=[-0.2 - phase * speed * 1e-3, 0.3, net_top + clearance], vel=[speed, 0, 0]))
+        events, _ = run(sim, int(0.4 / speed / 1e-3) + 5)
+        net = [e for _, e in events if e.kind == c.ContactEvent.kNet]
+        assert net, f"missed the net cord at {speed} m/s, phase {phase:.2f}"
+        assert sim.state().vel[2] > 0.0  # deflected upwards off the edge
 
 
 # ---------------------------------------------------------------- launcher and RNG
