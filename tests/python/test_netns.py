@@ -29,9 +29,11 @@ import lcm
 from ttbot import _core, msgs
 
 lc = lcm.LCM(sys.argv[1])
-counts, first, errors = {}, {}, []
+counts, first, last_utime, errors = {}, {}, {}, []
 
 def on_message(channel, data):
+    if channel == "LCM_SELF_TEST":  # liblcm's udpm provider checks its own socket with this
+        return
     info = _core.CHANNELS.get(channel)
     if info is None:
         errors.append(f"{channel}: not in CHANNELS")
@@ -42,6 +44,9 @@ def on_message(channel, data):
         errors.append(f"{channel}: does not decode as {info[0]}: {e}")
         return
     counts[channel] = counts.get(channel, 0) + 1
+    if msg.utime < last_utime.get(channel, msg.utime):
+        errors.append(f"{channel}: utime went back from {last_utime[channel]} to {msg.utime}")
+    last_utime[channel] = msg.utime
     if channel not in first:
         first[channel] = {s: (list(v) if isinstance(v, tuple) else v)
                           for s in msg.__slots__ for v in [getattr(msg, s)]}
@@ -56,7 +61,8 @@ while True:
         while lc.handle_timeout(200) > 0:
             pass
         break
-json.dump({"counts": counts, "first": first, "errors": errors}, sys.stdout)
+json.dump({"counts": counts, "first": first, "last_utime": last_utime, "errors": errors},
+          sys.stdout)
 """
 
 # Publishes pre-encoded messages {channel: hex} from a JSON file, `rounds` times each.
@@ -205,7 +211,8 @@ def test_ttbot_rt_publishes_every_channel_over_udpm_in_private_namespace(tmp_pat
     for ch, info in logged.items():
         # Loopback drops nothing, but a Python subscriber may lag behind a 500 Hz burst at exit.
         assert result["counts"][ch] >= 0.8 * info["count"], (ch, result["counts"][ch], info["count"])
-        assert result["first"][ch]["utime"] > 0, f"{ch}: utime not set"
+        if result["counts"][ch] > 1:  # time comes from the message and must advance
+            assert result["last_utime"][ch] > result["first"][ch]["utime"], f"{ch}: utime stuck"
 
     stats = logs.read_channel(log, "TT_LOOP_STATS")
     assert len(stats["utime"]) > 0
