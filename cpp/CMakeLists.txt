@@ -17,6 +17,14 @@ target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
 
 add_executable(ttbot-rt app/ttbot_rt_main.cc)
 target_link_libraries(ttbot-rt PRIVATE ttbot_core)
+# The default configuration shipped in the package is the C++ defaults, printed with their
+# descriptions: the field list in the structs stays the only list.
+set(TTBOT_DEFAULT_CONFIG ${CMAKE_BINARY_DIR}/py/ttbot/config/default.yaml)
+add_custom_command(TARGET ttbot-rt POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/py/ttbot/config
+  COMMAND sh -c "$<TARGET_FILE:ttbot-rt> --print-config > ${TTBOT_DEFAULT_CONFIG}"
+  VERBATIM)
+install(FILES ${TTBOT_DEFAULT_CONFIG} DESTINATION ttbot/config)
 if(DEFINED SKBUILD_SCRIPTS_DIR)
   install(TARGETS ttbot-rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
 else()
@@ -34,6 +42,11 @@ if(TTBOT_BUILD_PYTHON)
   set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/py/ttbot)
   add_custom_command(TARGET _core POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E copy_directory ${TTBOT_MSGS_PY_DIR}/ttbot_msgs ${CMAKE_BINARY_DIR}/py/ttbot/msgs)
+  if(TTBOT_MSGS_JAR)
+    add_dependencies(_core ttbot_msgs_java)
+    add_custom_command(TARGET _core POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E copy ${TTBOT_MSGS_JAR} ${CMAKE_BINARY_DIR}/py/ttbot/share/ttbot_msgs.jar)
+  endif()
   install(TARGETS _core LIBRARY DESTINATION ttbot)
   install(DIRECTORY ${TTBOT_MSGS_PY_DIR}/ttbot_msgs/ DESTINATION ttbot/msgs)
   if(TTBOT_MSGS_JAR)

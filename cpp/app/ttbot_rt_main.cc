@@ -4,6 +4,9 @@
 //            [--lcm-url URL] [--summary PATH] [--log PATH] [--status-interval SECONDS]
 //            [--print-config]
 //
+// --print-config prints the merged configuration (the defaults without --config) as commented
+// YAML and exits; the build writes the package's default config this way.
+//
 // Exit codes: 0 success, 2 bad command line or configuration, 1 runtime failure.
 
 #include <csignal>
@@ -64,11 +67,12 @@ int main(int argc, char** argv) {
     else if (a == "--help" || a == "-h") Usage("help");
     else Usage(("unknown argument '" + a + "'").c_str());
   }
-  if (config_path.empty()) Usage("--config FILE is required (`ttbot config path` prints the default)");
+  if (config_path.empty() && !print_config)
+    Usage("--config FILE is required (`ttbot config path` prints the default)");
 
   ttbot::rt::SystemConfig config;
   try {
-    ttbot::common::LoadYamlFile(config_path, &config);
+    if (!config_path.empty()) ttbot::common::LoadYamlFile(config_path, &config);
     // Command-line overrides go through the same checks as the file.
     std::string overrides;
     if (!clock.empty()) overrides += "  clock: " + clock + "\n";

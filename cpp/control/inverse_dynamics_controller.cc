@@ -50,11 +50,21 @@ const ControllerOutput& InverseDynamicsController::Compute(const JointVector& q,
   damping_force_ = implicit_damping_.cwiseProduct(out_.acceleration_command);
   mj_solveM(model_, d, out_.explicit_acceleration.data(), damping_force_.data(), 1);
   out_.explicit_acceleration += out_.acceleration_command;
-  for (int i = 0; i < n; ++i) d->qacc[i] = out_.explicit_acceleration[i];
-  mj_inverseSkip(model_, d, mjSTAGE_VEL, 1);
+  const mjtNum* tau_id;
+  if (d->nefc == 0) {
+    // No constraint row (no Coulomb friction, no limit touched): ID is M a_f + bias − passive,
+    // with everything but the product already computed above; saves a second RNE pass.
+    mj_mulM(model_, d, tau_id_.data(), out_.explicit_acceleration.data());
+    for (int i = 0; i < n; ++i) tau_id_[i] += d->qfrc_bias[i] - d->qfrc_passive[i];
+    tau_id = tau_id_.data();
+  } else {
+    for (int i = 0; i < n; ++i) d->qacc[i] = out_.explicit_acceleration[i];
+    mj_inverseSkip(model_, d, mjSTAGE_VEL, 1);
+    tau_id = d->qfrc_inverse;
+  }
   out_.any_saturated = false;
   for (int i = 0; i < n; ++i) {
-    const double tau = d->qfrc_inverse[i];
+    const double tau = tau_id[i];
     out_.torque_unsaturated[i] = tau;
     const double lim = tau_max_[i];
     out_.torque[i] = tau > lim ? lim : (tau < -lim ? -lim : tau);

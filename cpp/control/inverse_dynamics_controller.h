@@ -82,6 +82,7 @@ class InverseDynamicsController {
   ControllerConfig config_;
   JointVector kp_, kd_, tau_max_, implicit_damping_;  // implicit_damping_ = h · B
   JointVector damping_force_;  // scratch: h B a
+  JointVector tau_id_;         // scratch: ID torque when there is no constraint row
   ControllerOutput out_;
 };
 

@@ -40,7 +40,7 @@ struct ExecutiveConfig {
 
 struct LcmConfig {
   std::string url = "udpm://239.255.76.67:7667?ttl=0";  ///< ttl=0: never leaves the host
-  int queue_capacity = 8192;
+  int queue_capacity = 2048;
 
   template <class A> void Serialize(A* a) {
     using common::Limits;

@@ -11,6 +11,7 @@
 #include <ttbot_msgs/racket_pose_t.hpp>
 
 #include "wire/channels.h"
+#include "world/scene_mjcf.h"
 
 namespace ttbot::rt {
 namespace {
@@ -46,7 +47,11 @@ System::System(const SystemConfig& config, const RunOptions& options)
       sensing_rng_(static_cast<uint64_t>(config.executive.seed) ^ 0x5e45ull) {
   const double dt = 1.0 / config_.executive.physics_hz;
   world_ = std::make_unique<world::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
-  controller_ = std::make_unique<control::InverseDynamicsController>(world_->model(), config_.controller);
+  // The controller has its own dynamics model of the arm (as it would on hardware), built from
+  // the same WamConfig as the simulated arm.
+  arm_model_ = std::make_unique<world::MujocoModel>(
+      world::BuildArmDynamicsMjcf(config_.world.racket, config_.world.wam, dt), "wam_dynamics.xml");
+  controller_ = std::make_unique<control::InverseDynamicsController>(arm_model_->model(), config_.controller);
   publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
   commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
 
@@ -86,7 +91,7 @@ void System::Run(const std::atomic<bool>* stop) {
   std::atomic<bool> stop_now{false};
   executive_.Run(config_.executive.duration_s, &stop_now, [&] {
     if ((stop && stop->load()) || commands_->shutdown_requested()) stop_now.store(true);
-    for (int n = commands_->TakeServeRequests(); n > 0; --n) world_->Serve();
+    for (int n = commands_->TakeServeRequests(); n > 0; --n) world_->ServeNow();
     world_->set_serving(commands_->running());
     if (executive_.mode() == ClockMode::kFast) publisher_->WaitBelow(publisher_->capacity() / 2);
     if (options_.status_interval_s > 0) {
@@ -109,8 +114,8 @@ void System::Run(const std::atomic<bool>* stop) {
 
 void System::Control(const Tick&) {
   const world::ArmState& s = world_->arm();
-  const auto& out = controller_->Compute(s.q, s.qd, config_.world.wam.awaiting_pose_vec(),
-                                         control::Vector7d::Zero(), control::Vector7d::Zero());
+  const auto& out = controller_->Compute(s.q, s.qd, config_.world.wam.awaiting(),
+                                         kinematics::JointVector::Zero(), kinematics::JointVector::Zero());
   world_->SetArmTorque(out.torque);
   for (int j = 0; j < 7; ++j)
     max_torque_ratio_ = std::max(max_torque_ratio_, std::abs(out.torque[j]) / config_.world.wam.torque_limit[j]);
@@ -120,11 +125,11 @@ void System::Control(const Tick&) {
     robot_state_.q[j] = s.q[j];
     robot_state_.qd[j] = s.qd[j];
     robot_state_.torque[j] = out.torque[j];
-    robot_state_.q_des[j] = config_.world.wam.awaiting_pose[j];
+    robot_state_.q_des[j] = config_.world.wam.awaiting_q[j];
     robot_state_.qd_des[j] = 0.0;
   }
   robot_state_.phase = ttbot_msgs::robot_state_t::PHASE_AWAITING;
-  robot_state_.fault_flags = out.saturated_any ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0;
+  robot_state_.fault_flags = out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0;
   const world::RacketState r = world_->robot_racket();
   CopyVec3(r.center, robot_state_.racket_pos);
   CopyVec3(r.normal, robot_state_.racket_normal);

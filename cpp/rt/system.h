@@ -57,13 +57,13 @@ class System {
   void BallCameras(const Tick& tick);
   void RacketCameras(const Tick& tick);
   void Stats(const Tick& tick);
-  void BetweenTicks();
   void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
   int64_t utime() const;
 
   SystemConfig config_;
   RunOptions options_;
   std::unique_ptr<world::World> world_;
+  std::unique_ptr<world::MujocoModel> arm_model_;
   std::unique_ptr<control::InverseDynamicsController> controller_;
   std::unique_ptr<wire::Publisher> publisher_;
   std::unique_ptr<wire::CommandListener> commands_;

@@ -46,7 +46,7 @@ void Table(const TableConfig& t, std::ostringstream& x) {
 }
 
 // Link i (1-based) of the WAM, nested in link i-1; returns the indentation for the next one.
-void WamLink(const WamConfig& w, int i, std::ostringstream& x, const std::string& ind) {
+void WamLink(const WamConfig& w, int i, bool geoms, std::ostringstream& x, const std::string& ind) {
   const Isometry3d parent_fixed =
       i == 1 ? Isometry3d::Identity() : kinematics::DhFixedPart(kinematics::kWamDhTable[i - 2]);
   const Isometry3d fixed = kinematics::DhFixedPart(kinematics::kWamDhTable[i - 1]);
@@ -68,6 +68,7 @@ void WamLink(const WamConfig& w, int i, std::ostringstream& x, const std::string
     << ind << "  <joint name=\"j" << i << "\" type=\"hinge\" pos=\"0 0 0\" axis=\"0 0 1\" limited=\"true\" range=\""
     << Num(w.joint_lower[j]) << " " << Num(w.joint_upper[j]) << "\" damping=\"" << Num(w.damping[j])
     << "\" frictionloss=\"" << Num(w.frictionloss[j]) << "\" armature=\"" << Num(w.armature[j]) << "\"/>\n";
+  if (!geoms) return;
   if (fixed.translation().norm() > 1e-9)
     x << ind << "  <geom type=\"capsule\" size=\"" << Num(radius) << "\" fromto=\"0 0 0 " << Vec(fixed.translation())
       << "\" rgba=\"0.75 0.75 0.78 1\"/>\n";
@@ -93,6 +94,46 @@ void Camera(const CameraConfig& c, std::ostringstream& x) {
     << "\" fovy=\"" << Num(c.fovy_deg) << "\"/>\n";
 }
 
+void Motors(const WamConfig& wam, std::ostringstream& x) {
+  for (int i = 0; i < WamConfig::kDof; ++i)
+    x << "    <motor name=\"m" << i + 1 << "\" joint=\"j" << i + 1 << "\" gear=\"1\" ctrllimited=\"true\" ctrlrange=\""
+      << Num(-wam.torque_limit[i]) << " " << Num(wam.torque_limit[i]) << "\"/>\n";
+}
+
+// The WAM from its base to the racket (bodies, inertials, joints); visual geoms optional.
+void WamChain(const RacketGeometry& racket, const WamConfig& wam, bool geoms, std::ostringstream& x) {
+  x << "    <body name=\"wam_base\" " << PosQuat(wam.base()) << ">\n";
+  if (geoms)
+    x << "      <geom name=\"wam_base_housing\" type=\"capsule\" size=\"0.09\" fromto=\"0 0 -0.1 0 0 -0.346\" "
+       "rgba=\"0.3 0.3 0.32 1\"/>\n";
+  std::string ind = "      ";
+  for (int i = 1; i <= WamConfig::kDof; ++i) {
+    WamLink(wam, i, geoms, x, ind);
+    ind += "  ";
+  }
+  const Isometry3d tool = wam.tool();
+  const Vector3d handle_end = tool.translation() - racket.radius * tool.translation().normalized();
+  x << ind << "<body name=\"wam_flange\" " << PosQuat(kinematics::DhFixedPart(kinematics::kWamDhTable[6])) << ">\n";
+  if (geoms && tool.translation().norm() > racket.radius)
+    x << ind << "  <geom name=\"racket_handle\" type=\"capsule\" size=\"0.013\" fromto=\"0 0 0 " << Vec(handle_end)
+      << "\" rgba=\"0.55 0.35 0.2 1\"/>\n";
+  // The racket's mass sits at the blade centre, as a thin disc (normal = local z).
+  const double m = racket.mass, r2 = racket.radius * racket.radius;
+  x << ind << "  <body name=\"racket\" " << PosQuat(tool) << ">\n"
+    << ind << "    <inertial pos=\"0 0 0\" mass=\"" << Num(m) << "\" diaginertia=\"" << Num(0.25 * m * r2) << " "
+    << Num(0.25 * m * r2) << " " << Num(0.5 * m * r2) << "\"/>\n";
+  if (geoms)
+    Racket(racket, "racket", "0.8 0.1 0.1 1", x, ind + "    ");
+  else
+    x << ind << "    <site name=\"racket_centre\" size=\"0.005\"/>\n";
+  x << ind << "  </body>\n" << ind << "</body>\n";
+  for (int i = WamConfig::kDof; i >= 1; --i) {
+    ind.resize(ind.size() - 2);
+    x << ind << "</body>\n";
+  }
+  x << "    </body>\n";
+}
+
 }  // namespace
 
 std::string BuildSceneMjcf(const TableConfig& table, const RacketGeometry& racket, const WamConfig& wam,
@@ -112,32 +153,7 @@ std::string BuildSceneMjcf(const TableConfig& table, const RacketGeometry& racke
     << "    <geom name=\"floor\" type=\"plane\" size=\"6 4 0.1\" rgba=\"0.45 0.4 0.35 1\"/>\n";
   Table(table, x);
 
-  x << "    <body name=\"wam_base\" " << PosQuat(wam.base()) << ">\n"
-    << "      <geom name=\"wam_base_housing\" type=\"capsule\" size=\"0.09\" fromto=\"0 0 -0.1 0 0 -0.346\" "
-       "rgba=\"0.3 0.3 0.32 1\"/>\n";
-  std::string ind = "      ";
-  for (int i = 1; i <= WamConfig::kDof; ++i) {
-    WamLink(wam, i, x, ind);
-    ind += "  ";
-  }
-  const Isometry3d tool = wam.tool();
-  const Vector3d handle_end = tool.translation() - racket.radius * tool.translation().normalized();
-  x << ind << "<body name=\"wam_flange\" " << PosQuat(kinematics::DhFixedPart(kinematics::kWamDhTable[6])) << ">\n";
-  if (tool.translation().norm() > racket.radius)
-    x << ind << "  <geom name=\"racket_handle\" type=\"capsule\" size=\"0.013\" fromto=\"0 0 0 " << Vec(handle_end)
-      << "\" rgba=\"0.55 0.35 0.2 1\"/>\n";
-  // The racket's mass sits at the blade centre, as a thin disc (normal = local z).
-  const double m = racket.mass, r2 = racket.radius * racket.radius;
-  x << ind << "  <body name=\"racket\" " << PosQuat(tool) << ">\n"
-    << ind << "    <inertial pos=\"0 0 0\" mass=\"" << Num(m) << "\" diaginertia=\"" << Num(0.25 * m * r2) << " "
-    << Num(0.25 * m * r2) << " " << Num(0.5 * m * r2) << "\"/>\n";
-  Racket(racket, "racket", "0.8 0.1 0.1 1", x, ind + "    ");
-  x << ind << "  </body>\n" << ind << "</body>\n";
-  for (int i = WamConfig::kDof; i >= 1; --i) {
-    ind.resize(ind.size() - 2);
-    x << ind << "</body>\n";
-  }
-  x << "    </body>\n";
+  WamChain(racket, wam, /*geoms=*/true, x);
 
   x << "    <body name=\"ball\" mocap=\"true\" pos=\"0 0 1.2\">\n"
     << "      <geom name=\"ball\" type=\"sphere\" size=\"" << Num(kBallRadius) << "\" rgba=\"1 0.55 0.1 1\"/>\n"
@@ -153,9 +169,24 @@ std::string BuildSceneMjcf(const TableConfig& table, const RacketGeometry& racke
   for (const auto& c : cameras.ball_cameras) Camera(c, x);
   for (const auto& c : cameras.opponent_cameras) Camera(c, x);
   x << "  </worldbody>\n  <actuator>\n";
-  for (int i = 0; i < WamConfig::kDof; ++i)
-    x << "    <motor name=\"m" << i + 1 << "\" joint=\"j" << i + 1 << "\" gear=\"1\" ctrllimited=\"true\" ctrlrange=\""
-      << Num(-wam.torque_limit[i]) << " " << Num(wam.torque_limit[i]) << "\"/>\n";
+  Motors(wam, x);
+  x << "  </actuator>\n</mujoco>\n";
+  return x.str();
+}
+
+std::string BuildArmDynamicsMjcf(const RacketGeometry& racket, const WamConfig& wam, double timestep) {
+  wam.Check();
+  if (!(timestep > 0.0)) throw std::invalid_argument("BuildArmDynamicsMjcf: timestep must be > 0");
+  std::ostringstream x;
+  x << "<mujoco model=\"ttbot_wam_dynamics\">\n"
+    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+    << "  <option timestep=\"" << Num(timestep) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\">\n"
+    << "    <flag contact=\"disable\"/>\n"
+    << "  </option>\n"
+    << "  <worldbody>\n";
+  WamChain(racket, wam, /*geoms=*/false, x);
+  x << "  </worldbody>\n  <actuator>\n";
+  Motors(wam, x);
   x << "  </actuator>\n</mujoco>\n";
   return x.str();
 }

@@ -38,6 +38,11 @@ constexpr double kBallRadius = 0.020;  ///< PHYSICS.md (40 mm ball) [m]
 std::string BuildSceneMjcf(const TableConfig& table, const RacketGeometry& racket, const WamConfig& wam,
                            const CameraRig& cameras, double timestep = 0.001);
 
+/// The arm alone, for the controller's own dynamics model: the same bodies, inertials, joints
+/// (damping, friction, armature) and motors as in the scene, without geoms, table, cameras,
+/// ball or opponent, so that its kinematics pass costs only the arm's bodies.
+std::string BuildArmDynamicsMjcf(const RacketGeometry& racket, const WamConfig& wam, double timestep = 0.001);
+
 /// All defaults.
 std::string BuildDefaultSceneMjcf(double timestep = 0.001);
 

@@ -59,11 +59,14 @@ struct WamConfig {
   Joints velocity_limit = {10, 10, 10, 10, 10, 10, 10};              ///< planners' limit [rad/s]
   Joints acceleration_limit = {200, 200, 200, 200, 200, 200, 200};  ///< planners' limit [rad/s²]
 
-  /// Viscous and Coulomb joint friction: the small values of a public WAM simulation header
-  /// (0.1 N m s/rad, 0.25 N m on the shoulder and elbow; half of that on the wrist). They are
-  /// there so that the controller copes with unmodelled-looking losses, not to match hardware.
-  Joints damping = {0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05};            ///< [N m s/rad]
-  Joints frictionloss = {0.25, 0.25, 0.25, 0.25, 0.125, 0.125, 0.125};  ///< [N m]
+  /// Viscous and Coulomb joint friction. The viscous values are those of a public WAM
+  /// simulation header (0.1 N m s/rad on the shoulder and elbow, half on the wrist). The same
+  /// header gives Coulomb friction 0.25 N m (shoulder/elbow) and 0.125 N m (wrist); it is off by
+  /// default because in MuJoCo 2.2.2 every frictionloss adds a constraint solve to each physics
+  /// step and control tick, which costs ~40 % of the fast clock's speed (x110 instead of x188 real
+  /// time); set `frictionloss` to those values to simulate it (the controller handles both).
+  Joints damping = {0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05};  ///< [N m s/rad]
+  Joints frictionloss = {0, 0, 0, 0, 0, 0, 0};              ///< [N m]
   /// Reflected rotor inertia per joint [kg m²] (see the header comment).
   Joints armature = {0.20518962, 0.18885672, 0.18885672, 0.03462804, 0.00322537, 0.00322537, 0.00031753};
 

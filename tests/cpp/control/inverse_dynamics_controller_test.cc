@@ -105,8 +105,13 @@ TEST(InverseDynamicsController, StepCommandSaturatesButNeverExceedsLimits) {
 
 // ID with no PD, applied for one Euler step, must give back q̈_des. A plain mj_inverse of q̈_des
 // (no handling of the implicit damping) must not: that is what makes the test able to fail.
-TEST(InverseDynamicsController, FeedForwardReproducesDesiredAcceleration) {
+// With Coulomb friction the controller goes through mj_inverse (constraint rows exist); without,
+// through its M a + bias − passive shortcut: both paths are checked.
+class FeedForward : public ::testing::TestWithParam<bool> {};
+TEST_P(FeedForward, ReproducesDesiredAcceleration) {
   Rig rig;
+  if (GetParam())
+    for (int i = 0; i < 7; ++i) rig.model.mutable_model()->dof_frictionloss[i] = 0.0;
   ControllerConfig no_pd;
   no_pd.kp.fill(0.0);
   no_pd.kd.fill(0.0);
@@ -142,12 +147,14 @@ TEST(InverseDynamicsController, FeedForwardReproducesDesiredAcceleration) {
       (variant ? worst_without_damping_term : worst) = std::max(variant ? worst_without_damping_term : worst, err);
     }
   }
-  std::printf("feed-forward over %d states: max |qdd - qdd_des| = %.3g rad/s^2 (plain mj_inverse: %.3g)\n", tested, worst,
-              worst_without_damping_term);
+  std::printf("feed-forward (%s) over %d states: max |qdd - qdd_des| = %.3g rad/s^2 (plain mj_inverse: %.3g)\n",
+              GetParam() ? "no Coulomb friction" : "with Coulomb friction", tested, worst, worst_without_damping_term);
   ASSERT_GT(tested, 100);
   EXPECT_LE(worst, 1e-6);
   EXPECT_GT(worst_without_damping_term, 1e-3);
 }
+INSTANTIATE_TEST_SUITE_P(InverseDynamicsController, FeedForward, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "Frictionless" : "WithCoulombFriction"; });
 
 TEST(InverseDynamicsController, LinkMassesAreBarrettSpec) {
   const double spec[7] = {10.768, 3.8749, 1.8023, 2.4007, 0.12376, 0.41797, 0.068648};  // PHYSICS.md

@@ -1,0 +1,48 @@
+#pragma once
+// Everything that defines the simulated world.
+
+#include <array>
+
+#include "common/serialize.h"
+#include "world/ball_model.h"
+#include "world/camera_rig.h"
+#include "world/launcher.h"
+#include "world/racket_geometry.h"
+#include "world/table.h"
+#include "world/wam_config.h"
+
+namespace ttbot::world {
+
+/// Where the opponent's racket waits while no opponent model moves it (opponent issue).
+struct OpponentRacketConfig {
+  std::array<double, 3> idle_position = {1.75, 0.25, 1.0};  ///< [m]
+  std::array<double, 3> idle_normal = {-1.0, 0.0, 0.0};     ///< faces the robot
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("idle_position", &idle_position, "racket centre while idle [m]", Limits::Range(-5, 5));
+    a->Visit("idle_normal", &idle_normal, "racket normal while idle (normalised on load)", Limits::Range(-1, 1));
+  }
+};
+
+struct WorldConfig {
+  TableConfig table;
+  RacketGeometry racket;
+  BallModelConfig ball;
+  LauncherConfig launcher;
+  WamConfig wam;
+  CameraRig cameras;
+  OpponentRacketConfig opponent_racket;
+
+  template <class A> void Serialize(A* a) {
+    a->Visit("table", &table, "ITTF table and net");
+    a->Visit("racket", &racket, "racket blade shape (both rackets)");
+    a->Visit("ball", &ball, "ball coefficients: nominal values and per-serve spread");
+    a->Visit("launcher", &launcher, "ball launcher distributions");
+    a->Visit("wam", &wam, "the Barrett WAM: mount, limits, inertias, racket mount, awaiting pose");
+    a->Visit("cameras", &cameras, "camera placement");
+    a->Visit("opponent_racket", &opponent_racket, "the opponent's racket");
+  }
+};
+
+}  // namespace ttbot::world
