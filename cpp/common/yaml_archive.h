@@ -116,37 +116,68 @@ class YamlReader {
   std::set<std::string> seen_;
 };
 
-/// Writes a struct as YAML, each field preceded by its description as a comment.
+/// Writes a struct as block YAML, each field preceded by its description as a comment; the
+/// output loads back to the same values (numbers print with round-trip precision).
 class YamlWriter {
  public:
-  explicit YamlWriter(YAML::Emitter* out) : out_(out) {}
+  YamlWriter(std::ostringstream* out, int indent, bool comments) : out_(out), indent_(indent), comments_(comments) {}
 
   template <typename T>
   void Visit(const char* name, T* value, const char* doc, Limits = {}) {
-    if (doc && *doc) *out_ << YAML::Comment(doc);
-    *out_ << YAML::Key << name << YAML::Value;
-    Write(*value);
+    const std::string pad(indent_, ' ');
+    if (comments_ && doc && *doc) *out_ << pad << "# " << doc << "\n";
+    *out_ << pad << name << ":";
+    WriteValue(*value, indent_ + 2, comments_);
   }
 
+  /// Writes `v` after a key (or a "-"): scalars and flat lists on the same line, mappings and
+  /// lists of mappings on the following lines at `indent`.
   template <typename T>
-  void Write(T& v) {
+  void WriteValue(T& v, int indent, bool comments) {
     if constexpr (IsSerializable<T>::value) {
-      *out_ << YAML::BeginMap;
-      v.Serialize(this);
-      *out_ << YAML::EndMap;
+      *out_ << "\n";
+      YamlWriter sub(out_, indent, comments);
+      v.Serialize(&sub);
     } else if constexpr (IsStdArray<T>::value || IsStdVector<T>::value) {
-      *out_ << YAML::Flow << YAML::BeginSeq;
-      for (auto& e : v) Write(e);
-      *out_ << YAML::EndSeq;
-    } else if constexpr (std::is_floating_point_v<T>) {
-      *out_ << internal::FormatNumber(v);
+      using E = typename T::value_type;
+      if constexpr (IsSerializable<E>::value) {
+        if (v.empty()) { *out_ << " []\n"; return; }
+        *out_ << "\n";
+        bool first = true;
+        for (auto& e : v) {
+          *out_ << std::string(indent, ' ') << "-";
+          WriteValue(e, indent + 2, comments && first);  // describe the fields once
+          first = false;
+        }
+      } else {
+        *out_ << " [";
+        for (std::size_t i = 0; i < v.size(); ++i) *out_ << (i ? ", " : "") << Scalar(v[i]);
+        *out_ << "]\n";
+      }
     } else {
-      *out_ << v;
+      *out_ << " " << Scalar(v) << "\n";
     }
   }
 
  private:
-  YAML::Emitter* out_;
+  template <typename T>
+  static std::string Scalar(const T& v) {
+    if constexpr (std::is_same_v<T, bool>) {
+      return v ? "true" : "false";
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return internal::FormatNumber(v);
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      return std::to_string(v);
+    } else {
+      std::string q = "\"";
+      for (char c : v) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      return q + "\"";
+    }
+  }
+
+  std::ostringstream* out_;
+  int indent_;
+  bool comments_;
 };
 
 /// Merges the YAML file over `*config`'s current values. Throws ConfigError.
@@ -175,13 +206,14 @@ void LoadYamlString(const std::string& text, const std::string& source, T* confi
   YamlReader::ReadStruct(root, source, "", config);
 }
 
+/// The struct as commented YAML (comments = false: values only).
 template <typename T>
-std::string ToYaml(const T& config) {
-  YAML::Emitter out;
-  YamlWriter w(&out);
-  T copy = config;
-  w.Write(copy);
-  return out.c_str();
+std::string ToYaml(const T& config, bool comments = true) {
+  std::ostringstream out;
+  YamlWriter w(&out, 0, comments);
+  T copy = config;  // Serialize takes non-const pointers
+  copy.Serialize(&w);
+  return out.str();
 }
 
 }  // namespace ttbot::common
