@@ -20,7 +20,7 @@ int64_t MonotonicNowNs() {
   return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-ExecutiveClock::ExecutiveClock(ClockMode mode) : mode_(mode) {}
+ExecutiveClock::ExecutiveClock(ClockMode mode, int64_t spin_ns) : mode_(mode), spin_ns_(spin_ns) {}
 
 void ExecutiveClock::Start() {
   origin_ns_ = MonotonicNowNs();
@@ -37,8 +37,13 @@ void ExecutiveClock::SleepUntilNs(int64_t t_ns) {
     return;
   }
   const int64_t abs_ns = origin_ns_ + t_ns;
-  timespec ts{static_cast<time_t>(abs_ns / 1000000000LL), static_cast<long>(abs_ns % 1000000000LL)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  const int64_t wake_ns = abs_ns - spin_ns_;
+  if (MonotonicNowNs() < wake_ns) {
+    timespec ts{static_cast<time_t>(wake_ns / 1000000000LL), static_cast<long>(wake_ns % 1000000000LL)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  }
+  while (MonotonicNowNs() < abs_ns) {
   }
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 // The executive's two clocks.
-//  - realtime: CLOCK_MONOTONIC; waiting is clock_nanosleep(TIMER_ABSTIME) on an absolute deadline.
+//  - realtime: CLOCK_MONOTONIC; waiting is clock_nanosleep(TIMER_ABSTIME) to `spin_ns` before the
+//    absolute deadline, then a busy wait to the deadline itself. The spin hides the wake-up
+//    latency of the kernel and, on virtual machines, of the hypervisor (often 0.1-0.5 ms), at
+//    the cost of one core busy for spin_ns of every period.
 //  - fast: a simulated clock in lock step with the tasks; waiting jumps the clock to the deadline,
 //    so a run is as fast as the CPU allows and deterministic for a given seed.
 
@@ -19,7 +22,7 @@ int64_t MonotonicNowNs();
 
 class ExecutiveClock {
  public:
-  explicit ExecutiveClock(ClockMode mode);
+  explicit ExecutiveClock(ClockMode mode, int64_t spin_ns = 0);
   ClockMode mode() const { return mode_; }
   /// Nanoseconds since Start().
   int64_t NowNs() const;
@@ -29,6 +32,7 @@ class ExecutiveClock {
 
  private:
   ClockMode mode_;
+  int64_t spin_ns_;
   int64_t origin_ns_ = 0;  // monotonic time of Start() (realtime)
   int64_t sim_ns_ = 0;     // simulated time (fast)
 };

@@ -7,7 +7,7 @@
 
 namespace ttbot::rt {
 
-Executive::Executive(ClockMode mode) : clock_(mode) {}
+Executive::Executive(ClockMode mode, int64_t spin_ns) : clock_(mode, spin_ns) {}
 
 int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))

@@ -39,7 +39,8 @@ class Executive {
  public:
   using TaskFn = std::function<void(const Tick&)>;
 
-  explicit Executive(ClockMode mode);
+  /// spin_ns: busy-wait margin before each release on the realtime clock (see clock.h).
+  explicit Executive(ClockMode mode, int64_t spin_ns = 0);
 
   /// Adds a task; returns its index. Call before Run().
   int AddTask(const std::string& name, double rate_hz, TaskFn fn);

@@ -43,7 +43,7 @@ void ApplySchedulingPolicy(const ExecutiveConfig& c) {
 System::System(const SystemConfig& config, const RunOptions& options)
     : config_(config),
       options_(options),
-      executive_(ParseClockMode(config.executive.clock)),
+      executive_(ParseClockMode(config.executive.clock), static_cast<int64_t>(config.executive.spin_us * 1e3)),
       sensing_rng_(static_cast<uint64_t>(config.executive.seed) ^ 0x5e45ull) {
   const double dt = 1.0 / config_.executive.physics_hz;
   world_ = std::make_unique<world::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));

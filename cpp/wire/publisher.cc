@@ -33,7 +33,9 @@ void Publisher::Loop() {
     const uint64_t tail = tail_.load(std::memory_order_relaxed);
     if (tail == head_.load(std::memory_order_acquire)) {
       if (stop_.load()) return;  // stop only once drained
-      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      // Polling, not a condition variable: the producer must never make a system call. 0.5 ms
+      // keeps the wire's latency low without waking a core 10000 times a second.
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
       continue;
     }
     Slot& s = slots_[tail % slots_.size()];
