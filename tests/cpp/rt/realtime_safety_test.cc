@@ -14,6 +14,7 @@
 #include <ttbot_msgs/robot_state_t.hpp>
 
 #include "rt/executive.h"
+#include "rt/system.h"
 #include "rt/tick_scope.h"
 #include "wire/publisher.h"
 
@@ -75,6 +76,30 @@ TEST(RealtimeSafety, PublishingFromATickNeitherAllocatesNorBlocks) {
   EXPECT_EQ(blocking, 0);
   EXPECT_EQ(pub.published(), 550u);
   EXPECT_EQ(pub.dropped(), 0u);
+}
+
+// The whole ttbot-rt loop (world physics with serves, bounces and rackets, the controller, every
+// publication) on the fast clock: not one allocation or blocking call inside any tick.
+TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
+  SystemConfig config;
+  config.executive.clock = "fast";
+  config.executive.duration_s = 4.0;  // serves at 1 s and 3 s, bounces, landing on the floor
+  config.lcm.url = "memq://";
+  System system(config);
+  long allocations = -1, blocking = -1;
+  {
+    Armed armed;
+    system.Run(nullptr);
+    allocations = armed.allocations();
+    blocking = armed.blocking_calls();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(blocking, 0);
+  // The run did the work it is meant to show: serves, contacts, every task ticking.
+  EXPECT_EQ(system.world().flight_id(), 2);
+  EXPECT_GT(system.world().contacts(world::Contact::kTable), 0);
+  EXPECT_EQ(system.executive().task_stats(0).ticks(), 2000);  // control, 500 Hz for 4 s
+  EXPECT_EQ(system.publisher().dropped(), 0u);
 }
 
 }  // namespace
