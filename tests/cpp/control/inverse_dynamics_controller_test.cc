@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
@@ -163,22 +162,18 @@ TEST(InverseDynamicsController, LinkMassesAreBarrettSpec) {
     EXPECT_DOUBLE_EQ(rig.model.model()->body_mass[rig.model.BodyId("wam_link" + std::to_string(i + 1))], spec[i]);
 }
 
-TEST(InverseDynamicsController, ComputeIsFastAndAllocationFree) {
+// Compute()'s cost is measured by `ttbot-bench`; here only that it never allocates.
+TEST(InverseDynamicsController, ComputeIsAllocationFree) {
   Rig rig;
   InverseDynamicsController c(rig.model, ControllerConfig{});
   const JointVector q = rig.wam.awaiting(), qd = JointVector::Constant(0.5), a = JointVector::Constant(1.0);
   c.Compute(q, qd, q, qd, a);
-  constexpr int kCalls = 20000;
+  constexpr int kCalls = 2000;
   const long before = g_allocations.load();
-  const auto t0 = std::chrono::steady_clock::now();
   double sink = 0.0;
   for (int k = 0; k < kCalls; ++k) sink += c.Compute(q, qd, q, qd, a).torque[0];
-  const auto t1 = std::chrono::steady_clock::now();
   const long allocations = g_allocations.load() - before;
-  const double us = std::chrono::duration<double, std::micro>(t1 - t0).count() / kCalls;
-  std::printf("Compute(): %.2f us per call, %ld heap allocations in %d calls (sink %g)\n", us, allocations, kCalls, sink);
-  EXPECT_EQ(allocations, 0);
-  EXPECT_LT(us, 50.0);
+  EXPECT_EQ(allocations, 0) << "sink " << sink;
 }
 
 TEST(InverseDynamicsController, RejectsAModelThatIsNotTheWam) {

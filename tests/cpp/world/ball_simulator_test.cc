@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 
 #include "world/ball_contact.h"
@@ -103,26 +102,7 @@ TEST(BallSimulatorTest, FastBallDoesNotTunnelThroughNet) {
   EXPECT_LT(sim.state().pos.x(), 0.0);
 }
 
-TEST(BallSimulatorTest, FreeFlightStepIsFast) {
-  BallSimulator sim(TableConfig{}, RacketGeometry{});
-  sim.SetCoefficients(BallCoefficients{});
-  BallState s;
-  s.pos = {1.0, 0.0, 2000.0};  // far from everything for the whole run
-  s.vel = {-5.0, 0.3, 1.0};
-  s.spin = {0.0, -100.0, 0.0};
-  sim.Reset(s);
-  RacketMotion r;
-  r.center0 = r.center1 = {-1.6, 0.0, 1.0};
-  const int n = 200000;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < n; ++k) sim.Step(1e-3, &r, 1, nullptr, 0);
-  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n;
-  RecordProperty("ns_per_step", std::to_string(ns));
-  std::printf("free-flight Step with one racket: %.0f ns\n", ns);
-#ifdef NDEBUG  // the budget is for optimised builds
-  EXPECT_LT(ns, 1000.0);
-#endif
-}
+// Step's cost is measured by `ttbot-bench` (benchmarks print figures; tests do not time).
 
 }  // namespace
 }  // namespace ttbot::world
