@@ -98,22 +98,24 @@ def _wait(proc: subprocess.Popen) -> int:
 
 
 def _report(opts: RunOptions, out=sys.stdout) -> None:
-    if opts.summary.is_file():
-        try:
-            print(format_summary(json.loads(opts.summary.read_text())), file=out)
-        except (ValueError, AttributeError) as e:
-            print(f"{opts.summary}: unreadable summary: {e}", file=out)
-    else:
+    """ttbot-rt has printed its task table; add what the log holds and the session's figures."""
+    if not opts.summary.is_file():
         print(f"(ttbot-rt wrote no summary at {opts.summary})", file=out)
-    if opts.log.is_file():
-        print(logs.format_info(logs.log_info(opts.log, strict=False)), file=out)
-    else:
+    if not opts.log.is_file():
         print(f"(ttbot-rt wrote no log at {opts.log})", file=out)
+        return
+    info = logs.log_info(opts.log, strict=False)
+    print(logs.format_info(info), file=out)
+    if not info["error"]:
+        from ttbot import _core, report
+
+        config = _core.load_config(str(opts.config))
+        print(report.format_figures(report.session_figures(opts.log, config)), file=out)
 
 
 def run(opts: RunOptions) -> int:
     """Runs ttbot-rt to the end (its stderr, the live status lines, goes to the terminal),
-    then prints the summary and the log's contents. Returns ttbot-rt's exit code."""
+    then prints the log's contents and the session's figures (ttbot.report). Returns ttbot-rt's exit code."""
     opts = resolve(opts)
     cmd = command(opts)
     opts.log.parent.mkdir(parents=True, exist_ok=True)
