@@ -31,6 +31,15 @@ else()
   install(TARGETS ttbot-rt RUNTIME DESTINATION bin)
 endif()
 
+# Latency and throughput of every stage of the realtime core (`ttbot bench` runs it).
+add_executable(ttbot-bench app/ttbot_bench_main.cc)
+target_link_libraries(ttbot-bench PRIVATE ttbot_core)
+if(DEFINED SKBUILD_SCRIPTS_DIR)
+  install(TARGETS ttbot-bench RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+else()
+  install(TARGETS ttbot-bench RUNTIME DESTINATION bin)
+endif()
+
 if(TTBOT_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)

@@ -5,6 +5,7 @@
     ttbot log info   ttbot.logs     what an LCM log holds, per channel
     ttbot config     ttbot.paths    where the default config is, and what a config says
     ttbot netns run  ttbot.netns    run a command in a fresh private network namespace
+    ttbot bench      ttbot.bench    benchmarks of the realtime core and the loop's timing goals
 """
 
 from __future__ import annotations
@@ -73,6 +74,14 @@ def _cmd_netns_run(args) -> int:
     return netns.run_in_private_namespace(cmd, prefix=args.prefix)
 
 
+def _cmd_bench(args) -> int:
+    from ttbot import bench
+
+    return bench.run_cli(bench.BenchOptions(
+        fast_seconds=args.fast_seconds, realtime_seconds=args.realtime_seconds,
+        timer_seconds=args.timer_seconds, json=args.json, skip_realtime=args.skip_realtime))
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -121,6 +130,19 @@ def _parser() -> argparse.ArgumentParser:
     nr.add_argument("--prefix", default="ttbot", help="namespace name prefix")
     nr.add_argument("cmd", nargs=argparse.REMAINDER, metavar="-- CMD")
     nr.set_defaults(func=_cmd_netns_run)
+
+    b = sub.add_parser("bench", help="benchmarks: every stage, then the loop on both clocks vs its goals")
+    b.add_argument("--fast-seconds", type=float, default=60.0, metavar="SECONDS",
+                   help="simulated seconds of the fast-clock run (default 60)")
+    b.add_argument("--realtime-seconds", type=float, default=30.0, metavar="SECONDS",
+                   help="length of the realtime run (default 30)")
+    b.add_argument("--timer-seconds", type=float, default=10.0, metavar="SECONDS",
+                   help="per variant of the machine's timer baseline (default 10)")
+    b.add_argument("--json", type=Path, metavar="PATH",
+                   help="combined results (default out/bench-<time>.json)")
+    b.add_argument("--skip-realtime", action="store_true",
+                   help="skip the timer baseline and the realtime run")
+    b.set_defaults(func=_cmd_bench)
     return p
 
 

@@ -1,4 +1,5 @@
-"""Where ttbot's installed files are: the ttbot-rt binary, the default config, the Java jars.
+"""Where ttbot's installed files are: the ttbot-rt and ttbot-bench binaries, the default config,
+the Java jars.
 
 Two layouts are supported, and every function looks in this order:
 
@@ -24,8 +25,9 @@ from typing import Iterable, List, Optional
 
 import ttbot
 
-#: Environment variable that overrides the lookup of the ttbot-rt binary.
+#: Environment variables that override the lookup of the ttbot-rt and ttbot-bench binaries.
 TTBOT_RT_ENV = "TTBOT_RT"
+TTBOT_BENCH_ENV = "TTBOT_BENCH"
 
 _REPO_ROOT = Path(__file__).resolve().parents[2]  # python/ttbot/paths.py -> repository
 
@@ -76,39 +78,57 @@ def _not_found(what: str, looked: Iterable[Path], hint: str = "") -> FileNotFoun
     return FileNotFoundError(f"{what} not found; looked in:\n  {places}" + (f"\n{hint}" if hint else ""))
 
 
-# --- ttbot-rt ----------------------------------------------------------------------------
+# --- the binaries: ttbot-rt, ttbot-bench -----------------------------------------------------
 
-def _ttbot_rt_candidates() -> List[Path]:
-    cands = [Path(sys.executable).parent / "ttbot-rt"]  # the venv's bin/
-    which = shutil.which("ttbot-rt")
+def _binary_candidates(name: str) -> List[Path]:
+    cands = [Path(sys.executable).parent / name]  # the venv's bin/
+    which = shutil.which(name)
     if which:
         cands.append(Path(which))
-    cands += [b / "cpp" / "ttbot-rt" for b in _build_dirs()]
+    cands += [b / "cpp" / name for b in _build_dirs()]
     # Inside a development tree the binary that matches the imported extension wins over an
     # older installed one, so a rebuilt tree is what runs.
     core = _core_build_dir()
     if core is not None:
-        cands.insert(0, core / "cpp" / "ttbot-rt")
+        cands.insert(0, core / "cpp" / name)
     return cands
+
+
+def _find_binary(name: str, env_var: str) -> Optional[Path]:
+    env = os.environ.get(env_var)
+    if env:
+        if not _executable(Path(env)):
+            raise FileNotFoundError(f"${env_var}={env} is not an executable file")
+        return Path(env)
+    return _first(_binary_candidates(name), _executable)
+
+
+def _binary(name: str, env_var: str) -> Path:
+    found = _find_binary(name, env_var)
+    if found is None:
+        raise _not_found(name, _binary_candidates(name),
+                         f"build it (cmake --build build-dev) or set ${env_var}")
+    return found
 
 
 def find_ttbot_rt() -> Optional[Path]:
     """The ttbot-rt binary, or None. ``$TTBOT_RT`` overrides (and must then exist)."""
-    env = os.environ.get(TTBOT_RT_ENV)
-    if env:
-        if not _executable(Path(env)):
-            raise FileNotFoundError(f"${TTBOT_RT_ENV}={env} is not an executable file")
-        return Path(env)
-    return _first(_ttbot_rt_candidates(), _executable)
+    return _find_binary("ttbot-rt", TTBOT_RT_ENV)
 
 
 def ttbot_rt() -> Path:
     """The ttbot-rt binary; raises FileNotFoundError naming where it looked."""
-    found = find_ttbot_rt()
-    if found is None:
-        raise _not_found("ttbot-rt", _ttbot_rt_candidates(),
-                         f"build it (cmake --build build-dev) or set ${TTBOT_RT_ENV}")
-    return found
+    return _binary("ttbot-rt", TTBOT_RT_ENV)
+
+
+def find_ttbot_bench() -> Optional[Path]:
+    """The ttbot-bench binary, or None. ``$TTBOT_BENCH`` overrides (and must then exist)."""
+    return _find_binary("ttbot-bench", TTBOT_BENCH_ENV)
+
+
+def ttbot_bench() -> Path:
+    """The ttbot-bench binary (benchmarks of the realtime core); raises FileNotFoundError."""
+    return _binary("ttbot-bench", TTBOT_BENCH_ENV)
 
 
 # --- the default config -------------------------------------------------------------------

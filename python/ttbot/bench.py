@@ -1,0 +1,180 @@
+"""``ttbot bench``: the benchmarks of the realtime core, then the whole loop against its goals.
+
+Steps, in this order (all in-process LCM, ``memq://``):
+
+1. ``ttbot-bench`` without its timer baseline: latency and throughput of every stage;
+2. ``ttbot-rt --clock fast --duration FAST``: the realtime factor (goal: at least 150x);
+3. ``ttbot-bench --only timer_sleep,timer_sleep_spin``: the machine's own wake-up lateness for a
+   500 Hz loop, without and with the executive's busy-wait margin, right before step 4;
+4. ``ttbot-rt --clock realtime --duration REALTIME``: period error p99 / max and missed
+   deadlines per task (goal for the 500 Hz control task: p99 < 0.3 ms, no missed deadline),
+   printed next to step 3 so that the reader sees how much of the error is the machine's.
+
+The goals are printed with the figures; they do not set the exit code (non-zero only when a
+command fails): realtime figures are a property of the machine as much as of the code.
+Everything measured goes into one JSON file.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import List, Optional
+
+import yaml
+
+from ttbot import paths, run
+
+REALTIME_FACTOR_GOAL = 150.0  # fast clock: simulated seconds per wall second
+CONTROL_TASK = "control"  # the 500 Hz task the realtime goal is about
+CONTROL_P99_GOAL_MS = 0.3
+TIMER_BENCHES = ("timer_sleep", "timer_sleep_spin")
+
+
+@dataclass
+class BenchOptions:
+    fast_seconds: float = 60.0  # simulated seconds of the fast run
+    realtime_seconds: float = 30.0  # of the realtime run
+    timer_seconds: float = 10.0  # per timer-baseline variant
+    json: Optional[Path] = None  # None: out/bench-<time>.json
+    skip_realtime: bool = False
+    config: Optional[Path] = None  # None: the package's default config
+
+
+class BenchStepError(RuntimeError):
+    """A command of the benchmark failed."""
+
+
+def _call(cmd: List[str]) -> str:
+    """Runs cmd with stdout captured (returned) and stderr to the terminal."""
+    print("$ " + " ".join(cmd), file=sys.stderr, flush=True)
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        sys.stdout.write(p.stdout)
+        raise BenchStepError(f"{Path(cmd[0]).name} exited with code {p.returncode}")
+    return p.stdout
+
+
+def micro_names(bench: Path) -> List[str]:
+    """The benchmarks of ``ttbot-bench --list`` except the timer baseline."""
+    names = [line.split()[0] for line in _call([str(bench), "--list"]).splitlines() if line.strip()]
+    return [n for n in names if n not in TIMER_BENCHES]
+
+
+def run_ttbot_bench(bench: Path, args: List[str], json_path: Path) -> dict:
+    out = _call([str(bench), *args, "--json", str(json_path)])
+    print(out, end="", flush=True)
+    return json.loads(json_path.read_text())
+
+
+def run_ttbot_rt(config: Path, clock: str, duration: float, summary: Path) -> dict:
+    cmd = run.command(run.RunOptions(config=config, clock=clock, duration=duration,
+                                     lcm_url=run.MEMQ_URL, summary=summary, status_interval=None))
+    print(_call(cmd), end="", flush=True)
+    return json.loads(summary.read_text())
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
+def format_fast(summary: dict) -> str:
+    """Realtime factor against its goal, and where the wall time goes, task by task."""
+    factor = summary["realtime_factor"]
+    wall = summary["wall_time_s"]
+    lines = [f"fast clock: x{factor:.1f} realtime (goal >= x{REALTIME_FACTOR_GOAL:.0f}: "
+             f"{_verdict(factor >= REALTIME_FACTOR_GOAL)})",
+             f"  {'task':<15} {'exec mean [us]':>14} {'exec max [us]':>13} {'wall share':>10}"]
+    busy = 0.0
+    for name, t in summary["tasks"].items():
+        share = t["ticks"] * t["exec_time_mean_ms"] * 1e-3 / wall
+        busy += share
+        lines.append(f"  {name:<15} {t['exec_time_mean_ms'] * 1e3:>14.2f} "
+                     f"{t['exec_time_max_ms'] * 1e3:>13.1f} {100 * share:>9.1f}%")
+    lines.append(f"  {'(outside tasks)':<15} {'':>14} {'':>13} {100 * (1 - busy):>9.1f}%")
+    return "\n".join(lines)
+
+
+def realtime_verdict(summary: dict) -> dict:
+    task = summary["tasks"].get(CONTROL_TASK, {})
+    p99 = task.get("period_error_p99_ms", float("nan"))
+    missed = task.get("missed", -1)
+    return {"task": CONTROL_TASK, "rate_hz": task.get("rate_hz"), "p99_ms": p99, "missed": missed,
+            "goal": f"p99 < {CONTROL_P99_GOAL_MS} ms, missed = 0",
+            "met": bool(p99 < CONTROL_P99_GOAL_MS and missed == 0),
+            "missed_other_tasks": sum(t.get("missed", 0) for n, t in summary["tasks"].items()
+                                      if n != CONTROL_TASK)}
+
+
+def format_realtime(summary: dict, timer: Optional[dict]) -> str:
+    v = realtime_verdict(summary)
+    lines = ["realtime clock, period error per task:", run.format_summary(summary)]
+    if timer:
+        lines.append("the machine, right before (500 Hz wake-ups, ttbot-bench):")
+        lines.append(f"  {'':<24} {'p99 [ms]':>9} {'p999 [ms]':>9} {'max [ms]':>9} "
+                     f"{'> period':>8} {'n':>7}")
+        for b in timer["benchmarks"]:
+            label = f"{b['name']} (spin {b.get('spin_us', 0):.0f} us)"
+            lines.append(f"  {label:<24} {b['p99'] * 1e-3:>9.3f} {b['p999'] * 1e-3:>9.3f} "
+                         f"{b['max'] * 1e-3:>9.3f} {b['over_one_period']:>8} {b['n']:>7}")
+    lines.append(f"goal: {v['task']} ({v['rate_hz']} Hz) {v['goal']}: p99 {v['p99_ms']:.3f} ms, "
+                 f"missed {v['missed']} -> {_verdict(v['met'])}"
+                 + (f"; other tasks missed {v['missed_other_tasks']}" if v["missed_other_tasks"] else ""))
+    return "\n".join(lines)
+
+
+def _spin_us(config: Path) -> float:
+    """The busy-wait margin the realtime run will use, so the baseline measures the same wait."""
+    return float(yaml.safe_load(config.read_text())["executive"]["spin_us"])
+
+
+def run_bench(opts: BenchOptions) -> dict:
+    bench = paths.ttbot_bench()
+    paths.ttbot_rt()  # fail before the first step, not after it
+    config = Path(opts.config) if opts.config else paths.default_config()
+    result = {"config": str(config), "goals": {
+        "realtime_factor_min": REALTIME_FACTOR_GOAL,
+        "control_period_error_p99_ms_max": CONTROL_P99_GOAL_MS, "control_missed": 0}}
+    with tempfile.TemporaryDirectory(prefix="ttbot-bench-") as tmp:
+        tmp = Path(tmp)
+        print("== 1. stages of the realtime core (ttbot-bench)", flush=True)
+        result["stages"] = run_ttbot_bench(bench, ["--only", ",".join(micro_names(bench))],
+                                           tmp / "stages.json")
+
+        print(f"\n== 2. whole loop, fast clock, {opts.fast_seconds:g} s simulated", flush=True)
+        fast = run_ttbot_rt(config, "fast", opts.fast_seconds, tmp / "fast.json")
+        result["fast"] = {"summary": fast, "realtime_factor": fast["realtime_factor"],
+                          "met": fast["realtime_factor"] >= REALTIME_FACTOR_GOAL}
+        print(format_fast(fast), flush=True)
+
+        if not opts.skip_realtime:
+            print(f"\n== 3. timer baseline of this machine, {opts.timer_seconds:g} s per variant",
+                  flush=True)
+            timer = run_ttbot_bench(bench, ["--only", ",".join(TIMER_BENCHES), "--seconds",
+                                            str(opts.timer_seconds), "--spin-us",
+                                            str(_spin_us(config))], tmp / "timer.json")
+            result["timer_baseline"] = timer
+            print(f"\n== 4. whole loop, realtime clock, {opts.realtime_seconds:g} s", flush=True)
+            rt = run_ttbot_rt(config, "realtime", opts.realtime_seconds, tmp / "realtime.json")
+            result["realtime"] = {"summary": rt, **realtime_verdict(rt)}
+            print(format_realtime(rt, timer), flush=True)
+    return result
+
+
+def run_cli(opts: BenchOptions) -> int:
+    """``ttbot bench``: runs the steps, writes the JSON, returns the exit code."""
+    out = Path(opts.json) if opts.json else Path("out") / f"bench-{time.strftime('%Y%m%d-%H%M%S')}.json"
+    try:
+        result = run_bench(opts)
+    except BenchStepError as e:
+        print(f"ttbot bench: {e}", file=sys.stderr)
+        return 1
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"\nwrote {out}")
+    return 0
