@@ -4,6 +4,8 @@
 // the defaults (one field list: the Serialize visitors), and come back as dicts.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
+
+#include "bindings/py_archive.h"
 #include <pybind11/stl.h>
 
 #include <optional>
@@ -23,25 +25,6 @@ namespace {
 using kinematics::JointVector;
 using Matrix4 = Eigen::Matrix4d;
 
-// Serialize visitor writing a struct into a Python dict.
-struct DictWriter {
-  py::dict* out;
-  template <typename T> void Visit(const char* name, T* v, const char*, common::Limits = {}) { (*out)[name] = ToPy(*v); }
-  template <typename T> static py::object ToPy(T& v) {
-    if constexpr (common::IsSerializable<T>::value) {
-      py::dict d;
-      DictWriter w{&d};
-      v.Serialize(&w);
-      return std::move(d);
-    } else if constexpr (common::IsStdArray<T>::value || common::IsStdVector<T>::value) {
-      py::list l;
-      for (auto& e : v) l.append(ToPy(e));
-      return std::move(l);
-    } else {
-      return py::cast(v);
-    }
-  }
-};
 
 template <typename T> T FromYaml(const std::string& yaml, const char* what) {
   T value;
@@ -140,7 +123,7 @@ void InitWam(py::module_& m) {
       },
       py::arg("q"), py::arg("base") = py::none(), py::arg("tool") = py::none(),
       "Geometric Jacobian (6x7, rows v then omega, world frame) of the tool frame's origin.");
-  m.def("wam_config_defaults", [] { world::WamConfig c; return DictWriter::ToPy(c); }, "WamConfig defaults as a dict.");
+  m.def("wam_config_defaults", [] { return ToPyDict(world::WamConfig{}); }, "WamConfig defaults as a dict.");
   m.def(
       "wam_config_base_and_tool",
       [](const std::string& wam_yaml) {
@@ -148,8 +131,8 @@ void InitWam(py::module_& m) {
         return std::make_pair(Matrix4(c.base().matrix()), Matrix4(c.tool().matrix()));
       },
       py::arg("wam_yaml") = "", "(world_T_base, flange_T_racket) of a WamConfig (YAML over defaults).");
-  m.def("camera_rig_defaults", [] { world::CameraRig c; return DictWriter::ToPy(c); }, "CameraRig defaults as a dict.");
-  m.def("controller_config_defaults", [] { control::ControllerConfig c; return DictWriter::ToPy(c); },
+  m.def("camera_rig_defaults", [] { return ToPyDict(world::CameraRig{}); }, "CameraRig defaults as a dict.");
+  m.def("controller_config_defaults", [] { return ToPyDict(control::ControllerConfig{}); },
         "ControllerConfig defaults as a dict.");
   m.def(
       "build_scene_mjcf",

@@ -20,6 +20,18 @@ void CopyVec3(const Eigen::Vector3d& v, double out[3]) {
   for (int i = 0; i < 3; ++i) out[i] = v[i];
 }
 
+ttbot_msgs::racket_pose_t TruePose(const world::RacketState& r, int8_t owner, int64_t utime) {
+  ttbot_msgs::racket_pose_t m{};
+  m.utime = utime;
+  m.owner = owner;
+  m.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH;
+  CopyVec3(r.center, m.center);
+  CopyVec3(r.normal, m.normal);
+  CopyVec3(r.velocity, m.velocity);
+  m.confidence = 1.0;
+  return m;
+}
+
 void ApplySchedulingPolicy(const ExecutiveConfig& c) {
   if (c.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     std::fprintf(stderr, "ttbot-rt: mlockall not permitted; page faults may delay ticks\n");
@@ -130,20 +142,11 @@ void System::Control(const Tick&) {
   }
   robot_state_.phase = ttbot_msgs::robot_state_t::PHASE_AWAITING;
   robot_state_.fault_flags = out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0;
-  const world::RacketState r = world_->robot_racket();
+  const world::RacketState& r = world_->robot_racket();
   CopyVec3(r.center, robot_state_.racket_pos);
   CopyVec3(r.normal, robot_state_.racket_normal);
   publisher_->Publish(wire::kRobotState, robot_state_);
-
-  ttbot_msgs::racket_pose_t pose{};
-  pose.utime = robot_state_.utime;
-  pose.owner = ttbot_msgs::racket_pose_t::OWNER_ROBOT;
-  pose.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH;
-  CopyVec3(r.center, pose.center);
-  CopyVec3(r.normal, pose.normal);
-  CopyVec3(r.velocity, pose.velocity);
-  pose.confidence = 1.0;
-  publisher_->Publish(wire::kRobotRacket, pose);
+  publisher_->Publish(wire::kRobotRacket, TruePose(r, ttbot_msgs::racket_pose_t::OWNER_ROBOT, robot_state_.utime));
 }
 
 void System::BallCameras(const Tick&) {
@@ -162,15 +165,8 @@ void System::BallCameras(const Tick&) {
 }
 
 void System::RacketCameras(const Tick&) {
-  const world::RacketState r = world_->opponent_racket();
-  ttbot_msgs::racket_pose_t m{};
-  m.utime = utime();
-  m.owner = ttbot_msgs::racket_pose_t::OWNER_OPPONENT;
-  m.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH;
-  CopyVec3(r.center, m.center);
-  CopyVec3(r.normal, m.normal);
-  CopyVec3(r.velocity, m.velocity);
-  m.confidence = 1.0;
+  const world::RacketState& r = world_->opponent_racket();
+  ttbot_msgs::racket_pose_t m = TruePose(r, ttbot_msgs::racket_pose_t::OWNER_OPPONENT, utime());
   publisher_->Publish(wire::kOpponentRacketTruth, m);
 
   // Truth plus noise on the perception channel until the racket tracker exists.

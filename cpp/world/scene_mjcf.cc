@@ -94,6 +94,15 @@ void Camera(const CameraConfig& c, std::ostringstream& x) {
     << "\" fovy=\"" << Num(c.fovy_deg) << "\"/>\n";
 }
 
+// Compiler and options shared by the scene and the arm-only model (see the header for why).
+void Header(const char* model, double timestep, std::ostringstream& x) {
+  x << "<mujoco model=\"" << model << "\">\n"
+    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+    << "  <option timestep=\"" << Num(timestep) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\">\n"
+    << "    <flag contact=\"disable\"/>\n"
+    << "  </option>\n";
+}
+
 void Motors(const WamConfig& wam, std::ostringstream& x) {
   for (int i = 0; i < WamConfig::kDof; ++i)
     x << "    <motor name=\"m" << i + 1 << "\" joint=\"j" << i + 1 << "\" gear=\"1\" ctrllimited=\"true\" ctrlrange=\""
@@ -141,12 +150,8 @@ std::string BuildSceneMjcf(const TableConfig& table, const RacketGeometry& racke
   wam.Check();
   if (!(timestep > 0.0)) throw std::invalid_argument("BuildSceneMjcf: timestep must be > 0");
   std::ostringstream x;
-  x << "<mujoco model=\"ttbot_scene\">\n"
-    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-    << "  <option timestep=\"" << Num(timestep) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\">\n"
-    << "    <flag contact=\"disable\"/>\n"
-    << "  </option>\n"
-    << "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>\n"
+  Header("ttbot_scene", timestep, x);
+  x << "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>\n"
     << "  <default><geom contype=\"0\" conaffinity=\"0\"/></default>\n"
     << "  <worldbody>\n"
     << "    <light name=\"ceiling\" pos=\"0 0 4\" dir=\"0 0 -1\" directional=\"true\"/>\n"
@@ -178,12 +183,8 @@ std::string BuildArmDynamicsMjcf(const RacketGeometry& racket, const WamConfig& 
   wam.Check();
   if (!(timestep > 0.0)) throw std::invalid_argument("BuildArmDynamicsMjcf: timestep must be > 0");
   std::ostringstream x;
-  x << "<mujoco model=\"ttbot_wam_dynamics\">\n"
-    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-    << "  <option timestep=\"" << Num(timestep) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\">\n"
-    << "    <flag contact=\"disable\"/>\n"
-    << "  </option>\n"
-    << "  <worldbody>\n";
+  Header("ttbot_wam_dynamics", timestep, x);
+  x << "  <worldbody>\n";
   WamChain(racket, wam, /*geoms=*/false, x);
   x << "  </worldbody>\n  <actuator>\n";
   Motors(wam, x);
