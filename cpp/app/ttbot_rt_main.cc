@@ -9,12 +9,14 @@
 //
 // Exit codes: 0 success, 2 bad command line or configuration, 1 runtime failure.
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "common/yaml_archive.h"
@@ -42,12 +44,23 @@ double ParseDouble(const char* flag, const char* text) {
   return v;
 }
 
+long long ParseInteger(const char* flag, const char* text) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text, &end, 10);
+  if (end == text || *end != '\0' || errno == ERANGE)
+    Usage((std::string(flag) + " expects an integer, got '" + text + "'").c_str());
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string config_path, clock, lcm_url, summary_path, log_path;
-  double duration = -1, status_interval = 0;
-  long long seed = -1;
+  // Set only when given: every given value, also a negative one, goes through the config checks.
+  std::optional<double> duration;
+  std::optional<long long> seed;
+  double status_interval = 0;
   bool print_config = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -58,7 +71,7 @@ int main(int argc, char** argv) {
     if (a == "--config") config_path = value();
     else if (a == "--clock") clock = value();
     else if (a == "--duration") duration = ParseDouble("--duration", value());
-    else if (a == "--seed") seed = static_cast<long long>(ParseDouble("--seed", value()));
+    else if (a == "--seed") seed = ParseInteger("--seed", value());
     else if (a == "--lcm-url") lcm_url = value();
     else if (a == "--summary") summary_path = value();
     else if (a == "--log") log_path = value();
@@ -76,8 +89,9 @@ int main(int argc, char** argv) {
     // Command-line overrides go through the same checks as the file.
     std::string overrides;
     if (!clock.empty()) overrides += "  clock: " + clock + "\n";
-    if (duration >= 0) overrides += "  duration_s: " + std::to_string(duration) + "\n";
-    if (seed >= 0) overrides += "  seed: " + std::to_string(seed) + "\n";
+    // Shortest round-trip text: std::to_string's 6 decimals would turn 1e-7 s into 0 (= forever).
+    if (duration) overrides += "  duration_s: " + ttbot::common::internal::FormatNumber(*duration) + "\n";
+    if (seed) overrides += "  seed: " + std::to_string(*seed) + "\n";
     if (!overrides.empty()) ttbot::common::LoadYamlString("executive:\n" + overrides, "command line", &config);
     if (!lcm_url.empty()) config.lcm.url = lcm_url;
   } catch (const ttbot::common::ConfigError& e) {
