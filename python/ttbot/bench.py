@@ -3,7 +3,9 @@
 Steps, in this order (all in-process LCM, ``memq://``):
 
 1. ``ttbot-bench`` without its timer baseline: latency and throughput of every stage;
-2. ``ttbot-rt --clock fast --duration FAST``: the realtime factor (goal: at least 150x);
+2. ``ttbot-rt --clock fast --duration FAST``, a few times: the realtime factor (goal: at least
+   150x), judged on the median run, since one 60 s run lasts well under a second of wall time and
+   on this kind of machine (a shared VM) its factor varies by ±20 % from run to run;
 3. ``ttbot-bench --only timer_sleep,timer_sleep_spin``: the machine's own wake-up lateness for a
    500 Hz loop, without and with the executive's busy-wait margin, right before step 4;
 4. ``ttbot-rt --clock realtime --duration REALTIME``: period error p99 / max and missed
@@ -39,6 +41,7 @@ TIMER_BENCHES = ("timer_sleep", "timer_sleep_spin")
 @dataclass
 class BenchOptions:
     fast_seconds: float = 60.0  # simulated seconds of the fast run
+    fast_repeats: int = 5  # fast runs; the median one is reported
     realtime_seconds: float = 30.0  # of the realtime run
     timer_seconds: float = 10.0  # per timer-baseline variant
     json: Optional[Path] = None  # None: out/bench-<time>.json
@@ -72,10 +75,13 @@ def run_ttbot_bench(bench: Path, args: List[str], json_path: Path) -> dict:
     return json.loads(json_path.read_text())
 
 
-def run_ttbot_rt(config: Path, clock: str, duration: float, summary: Path) -> dict:
+def run_ttbot_rt(config: Path, clock: str, duration: float, summary: Path,
+                 first_line_only: bool = False) -> dict:
+    """Runs ttbot-rt, echoes its summary table (or its first line), returns its summary JSON."""
     cmd = run.command(run.RunOptions(config=config, clock=clock, duration=duration,
                                      lcm_url=run.MEMQ_URL, summary=summary, status_interval=None))
-    print(_call(cmd), end="", flush=True)
+    out = _call(cmd)
+    print(out.splitlines()[0] if first_line_only and out else out.rstrip("\n"), flush=True)
     return json.loads(summary.read_text())
 
 
@@ -83,20 +89,29 @@ def _verdict(ok: bool) -> str:
     return "met" if ok else "NOT met"
 
 
-def format_fast(summary: dict) -> str:
-    """Realtime factor against its goal, and where the wall time goes, task by task."""
+def median_run(summaries: List[dict]) -> dict:
+    """The run with the median realtime factor (the lower middle one for an even count)."""
+    ranked = sorted(summaries, key=lambda s: s["realtime_factor"])
+    return ranked[(len(ranked) - 1) // 2]
+
+
+def format_fast(summaries: List[dict]) -> str:
+    """Median realtime factor against its goal, and where the median run's wall time goes."""
+    summary = median_run(summaries)
     factor = summary["realtime_factor"]
     wall = summary["wall_time_s"]
-    lines = [f"fast clock: x{factor:.1f} realtime (goal >= x{REALTIME_FACTOR_GOAL:.0f}: "
-             f"{_verdict(factor >= REALTIME_FACTOR_GOAL)})",
-             f"  {'task':<15} {'exec mean [us]':>14} {'exec max [us]':>13} {'wall share':>10}"]
+    factors = ", ".join(f"x{s['realtime_factor']:.1f}" for s in summaries)
+    lines = [f"fast clock: x{factor:.1f} realtime, median of {len(summaries)} runs ({factors}); "
+             f"goal >= x{REALTIME_FACTOR_GOAL:.0f}: {_verdict(factor >= REALTIME_FACTOR_GOAL)}",
+             f"  median run: {'task':<15} {'exec mean [us]':>14} {'exec max [us]':>13} "
+             f"{'wall share':>10}"]
     busy = 0.0
     for name, t in summary["tasks"].items():
         share = t["ticks"] * t["exec_time_mean_ms"] * 1e-3 / wall
         busy += share
-        lines.append(f"  {name:<15} {t['exec_time_mean_ms'] * 1e3:>14.2f} "
+        lines.append(f"  {'':<12}{name:<15} {t['exec_time_mean_ms'] * 1e3:>14.2f} "
                      f"{t['exec_time_max_ms'] * 1e3:>13.1f} {100 * share:>9.1f}%")
-    lines.append(f"  {'(outside tasks)':<15} {'':>14} {'':>13} {100 * (1 - busy):>9.1f}%")
+    lines.append(f"  {'':<12}{'(outside tasks)':<15} {'':>14} {'':>13} {100 * (1 - busy):>9.1f}%")
     return "\n".join(lines)
 
 
@@ -146,10 +161,13 @@ def run_bench(opts: BenchOptions) -> dict:
         result["stages"] = run_ttbot_bench(bench, ["--only", ",".join(micro_names(bench))],
                                            tmp / "stages.json")
 
-        print(f"\n== 2. whole loop, fast clock, {opts.fast_seconds:g} s simulated", flush=True)
-        fast = run_ttbot_rt(config, "fast", opts.fast_seconds, tmp / "fast.json")
-        result["fast"] = {"summary": fast, "realtime_factor": fast["realtime_factor"],
-                          "met": fast["realtime_factor"] >= REALTIME_FACTOR_GOAL}
+        print(f"\n== 2. whole loop, fast clock, {opts.fast_seconds:g} s simulated, "
+              f"{opts.fast_repeats} runs", flush=True)
+        fast = [run_ttbot_rt(config, "fast", opts.fast_seconds, tmp / f"fast{i}.json", True)
+                for i in range(max(1, opts.fast_repeats))]
+        factor = median_run(fast)["realtime_factor"]
+        result["fast"] = {"runs": fast, "realtime_factors": [s["realtime_factor"] for s in fast],
+                          "realtime_factor": factor, "met": factor >= REALTIME_FACTOR_GOAL}
         print(format_fast(fast), flush=True)
 
         if not opts.skip_realtime:

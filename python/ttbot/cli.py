@@ -78,7 +78,8 @@ def _cmd_bench(args) -> int:
     from ttbot import bench
 
     return bench.run_cli(bench.BenchOptions(
-        fast_seconds=args.fast_seconds, realtime_seconds=args.realtime_seconds,
+        fast_seconds=args.fast_seconds, fast_repeats=args.fast_repeats,
+        realtime_seconds=args.realtime_seconds,
         timer_seconds=args.timer_seconds, json=args.json, skip_realtime=args.skip_realtime))
 
 
@@ -134,6 +135,8 @@ def _parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks: every stage, then the loop on both clocks vs its goals")
     b.add_argument("--fast-seconds", type=float, default=60.0, metavar="SECONDS",
                    help="simulated seconds of the fast-clock run (default 60)")
+    b.add_argument("--fast-repeats", type=int, default=5, metavar="N",
+                   help="fast-clock runs; the median one is reported (default 5)")
     b.add_argument("--realtime-seconds", type=float, default=30.0, metavar="SECONDS",
                    help="length of the realtime run (default 30)")
     b.add_argument("--timer-seconds", type=float, default=10.0, metavar="SECONDS",
