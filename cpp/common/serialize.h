@@ -43,6 +43,13 @@ template <typename T>
 struct IsSerializable<T, std::void_t<decltype(std::declval<T&>().Serialize(static_cast<ProbeArchive*>(nullptr)))>>
     : std::true_type {};
 
+/// True for structs with a `void Check() const` for invariants across fields (throws
+/// std::invalid_argument); the YAML loader calls it after reading the struct.
+template <typename T, typename = void>
+struct HasCheck : std::false_type {};
+template <typename T>
+struct HasCheck<T, std::void_t<decltype(std::declval<const T&>().Check())>> : std::true_type {};
+
 template <typename T> struct IsStdArray : std::false_type {};
 template <typename T, std::size_t N> struct IsStdArray<std::array<T, N>> : std::true_type {};
 template <typename T> struct IsStdVector : std::false_type {};

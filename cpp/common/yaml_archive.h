@@ -4,7 +4,9 @@
 // LoadYamlFile(path, &config) merges a YAML document over the struct's defaults. Every key must
 // name a field (an unknown key is an error), every value must have the field's type and lie in
 // its Limits. Errors throw ConfigError whose message names the file and the dotted key path,
-// e.g. `config.yaml: world.ball.k_drag: 7 is out of range [0, 1]`.
+// e.g. `config.yaml: world.ball.k_drag: 7 is out of range [0, 1]`. A struct with a
+// `Check() const` (invariants across its fields) is checked once read; its error names the
+// struct's path, e.g. `config.yaml: world.launcher: speed_spread exceeds speed_mean`.
 
 #include <yaml-cpp/yaml.h>
 
@@ -57,6 +59,13 @@ class YamlReader {
     YamlReader sub(node, source, prefix);
     value->Serialize(&sub);
     sub.CheckNoUnknownKeys();
+    if constexpr (HasCheck<T>::value) {
+      try {
+        value->Check();
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(source + ": " + (prefix.empty() ? "<root>" : prefix) + ": " + e.what());
+      }
+    }
   }
 
  private:

@@ -6,7 +6,8 @@
 // ring is full (the message is dropped and counted). A background thread takes the slots in
 // order, publishes them with lcm_publish and, when a log path is given, appends them to an LCM
 // event log (lcm-logger's file format) stamped with the message's own `utime`, so a `fast`
-// run writes the same bytes for the same seed.
+// run writes the same events for the same seed (all but TT_LOOP_STATS, whose execution times
+// and wall time are measurements of the machine).
 
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>

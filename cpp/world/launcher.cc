@@ -10,11 +10,15 @@ constexpr double kDeg = M_PI / 180.0;
 
 BallLauncher::BallLauncher(const LauncherConfig& config, const BallModelConfig& ball, uint64_t seed)
     : config_(config), ball_(ball), rng_(seed), next_time_(config.first_serve_time) {
-  if (config.speed_spread > config.speed_mean || config.spin_spread > config.spin_mean ||
-      config.serve_interval_spread >= config.serve_interval)
-    throw std::invalid_argument("LauncherConfig: a spread exceeds its mean");
-  if (Eigen::Vector3d(config.spin_axis.data()).norm() < 1e-9)
-    throw std::invalid_argument("LauncherConfig: spin_axis is zero");
+  config_.Check();
+}
+
+void LauncherConfig::Check() const {
+  if (speed_spread > speed_mean) throw std::invalid_argument("speed_spread exceeds speed_mean");
+  if (spin_spread > spin_mean) throw std::invalid_argument("spin_spread exceeds spin_mean");
+  if (serve_interval_spread >= serve_interval)
+    throw std::invalid_argument("serve_interval_spread must be below serve_interval");
+  if (Eigen::Vector3d(spin_axis.data()).norm() < 1e-9) throw std::invalid_argument("spin_axis is zero");
 }
 
 BallLauncher::BallLauncher(const LauncherConfig& config, uint64_t seed)

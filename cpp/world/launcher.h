@@ -43,6 +43,9 @@ struct LauncherConfig {
   double serve_interval = 2.0;        ///< mean time between serves [s]
   double serve_interval_spread = 0.0; ///< half-width [s], uniform
 
+  /// Spreads below their means, a non-zero spin axis. Throws std::invalid_argument.
+  void Check() const;
+
   template <class A> void Serialize(A* a) {
     using common::Limits;
     a->Visit("position_mean", &position_mean, "mean exit point, world frame [m]", Limits::Range(-5.0, 5.0));

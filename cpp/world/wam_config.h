@@ -112,10 +112,10 @@ struct WamConfig {
   /// Cross-field invariants that Limits cannot express. Throws std::invalid_argument.
   void Check() const {
     for (int i = 0; i < kDof; ++i) {
-      const std::string j = "joint " + std::to_string(i + 1);
-      if (!(joint_lower[i] < joint_upper[i])) throw std::invalid_argument("WamConfig: " + j + ": joint_lower >= joint_upper");
+      const std::string j = "[" + std::to_string(i) + "] (joint " + std::to_string(i + 1) + ")";
+      if (!(joint_lower[i] < joint_upper[i])) throw std::invalid_argument("joint_lower" + j + " >= joint_upper" + j);
       if (awaiting_q[i] < joint_lower[i] || awaiting_q[i] > joint_upper[i])
-        throw std::invalid_argument("WamConfig: " + j + ": awaiting_q outside the joint limits");
+        throw std::invalid_argument("awaiting_q" + j + " is outside [joint_lower, joint_upper]");
     }
   }
 

@@ -9,6 +9,7 @@ the task rates, the configuration limits. Runs use the fast clock for a few simu
 
 import json
 import math
+import re
 import select
 import signal
 import subprocess
@@ -300,21 +301,21 @@ def test_command_line_duration_keeps_its_precision(rt, config_path, tmp_path):
     assert summary["tasks"]["physics"]["ticks"] == 1
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "cross-field checks (BallLauncher: spread > mean; WamConfig::Check: awaiting_q outside the "
-    "joint limits) run when the World is built, not when the config is loaded: ttbot-rt exits 1 "
-    "with e.g. 'LauncherConfig: a spread exceeds its mean', naming neither the file nor the key, "
-    "and _core.load_config accepts the file"))
-@pytest.mark.parametrize("text,key", [
-    ("world: {launcher: {speed_spread: 6}}\n", "world.launcher.speed_spread"),
-    ("world: {wam: {awaiting_q: [3, 0, 0, 1, 0, 0, 0]}}\n", "world.wam.awaiting_q"),
+# Invariants across fields (Check() of a struct) are checked when the file is loaded and name
+# the struct's path and the field.
+@pytest.mark.parametrize("text,struct,field", [
+    ("world: {launcher: {speed_spread: 6}}\n", "world.launcher", "speed_spread"),
+    ("world: {wam: {awaiting_q: [3, 0, 0, 1, 0, 0, 0]}}\n", "world.wam", "awaiting_q[0]"),
 ], ids=["launcher_spread_above_mean", "awaiting_q_outside_limits"])
-def test_cross_field_config_errors_name_file_and_key(rt, tmp_path, text, key):
+def test_cross_field_config_errors_name_file_and_key(rt, tmp_path, text, struct, field):
     path = tmp_path / "cross.yaml"
     path.write_text(text)
     res = subprocess.run([str(rt), "--config", str(path), "--clock", "fast", "--duration", "0.1",
                           "--lcm-url", MEMQ], capture_output=True, text=True, timeout=30)
-    assert res.returncode == 2 and f"{path}: {key}" in res.stderr, (res.returncode, res.stderr)
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    assert f"{path}: {struct}: {field}" in res.stderr, res.stderr
+    with pytest.raises(_core.ConfigError, match=re.escape(f"{path}: {struct}: {field}")):
+        _core.load_config(str(path))
 
 
 # --- 3. hold pose, torque limits and racket forward kinematics in the closed loop -------------
