@@ -131,11 +131,11 @@ def format_realtime(summary: dict, timer: Optional[dict]) -> str:
     lines = ["realtime clock, period error per task:", run.format_summary(summary)]
     if timer:
         lines.append("the machine, right before (500 Hz wake-ups, ttbot-bench):")
-        lines.append(f"  {'':<24} {'p99 [ms]':>9} {'p999 [ms]':>9} {'max [ms]':>9} "
+        lines.append(f"  {'':<31} {'p99 [ms]':>9} {'p999 [ms]':>9} {'max [ms]':>9} "
                      f"{'> period':>8} {'n':>7}")
         for b in timer["benchmarks"]:
             label = f"{b['name']} (spin {b.get('spin_us', 0):.0f} us)"
-            lines.append(f"  {label:<24} {b['p99'] * 1e-3:>9.3f} {b['p999'] * 1e-3:>9.3f} "
+            lines.append(f"  {label:<31} {b['p99'] * 1e-3:>9.3f} {b['p999'] * 1e-3:>9.3f} "
                          f"{b['max'] * 1e-3:>9.3f} {b['over_one_period']:>8} {b['n']:>7}")
     lines.append(f"goal: {v['task']} ({v['rate_hz']} Hz) {v['goal']}: p99 {v['p99_ms']:.3f} ms, "
                  f"missed {v['missed']} -> {_verdict(v['met'])}"
