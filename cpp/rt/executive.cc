@@ -9,7 +9,7 @@ namespace ttbot::rt {
 
 Executive::Executive(ClockMode mode, int64_t spin_ns) : clock_(mode, spin_ns) {}
 
-int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn) {
+int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
     throw std::invalid_argument("task '" + name + "': rate must be positive");
   Task t;
@@ -17,6 +17,7 @@ int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn) {
   t.rate_hz = rate_hz;
   t.period_ns = 1e9 / rate_hz;
   t.fn = std::move(fn);
+  t.catch_up = catch_up;
   tasks_.push_back(std::move(t));
   return static_cast<int>(tasks_.size()) - 1;
 }
@@ -52,7 +53,7 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
     if (clock_.mode() == ClockMode::kRealtime && done > deadline) next->stats.AddMissed(1);
     ++next->k;
     // Re-synchronise after an overrun of more than a period: releases already past are skipped.
-    if (clock_.mode() == ClockMode::kRealtime && done > next->Release(next->k) + next->period_ns) {
+    if (clock_.mode() == ClockMode::kRealtime && !next->catch_up && done > next->Release(next->k) + next->period_ns) {
       const int64_t k_now = static_cast<int64_t>(std::floor(done / next->period_ns));
       next->stats.AddMissed(k_now - next->k);
       next->k = k_now;

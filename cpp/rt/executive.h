@@ -12,7 +12,10 @@
 //     t0 = now; { TickScope; task_i(tick) }; t1 = now
 //     stats_i.Record(lateness = t0 - r_i(k_i), exec = t1 - t0)
 //     if t1 > r_i(k_i + 1): missed_i += 1   // finished after its deadline (the next release)
-//     k_i += 1; if now > r_i(k_i) + period_i: skip the releases already past, count them missed
+//     k_i += 1; if now > r_i(k_i) + period_i and task i does not catch up:
+//       skip the releases already past, count them missed
+// A task that catches up (the world's physics: simulated time must stay locked to the wall
+// clock) instead runs its late releases back to back.
 //
 // Tasks must not allocate or block (see tick_scope.h). Run() itself allocates nothing.
 
@@ -42,8 +45,9 @@ class Executive {
   /// spin_ns: busy-wait margin before each release on the realtime clock (see clock.h).
   explicit Executive(ClockMode mode, int64_t spin_ns = 0);
 
-  /// Adds a task; returns its index. Call before Run().
-  int AddTask(const std::string& name, double rate_hz, TaskFn fn);
+  /// Adds a task; returns its index. Call before Run(). catch_up: after an overrun, run the late
+  /// releases back to back instead of skipping them.
+  int AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up = false);
   /// Runs until `duration_s` of executive time has passed (<= 0: forever) or *stop is true.
   void Run(double duration_s, const std::atomic<bool>* stop, const std::function<void()>& between_ticks = {});
 
@@ -63,6 +67,7 @@ class Executive {
     double rate_hz;
     double period_ns;
     TaskFn fn;
+    bool catch_up = false;
     int64_t k = 0;
     PeriodStats stats;
     int64_t Release(int64_t k_) const { return static_cast<int64_t>(std::llround(k_ * period_ns)); }

@@ -72,7 +72,8 @@ System::System(const SystemConfig& config, const RunOptions& options)
   executive_.AddTask("ball_cameras", e.ball_camera_hz, [this](const Tick& t) { BallCameras(t); });
   executive_.AddTask("racket_cameras", e.racket_camera_hz, [this](const Tick& t) { RacketCameras(t); });
   executive_.AddTask("stats", e.stats_hz, [this](const Tick& t) { Stats(t); });
-  executive_.AddTask("physics", e.physics_hz, [this](const Tick&) { world_->Step(); });
+  // Physics catches up after a stall, so simulated time stays locked to the wall clock.
+  executive_.AddTask("physics", e.physics_hz, [this](const Tick&) { world_->Step(); }, /*catch_up=*/true);
 
   // Variable-length message fields are sized once here, so ticks never allocate.
   const int n = executive_.num_tasks();

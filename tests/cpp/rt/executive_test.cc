@@ -69,6 +69,30 @@ TEST(Executive, RealtimeClockKeepsItsRate) {
   EXPECT_GE(ex.wall_s(), 0.198);
 }
 
+// After a stall, a catching-up task runs every release; a skipping one drops the past ones.
+TEST(Executive, OverrunSkipsOrCatchesUp) {
+  for (bool catch_up : {false, true}) {
+    Executive ex(ClockMode::kRealtime);
+    int n = 0;
+    ex.AddTask("t", 1000, [&](const Tick& t) {
+      ++n;
+      if (t.index == 10) {  // a 20 ms stall inside one tick
+        const int64_t until = MonotonicNowNs() + 20000000;
+        while (MonotonicNowNs() < until) {
+        }
+      }
+    }, catch_up);
+    ex.Run(0.1, nullptr);
+    if (catch_up) {
+      EXPECT_EQ(n, 100);  // every release before 0.1 s ran
+      EXPECT_GE(ex.task_stats(0).missed(), 1);
+    } else {
+      EXPECT_LE(n, 82);  // ~20 releases skipped
+      EXPECT_GE(ex.task_stats(0).missed(), 18);
+    }
+  }
+}
+
 TEST(PeriodStats, QuantilesMatchASortedReference) {
   PeriodStats st;
   std::mt19937 rng(4);
