@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include <ttbot_msgs/ball_state_t.hpp>
 #include <ttbot_msgs/ball_truth_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 
@@ -163,6 +164,23 @@ void System::BallCameras(const Tick&) {
   m.k_drag = b.coefficients.k_drag;
   m.k_magnus = b.coefficients.k_magnus;
   publisher_->Publish(wire::kBallTruth, m);
+
+  // The planner's ball state: truth plus Gaussian noise until the Kalman filter exists. Spin is
+  // not observed (zeros), as the filter will not estimate it by default.
+  if (!b.in_play) return;
+  const auto& s = config_.sensing;
+  ttbot_msgs::ball_state_t e{};
+  e.utime = m.utime;
+  for (int i = 0; i < 3; ++i) {
+    e.pos[i] = b.state.pos[i] + s.ball_position_sigma * sensing_rng_.Normal();
+    e.vel[i] = b.state.vel[i] + s.ball_velocity_sigma * sensing_rng_.Normal();
+    e.cov[7 * i] = s.ball_position_sigma * s.ball_position_sigma;
+    e.cov[7 * (i + 3)] = s.ball_velocity_sigma * s.ball_velocity_sigma;
+  }
+  e.status = ttbot_msgs::ball_state_t::STATUS_TRACKING;
+  e.source = ttbot_msgs::ball_state_t::SOURCE_TRUTH_PLUS_NOISE;
+  e.flight_id = b.flight_id;
+  publisher_->Publish(wire::kBallState, e);
 }
 
 void System::RacketCameras(const Tick&) {

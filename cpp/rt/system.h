@@ -5,7 +5,8 @@
 // sensing/control task at time t sees the world at t, before physics advances it):
 //   control         500 Hz  robot state -> inverse-dynamics controller -> arm torques;
 //                           publishes TT_ROBOT_STATE, TT_ROBOT_RACKET
-//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH (perception will render and detect here)
+//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH and, while the ball is in play, TT_BALL_STATE
+//                           (truth plus noise; perception will render, detect and filter here)
 //   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET
 //   stats             1 Hz  publishes TT_LOOP_STATS
 //   physics        1000 Hz  advances the world by one step (arm, ball, launcher)

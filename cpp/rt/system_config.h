@@ -11,12 +11,16 @@ namespace ttbot::rt {
 
 /// Simulated sensing before perception exists: truth plus Gaussian noise.
 struct SensingConfig {
+  double ball_position_sigma = 0.005;    ///< [m]
+  double ball_velocity_sigma = 0.05;     ///< [m/s]
   double racket_position_sigma = 0.005;  ///< [m]
   double racket_normal_sigma = 0.02;     ///< [rad]
   double racket_velocity_sigma = 0.05;   ///< [m/s]
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
+    a->Visit("ball_position_sigma", &ball_position_sigma, "ball position noise of TT_BALL_STATE [m]", Limits::Range(0, 1));
+    a->Visit("ball_velocity_sigma", &ball_velocity_sigma, "ball velocity noise of TT_BALL_STATE [m/s]", Limits::Range(0, 10));
     a->Visit("racket_position_sigma", &racket_position_sigma, "opponent racket position noise [m]", Limits::Range(0, 1));
     a->Visit("racket_normal_sigma", &racket_normal_sigma, "opponent racket normal noise [rad]", Limits::Range(0, 1));
     a->Visit("racket_velocity_sigma", &racket_velocity_sigma, "opponent racket velocity noise [m/s]", Limits::Range(0, 10));

@@ -488,9 +488,12 @@ def check_loop_stats(log, summary, duration, config):
     info = logs.log_info(log)
     assert info["total"] == summary["messages"]["published"]
     per_channel = {ch: c["count"] for ch, c in info["channels"].items()}
+    # The planner's ball state comes with every ball-camera frame while the ball is in play.
+    in_play = int(np.count_nonzero(logs.read_channel(log, TRUTH)["in_play"]))
     assert per_channel == {
         "TT_ROBOT_STATE": want["control"], "TT_ROBOT_RACKET": want["control"],
-        TRUTH: want["ball_cameras"], "TT_OPPONENT_RACKET_TRUTH": want["racket_cameras"],
+        TRUTH: want["ball_cameras"], "TT_BALL_STATE": in_play,
+        "TT_OPPONENT_RACKET_TRUTH": want["racket_cameras"],
         "TT_OPPONENT_RACKET": want["racket_cameras"], STATS: want["stats"] + 1}
     return want
 
@@ -645,3 +648,24 @@ def test_in_process_run_equals_the_binary(rt, config_path, tmp_path):
 def test_run_system_rejects_a_run_that_never_ends(config_path):
     with pytest.raises(ValueError, match="duration_s must be > 0"):
         _core.run_system(str(config_path), "executive: {clock: fast, duration_s: 0}\nlcm: {url: \"memq://\"}\n")
+
+
+# --- the planner's ball state before perception: truth plus Gaussian noise --------------------
+
+def test_ball_state_is_truth_plus_the_configured_noise(run5, config):
+    log, _, _ = run5
+    truth = logs.read_channel(log, TRUTH)
+    est = logs.read_channel(log, "TT_BALL_STATE")
+    by_time = {int(u): i for i, u in enumerate(truth["utime"])}
+    idx = np.array([by_time[int(u)] for u in est["utime"]])
+    assert np.all(truth["in_play"][idx])
+    assert np.array_equal(est["flight_id"], truth["flight_id"][idx])
+    s = config["sensing"]
+    for field, sigma in (("pos", s["ball_position_sigma"]), ("vel", s["ball_velocity_sigma"])):
+        err = est[field] - truth[field][idx]
+        n = err.size
+        # Sample standard deviation within 4 standard errors of sigma, mean within 4 of 0.
+        assert abs(err.std() / sigma - 1.0) < 4.0 / np.sqrt(2 * n), (field, err.std())
+        assert np.all(np.abs(err.mean(axis=0)) < 4.0 * sigma / np.sqrt(len(idx))), field
+    var = np.array([s["ball_position_sigma"] ** 2] * 3 + [s["ball_velocity_sigma"] ** 2] * 3)
+    assert np.allclose(est["cov"].reshape(-1, 6, 6), np.diag(var))
