@@ -1,0 +1,42 @@
+#pragma once
+// The three preparation poses of the anticipation paper (Wang et al. 2011, Fig. 1) and the
+// regions of the virtual hitting plane each one is designed for. The robot faces +x; its
+// right-hand (forehand) side is y < 0.
+
+#include <cstdint>
+
+#include "common/serialize.h"
+
+namespace ttbot::decision {
+
+/// Values match ttbot_msgs::strike_plan_t::POSE_*.
+enum class PreparationPose : int8_t { kNone = -1, kForehand = 0, kMiddle = 1, kBackhand = 2 };
+
+const char* PreparationPoseName(PreparationPose pose);
+/// "forehand" | "middle" | "backhand"; throws std::invalid_argument otherwise.
+PreparationPose ParsePreparationPose(const char* name);
+
+/// Borders between the regions, as y on the virtual hitting plane [m].
+struct RegionConfig {
+  double forehand_below_y = -0.25;  ///< y < this: forehand region
+  double backhand_above_y = 0.25;   ///< y > this: backhand region; in between: middle
+
+  /// The region (and so the pose designed for it) that contains a hitting point at y.
+  PreparationPose RegionOf(double y) const {
+    if (y < forehand_below_y) return PreparationPose::kForehand;
+    if (y > backhand_above_y) return PreparationPose::kBackhand;
+    return PreparationPose::kMiddle;
+  }
+
+  void Check() const;
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("forehand_below_y", &forehand_below_y, "hitting points with y below this are forehand [m]",
+             Limits::Range(-2, 2));
+    a->Visit("backhand_above_y", &backhand_above_y, "hitting points with y above this are backhand [m]",
+             Limits::Range(-2, 2));
+  }
+};
+
+}  // namespace ttbot::decision
