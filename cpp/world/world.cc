@@ -120,6 +120,27 @@ void World::SetBall(const BallState& state, const BallCoefficients& coefficients
   StartFlight(s);
 }
 
+bool World::TruthPlaneCrossing(double plane_x, double horizon_s, double* t, Eigen::Vector3d* pos,
+                               Eigen::Vector3d* vel) const {
+  if (ball_.flight_id == 0) return false;
+  BallSimulator sim = ball_sim_;
+  BallState prev = sim.state();
+  for (double tau = 0.0; tau < horizon_s; tau += dt_) {
+    sim.Step(dt_, nullptr, 0, nullptr, 0);
+    const BallState& cur = sim.state();
+    if (prev.pos.x() > plane_x && cur.pos.x() <= plane_x && cur.vel.x() < 0) {
+      // Linear interpolation inside the 1 ms step (the path's curvature there is ~5 um).
+      const double a = (prev.pos.x() - plane_x) / (prev.pos.x() - cur.pos.x());
+      *t = time() + tau + a * dt_;
+      *pos = prev.pos + a * (cur.pos - prev.pos);
+      *vel = prev.vel + a * (cur.vel - prev.vel);
+      return true;
+    }
+    prev = cur;
+  }
+  return false;
+}
+
 void World::Step() {
   const mjModel* m = model_->model();
   const RacketState robot0 = robot_racket_;

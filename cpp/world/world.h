@@ -84,6 +84,13 @@ class World {
   /// Puts the ball in a given state as a new flight (tests, scripted scenes).
   void SetBall(const BallState& state, const BallCoefficients& coefficients);
 
+  /// Simulator truth, for evaluation (the oracle policy, stroke judging) only: flies a copy of
+  /// the ball from its current true state, with this serve's drawn coefficients and no
+  /// rackets, until its centre crosses x = plane_x moving towards the robot. Returns false
+  /// if it does not within horizon_s. Allocation-free (~0.3 us per simulated ms).
+  bool TruthPlaneCrossing(double plane_x, double horizon_s, double* t, Eigen::Vector3d* pos,
+                          Eigen::Vector3d* vel) const;
+
   /// Number of ball contacts so far, by kind (index = Contact value).
   int64_t contacts(Contact kind) const { return contact_counts_[static_cast<int>(kind)]; }
 
