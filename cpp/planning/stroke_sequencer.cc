@@ -1,0 +1,117 @@
+#include "planning/stroke_sequencer.h"
+
+#include <algorithm>
+
+namespace ttbot::planning {
+
+const char* PhaseName(Phase p) {
+  switch (p) {
+    case Phase::kAwaiting: return "awaiting";
+    case Phase::kPreparing: return "preparing";
+    case Phase::kReady: return "ready";
+    case Phase::kHitting: return "hitting";
+    case Phase::kFollowThrough: return "follow_through";
+    case Phase::kReturning: return "returning";
+    case Phase::kSafeStop: return "safe_stop";
+  }
+  return "unknown";
+}
+
+StrokeSequencer::StrokeSequencer(const SequencerConfig& config, const JointVector& awaiting_q) : config_(config) {
+  awaiting_.q = awaiting_q;
+  desired_ = awaiting_;
+}
+
+void StrokeSequencer::StartMove(const JointState& to, double duration, double t, Phase phase) {
+  move_ = Quintic(desired_, to, duration);
+  move_t0_ = t;
+  phase_ = phase;
+}
+
+void StrokeSequencer::StartPreparation(decision::PreparationPose pose, double t) {
+  if (phase_ != Phase::kAwaiting || pose == decision::PreparationPose::kNone) return;
+  pose_ = pose;
+  JointState prep;
+  prep.q = JointVector(config_.preparation_q[static_cast<int>(pose)].data());
+  StartMove(prep, config_.preparation_duration_s, t, Phase::kPreparing);
+}
+
+void StrokeSequencer::SetHitTarget(const JointState& hit, double t_hit, double t) {
+  if (phase_ == Phase::kPreparing || phase_ == Phase::kReady || phase_ == Phase::kAwaiting) {
+    target_ = hit;
+    t_hit_ = t_hit;
+    has_target_ = true;
+  } else if (phase_ == Phase::kHitting && t < t_hit - config_.freeze_before_hit_s) {
+    desired_ = move_.At(t - move_t0_);  // replan from the reference at t, not at the last tick
+    target_ = hit;
+    t_hit_ = t_hit;
+    StartMove(target_, t_hit_ - t, t, Phase::kHitting);
+  }
+}
+
+void StrokeSequencer::CancelHit(double t) {
+  has_target_ = false;
+  if (phase_ == Phase::kHitting || phase_ == Phase::kReady || phase_ == Phase::kPreparing) {
+    StartMove(awaiting_, config_.return_duration_s, t, Phase::kReturning);
+  }
+}
+
+void StrokeSequencer::SafeStop(double t) {
+  has_target_ = false;
+  JointState rest;
+  rest.q = desired_.q + 0.5 * config_.follow_through_s * desired_.qd;  // decelerate smoothly
+  StartMove(rest, config_.follow_through_s, t, Phase::kSafeStop);
+}
+
+const JointState& StrokeSequencer::Desired(double t) {
+  const double tau = t - move_t0_;
+  switch (phase_) {
+    case Phase::kAwaiting:
+      desired_ = awaiting_;
+      break;
+    case Phase::kPreparing:
+      desired_ = move_.At(tau);
+      if (tau >= move_.duration()) phase_ = Phase::kReady;
+      break;
+    case Phase::kReady:
+      // desired_ holds the preparation pose (the end of the preparation move).
+      break;
+    case Phase::kHitting:
+      desired_ = move_.At(tau);
+      if (tau >= move_.duration()) {
+        // Follow-through: keep the hitting velocity's direction and come to rest.
+        const JointState hit = move_.end();
+        JointState rest;
+        rest.q = hit.q + 0.5 * config_.follow_through_s * hit.qd;
+        desired_ = hit;
+        has_target_ = false;
+        StartMove(rest, config_.follow_through_s, t, Phase::kFollowThrough);
+      }
+      break;
+    case Phase::kFollowThrough:
+      desired_ = move_.At(tau);
+      if (tau >= move_.duration()) StartMove(awaiting_, config_.return_duration_s, t, Phase::kReturning);
+      break;
+    case Phase::kReturning:
+      desired_ = move_.At(tau);
+      if (tau >= move_.duration()) {
+        phase_ = Phase::kAwaiting;
+        pose_ = decision::PreparationPose::kNone;
+        desired_ = awaiting_;
+      }
+      break;
+    case Phase::kSafeStop:
+      desired_ = move_.At(tau);
+      break;
+  }
+  // The hitting movement starts once the preparation has completed and the hit is near.
+  if (has_target_ && (phase_ == Phase::kReady || phase_ == Phase::kAwaiting) &&
+      t >= t_hit_ - config_.hit_duration_s) {
+    const double duration = std::max(t_hit_ - t, 1e-3);
+    StartMove(target_, duration, t, Phase::kHitting);
+    desired_ = move_.At(0.0);
+  }
+  return desired_;
+}
+
+}  // namespace ttbot::planning

@@ -1,0 +1,99 @@
+#pragma once
+// The movement phases of a stroke (anticipation paper, Wang et al. 2011, Fig. 1):
+//
+//   awaiting ──StartPreparation(pose)──▶ preparing ──▶ ready ──(t ≥ t_hit − T_hit)──▶ hitting
+//      ▲                                  (quintic, completes                 (quintic to the hitting
+//      │                                   once started)                      state at t_hit, replanned
+//      └── returning ◀── follow-through ◀─────────────────────────────────────  until t_hit − T_freeze)
+//
+// Every move is a fifth-order polynomial in joint space (planning/quintic.h) from the current
+// *desired* state, so the reference is continuous in q, q̇, q̈ across phase changes. The move to
+// a preparation pose always completes: the hitting movement starts at the later of
+// t_hit − hit_duration and the end of the preparation, so a late decision leaves less time for
+// the hit and demands more acceleration than the motors can give. That is the limitation the
+// anticipation paper is about, and it is kept on purpose: an infeasible hitting movement is
+// still executed and the torque limits decide in physics.
+//
+// Not realtime-critical decisions live elsewhere: which pose and when (decision/), where and
+// how to hit (the strike planner). This class only sequences, allocation-free.
+
+#include <array>
+
+#include "common/serialize.h"
+#include "decision/preparation_pose.h"
+#include "planning/quintic.h"
+
+namespace ttbot::planning {
+
+enum class Phase : int8_t {  // values match ttbot_msgs::robot_state_t::PHASE_*
+  kAwaiting = 0, kPreparing = 1, kHitting = 2, kFollowThrough = 3, kReturning = 4, kSafeStop = 5, kReady = 6
+};
+const char* PhaseName(Phase p);
+
+struct SequencerConfig {
+  /// Joint angles of the forehand, middle and backhand preparation poses [rad].
+  std::array<std::array<double, 7>, 3> preparation_q = {{
+      {1.9647, -1.031, -1.2613, 1.8611, -2.333, -0.7654, -0.074},
+      {1.9647, -1.031, -1.2613, 1.8611, -2.333, -0.7654, -0.074},
+      {1.9647, -1.031, -1.2613, 1.8611, -2.333, -0.7654, -0.074}}};
+  double preparation_duration_s = 0.4;  ///< awaiting -> preparation pose
+  double hit_duration_s = 0.4;          ///< planned length of the hitting movement
+  double freeze_before_hit_s = 0.03;    ///< no replanning closer to the hit than this
+  double follow_through_s = 0.25;       ///< decelerate to rest after the hit
+  double return_duration_s = 1.0;       ///< back to the awaiting pose
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("preparation_q", &preparation_q, "forehand, middle, backhand preparation poses [rad]", Limits::Range(-7, 7));
+    a->Visit("preparation_duration_s", &preparation_duration_s, "move from the awaiting to a preparation pose [s]",
+             Limits::Range(0.05, 3));
+    a->Visit("hit_duration_s", &hit_duration_s, "planned length of the hitting movement [s]", Limits::Range(0.05, 2));
+    a->Visit("freeze_before_hit_s", &freeze_before_hit_s, "last replanning this long before the hit [s]",
+             Limits::Range(0, 0.5));
+    a->Visit("follow_through_s", &follow_through_s, "follow-through to rest after the hit [s]", Limits::Range(0.05, 2));
+    a->Visit("return_duration_s", &return_duration_s, "return to the awaiting pose [s]", Limits::Range(0.1, 5));
+  }
+};
+
+class StrokeSequencer {
+ public:
+  StrokeSequencer(const SequencerConfig& config, const JointVector& awaiting_q);
+
+  /// Starts the (irreversible) move to a preparation pose; ignored unless awaiting.
+  void StartPreparation(decision::PreparationPose pose, double t);
+  /// Sets or updates the hitting state wanted at t_hit. Before the hitting movement has
+  /// started it only records the target; during it, replans from the current desired state
+  /// unless within freeze_before_hit_s of the hit. Ignored in other phases.
+  void SetHitTarget(const JointState& hit, double t_hit, double t);
+  /// Cancels a pending or running hit: follow-through is skipped, the arm returns to awaiting.
+  void CancelHit(double t);
+  /// Stops where the reference is (zero velocity over follow_through_s) and stays there.
+  void SafeStop(double t);
+
+  /// The desired joint state at time t (advance t monotonically); runs phase transitions.
+  const JointState& Desired(double t);
+
+  Phase phase() const { return phase_; }
+  decision::PreparationPose pose() const { return pose_; }
+  bool has_hit_target() const { return has_target_; }
+  double hit_time() const { return t_hit_; }
+  /// The hitting movement currently planned (valid in kHitting).
+  const Quintic& hitting_movement() const { return move_; }
+  double hitting_start_time() const { return move_t0_; }
+
+ private:
+  void StartMove(const JointState& to, double duration, double t, Phase phase);
+
+  SequencerConfig config_;
+  JointState awaiting_;
+  Phase phase_ = Phase::kAwaiting;
+  decision::PreparationPose pose_ = decision::PreparationPose::kNone;
+  Quintic move_;
+  double move_t0_ = 0.0;
+  JointState desired_;
+  bool has_target_ = false;
+  JointState target_;
+  double t_hit_ = 0.0;
+};
+
+}  // namespace ttbot::planning
