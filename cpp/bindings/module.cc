@@ -8,6 +8,7 @@ void InitBall(pybind11::module_& m);
 void InitWam(pybind11::module_& m);
 void InitWorld(pybind11::module_& m);
 void InitRt(pybind11::module_& m);
+void InitPrediction(pybind11::module_& m);
 }  // namespace ttbot::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -19,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitWam(m);
   ttbot::bindings::InitWorld(m);
   ttbot::bindings::InitRt(m);
+  ttbot::bindings::InitPrediction(m);
 }

@@ -1,0 +1,156 @@
+// Python view of flight prediction and striking points (cpp/prediction/*.h; the documentation
+// lives there). PredictionConfig crosses as a dict or YAML text merged over the defaults with
+// the loader's checks (one field list: its Serialize visitor) and comes back as a dict.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <string>
+
+#include "bindings/py_archive.h"
+#include "common/yaml_archive.h"
+#include "prediction/flight_predictor.h"
+#include "prediction/striking_points.h"
+
+namespace py = pybind11;
+
+namespace ttbot::bindings {
+namespace {
+
+using prediction::BallSample;
+using prediction::FlightPrediction;
+using prediction::PredictionConfig;
+using prediction::StrikingPoint;
+using prediction::StrikingPointSet;
+
+PredictionConfig ConfigFromPy(const py::object& obj) {
+  PredictionConfig c;
+  if (obj.is_none()) return c;
+  // A dict goes through JSON, which is YAML, so dict and text get the same checks.
+  const std::string text = py::isinstance<py::dict>(obj)
+                               ? py::module_::import("json").attr("dumps")(obj).cast<std::string>()
+                               : obj.cast<std::string>();
+  common::LoadYamlString(text, "prediction", &c);
+  return c;
+}
+
+py::dict SampleDict(const BallSample& s) {
+  py::dict d;
+  d["t"] = s.t;
+  d["pos"] = s.pos;
+  d["vel"] = s.vel;
+  d["spin"] = s.spin;
+  return d;
+}
+
+py::dict PointDict(const StrikingPoint& h) {
+  py::dict d;
+  d["t"] = h.t;
+  d["pos"] = h.pos;
+  d["vel"] = h.vel;
+  return d;
+}
+
+// The predictor with its own preallocated output buffer; predict() keeps the last result for
+// striking_point_set().
+class PyPredictor {
+ public:
+  explicit PyPredictor(const PredictionConfig& c) : predictor_(c), result_(std::make_unique<FlightPrediction>()) {}
+
+  py::dict Predict(double t, const Eigen::Vector3d& pos, const Eigen::Vector3d& vel, const Eigen::Vector3d& spin) {
+    {
+      py::gil_scoped_release release;
+      predictor_.Predict(BallSample{t, pos, vel, spin}, result_.get());
+    }
+    const FlightPrediction& p = *result_;
+    py::array_t<double> samples({static_cast<py::ssize_t>(p.n_samples), py::ssize_t{10}});
+    auto a = samples.mutable_unchecked<2>();
+    for (int i = 0; i < p.n_samples; ++i) {
+      const BallSample& s = p.samples[i];
+      a(i, 0) = s.t;
+      for (int k = 0; k < 3; ++k) a(i, 1 + k) = s.pos[k], a(i, 4 + k) = s.vel[k], a(i, 7 + k) = s.spin[k];
+    }
+    py::list bounces;
+    for (int i = 0; i < p.n_bounces; ++i) {
+      const auto& b = p.bounces[i];
+      py::dict d;
+      d["in"] = SampleDict(b.in);
+      d["out"] = SampleDict(b.out);
+      d["robot_half"] = b.robot_half;
+      d["next_sample"] = b.next_sample;
+      bounces.append(d);
+    }
+    py::dict out;
+    out["samples"] = samples;
+    out["bounces"] = bounces;
+    out["robot_bounce"] = p.robot_bounce >= 0 ? py::object(bounces[p.robot_bounce]) : py::none();
+    out["towards_robot"] = p.towards_robot;
+    out["plane_crossing"] = p.crossed_plane ? py::object(SampleDict(p.crossing)) : py::none();
+    out["crossing_sample"] = p.crossing_sample;
+    out["valid"] = p.valid;
+    out["stop"] = prediction::StopName(p.stop);
+    return out;
+  }
+
+  StrikingPointSet StrikingPoints(double t_now) const {
+    StrikingPointSet set;
+    prediction::BuildStrikingPointSet(*result_, predictor_.config(), t_now, &set);
+    return set;
+  }
+
+  const PredictionConfig& config() const { return predictor_.config(); }
+
+ private:
+  prediction::FlightPredictor predictor_;
+  std::unique_ptr<FlightPrediction> result_;
+};
+
+py::array_t<double> PointsArray(const StrikingPointSet& set) {
+  py::array_t<double> out({static_cast<py::ssize_t>(set.size), py::ssize_t{7}});
+  auto a = out.mutable_unchecked<2>();
+  for (int i = 0; i < set.size; ++i) {
+    const StrikingPoint& h = set.points[i];
+    a(i, 0) = h.t;
+    for (int k = 0; k < 3; ++k) a(i, 1 + k) = h.pos[k], a(i, 4 + k) = h.vel[k];
+  }
+  return out;
+}
+
+}  // namespace
+
+void InitPrediction(py::module_& m) {
+  m.def("prediction_config_defaults", [] { return ToPyDict(PredictionConfig{}); },
+        "PredictionConfig defaults as a dict.");
+  m.def("prediction_config_fields", [] { return FieldDocs(PredictionConfig{}); },
+        "Dotted key -> (description, lower bound, upper bound, allowed strings) of PredictionConfig.");
+
+  py::class_<StrikingPointSet>(m, "StrikingPointSet", "The set H of prospective striking points (striking_points.h)")
+      .def_property_readonly("points", &PointsArray, "(N, 7) array of rows t, pos, vel in increasing t")
+      .def_readonly("truncated", &StrikingPointSet::truncated)
+      .def_readonly("plane_x", &StrikingPointSet::plane_x)
+      .def_readonly("plane_crossing_index", &StrikingPointSet::plane_crossing_index)
+      .def("__len__", [](const StrikingPointSet& s) { return s.size; });
+
+  py::class_<prediction::VirtualPlaneSelector>(m, "VirtualPlaneSelector",
+                                               "Virtual-hitting-plane heuristic (striking_points.h)")
+      .def(py::init<>())
+      .def("select", [](prediction::VirtualPlaneSelector& sel, const StrikingPointSet& set) -> py::object {
+        StrikingPoint h;
+        return sel.Select(set, &h) ? py::object(PointDict(h)) : py::none();
+      }, py::arg("set"), "The chosen striking point {t, pos, vel}, or None when H is empty.");
+
+  py::class_<PyPredictor>(m, "FlightPredictor", "Nominal-model flight prediction (flight_predictor.h)")
+      .def(py::init([](const py::object& config) { return PyPredictor(ConfigFromPy(config)); }),
+           py::arg("config") = py::none(), "config: None (defaults), a dict or YAML text merged over the defaults")
+      .def("config", [](const PyPredictor& p) { return ToPyDict(p.config()); })
+      .def("predict", &PyPredictor::Predict, py::arg("t"), py::arg("pos"), py::arg("vel"),
+           py::arg("spin") = Eigen::Vector3d::Zero(),
+           "dict: samples (N, 10: t, pos, vel, spin), bounces [{in, out, robot_half, next_sample}], robot_bounce,\n"
+           "towards_robot, plane_crossing {t, pos, vel, spin} or None, crossing_sample, valid, stop")
+      .def("striking_point_set", &PyPredictor::StrikingPoints, py::arg("t_now"),
+           "H from the last predict() call, for the current time t_now [s].");
+}
+
+}  // namespace ttbot::bindings

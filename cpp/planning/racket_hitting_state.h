@@ -1,0 +1,165 @@
+#pragma once
+// Racket hitting state: for a striking point h = (p, v_in, t) and a landing target on the
+// opponent's court, the racket normal n and racket velocity v_r at impact such that the returned
+// ball, under the nominal flight model, clears the net and lands on the target.
+//
+// Two inverse problems, both on the *nominal* models the world uses for its truth (so the only
+// model error left in play is the per-serve spread of the coefficients and the state estimate):
+//
+// (a) Flight (boundary-value problem). Unknown v_out (3). For a flight time T, Newton on
+//       r(v_out) = x(T; p, v_out, ω_out) − (x_t, y_t, z_table + r_ball) = 0,
+//     x(T) from RK4 of world/ball_flight.h (drag, Magnus with the outgoing spin held constant,
+//     or without Magnus when use_magnus = false). The 3×3 Jacobian ∂x(T)/∂v_out comes from the
+//     variational equations integrated with the same RK4 stages:
+//       Φ̇_p = Φ_v,  Φ̇_v = A(v) Φ_v,  A = ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×.
+//     Start: the drag-free ballistic shot v = (x_target − p)/T + ½ g T e_z.
+//     Net: clearance c(T) = z(x = 0) − r_ball − net_top (gap between the ball and the net's top
+//     edge where the ball crosses the net plane). The preferred T is kept when c ≥ the margin;
+//     otherwise T is raised (a higher, slower arc) by bisection on c(T) = margin within
+//     (T_pref, max_flight_time], keeping the bracket end that clears. c(max_flight_time) below
+//     the margin is a clear failure (kNetNotCleared). A path that is below the table's top
+//     over the table before T, or still rising at T, is rejected the same way.
+// (b) Contact (inverse of world/ball_contact.h). The mirror law
+//       v_out = v_in + (1 + e_r) [n · (v_r − v_in)] n
+//     gives n ∥ (v_out − v_in) and the normal racket speed s = n·v_in + ‖v_out − v_in‖/(1 + e_r).
+//     The world's contact adds a friction impulse J_t (rubber μ, sliding or rolling, and the
+//     ball's spin at the contact point), so the change of velocity is (J_n n + J_t)/m. The
+//     fixed point
+//       w = v_out − v_in − J_t(n_k, s_k)/m,   n_{k+1} = w/‖w‖,
+//       s_{k+1} = n_{k+1}·v_in + ‖w‖/(1 + e_r)
+//     with J_t taken from world::ApplyBallContact itself makes the *modelled* outgoing velocity
+//     equal v_out; it stops when ‖v_model − v_out‖ ≤ contact_tolerance. The racket moves along
+//     its normal, v_r = s n (no tangential racket velocity: the smallest racket speed that does
+//     it) and does not turn (ω_racket = 0).
+// Spin coupling: the outgoing spin ω_out (for Magnus in (a)) is estimated by the same contact
+// model from the incoming spin given by the caller (zero when the predictor has no estimate).
+// (a) and (b) alternate until ω_out changes by less than spin_tolerance (one pass without
+// Magnus). Reported landing point and clearance are then recomputed by flying the modelled
+// outgoing state.
+//
+// World frame, SI units. Allocation-free; the cost is a few dozen RK4 flights of T/dt steps.
+
+#include <Eigen/Core>
+#include <array>
+
+#include "common/random.h"
+#include "common/serialize.h"
+#include "prediction/ball_trajectory.h"
+#include "world/ball_model.h"
+#include "world/racket_geometry.h"
+#include "world/table.h"
+
+namespace ttbot::planning {
+
+struct HittingStateConfig {
+  /// Landing point: (x, y) of the ball's centre when it touches the opponent's court [m].
+  std::array<double, 2> target = {0.8, 0.0};
+  /// Half-widths (x, y) of a uniform spread of the target (DrawLandingTarget) [m].
+  std::array<double, 2> target_spread = {0.0, 0.0};
+  /// Smallest gap between the ball and the net's top edge [m].
+  double net_clearance = 0.05;
+  /// Preferred flight time from impact to landing [s]; raised when the net is not cleared.
+  double flight_time = 0.45;
+  double max_flight_time = 1.2;  ///< [s]
+  bool use_magnus = true;        ///< Magnus with the estimated outgoing spin in (a)
+  /// Nominal coefficients: gravity, radius, mass, k_drag, k_magnus, racket restitution/friction.
+  world::BallCoefficients nominal;
+  double integration_dt = 0.004;       ///< RK4 step of the flight model [s]
+  int max_newton_iterations = 12;      ///< per flight time in (a)
+  double landing_tolerance = 1e-4;     ///< ‖r(v_out)‖ accepted in (a) [m]
+  int max_bisection_iterations = 30;   ///< on the flight time for the net
+  double clearance_tolerance = 1e-4;   ///< bisection stops within this above the margin [m]
+  int max_contact_iterations = 40;     ///< fixed point (b)
+  double contact_tolerance = 1e-6;     ///< ‖v_model − v_out‖ accepted in (b) [m/s]
+  int max_spin_iterations = 8;         ///< alternations of (a) and (b)
+  double spin_tolerance = 1e-3;        ///< change of ω_out accepted [rad/s]
+
+  /// Throws std::invalid_argument (flight_time > max_flight_time, dt ≥ flight_time).
+  void Check() const;
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("target", &target, "landing point (x, y) of the ball centre on the opponent's court [m]", Limits::Range(-5, 5));
+    a->Visit("target_spread", &target_spread, "half-widths (x, y) of a uniform spread of the target [m]", Limits::Range(0, 1));
+    a->Visit("net_clearance", &net_clearance, "smallest gap between ball and net top [m]", Limits::Range(0, 1));
+    a->Visit("flight_time", &flight_time, "preferred flight time from impact to landing [s]", Limits::Range(0.05, 3));
+    a->Visit("max_flight_time", &max_flight_time, "longest flight time tried to clear the net [s]", Limits::Range(0.05, 3));
+    a->Visit("use_magnus", &use_magnus, "include Magnus with the estimated outgoing spin");
+    a->Visit("nominal", &nominal, "nominal ball coefficients of the planner's models");
+    a->Visit("integration_dt", &integration_dt, "RK4 step of the flight model [s]", Limits::Range(1e-4, 0.05));
+    a->Visit("max_newton_iterations", &max_newton_iterations, "Newton iterations per flight time", Limits::Range(1, 100));
+    a->Visit("landing_tolerance", &landing_tolerance, "accepted landing residual of the flight solve [m]", Limits::Range(1e-9, 0.1));
+    a->Visit("max_bisection_iterations", &max_bisection_iterations, "bisection steps on the flight time", Limits::Range(1, 100));
+    a->Visit("clearance_tolerance", &clearance_tolerance, "bisection stops this close above the margin [m]", Limits::Range(1e-7, 0.1));
+    a->Visit("max_contact_iterations", &max_contact_iterations, "fixed-point iterations of the contact inversion", Limits::Range(1, 1000));
+    a->Visit("contact_tolerance", &contact_tolerance, "accepted outgoing-velocity residual of the contact inversion [m/s]", Limits::Range(1e-12, 1));
+    a->Visit("max_spin_iterations", &max_spin_iterations, "alternations of flight and contact for the outgoing spin", Limits::Range(1, 100));
+    a->Visit("spin_tolerance", &spin_tolerance, "accepted change of the outgoing spin [rad/s]", Limits::Range(1e-9, 100));
+  }
+};
+
+enum class HittingStatus {
+  kOk = 0,
+  kBadInput,           ///< target not on the opponent's court, striking point not before the net
+  kFlightNotConverged, ///< Newton in (a) failed for every flight time tried
+  kNetNotCleared,      ///< no flight time up to max_flight_time clears the net with the margin
+  kContactNotConverged,///< (b) did not meet contact_tolerance, or the racket would not push
+};
+
+const char* HittingStatusName(HittingStatus s);
+
+struct HittingState {
+  HittingStatus status = HittingStatus::kBadInput;
+  bool converged = false;  ///< status == kOk
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();            ///< n, unit, towards the ball
+  Eigen::Vector3d racket_velocity = Eigen::Vector3d::Zero();    ///< v_r = s n [m/s]
+  /// Blade centre at impact for a central hit: p − (r_ball + half_thickness) n [m].
+  Eigen::Vector3d racket_center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ball_velocity_out = Eigen::Vector3d::Zero();  ///< v_out sought in (a) [m/s]
+  Eigen::Vector3d ball_spin_out = Eigen::Vector3d::Zero();      ///< ω_out of the contact model [rad/s]
+  /// Landing (x, y) [m], time of flight [s] and net clearance [m] of the *modelled* outgoing ball.
+  Eigen::Vector2d landing = Eigen::Vector2d::Zero();
+  double flight_time = 0;
+  double net_clearance = 0;
+  double residual = 0;       ///< ‖v_model − v_out‖ of (b) [m/s]
+  double landing_error = 0;  ///< ‖landing − target‖ [m]
+  int iterations = 0;        ///< flights integrated (cost measure)
+};
+
+class RacketHittingState {
+ public:
+  /// Throws std::invalid_argument from HittingStateConfig::Check.
+  RacketHittingState(const HittingStateConfig& config, const world::TableConfig& table,
+                     const world::RacketGeometry& racket);
+
+  /// Hitting state for the ball at h (position p, incoming velocity v_in; h.t is carried by the
+  /// caller) with incoming spin `spin_in` [rad/s] and landing target (x, y) [m]. Returns
+  /// out->status; every field of *out is filled as far as the solve got.
+  HittingStatus Compute(const prediction::StrikingPoint& h, const Eigen::Vector3d& spin_in,
+                        const Eigen::Vector2d& target, HittingState* out) const;
+  /// Same, with the configured target.
+  HittingStatus Compute(const prediction::StrikingPoint& h, const Eigen::Vector3d& spin_in,
+                        HittingState* out) const;
+
+  const HittingStateConfig& config() const { return config_; }
+
+ private:
+  struct Flight;
+  bool FlyWithSensitivity(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
+                          double t_flight, bool sensitivity, Flight* f) const;
+  bool SolveFixedTime(const Eigen::Vector3d& p, const Eigen::Vector3d& w, const Eigen::Vector3d& goal,
+                      double t_flight, Eigen::Vector3d* v, Flight* f, int* flights) const;
+  HittingStatus SolveFlight(const Eigen::Vector3d& p, const Eigen::Vector3d& w, const Eigen::Vector3d& goal,
+                            Eigen::Vector3d* v, double* t_flight, int* flights) const;
+  bool InvertContact(const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in, const Eigen::Vector3d& v_out,
+                     Eigen::Vector3d* n, double* s, Eigen::Vector3d* w_out, double* residual) const;
+
+  HittingStateConfig config_;
+  world::TableConfig table_;
+  world::RacketGeometry racket_;
+};
+
+/// The configured target plus a uniform draw within target_spread (2 draws from `rng`).
+Eigen::Vector2d DrawLandingTarget(const HittingStateConfig& config, common::Rng* rng);
+
+}  // namespace ttbot::planning

@@ -1,0 +1,75 @@
+#pragma once
+// The set H of prospective striking points and the choice of one of them.
+//
+// H (the striking-point paper, Huang et al. IROS 2015, eq. 1) is the set of h = (p, v, t) on the
+// predicted trajectory where the racket could meet the ball:
+//   H = { (p(t), v(t), t) : t_b < t < t_b2,  t ≥ t_now + min_reaction_time,  p(t) ∈ W }
+// with t_b the bounce on the robot's half (FlightPrediction::robot_bounce), t_b2 the next
+// bounce if there is one, W the workspace (PredictionConfig::workspace). Its elements are the
+// prediction's samples (every dt) plus the exact hitting-plane crossing when that satisfies the
+// same conditions, in increasing t. H is empty unless the prediction is a valid incoming ball.
+// Fixed capacity, no allocation; the velocity v is the ball's incoming velocity.
+//
+// Selection, behind StrikingPointSelector:
+// - VirtualPlaneSelector (the anticipation paper's virtual hitting plane): h at the crossing of
+//   x = x_h when that crossing is in H; otherwise the h ∈ H closest to the plane,
+//   argmin |p_x − x_h| (earliest on ties), so that a ball that crosses the plane above, below
+//   or beside the workspace, or too soon, is still struck where it is nearest to the plane;
+//   nothing when H is empty.
+// - The learned selector of the striking-point paper (a later issue) implements the same
+//   interface: its database, kernel and random draws live in the implementing object; Select
+//   gets only H and must not allocate either.
+
+#include <array>
+
+#include "prediction/ball_trajectory.h"
+#include "prediction/flight_predictor.h"
+
+namespace ttbot::prediction {
+
+struct StrikingPointSet {
+  static constexpr int kCapacity = 256;  // 0.5 s of 2 ms samples inside the workspace
+
+  std::array<StrikingPoint, kCapacity> points;  ///< H, increasing t
+  int size = 0;
+  bool truncated = false;     ///< more points qualified than kCapacity (the latest were dropped)
+  double plane_x = 0.0;       ///< x_h [m] of the prediction
+  /// Index in `points` of the exact hitting-plane crossing, or −1 when it is not in H.
+  int plane_crossing_index = -1;
+
+  void Clear() {
+    size = 0;
+    truncated = false;
+    plane_crossing_index = -1;
+  }
+  /// Appends (dropping and flagging beyond kCapacity); returns the index or −1.
+  int Push(const StrikingPoint& h) {
+    if (size == kCapacity) {
+      truncated = true;
+      return -1;
+    }
+    points[size] = h;
+    return size++;
+  }
+};
+
+/// Builds H (eq. 1, above) from `prediction` made with `config`; `t_now` [s] is the current
+/// time on the ball state's clock. Overwrites `*out`; allocation-free.
+void BuildStrikingPointSet(const FlightPrediction& prediction, const PredictionConfig& config, double t_now,
+                           StrikingPointSet* out);
+
+class StrikingPointSelector {
+ public:
+  virtual ~StrikingPointSelector() = default;
+  /// Chooses one h from `set` into `*out`; false (and `*out` untouched) when there is none.
+  /// Called in the realtime loop: must not allocate or block.
+  virtual bool Select(const StrikingPointSet& set, StrikingPoint* out) = 0;
+};
+
+/// The virtual-hitting-plane heuristic (see the file comment).
+class VirtualPlaneSelector final : public StrikingPointSelector {
+ public:
+  bool Select(const StrikingPointSet& set, StrikingPoint* out) override;
+};
+
+}  // namespace ttbot::prediction
