@@ -67,6 +67,8 @@ class StrokeSequencer {
   void SetHitTarget(const JointState& hit, double t_hit, double t);
   /// Cancels a pending or running hit: follow-through is skipped, the arm returns to awaiting.
   void CancelHit(double t);
+  /// Forgets a pending hit target without changing the movement.
+  void ClearHitTarget() { has_target_ = false; }
   /// Stops where the reference is (zero velocity over follow_through_s) and stays there.
   void SafeStop(double t);
 

@@ -67,6 +67,10 @@ System::System(const SystemConfig& config, const RunOptions& options)
   controller_ = std::make_unique<control::InverseDynamicsController>(arm_model_->model(), config_.controller);
   publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
   commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
+  planner_ = std::make_unique<planning::StrikePlanner>(config_.strike, config_.world.wam, config_.world.table,
+                                                       config_.world.racket);
+  judge_ = std::make_unique<world::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
+  plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
 
   const auto& e = config_.executive;
   executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
@@ -74,7 +78,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
   executive_.AddTask("racket_cameras", e.racket_camera_hz, [this](const Tick& t) { RacketCameras(t); });
   executive_.AddTask("stats", e.stats_hz, [this](const Tick& t) { Stats(t); });
   // Physics catches up after a stall, so simulated time stays locked to the wall clock.
-  executive_.AddTask("physics", e.physics_hz, [this](const Tick&) { world_->Step(); }, /*catch_up=*/true);
+  executive_.AddTask("physics", e.physics_hz, [this](const Tick& t) { Physics(t); }, /*catch_up=*/true);
 
   // Variable-length message fields are sized once here, so ticks never allocate.
   const int n = executive_.num_tasks();
@@ -128,8 +132,9 @@ void System::Run(const std::atomic<bool>* stop) {
 
 void System::Control(const Tick&) {
   const world::ArmState& s = world_->arm();
-  const auto& out = controller_->Compute(s.q, s.qd, config_.world.wam.awaiting(),
-                                         kinematics::JointVector::Zero(), kinematics::JointVector::Zero());
+  const double t = world_->time();
+  const planning::JointState& d = planner_->Desired(t);
+  const auto& out = controller_->Compute(s.q, s.qd, d.q, d.qd, d.qdd);
   world_->SetArmTorque(out.torque);
   for (int j = 0; j < 7; ++j)
     max_torque_ratio_ = std::max(max_torque_ratio_, std::abs(out.torque[j]) / config_.world.wam.torque_limit[j]);
@@ -139,12 +144,17 @@ void System::Control(const Tick&) {
     robot_state_.q[j] = s.q[j];
     robot_state_.qd[j] = s.qd[j];
     robot_state_.torque[j] = out.torque[j];
-    robot_state_.q_des[j] = config_.world.wam.awaiting_q[j];
-    robot_state_.qd_des[j] = 0.0;
+    robot_state_.q_des[j] = d.q[j];
+    robot_state_.qd_des[j] = d.qd[j];
   }
-  robot_state_.phase = ttbot_msgs::robot_state_t::PHASE_AWAITING;
-  robot_state_.fault_flags = out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0;
+  robot_state_.phase = static_cast<int8_t>(planner_->phase());
+  robot_state_.fault_flags = (out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0) |
+                             (flight_refused_ ? ttbot_msgs::robot_state_t::FAULT_UNSAFE_PLAN : 0);
   const world::RacketState& r = world_->robot_racket();
+  if (judge_open_) {
+    const world::BallTruth& b = world_->ball();
+    judge_->AddSample(t, b.state.pos, b.state.vel, r.center, r.velocity);
+  }
   CopyVec3(r.center, robot_state_.racket_pos);
   CopyVec3(r.normal, robot_state_.racket_normal);
   publisher_->Publish(wire::kRobotState, robot_state_);
@@ -181,6 +191,100 @@ void System::BallCameras(const Tick&) {
   e.source = ttbot_msgs::ball_state_t::SOURCE_TRUTH_PLUS_NOISE;
   e.flight_id = b.flight_id;
   publisher_->Publish(wire::kBallState, e);
+
+  // The striking pipeline replans from every ball state.
+  prediction::BallSample est;
+  est.t = world_->time();
+  est.pos = Eigen::Vector3d(e.pos[0], e.pos[1], e.pos[2]);
+  est.vel = Eigen::Vector3d(e.vel[0], e.vel[1], e.vel[2]);
+  prediction::StrikingPoint truth;
+  bool have_truth = false;
+  if (planner_->needs_truth() && planner_->deciding())
+    have_truth = world_->TruthPlaneCrossing(config_.strike.prediction.hitting_plane_x, config_.strike.prediction.horizon,
+                                            &truth.t, &truth.pos, &truth.vel);
+  if (planner_->OnBallState(est, b.flight_id, have_truth ? &truth : nullptr)) {
+    const planning::StrikePlan& plan = planner_->plan();
+    if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
+    if (!plan.safe && planner_->refused()) flight_refused_ = true;
+    PublishPlan(plan);
+  }
+}
+
+void System::PublishPlan(const planning::StrikePlan& plan) {
+  ttbot_msgs::strike_plan_t& m = plan_msg_;
+  m.utime = utime();
+  m.plan_id = plan.plan_id;
+  m.flight_id = plan.flight_id;
+  m.preparation_pose = static_cast<int8_t>(plan.pose);
+  m.hit_utime = static_cast<int64_t>(std::llround(plan.hit_time * 1e6));
+  CopyVec3(plan.hit_pos, m.hit_pos);
+  CopyVec3(plan.ball_vel_in, m.ball_vel_in);
+  CopyVec3(plan.racket_normal, m.racket_normal);
+  CopyVec3(plan.racket_vel, m.racket_vel);
+  for (int j = 0; j < 7; ++j) {
+    m.q_hit[j] = plan.hit_state.q[j];
+    m.qd_hit[j] = plan.hit_state.qd[j];
+  }
+  m.feasible = plan.feasible;
+  m.safe = plan.safe;
+  m.reason.assign(plan.reason);
+  publisher_->Publish(wire::kStrikePlan, m);
+}
+
+void System::Physics(const Tick&) {
+  world_->Step();
+  const world::BallTruth& b = world_->ball();
+  if (b.flight_id != judged_flight_) {
+    if (judge_open_) FinishStroke();
+    judged_flight_ = b.flight_id;
+    judge_->Reset();
+    judge_open_ = b.in_play;
+    flight_refused_ = false;
+    for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<world::Contact>(k));
+    return;
+  }
+  if (!judge_open_) return;
+  for (int k = 1; k < 6; ++k) {
+    const auto kind = static_cast<world::Contact>(k);
+    const int64_t n = world_->contacts(kind);
+    if (n == contacts_seen_[k]) continue;
+    contacts_seen_[k] = n;
+    judge_->OnContact(world_->time(), kind, b.state.pos);
+  }
+  if (!b.in_play) FinishStroke();
+}
+
+void System::FinishStroke() {
+  judge_open_ = false;
+  const world::StrokeOutcome o = judge_->Finish();
+  ttbot_msgs::stroke_result_t& m = result_msg_;
+  m.utime = utime();
+  m.flight_id = judged_flight_;
+  m.hit = o.hit;
+  m.over_net = o.over_net;
+  m.landed = o.landed;
+  m.on_opponent_half = o.on_opponent_half;
+  m.landing[0] = o.landing.x();
+  m.landing[1] = o.landing.y();
+  m.min_distance = o.min_distance;
+  m.reward = o.reward;
+  m.reward_pos = o.reward_pos;
+  m.reward_vel = o.reward_vel;
+  m.hit_utime = o.hit ? static_cast<int64_t>(std::llround(o.hit_time * 1e6)) : 0;
+  publisher_->Publish(wire::kStrokeResult, m);
+
+  StrokeTotals& s = strokes_;
+  ++s.judged;
+  s.hit += o.hit;
+  s.over_net += o.over_net;
+  s.returned += o.returned;
+  s.refused += flight_refused_;
+  s.reward_sum += o.reward;
+  if (o.returned) {
+    const auto& target = config_.strike.hitting.target;
+    s.landing_error_sum += (o.landing - Eigen::Vector2d(target[0], target[1])).norm();
+  }
+  if (std::isfinite(o.min_distance)) s.min_distance_sum += o.min_distance;
 }
 
 void System::RacketCameras(const Tick&) {
@@ -238,6 +342,14 @@ std::string System::SummaryJson() const {
     << "},\n";
   o << "  \"world\": {\"flights\": " << world_->flight_id() << ", \"max_torque_ratio\": " << max_torque_ratio_
     << "},\n";
+  const StrokeTotals& st = strokes_;
+  const double n = std::max<double>(st.judged, 1);
+  o << "  \"strokes\": {\"judged\": " << st.judged << ", \"hit\": " << st.hit << ", \"over_net\": " << st.over_net
+    << ", \"returned\": " << st.returned << ", \"refused\": " << st.refused
+    << ", \"success_rate\": " << st.returned / n << ", \"hit_rate\": " << st.hit / n
+    << ", \"mean_reward\": " << st.reward_sum / n
+    << ", \"landing_error_mean_m\": " << (st.returned ? st.landing_error_sum / st.returned : 0.0)
+    << ", \"min_distance_mean_m\": " << st.min_distance_sum / n << "},\n";
   o << "  \"tasks\": {";
   for (int i = 0; i < executive_.num_tasks(); ++i) {
     const PeriodStats& st = executive_.task_stats(i);

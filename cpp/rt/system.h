@@ -3,13 +3,17 @@
 //
 // Tasks, in tie-break order (a task added earlier runs first when releases coincide, so every
 // sensing/control task at time t sees the world at t, before physics advances it):
-//   control         500 Hz  robot state -> inverse-dynamics controller -> arm torques;
-//                           publishes TT_ROBOT_STATE, TT_ROBOT_RACKET
+//   control         500 Hz  stroke sequencer's reference -> inverse-dynamics controller -> arm
+//                           torques; publishes TT_ROBOT_STATE, TT_ROBOT_RACKET; feeds the judge
 //   ball_cameras    200 Hz  publishes TT_BALL_TRUTH and, while the ball is in play, TT_BALL_STATE
-//                           (truth plus noise; perception will render, detect and filter here)
+//                           (truth plus noise; perception will render, detect and filter here),
+//                           then replans the stroke from it (planning/strike_planner.h) and
+//                           publishes TT_STRIKE_PLAN
 //   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET
 //   stats             1 Hz  publishes TT_LOOP_STATS
-//   physics        1000 Hz  advances the world by one step (arm, ball, launcher)
+//   physics        1000 Hz  advances the world by one step (arm, ball, launcher); reports ball
+//                           contacts to the stroke judge and publishes TT_STROKE_RESULT when a
+//                           flight ends
 // Between ticks: TT_CONTROL commands (start/stop serving, serve, shutdown) and, on the fast
 // clock, back-pressure on the publisher so that no message is ever dropped there.
 
@@ -19,6 +23,8 @@
 
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
+#include <ttbot_msgs/strike_plan_t.hpp>
+#include <ttbot_msgs/stroke_result_t.hpp>
 
 #include "common/random.h"
 #include "control/inverse_dynamics_controller.h"
@@ -26,9 +32,23 @@
 #include "rt/system_config.h"
 #include "wire/command_listener.h"
 #include "wire/publisher.h"
+#include "planning/strike_planner.h"
+#include "world/stroke_judge.h"
 #include "world/world.h"
 
 namespace ttbot::rt {
+
+/// Outcomes of the robot's strokes over a run (one per incoming ball judged).
+struct StrokeTotals {
+  int64_t judged = 0;
+  int64_t hit = 0;
+  int64_t over_net = 0;
+  int64_t returned = 0;
+  int64_t refused = 0;         ///< flights whose plan was refused as unsafe
+  double reward_sum = 0.0;
+  double landing_error_sum = 0.0;  ///< over returned balls, ‖landing − target‖ [m]
+  double min_distance_sum = 0.0;   ///< [m]
+};
 
 struct RunOptions {
   std::string log_path;          ///< LCM event log of everything published; "" for none
@@ -52,12 +72,17 @@ class System {
   const world::World& world() const { return *world_; }
   const wire::Publisher& publisher() const { return *publisher_; }
   double max_abs_torque_ratio() const { return max_torque_ratio_; }
+  const StrokeTotals& strokes() const { return strokes_; }
+  const planning::StrikePlanner& planner() const { return *planner_; }
 
  private:
   void Control(const Tick& tick);
   void BallCameras(const Tick& tick);
   void RacketCameras(const Tick& tick);
   void Stats(const Tick& tick);
+  void Physics(const Tick& tick);
+  void PublishPlan(const planning::StrikePlan& plan);
+  void FinishStroke();
   void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
   int64_t utime() const;
 
@@ -72,6 +97,15 @@ class System {
   common::Rng sensing_rng_;
   ttbot_msgs::robot_state_t robot_state_;
   ttbot_msgs::loop_stats_t loop_stats_;
+  std::unique_ptr<planning::StrikePlanner> planner_;
+  std::unique_ptr<world::StrokeJudge> judge_;
+  ttbot_msgs::strike_plan_t plan_msg_;
+  ttbot_msgs::stroke_result_t result_msg_;
+  StrokeTotals strokes_;
+  int judged_flight_ = 0;       // flight the judge follows (0: none)
+  bool judge_open_ = false;     // a result is still to be published for judged_flight_
+  bool flight_refused_ = false;
+  int64_t contacts_seen_[6] = {0, 0, 0, 0, 0, 0};
   double max_torque_ratio_ = 0.0;
   int64_t last_status_wall_ns_ = 0;
   int64_t run_wall_start_ns_ = 0;

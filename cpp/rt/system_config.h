@@ -4,7 +4,9 @@
 
 #include "common/serialize.h"
 #include "control/inverse_dynamics_controller.h"
+#include "planning/strike_planner.h"
 #include "rt/executive_config.h"
+#include "world/stroke_judge.h"
 #include "world/world_config.h"
 
 namespace ttbot::rt {
@@ -33,6 +35,8 @@ struct SystemConfig {
   world::WorldConfig world;
   control::ControllerConfig controller;
   SensingConfig sensing;
+  planning::StrikeConfig strike;
+  world::StrokeRewardConfig reward;
 
   template <class A> void Serialize(A* a) {
     a->Visit("executive", &executive, "realtime executive: clock, task rates, scheduling");
@@ -40,6 +44,8 @@ struct SystemConfig {
     a->Visit("world", &world, "the simulated world");
     a->Visit("controller", &controller, "inverse-dynamics joint controller");
     a->Visit("sensing", &sensing, "simulated sensing noise (until perception lands)");
+    a->Visit("strike", &strike, "the striking pipeline: prediction, decision, hitting state, IK, plans");
+    a->Visit("reward", &reward, "the stroke reward of the striking-point paper (eq. 10-15)");
   }
 };
 

@@ -83,6 +83,36 @@ def _cmd_bench(args) -> int:
         timer_seconds=args.timer_seconds, json=args.json, skip_realtime=args.skip_realtime))
 
 
+def _cmd_eval_launcher(args) -> int:
+    from ttbot import evaluate
+
+    if args.matrix:
+        m = evaluate.matrix(args.serves, args.seed, args.react_at, args.workers, args.scheduler)
+        print(evaluate.format_matrix(m))
+        payload = m
+    else:
+        r = evaluate.evaluate(args.region, args.pose, args.serves, args.seed, args.react_at, args.workers,
+                              args.scheduler)
+        print(evaluate.format_result(r))
+        payload = r
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(evaluate.to_json(payload) + "\n")
+    return 0
+
+
+def _cmd_eval_reaction(args) -> int:
+    from ttbot import evaluate
+
+    times = args.times or [round(0.05 * k, 3) for k in range(0, 9)]
+    res = evaluate.reaction_curve(times, args.serves, args.region, args.seed, args.workers, args.scheduler)
+    print(evaluate.format_curve(res))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(evaluate.to_json(res) + "\n")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -131,6 +161,31 @@ def _parser() -> argparse.ArgumentParser:
     nr.add_argument("--prefix", default="ttbot", help="namespace name prefix")
     nr.add_argument("cmd", nargs=argparse.REMAINDER, metavar="-- CMD")
     nr.set_defaults(func=_cmd_netns_run)
+
+    ev = sub.add_parser("eval", help="evaluations on the simulated world").add_subparsers(
+        dest="eval_command", required=True, metavar="EVALCOMMAND")
+    el = ev.add_parser("launcher", help="launcher serves against the arm: return rate (or --matrix)")
+    el.add_argument("--serves", type=int, default=100)
+    el.add_argument("--region", choices=["forehand", "middle", "backhand", "spread"], default="forehand")
+    el.add_argument("--pose", choices=["forehand", "middle", "backhand", "oracle"], default="forehand")
+    el.add_argument("--react-at", type=float, metavar="SECONDS",
+                    help="start of the move to the preparation pose after the serve (default: config)")
+    el.add_argument("--seed", type=int, default=1)
+    el.add_argument("--matrix", action="store_true", help="every pose x every region (Fig. 6)")
+    el.add_argument("--json", type=Path, metavar="PATH")
+    el.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
+    el.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    el.set_defaults(func=_cmd_eval_launcher)
+    er = ev.add_parser("reaction-curve", help="success against the start of the move to the correct pose")
+    er.add_argument("--serves", type=int, default=60)
+    er.add_argument("--region", choices=["forehand", "middle", "backhand", "spread"], default="spread")
+    er.add_argument("--times", type=float, nargs="+", metavar="SECONDS",
+                    help="reaction times after the serve (default 0, 0.05, ..., 0.4)")
+    er.add_argument("--seed", type=int, default=1)
+    er.add_argument("--json", type=Path, metavar="PATH")
+    er.add_argument("--workers", type=int)
+    er.add_argument("--scheduler")
+    er.set_defaults(func=_cmd_eval_reaction)
 
     b = sub.add_parser("bench", help="benchmarks: every stage, then the loop on both clocks vs its goals")
     b.add_argument("--fast-seconds", type=float, default=60.0, metavar="SECONDS",

@@ -1,0 +1,188 @@
+#include "planning/strike_planner.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace ttbot::planning {
+
+using decision::PreparationPose;
+using prediction::BallSample;
+using prediction::StrikingPoint;
+
+void StrikeConfig::Check() const {
+  regions.Check();
+  prediction.Check();
+  hitting.Check();
+  if (sequencer.freeze_before_hit_s >= sequencer.hit_duration_s)
+    throw std::invalid_argument("sequencer.freeze_before_hit_s must be below sequencer.hit_duration_s");
+}
+
+namespace {
+
+std::unique_ptr<decision::PreparationPolicy> MakePolicy(const StrikeConfig& c) {
+  if (c.policy == "oracle") return std::make_unique<decision::OraclePolicy>(c.regions, c.react_after_s);
+  if (c.policy == "fixed")
+    return std::make_unique<decision::FixedPosePolicy>(decision::ParsePreparationPose(c.pose.c_str()),
+                                                       c.react_after_s);
+  throw std::invalid_argument("strike.policy must be fixed or oracle, not " + c.policy);
+}
+
+// A ready arm without a hit target goes back to awaiting this long after the last striking
+// point it was given (the ball went by, or was never strikable) [s].
+constexpr double kReadyTimeout = 0.15;
+
+}  // namespace
+
+StrikePlanner::StrikePlanner(const StrikeConfig& config, const world::WamConfig& wam, const world::TableConfig& table,
+                             const world::RacketGeometry& racket)
+    : config_(config),
+      wam_(wam),
+      table_(table),
+      racket_(racket),
+      predictor_(config.prediction),
+      prediction_(std::make_unique<prediction::FlightPrediction>()),
+      points_(std::make_unique<prediction::StrikingPointSet>()),
+      hitting_(config.hitting, table, racket),
+      ik_(wam, config.ik),
+      sequencer_(config.sequencer, wam.awaiting()),
+      policy_(MakePolicy(config)) {
+  config_.Check();
+}
+
+StrikePlanner::~StrikePlanner() = default;
+
+JointVector StrikePlanner::PoseJoints(PreparationPose pose) const {
+  if (pose == PreparationPose::kNone) return wam_.awaiting();
+  return JointVector(config_.sequencer.preparation_q[static_cast<int>(pose)].data());
+}
+
+void StrikePlanner::StartFlight(int flight_id, double t) {
+  flight_id_ = flight_id;
+  flight_start_t_ = t;
+  decided_ = false;
+  refused_ = false;
+  have_seed_ = false;
+  last_strike_t_ = -1e9;
+}
+
+const JointState& StrikePlanner::Desired(double t) {
+  if (sequencer_.phase() == Phase::kReady && !sequencer_.has_hit_target() &&
+      t > std::max(last_strike_t_, flight_start_t_ + config_.sequencer.preparation_duration_s) + kReadyTimeout)
+    sequencer_.CancelHit(t);
+  return sequencer_.Desired(t);
+}
+
+bool StrikePlanner::OnBallState(const BallSample& state, int flight_id, const StrikingPoint* truth_hit) {
+  if (flight_id != flight_id_) StartFlight(flight_id, state.t);
+  if (!config_.enabled) return false;
+
+  predictor_.Predict(state, prediction_.get());
+  prediction::BuildStrikingPointSet(*prediction_, config_.prediction, state.t, points_.get());
+  StrikingPoint h;
+  const bool have_h = selector_.Select(*points_, &h);
+  if (have_h) last_strike_t_ = h.t;
+
+  if (!decided_) {
+    decision::DecisionInput in;
+    in.t = state.t;
+    in.flight_start_t = flight_start_t_;
+    in.flight_id = flight_id;
+    in.has_prediction = have_h;
+    if (have_h) in.predicted_hit = h;
+    in.has_true_hit = truth_hit != nullptr;
+    if (truth_hit) in.true_hit = *truth_hit;
+    const decision::Decision d = policy_->Decide(in);
+    // The sequencer takes a pose only from the awaiting phase; until the arm is back there the
+    // policy is asked again (the move starts late, as it would on the robot).
+    if (d.move && sequencer_.phase() == Phase::kAwaiting) {
+      sequencer_.StartPreparation(d.pose, state.t);
+      decided_ = true;
+    }
+  }
+  if (!decided_ || refused_ || !have_h) return false;
+  const Phase phase = sequencer_.phase();
+  if (phase != Phase::kPreparing && phase != Phase::kReady && phase != Phase::kHitting) return false;
+  if (h.t - state.t <= config_.sequencer.freeze_before_hit_s) return false;
+  return Replan(h, state);
+}
+
+bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
+  const double t = state.t;
+  plan_ = StrikePlan{};
+  plan_.plan_id = ++plan_counter_;
+  plan_.flight_id = flight_id_;
+  plan_.pose = sequencer_.pose();
+  plan_.hit_time = h.t;
+  plan_.hit_pos = h.pos;
+  plan_.ball_vel_in = h.vel;
+
+  // Racket state at the hit (inverted contact and flight models).
+  if (hitting_.Compute(h, state.spin, &hitting_state_) != HittingStatus::kOk) {
+    plan_.reason = HittingStatusName(hitting_state_.status);
+    return true;
+  }
+  plan_.racket_normal = hitting_state_.normal;
+  plan_.racket_vel = hitting_state_.racket_velocity;
+  plan_.ball_vel_out = hitting_state_.ball_velocity_out;
+
+  // Joints at the hit: warm start from this ball's last solution, posture pulled to the pose.
+  const JointVector rest = PoseJoints(plan_.pose);
+  const kinematics::IkResult ik =
+      ik_.Solve(hitting_state_.racket_center, hitting_state_.normal, have_seed_ ? ik_seed_ : rest, rest);
+  if (ik.status != kinematics::IkStatus::kOk) {
+    plan_.reason = kinematics::IkStatusName(ik.status);
+    return true;
+  }
+  plan_.hit_state.q = ik.q;
+  plan_.hit_state.qd = ik_.JointVelocity(ik.q, hitting_state_.normal, hitting_state_.racket_velocity);
+  plan_.hit_state.qdd.setZero();
+
+  // The hitting movement the sequencer will run: from the reference now when it runs already,
+  // else from the preparation pose at rest, starting when the hit is near and the preparation done.
+  JointState start;
+  double t0 = t;
+  if (sequencer_.phase() == Phase::kHitting) {
+    start = sequencer_.hitting_movement().At(t - sequencer_.hitting_start_time());
+  } else {
+    start.q = rest;
+    double prep_end = t;
+    if (sequencer_.phase() == Phase::kPreparing)
+      prep_end = sequencer_.hitting_start_time() + sequencer_.hitting_movement().duration();
+    t0 = std::max({t, prep_end, h.t - config_.sequencer.hit_duration_s});
+  }
+  const double duration = h.t - t0;
+  if (duration < 1e-3) {
+    plan_.reason = "too_late";
+    return true;
+  }
+  const Quintic hit_move(start, plan_.hit_state, duration);
+  PlanCheck check = CheckPlan(hit_move, wam_, table_, racket_, config_.plan_limits);
+  if (check.safe) {
+    // The follow-through the sequencer appends must be safe as well.
+    JointState rest_after;
+    rest_after.q = plan_.hit_state.q + 0.5 * config_.sequencer.follow_through_s * plan_.hit_state.qd;
+    const PlanCheck follow = CheckPlan(Quintic(plan_.hit_state, rest_after, config_.sequencer.follow_through_s), wam_,
+                                       table_, racket_, config_.plan_limits);
+    if (!follow.safe) check = follow;
+  }
+  plan_.feasible = check.feasible;
+  plan_.safe = check.safe;
+  if (!check.safe) {
+    // Refused: no hit for this ball; the arm returns to the awaiting pose.
+    plan_.reason = PlanIssueName(check.reason);
+    refused_ = true;
+    if (sequencer_.phase() == Phase::kPreparing)
+      sequencer_.ClearHitTarget();  // the preparation completes; then the ready timeout returns
+    else
+      sequencer_.CancelHit(t);
+    return true;
+  }
+  if (!check.feasible) plan_.reason = PlanIssueName(check.reason);
+  sequencer_.SetHitTarget(plan_.hit_state, h.t, t);
+  plan_.used = true;
+  ik_seed_ = ik.q;
+  have_seed_ = true;
+  return true;
+}
+
+}  // namespace ttbot::planning
