@@ -31,11 +31,14 @@ enum class Phase : int8_t {  // values match ttbot_msgs::robot_state_t::PHASE_*
 const char* PhaseName(Phase p);
 
 struct SequencerConfig {
-  /// Joint angles of the forehand, middle and backhand preparation poses [rad].
+  /// Joint angles of the forehand, middle and backhand preparation poses [rad]: blade centre
+  /// at (−1.85, −0.45 / 0 / +0.45, 1.0), 0.15 m behind the virtual hitting plane, normal +x,
+  /// each the posture nearest the awaiting pose (least squares in q) with ≥ 0.4 rad to every
+  /// joint limit. Derivation: README, "Preparation poses".
   std::array<std::array<double, 7>, 3> preparation_q = {{
-      {1.9647, -1.031, -1.2613, 1.8611, -2.333, -0.7654, -0.074},
-      {1.9647, -1.031, -1.2613, 1.8611, -2.333, -0.7654, -0.074},
-      {1.9647, -1.031, -1.2613, 1.8611, -2.333, -0.7654, -0.074}}};
+      {2.0602, -0.1802, -0.8198, 2.0041, -2.2305, -0.2929, 0.4186},
+      {1.3069, -0.9345, -0.7328, 2.2530, -2.3326, -0.8287, 0.1956},
+      {1.3327, -1.5962, -0.9322, 1.9045, -1.9093, -0.9653, 0.1649}}};
   double preparation_duration_s = 0.4;  ///< awaiting -> preparation pose
   double hit_duration_s = 0.4;          ///< planned length of the hitting movement
   double freeze_before_hit_s = 0.03;    ///< no replanning closer to the hit than this

@@ -11,6 +11,8 @@
 #include <new>
 #include <random>
 
+#include "planning/quintic.h"
+#include "planning/stroke_sequencer.h"
 #include "world/scene_mjcf.h"
 
 // Counts heap allocations so the test can assert that Compute() makes none.
@@ -100,6 +102,46 @@ TEST(InverseDynamicsController, StepCommandSaturatesButNeverExceedsLimits) {
   EXPECT_GT(saturated_ticks, 5);
   EXPECT_LE(worst, 1.0);
   EXPECT_LE(final_err, 1e-3);
+}
+
+// The controller follows a feasible quintic (issue 3: within 1e-2 rad): the awaiting pose to the
+// forehand preparation pose, then a hitting-like move that ends at speed. The plant is the full
+// scene with Coulomb friction, the controller's model the same arm: the PD must absorb the
+// zero-order hold between the 2 ms tick and the two 1 ms physics steps.
+TEST(InverseDynamicsController, TracksFeasibleQuintic) {
+  Rig rig;
+  InverseDynamicsController c(rig.model, ControllerConfig{});
+  const planning::SequencerConfig seq;
+  planning::JointState a, prep, hit;
+  a.q = rig.wam.awaiting();
+  prep.q = JointVector(seq.preparation_q[0].data());
+  hit.q = prep.q + (JointVector() << 0.3, 0.4, -0.2, -0.5, 0.3, 0.2, -0.3).finished();
+  hit.qd << 1.5, 2.0, -1.0, -2.5, 1.5, 1.0, -1.5;
+  const planning::Quintic moves[] = {planning::Quintic(a, prep, 0.4), planning::Quintic(prep, hit, 0.35)};
+  rig.Set(a.q, JointVector::Zero());
+  double max_err = 0.0, max_ratio = 0.0;
+  for (const planning::Quintic& m : moves) {
+    const planning::QuinticPeaks pk = m.Peaks();
+    for (int j = 0; j < 7; ++j) {  // feasible: within the planners' limits
+      ASSERT_LE(pk.velocity[j], rig.wam.velocity_limit[j]);
+      ASSERT_LE(pk.acceleration[j], rig.wam.acceleration_limit[j]);
+    }
+    const int ticks = static_cast<int>(std::lround(m.duration() / 0.002));
+    for (int tick = 0; tick <= ticks; ++tick) {
+      const planning::JointState d = m.At(tick * 0.002);
+      max_err = std::max(max_err, (rig.q() - d.q).cwiseAbs().maxCoeff());
+      if (tick == ticks) break;
+      const ControllerOutput& out = c.Compute(rig.q(), rig.qd(), d.q, d.qd, d.qdd);
+      for (int i = 0; i < 7; ++i) {
+        rig.data->ctrl[i] = out.torque[i];
+        max_ratio = std::max(max_ratio, std::abs(out.torque[i]) / c.torque_limit()[i]);
+      }
+      for (int s = 0; s < kStepsPerTick; ++s) mj_step(rig.model.model(), rig.data.get());
+    }
+  }
+  std::printf("feasible quintics: max tracking error %.3g rad, max |tau|/tau_max %.3f\n", max_err, max_ratio);
+  EXPECT_LE(max_err, 1e-2);
+  EXPECT_LT(max_ratio, 1.0);  // feasible and unsaturated, so the tracking is the controller's
 }
 
 // ID with no PD, applied for one Euler step, must give back q̈_des. A plain mj_inverse of q̈_des
