@@ -38,6 +38,8 @@
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 
+#include "app/bench_measure.h"
+#include "app/bench_planning.h"
 #include "control/inverse_dynamics_controller.h"
 #include "kinematics/wam_dh.h"
 #include "rt/clock.h"
@@ -50,96 +52,9 @@
 namespace {
 
 using ttbot::rt::MonotonicNowNs;
+using namespace ttbot::bench;
 namespace kin = ttbot::kinematics;
 namespace world = ttbot::world;
-
-/// Keeps the compiler from discarding a result that nothing else reads.
-template <class T>
-inline void DoNotOptimize(const T& value) {
-  asm volatile("" : : "r,m"(value) : "memory");
-}
-
-struct NoPrepare {
-  void operator()() const {}
-};
-
-/// One benchmark's figures; per-call times in µs. NaN prints as null (not measured).
-struct Result {
-  std::string name;
-  std::string unit = "us";
-  std::string timing;  // "call" or "batch B"
-  int64_t n = 0;       // calls (timer: wake-ups)
-  double mean = NAN, p50 = NAN, p99 = NAN, max = NAN, throughput = NAN;
-  std::string extra_json;  // further fields, `"key": value` pairs joined by ", "
-  std::string note;        // for the human table
-};
-
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.6g", v);
-  return b;
-}
-
-/// Nearest-rank quantile of sorted values.
-double Quantile(const std::vector<double>& sorted, double q) {
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-  return sorted[std::min(sorted.size() - 1, rank > 0 ? rank - 1 : 0)];
-}
-
-void Summarize(std::vector<double> ns, Result* r) {
-  std::sort(ns.begin(), ns.end());
-  double sum = 0;
-  for (double v : ns) sum += v;
-  r->mean = sum / static_cast<double>(ns.size()) * 1e-3;
-  r->p50 = Quantile(ns, 0.50) * 1e-3;
-  r->p99 = Quantile(ns, 0.99) * 1e-3;
-  r->max = ns.back() * 1e-3;
-}
-
-/// The method of the header comment. `max_batch` bounds B (e.g. below a queue's capacity).
-template <class Call, class Prepare = NoPrepare>
-Result Measure(const std::string& name, double seconds, Call&& call, Prepare&& prepare = NoPrepare{},
-               int max_batch = 4096) {
-  constexpr bool kHasPrepare = !std::is_same_v<std::decay_t<Prepare>, NoPrepare>;
-  // The median, not the mean, of the warm-up decides: one preemption must not change the unit.
-  std::vector<double> warm;
-  warm.reserve(1 << 16);
-  const int64_t w_end = MonotonicNowNs() + static_cast<int64_t>(std::max(0.05, 0.1 * seconds) * 1e9);
-  while ((MonotonicNowNs() < w_end || warm.size() < 100) && warm.size() < warm.capacity()) {
-    prepare();
-    const int64_t t0 = MonotonicNowNs();
-    call();
-    warm.push_back(static_cast<double>(MonotonicNowNs() - t0));
-  }
-  std::nth_element(warm.begin(), warm.begin() + warm.size() / 2, warm.end());
-  const double est_ns = std::max(1.0, warm[warm.size() / 2]);
-  const int batch = est_ns >= 1000 ? 1 : std::clamp(static_cast<int>(std::ceil(1e4 / est_ns)), 2, max_batch);
-
-  std::vector<double> samples;
-  samples.reserve(static_cast<std::size_t>(1.5 * seconds * 1e9 / (est_ns * batch)) + 1024);
-  int64_t prepare_ns = 0;
-  const int64_t start = MonotonicNowNs(), end = start + static_cast<int64_t>(seconds * 1e9);
-  int64_t last = start;
-  while (last < end && samples.size() < samples.capacity()) {
-    if constexpr (kHasPrepare) {
-      const int64_t p0 = MonotonicNowNs();
-      prepare();
-      prepare_ns += MonotonicNowNs() - p0;
-    }
-    const int64_t t0 = MonotonicNowNs();
-    for (int k = 0; k < batch; ++k) call();
-    last = MonotonicNowNs();
-    samples.push_back(static_cast<double>(last - t0) / batch);
-  }
-  Result r;
-  r.name = name;
-  r.timing = batch == 1 ? "call" : "batch " + std::to_string(batch);
-  r.n = static_cast<int64_t>(samples.size()) * batch;
-  r.throughput = static_cast<double>(r.n) / ((last - start - prepare_ns) * 1e-9);
-  Summarize(std::move(samples), &r);
-  return r;
-}
 
 // --- the stages -------------------------------------------------------------------------------
 
@@ -487,6 +402,11 @@ constexpr Bench kBenches[] = {
     {"world_step_in_flight", "World::Step, always a ball in flight"},
     {"publish_robot_state", "Publisher::Publish(robot_state_t), memq://, ring drained"},
     {"publish_loop_stats", "Publisher::Publish(loop_stats_t, 5 tasks), memq://, ring drained"},
+    {"prediction", "FlightPredictor::Predict + striking-point set H + selection, served flights"},
+    {"hitting_state", "RacketHittingState::Compute for striking points of served flights"},
+    {"racket_ik", "RacketIk::Solve, warm started, for those hitting states"},
+    {"plan_check", "CheckPlan of a 0.4 s hitting quintic (limits, table clearance)"},
+    {"replan", "StrikePlanner::OnBallState: the whole replan (prediction .. checked quintic)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
     {"timer_sleep_spin", "same, then busy wait from --spin-us before the release"},
@@ -564,6 +484,11 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "world_step_in_flight") return BenchWorldStep(n, s, 2);
   if (n == "publish_robot_state") return BenchPublishRobotState(s);
   if (n == "publish_loop_stats") return BenchPublishLoopStats(s);
+  if (n == "prediction") return BenchPrediction(s);
+  if (n == "hitting_state") return BenchHittingState(s);
+  if (n == "racket_ik") return BenchRacketIk(s);
+  if (n == "plan_check") return BenchPlanCheck(s);
+  if (n == "replan") return BenchReplan(s);
   if (n == "system_fast") return BenchSystemFast(o.sim_seconds, report);
   if (n == "timer_sleep") return BenchTimer(n, s, 0.0);
   if (n == "timer_sleep_spin") return BenchTimer(n, s, o.spin_us);

@@ -332,11 +332,13 @@ def test_closed_loop_holds_pose_within_torque_limits_and_racket_is_dh_fk(run5, c
     ratio = np.abs(st["torque"]) / limit
     assert ratio.max() <= 1.0 + 1e-12, f"torque above its limit: {ratio.max()}"
     assert summary["world"]["max_torque_ratio"] == pytest.approx(ratio.max(), rel=1e-7)
-    assert np.all(st["phase"] == msgs.robot_state_t.PHASE_AWAITING)
-
+    # The arm strikes at the serves; between them it holds the awaiting pose.
+    awaiting = st["phase"] == msgs.robot_state_t.PHASE_AWAITING
+    assert awaiting[:250].all() and awaiting.mean() > 0.3
+    assert (st["phase"] == msgs.robot_state_t.PHASE_HITTING).any(), "no stroke in 5 s of serves"
     q_des = np.asarray(wam["awaiting_q"])
-    assert np.array_equal(st["q_des"], np.broadcast_to(q_des, st["q"].shape))
-    hold = np.abs(st["q"] - st["q_des"]).max()
+    assert np.array_equal(st["q_des"][awaiting], np.broadcast_to(q_des, st["q"][awaiting].shape))
+    hold = np.abs(st["q"][:250] - st["q_des"][:250]).max()
     assert hold <= 1e-2
     # Holding takes real torque (gravity): a loop that sent none would let the arm fall.
     assert ratio.max() > 0.1
