@@ -152,12 +152,18 @@ void FlightPredictor::Predict(const BallSample& start, FlightPrediction* out) co
         s = e;
         break;
       }
-      TableBounce& b = out->bounces[out->n_bounces++];
-      b.in = ToSample(t_i + done + seg, seg_end);
+      const BallSample in = ToSample(t_i + done + seg, seg_end);
       world::ContactSurface table;  // normal +z, static
       table.restitution = c.ball.table_restitution;
       table.friction = c.ball.table_friction;
-      world::ApplyBallContact(table, c.ball.mass, r, &seg_end);
+      if (!world::ApplyBallContact(table, c.ball.mass, r, &seg_end).applied) {
+        // Not approaching (e.g. the zero-length rest of an interval that ended on a bounce,
+        // started within the root tolerance below the surface): no impulse, no bounce.
+        s = e;
+        break;
+      }
+      TableBounce& b = out->bounces[out->n_bounces++];
+      b.in = in;
       b.out = ToSample(b.in.t, seg_end);
       b.robot_half = seg_end.pos.x() < 0.0;
       b.next_sample = i + 1;

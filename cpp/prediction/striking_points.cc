@@ -1,6 +1,5 @@
 #include "prediction/striking_points.h"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -17,11 +16,13 @@ void BuildStrikingPointSet(const FlightPrediction& p, const PredictionConfig& co
   out->plane_x = config.hitting_plane_x;
   if (!p.valid) return;
   const TableBounce& bounce = p.bounces[p.robot_bounce];
-  const double t_lo = std::max(t_now + config.min_reaction_time, bounce.out.t);
+  const double t_b = bounce.in.t;
+  const double t_react = t_now + config.min_reaction_time;
   const double t_hi = p.robot_bounce + 1 < p.n_bounces ? p.bounces[p.robot_bounce + 1].in.t
                                                        : std::numeric_limits<double>::infinity();
+  // Eq. 1 is strict at the bounce: a sample on the bounce instant is the ball on the table.
   auto qualifies = [&](const BallSample& s) {
-    return s.t >= t_lo && s.t < t_hi && config.workspace.Contains(s.pos);
+    return s.t > t_b && s.t >= t_react && s.t < t_hi && config.workspace.Contains(s.pos);
   };
   // valid implies crossed_plane; the crossing is merged into the time-ordered samples.
   bool crossing_pending = qualifies(p.crossing);

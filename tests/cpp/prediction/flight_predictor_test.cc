@@ -267,6 +267,29 @@ TEST(FlightPredictorTest, ParabolaRollingBounceMatchesAnalytic) {
   }
 }
 
+// A bounce at (or within rounding of) the end of a sample interval leaves a zero or tiny rest of
+// the interval that starts on the table, moving up: that is no second contact. On a straight
+// line the impact instant is chosen to fall on the grid.
+TEST(FlightPredictorTest, BounceOnTheGridIsOneBounce) {
+  const PredictionConfig c = StraightLineConfig();
+  FlightPredictor predictor(c);
+  auto p = NewPrediction();
+  const double top = c.table.height + c.ball.radius;
+  int n_cases = 0;
+  for (double v : {0.7, 1.0, 2.9, 3.3, 4.1, 5.0, 6.3}) {
+    for (int k = 1; k <= 40; ++k) {
+      const BallSample start = Ball(0.0, {-0.5, 0.1, top + v * k * c.dt}, {-0.3, 0.0, -v});
+      predictor.Predict(start, p.get());
+      ASSERT_EQ(p->n_bounces, 1) << "v " << v << " k " << k << " stop " << StopName(p->stop);
+      EXPECT_EQ(p->stop, Stop::kHorizon);
+      EXPECT_NEAR(p->bounces[0].in.t, k * c.dt, 1e-12);
+      EXPECT_NEAR(p->bounces[0].out.vel.z(), c.ball.table_restitution * v, 1e-12);
+      ++n_cases;
+    }
+  }
+  EXPECT_EQ(n_cases, 280);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Full model (drag, Magnus, bounce) against the truth simulator run with the same nominal
 // coefficients at a 20× finer step; its crossing of the plane is found on the cubic Hermite

@@ -214,6 +214,37 @@ TEST_F(StrikingPointsTest, NothingToStrikeGivesEmptySet) {
   EXPECT_EQ(set_->size, 0);
 }
 
+// A hand-made prediction whose robot-half bounce falls on a sample instant: that sample is the
+// ball on the table (t_b < t in eq. 1 is strict), the crossing is merged in time order.
+TEST_F(StrikingPointsTest, HandMadePredictionIsFilteredByEq1) {
+  PredictionConfig c;
+  c.min_reaction_time = 0.0;
+  c.workspace.box_min = {-5.0, -5.0, 0.0};
+  c.workspace.box_max = {5.0, 5.0, 5.0};
+  FlightPrediction& p = *p_;
+  p.n_samples = 0;
+  for (int i = 0; i < 6; ++i)
+    p.samples[p.n_samples++] = BallSample{0.1 * i, {-0.4 * i, 0.0, 1.0}, {-4.0, 0.0, 0.0}, {0, 0, 0}};
+  p.n_bounces = 1;
+  p.bounces[0].in = p.samples[2];
+  p.bounces[0].out = p.samples[2];
+  p.bounces[0].robot_half = true;
+  p.bounces[0].next_sample = 2;  // the sample on the bounce instant
+  p.robot_bounce = 0;
+  p.crossed_plane = true;
+  p.crossing = BallSample{0.325, {-1.7, 0.0, 1.0}, {-4.0, 0.0, 0.0}, {0, 0, 0}};
+  p.crossing_sample = 3;
+  p.valid = true;
+  BuildStrikingPointSet(p, c, 0.0, set_.get());
+  ASSERT_EQ(set_->size, 4);
+  EXPECT_EQ(set_->points[0].t, 0.1 * 3);
+  EXPECT_EQ(set_->points[1].t, 0.325);
+  EXPECT_EQ(set_->plane_crossing_index, 1);
+  EXPECT_EQ(set_->points[2].t, 0.1 * 4);
+  EXPECT_EQ(set_->points[3].t, 0.1 * 5);
+  ExpectMatchesEq1(p, c, 0.0, *set_);
+}
+
 TEST_F(StrikingPointsTest, SelectorBreaksTiesTowardsTheEarliest) {
   StrikingPointSet& set = *set_;
   set.Clear();
