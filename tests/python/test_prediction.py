@@ -120,9 +120,9 @@ def test_full_model_crossing_matches_dop853(serve):
     r = c.FlightPredictor().predict(0.0, p0, v0, w0)
     assert r["valid"] and r["stop"] == "passed"
     x = r["plane_crossing"]
-    assert x["t"] == pytest.approx(t_ref, abs=1e-7)
-    np.testing.assert_allclose(x["pos"], pos_ref, atol=1e-6)
-    np.testing.assert_allclose([b["in"]["t"] for b in r["bounces"]], bounces_ref, atol=1e-7)
+    assert x["t"] == pytest.approx(t_ref, abs=1e-9)
+    np.testing.assert_allclose(x["pos"], pos_ref, atol=1e-9)
+    np.testing.assert_allclose([b["in"]["t"] for b in r["bounces"]], bounces_ref, atol=1e-9)
     assert r["robot_bounce"] == r["bounces"][-1]
     assert r["robot_bounce"]["robot_half"]
 
