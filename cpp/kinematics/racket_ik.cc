@@ -201,6 +201,7 @@ IkResult RacketIk::Solve(const Eigen::Vector3d& position, const Eigen::Vector3d&
     const bool ok = Iterate(position, n_target, t1, t2, *starts[start][1], &q, &attempt);
     total_iterations += attempt.iterations;
     attempt.q = q;
+    attempt.start = start;
     const bool at_bound = ((q - lower_).minCoeff() < 1e-9) || ((upper_ - q).minCoeff() < 1e-9);
     attempt.status = ok ? IkStatus::kOk : at_bound ? IkStatus::kJointLimit : IkStatus::kNotConverged;
     const double cost = attempt.position_error / config_.position_tolerance + attempt.normal_error / config_.normal_tolerance;

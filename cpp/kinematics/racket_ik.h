@@ -90,6 +90,7 @@ struct IkResult {
   double position_error = 0.0;  ///< ‖p* − p(q)‖ [m]
   double normal_error = 0.0;    ///< ∠(n(q), n*) [rad]
   int iterations = 0;           ///< over all starts
+  int start = 0;                ///< the start q came from: 0 seed, 1 rest, 2 / 3 shoulder twin of rest
   bool ok() const { return status == IkStatus::kOk; }
 };
 

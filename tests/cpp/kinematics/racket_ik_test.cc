@@ -95,6 +95,8 @@ TEST(RacketIk, HittingPlaneGridFromAwaitingPose) {
   const Vector3d normals[] = {TiltedNormal(0, 0), TiltedNormal(t, 0), TiltedNormal(-t, 0), TiltedNormal(0, t),
                               TiltedNormal(0, -t)};
   int total = 0, ok = 0;
+  int by_start[4] = {0, 0, 0, 0};
+  double farthest = 0.0;  // ‖q − awaiting‖ of the solutions
   std::vector<double> iterations;
   for (double y = -0.6; y <= 0.6 + 1e-9; y += 0.2) {
     for (double z = 0.9; z <= 1.2 + 1e-9; z += 0.1) {
@@ -104,6 +106,8 @@ TEST(RacketIk, HittingPlaneGridFromAwaitingPose) {
         const IkResult r = ik.Solve(p, n, wam.awaiting(), wam.awaiting());
         if (r.ok()) {
           ++ok;
+          ++by_start[r.start];
+          farthest = std::max(farthest, (r.q - wam.awaiting()).norm());
           iterations.push_back(r.iterations);
           ExpectSolved(ik, r, p, n);
         } else {
@@ -114,8 +118,9 @@ TEST(RacketIk, HittingPlaneGridFromAwaitingPose) {
     }
   }
   const Percentiles it = Summarise(iterations);
-  std::printf("[grid] %d/%d solved; iterations median %.0f p99 %.0f max %.0f\n", ok, total, it.median, it.p99,
-              it.max);
+  std::printf("[grid] %d/%d solved (from seed/rest %d, twin attracted to rest %d, twin %d); iterations median %.0f "
+              "p99 %.0f max %.0f; farthest solution %.2f rad from awaiting\n", ok, total, by_start[0] + by_start[1],
+              by_start[2], by_start[3], it.median, it.p99, it.max, farthest);
   EXPECT_EQ(ok, total);
 }
 
