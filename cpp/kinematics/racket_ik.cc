@@ -153,7 +153,10 @@ bool RacketIk::Iterate(const Eigen::Vector3d& position, const Eigen::Vector3d& n
       bool changed = false;
       for (int i = 0; i < kWamDof; ++i) {
         if (active[i] == 0.0) continue;
-        if (((*q)[i] <= lower_[i] && dq[i] < 0.0) || ((*q)[i] >= upper_[i] && dq[i] > 0.0)) active[i] = 0.0, changed = true;
+        if (((*q)[i] <= lower_[i] && dq[i] < 0.0) || ((*q)[i] >= upper_[i] && dq[i] > 0.0)) {
+          active[i] = 0.0;
+          changed = true;
+        }
       }
       if (!changed) break;
     }
@@ -204,7 +207,8 @@ IkResult RacketIk::Solve(const Eigen::Vector3d& position, const Eigen::Vector3d&
     attempt.start = start;
     const bool at_bound = ((q - lower_).minCoeff() < 1e-9) || ((upper_ - q).minCoeff() < 1e-9);
     attempt.status = ok ? IkStatus::kOk : at_bound ? IkStatus::kJointLimit : IkStatus::kNotConverged;
-    const double cost = attempt.position_error / config_.position_tolerance + attempt.normal_error / config_.normal_tolerance;
+    const double cost =
+        attempt.position_error / config_.position_tolerance + attempt.normal_error / config_.normal_tolerance;
     if (ok || cost < best_cost) best = attempt, best_cost = cost;
     if (ok) break;
   }

@@ -26,13 +26,17 @@
 // a spherical shoulder, and (q1 ± π, −q2, q3 ± π) gives the very same racket pose, so it starts
 // the other shoulder branch (on the forehand side, y ≲ −0.4, the awaiting branch runs into
 // joint 1's limit, and the solutions lie across q2 = 0) — still attracted to rest, (4) the
-// twin attracted to itself. A start is abandoned when ‖e‖ falls by less than 10 % in 10
-// iterations (stuck on a bound or at a singularity). A blade centre farther from the shoulder (frame 0) than the arm's reach (sum of
-// the link offsets and the tool offset) is refused up front (kOutOfReach), without iterating.
+// twin attracted to itself. A twin-branch solution can be far from rest in joint space (up to
+// ~3 rad on the hitting plane's forehand edge): whether the stroke to it is feasible is for the
+// planner's checks (planning/plan_checks.h), not the IK. A start is abandoned when ‖e‖ falls by
+// less than 10 % in 10 iterations (stuck on a bound or at a singularity); max_iterations is per
+// start. A blade centre farther from the shoulder (frame 0) than the arm's reach (sum of the
+// link offsets and the tool offset) is refused up front (kOutOfReach), without iterating.
 //
 // Velocity: racket linear velocity v* (and zero angular velocity about axes ⟂ n*) to joint
 // velocity q̇ = J5⁺ [v*; 0; 0] with the same damping (no nullspace motion); exact (J5 q̇ = [v*; 0])
-// away from singularities.
+// away from singularities. Pass the normal at q (RacketPose) for a normal that does not turn at
+// all; the IK's target normal (within normal_tolerance of it) leaves a rate of ‖ω‖·∠(n, n*).
 //
 // World frame, SI units; the WAM's mount and racket tool from WamConfig. Allocation-free.
 
@@ -45,21 +49,24 @@
 namespace ttbot::kinematics {
 
 struct RacketIkConfig {
-  int max_iterations = 100;
+  int max_iterations = 100;          ///< per start
   double position_tolerance = 1e-4;  ///< [m]
   double normal_tolerance = 1e-3;    ///< [rad]
   double damping = 0.05;             ///< largest λ of the damped pseudo-inverse [m]
   double singular_value_threshold = 0.05;  ///< ε: damping grows as σ_min of J5 falls below it [m]
   double max_step = 0.2;             ///< largest joint change per iteration [rad]
   double nullspace_gain = 0.5;       ///< k_0 [1]
-  double posture_weight = 1.0;       ///< w_post [1]
+  /// w_post [1]. Weak on purpose: iterating from the seed already stays near it, and a strong
+  /// pull (1.0) made 1 % of warm-started replans near the forehand limit of joint 1 fail from the
+  /// seed (p99 time ×6) and cost 3 % of round trips over the full joint range.
+  double posture_weight = 0.2;
   double limit_weight = 1.0;         ///< w_lim [1]
   double joint_margin = 0.05;        ///< kept from every joint limit [rad]
   int max_starts = 4;                ///< starts tried in turn until one converges (1–4, see above)
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
-    a->Visit("max_iterations", &max_iterations, "iterations of the damped least squares", Limits::Range(1, 10000));
+    a->Visit("max_iterations", &max_iterations, "iterations of the damped least squares per start", Limits::Range(1, 10000));
     a->Visit("position_tolerance", &position_tolerance, "accepted blade-centre error [m]", Limits::Range(1e-9, 0.1));
     a->Visit("normal_tolerance", &normal_tolerance, "accepted blade-normal error [rad]", Limits::Range(1e-9, 0.5));
     a->Visit("damping", &damping, "largest damping lambda of the pseudo-inverse [m]", Limits::Range(0.0, 1.0));
@@ -70,7 +77,8 @@ struct RacketIkConfig {
     a->Visit("posture_weight", &posture_weight, "weight of the attraction to the rest posture [1]", Limits::Range(0.0, 100.0));
     a->Visit("limit_weight", &limit_weight, "weight of the joint-limit barrier [1]", Limits::Range(0.0, 100.0));
     a->Visit("joint_margin", &joint_margin, "margin kept from every joint limit [rad]", Limits::Range(0.0, 0.5));
-    a->Visit("max_starts", &max_starts, "starts tried in turn: seed, rest, shoulder twin of rest (rest attracting), twin (twin attracting)", Limits::Range(1, 4));
+    a->Visit("max_starts", &max_starts, "starts tried in turn: seed, rest, shoulder twin of rest, twin attracted to itself",
+             Limits::Range(1, 4));
   }
 };
 

@@ -57,33 +57,47 @@ Percentiles Summarise(std::vector<double> v) {
   return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back()};
 }
 
-// Distribution: q = awaiting + U(−0.5, 0.5) rad per joint, clipped 0.1 rad inside the limits
-// (the hitting region around the awaiting posture); solved from awaiting, rest = awaiting.
+// Distributions of q, each clipped 0.1 rad inside the limits: awaiting + U(−0.5, 0.5) and
+// awaiting + U(−1, 1) rad per joint (the hitting region around the awaiting posture), and
+// uniform over the whole range (poses all around the robot). Solved from awaiting, rest =
+// awaiting; a solution need not be the q drawn (2 redundant DoF, other branches).
 TEST(RacketIk, RoundTripAtRandomReachableStates) {
   const world::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
+  struct Distribution {
+    const char* name;
+    double half_width;  // around awaiting [rad]; 0: the whole range
+    double required;    // convergence fraction
+  };
+  const Distribution distributions[] = {{"awaiting +- 0.5 rad", 0.5, 0.99}, {"awaiting +- 1 rad", 1.0, 0.98},
+                                        {"whole joint range", 0.0, 0.95}};
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> noise(-0.5, 0.5);
-  const int kTrials = 1000;
-  int ok = 0;
-  std::vector<double> iterations;
-  for (int trial = 0; trial < kTrials; ++trial) {
-    JointVector q;
-    for (int i = 0; i < kWamDof; ++i)
-      q[i] = std::clamp(wam.awaiting_q[i] + noise(rng), wam.joint_lower[i] + 0.1, wam.joint_upper[i] - 0.1);
-    Vector3d p, n;
-    ik.RacketPose(q, &p, &n);
-    const IkResult r = ik.Solve(p, n, wam.awaiting(), wam.awaiting());
-    ASSERT_TRUE(r.q.allFinite());
-    if (!r.ok()) continue;
-    ++ok;
-    iterations.push_back(r.iterations);
-    ExpectSolved(ik, r, p, n);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const Distribution& d : distributions) {
+    const int kTrials = 1000;
+    int ok = 0;
+    std::vector<double> iterations;
+    for (int trial = 0; trial < kTrials; ++trial) {
+      JointVector q;
+      for (int i = 0; i < kWamDof; ++i) {
+        const double lo = wam.joint_lower[i] + 0.1, hi = wam.joint_upper[i] - 0.1;
+        q[i] = d.half_width > 0 ? std::clamp(wam.awaiting_q[i] + d.half_width * (2 * unit(rng) - 1), lo, hi)
+                                : lo + (hi - lo) * unit(rng);
+      }
+      Vector3d p, n;
+      ik.RacketPose(q, &p, &n);
+      const IkResult r = ik.Solve(p, n, wam.awaiting(), wam.awaiting());
+      ASSERT_TRUE(r.q.allFinite());
+      if (!r.ok()) continue;
+      ++ok;
+      iterations.push_back(r.iterations);
+      ExpectSolved(ik, r, p, n);
+    }
+    const Percentiles it = Summarise(iterations);
+    std::printf("[round trip] %s: %d/%d converged (%.1f %%); iterations median %.0f p99 %.0f max %.0f\n", d.name, ok,
+                kTrials, 100.0 * ok / kTrials, it.median, it.p99, it.max);
+    EXPECT_GE(ok, d.required * kTrials) << d.name;
   }
-  const Percentiles it = Summarise(iterations);
-  std::printf("[round trip] %d/%d converged (%.1f %%); iterations median %.0f p99 %.0f max %.0f\n", ok, kTrials,
-              100.0 * ok / kTrials, it.median, it.p99, it.max);
-  EXPECT_GE(ok, 0.95 * kTrials);
 }
 
 // The virtual hitting plane x = −1.7: y ∈ {−0.6 … 0.6}, z ∈ {0.9 … 1.2}, normal +x and tilted
@@ -122,6 +136,33 @@ TEST(RacketIk, HittingPlaneGridFromAwaitingPose) {
               "p99 %.0f max %.0f; farthest solution %.2f rad from awaiting\n", ok, total, by_start[0] + by_start[1],
               by_start[2], by_start[3], it.median, it.p99, it.max, farthest);
   EXPECT_EQ(ok, total);
+}
+
+// The whole striking region: y ∈ [−0.7, 0.7], z ∈ [0.85, 1.3] on x = −1.7 and the normal
+// tilted up/down and sideways by each of {0, ±20°, ±40°}. Not all of these need be reachable
+// (high backhand corners with the blade tilted down and turned right fail on joint bounds).
+TEST(RacketIk, WholeStrikingRegionFromAwaitingPose) {
+  const world::WamConfig wam;
+  const RacketIk ik(wam, RacketIkConfig{});
+  const double t = 40.0 * M_PI / 180.0;
+  int total = 0, ok = 0;
+  for (int iy = 0; iy <= 14; ++iy) {
+    for (int iz = 0; iz <= 9; ++iz) {
+      for (int iu = -2; iu <= 2; ++iu) {
+        for (int is = -2; is <= 2; ++is) {
+          ++total;
+          const Vector3d p(-1.7, -0.7 + 0.1 * iy, 0.85 + 0.05 * iz), n = TiltedNormal(iu * t / 2, is * t / 2);
+          const IkResult r = ik.Solve(p, n, wam.awaiting(), wam.awaiting());
+          ASSERT_TRUE(r.q.allFinite());
+          if (!r.ok()) continue;
+          ++ok;
+          ExpectSolved(ik, r, p, n);
+        }
+      }
+    }
+  }
+  std::printf("[region] %d/%d solved (%.2f %%)\n", ok, total, 100.0 * ok / total);
+  EXPECT_GE(ok, 0.99 * total);
 }
 
 TEST(RacketIk, UnreachableTargetIsRefusedClearly) {
