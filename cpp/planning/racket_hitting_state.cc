@@ -14,19 +14,33 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxNewtonStep = 10.0;   // [m/s] a Newton step longer than this is shortened
+constexpr double kChordContraction = 0.2;  // a chord step must shrink the residual this much
+constexpr double kChordTimeChange = 0.01;  // relative change of T beyond which J is refreshed
+// Raising T for the net: at most kRaiseSteps trial times before max_flight_time, each at most
+// kRaiseFraction of (max_flight_time − flight_time) and at least kMinRaise above the last.
+constexpr int kRaiseSteps = 3;
+constexpr double kRaiseFraction = 0.15;
+constexpr double kMinRaise = 1e-4;  // [s]
 constexpr int kHermiteIterations = 6;     // Newton on the cubic for a crossing inside one step
 constexpr double kLandingSearchSlack = 0.5;  // [s] flown beyond max_flight_time to find the landing
 
-// ∂a/∂v of world::BallAcceleration: −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×.
-Eigen::Matrix3d AccelerationJacobian(const Eigen::Vector3d& v, const Eigen::Vector3d& w,
-                                     const world::BallCoefficients& c) {
-  const double speed = v.norm();
-  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-  if (speed > 0.0) a = -c.k_drag * (speed * Eigen::Matrix3d::Identity() + v * v.transpose() / speed);
+// A Φ with A = ∂a/∂v of world::BallAcceleration = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×, without
+// forming A; `speed` = ‖v‖ is shared with the acceleration of the same stage.
+Eigen::Matrix3d JacobianTimes(const Eigen::Vector3d& v, double speed, const Eigen::Vector3d& w,
+                              const world::BallCoefficients& c, const Eigen::Matrix3d& phi) {
+  Eigen::Matrix3d q = -c.k_drag * speed * phi;
+  if (speed > 0.0) q.noalias() -= (c.k_drag / speed) * v * (v.transpose() * phi);
   const Eigen::Vector3d m = c.k_magnus * w;
-  a(0, 1) -= m.z(); a(0, 2) += m.y();
-  a(1, 0) += m.z(); a(1, 2) -= m.x();
-  a(2, 0) -= m.y(); a(2, 1) += m.x();
+  for (int j = 0; j < 3; ++j) q.col(j) += m.cross(phi.col(j));
+  return q;
+}
+
+// world::BallAcceleration with the speed handed out for JacobianTimes.
+Eigen::Vector3d Acceleration(const Eigen::Vector3d& v, const Eigen::Vector3d& w, const world::BallCoefficients& c,
+                             double* speed) {
+  *speed = v.norm();
+  Eigen::Vector3d a = -c.k_drag * *speed * v + c.k_magnus * w.cross(v);
+  a.z() -= c.gravity;
   return a;
 }
 
@@ -75,6 +89,18 @@ struct RacketHittingState::Flight {
   bool below_table = false;      // over the table below its top before T
 };
 
+// What one solve leaves for the next (within one Compute): the last converged (v, T), shifted
+// by the change of the ballistic shot to start Newton at another T, and the inverse Jacobian of
+// the last sensitivity flight, reused as a chord while it still contracts.
+struct RacketHittingState::WarmStart {
+  bool have_solution = false;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  double t = 0.0;
+  bool have_jacobian = false;
+  Eigen::Matrix3d jacobian_inverse = Eigen::Matrix3d::Zero();
+  double jacobian_t = 0.0;
+};
+
 void HittingStateConfig::Check() const {
   if (!(flight_time <= max_flight_time))
     throw std::invalid_argument("flight_time must not exceed max_flight_time");
@@ -120,23 +146,24 @@ bool RacketHittingState::FlyWithSensitivity(const Eigen::Vector3d& p, const Eige
   for (int k = 0; k < n; ++k) {
     // Classical RK4 of (p, v) exactly as world::FlightStepRk4, and of the variational system
     // (Φ_p, Φ_v) with the same stages, so Φ_p is the derivative of the discrete flight map.
+    double n1, n2, n3, n4;
     const Eigen::Vector3d v1 = vel;
-    const Eigen::Vector3d a1 = world::BallAcceleration(v1, w, c);
+    const Eigen::Vector3d a1 = Acceleration(v1, w, c, &n1);
     const Eigen::Vector3d v2 = v1 + 0.5 * h * a1;
-    const Eigen::Vector3d a2 = world::BallAcceleration(v2, w, c);
+    const Eigen::Vector3d a2 = Acceleration(v2, w, c, &n2);
     const Eigen::Vector3d v3 = v1 + 0.5 * h * a2;
-    const Eigen::Vector3d a3 = world::BallAcceleration(v3, w, c);
+    const Eigen::Vector3d a3 = Acceleration(v3, w, c, &n3);
     const Eigen::Vector3d v4 = v1 + h * a3;
-    const Eigen::Vector3d a4 = world::BallAcceleration(v4, w, c);
+    const Eigen::Vector3d a4 = Acceleration(v4, w, c, &n4);
     if (sensitivity) {
       const Eigen::Matrix3d& p1 = phi_v;
-      const Eigen::Matrix3d q1 = AccelerationJacobian(v1, w, c) * p1;
+      const Eigen::Matrix3d q1 = JacobianTimes(v1, n1, w, c, p1);
       const Eigen::Matrix3d p2 = phi_v + 0.5 * h * q1;
-      const Eigen::Matrix3d q2 = AccelerationJacobian(v2, w, c) * p2;
+      const Eigen::Matrix3d q2 = JacobianTimes(v2, n2, w, c, p2);
       const Eigen::Matrix3d p3 = phi_v + 0.5 * h * q2;
-      const Eigen::Matrix3d q3 = AccelerationJacobian(v3, w, c) * p3;
+      const Eigen::Matrix3d q3 = JacobianTimes(v3, n3, w, c, p3);
       const Eigen::Matrix3d p4 = phi_v + h * q3;
-      const Eigen::Matrix3d q4 = AccelerationJacobian(v4, w, c) * p4;
+      const Eigen::Matrix3d q4 = JacobianTimes(v4, n4, w, c, p4);
       phi_p += (h / 6.0) * (p1 + 2.0 * p2 + 2.0 * p3 + p4);
       phi_v += (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
     }
@@ -159,17 +186,30 @@ bool RacketHittingState::FlyWithSensitivity(const Eigen::Vector3d& p, const Eige
 
 bool RacketHittingState::SolveFixedTime(const Eigen::Vector3d& p, const Eigen::Vector3d& w,
                                         const Eigen::Vector3d& goal, double t_flight, Eigen::Vector3d* v,
-                                        Flight* f, int* flights) const {
+                                        WarmStart* warm, Flight* f, int* flights) const {
+  // Newton with the variational Jacobian; a Jacobian from a nearby flight time is kept (chord
+  // steps, flights without sensitivity) as long as each step shrinks the residual enough.
+  bool refresh = !warm->have_jacobian || std::abs(t_flight - warm->jacobian_t) > kChordTimeChange * t_flight;
+  double previous = kInf;
   for (int it = 0; it < config_.max_newton_iterations; ++it) {
     ++*flights;
-    if (!FlyWithSensitivity(p, *v, w, t_flight, true, f)) return false;
+    if (!FlyWithSensitivity(p, *v, w, t_flight, refresh, f)) return false;
     const Eigen::Vector3d r = f->pos - goal;
-    if (r.norm() <= config_.landing_tolerance) return true;
-    Eigen::Matrix3d inv;
-    bool invertible = false;
-    f->dpos_dv.computeInverseWithCheck(inv, invertible, 1e-12);
-    if (!invertible) return false;
-    Eigen::Vector3d step = -inv * r;
+    const double norm = r.norm();
+    if (norm <= config_.landing_tolerance) return true;
+    if (refresh) {
+      bool invertible = false;
+      f->dpos_dv.computeInverseWithCheck(warm->jacobian_inverse, invertible, 1e-12);
+      if (!invertible) return false;
+      warm->have_jacobian = true;
+      warm->jacobian_t = t_flight;
+      refresh = false;
+    } else if (norm > kChordContraction * previous) {
+      refresh = true;  // fly the same v again, with the sensitivity
+      continue;
+    }
+    previous = norm;
+    Eigen::Vector3d step = -warm->jacobian_inverse * r;
     const double len = step.norm();
     if (len > kMaxNewtonStep) step *= kMaxNewtonStep / len;
     *v += step;
@@ -179,14 +219,8 @@ bool RacketHittingState::SolveFixedTime(const Eigen::Vector3d& p, const Eigen::V
 
 HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Eigen::Vector3d& w,
                                               const Eigen::Vector3d& goal, Eigen::Vector3d* v,
-                                              double* t_flight, int* flights) const {
-  // *v, *t_flight on entry: a previous solution (*t_flight > 0) to start Newton from, shifted by
-  // the change of the ballistic shot between the two flight times.
+                                              double* t_flight, WarmStart* warm, int* flights) const {
   const double g = config_.nominal.gravity;
-  bool have_hint = *t_flight > 0.0 && v->allFinite();
-  Eigen::Vector3d hint_v = *v;
-  double hint_t = *t_flight;
-
   struct Eval {
     bool converged = false;
     bool clears = false;
@@ -197,18 +231,20 @@ HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Ei
   auto evaluate = [&](double T) {
     Eval e;
     e.v = Ballistic(p, goal, T, g);
-    if (have_hint) e.v += hint_v - Ballistic(p, goal, hint_t, g);
-    e.converged = SolveFixedTime(p, w, goal, T, &e.v, &f, flights);
+    if (warm->have_solution) e.v += warm->v - Ballistic(p, goal, warm->t, g);
+    e.converged = SolveFixedTime(p, w, goal, T, &e.v, warm, &f, flights);
     if (!e.converged) return e;
-    have_hint = true;
-    hint_v = e.v;
-    hint_t = T;
+    warm->have_solution = true;
+    warm->v = e.v;
+    warm->t = T;
     if (f.below_table || f.vel.z() >= 0.0) return e;
     e.excess = f.net_clearance - config_.net_clearance;
     e.clears = e.excess >= 0.0;
     return e;
   };
 
+  // A previous solve (the last spin pass) that had to raise T gives a near bracket end.
+  const double previous_t = warm->have_solution ? warm->t : 0.0;
   const double t_pref = config_.flight_time;
   const Eval pref = evaluate(t_pref);
   if (pref.clears) {
@@ -216,16 +252,44 @@ HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Ei
     *t_flight = t_pref;
     return HittingStatus::kOk;
   }
-  double hi_t = config_.max_flight_time;
-  Eval hi = evaluate(hi_t);
+  // Raise T: first the previous solve's T (the last spin pass had to raise it too), then
+  // secant steps through the two highest failing flight times aimed a little above the margin,
+  // else fixed steps; max_flight_time only when these do not clear.
+  double lo_t = t_pref, lo2_t = 0.0;
+  Eval lo = pref, lo2;
+  const double t_max = config_.max_flight_time;
+  double hi_t = t_max;
+  Eval hi;
+  for (int k = 0; k < kRaiseSteps && !hi.clears; ++k) {
+    double T = lo_t + kRaiseFraction * (t_max - t_pref);
+    if (k == 0 && previous_t > t_pref) {
+      T = previous_t;
+    } else if (k > 0 && std::isfinite(lo.excess) && std::isfinite(lo2.excess) && lo.excess > lo2.excess) {
+      const double aim = 2.0 * config_.clearance_tolerance;
+      T = lo_t + (aim - lo.excess) * (lo_t - lo2_t) / (lo.excess - lo2.excess);
+    }
+    T = std::clamp(T, lo_t + kMinRaise, lo_t + kRaiseFraction * (t_max - t_pref));
+    if (T >= t_max) break;
+    const Eval e = evaluate(T);
+    if (e.clears) {
+      hi_t = T;
+      hi = e;
+    } else {
+      lo2_t = lo_t;
+      lo2 = lo;
+      lo_t = T;
+      lo = e;
+    }
+  }
   if (!hi.clears) {
-    return (pref.converged || hi.converged) ? HittingStatus::kNetNotCleared : HittingStatus::kFlightNotConverged;
+    hi = evaluate(t_max);
+    if (!hi.clears)
+      return (lo.converged || hi.converged) ? HittingStatus::kNetNotCleared : HittingStatus::kFlightNotConverged;
   }
   // Bracket (lo fails, hi clears). Illinois false position on excess(T) where both ends have a
   // value, plain bisection otherwise; hi stays a clearing solution throughout. lo_excess and
   // hi_excess are the secant's (Illinois-halved) values; hi.excess is the true one.
-  double lo_t = t_pref;
-  double lo_excess = pref.excess, hi_excess = hi.excess;
+  double lo_excess = lo.excess, hi_excess = hi.excess;
   int side = 0;
   for (int it = 0; it < config_.max_bisection_iterations; ++it) {
     if (hi.excess <= config_.clearance_tolerance) break;
@@ -314,8 +378,9 @@ HittingStatus RacketHittingState::Compute(const prediction::StrikingPoint& h, co
   Eigen::Vector3d v_out = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::UnitX(), w_out = Eigen::Vector3d::Zero();
   double t_flight = 0.0, s = 0.0, residual = kInf;
   bool spin_settled = false;
+  WarmStart warm;
   for (int it = 0; it < config_.max_spin_iterations; ++it) {
-    const HittingStatus fs = SolveFlight(p, w_flight, goal, &v_out, &t_flight, &out->iterations);
+    const HittingStatus fs = SolveFlight(p, w_flight, goal, &v_out, &t_flight, &warm, &out->iterations);
     out->ball_velocity_out = v_out;
     out->flight_time = t_flight;
     if (fs != HittingStatus::kOk) return finish(fs);

@@ -145,12 +145,13 @@ class RacketHittingState {
 
  private:
   struct Flight;
+  struct WarmStart;  // the last solution and Jacobian, carried from solve to solve
   bool FlyWithSensitivity(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
                           double t_flight, bool sensitivity, Flight* f) const;
   bool SolveFixedTime(const Eigen::Vector3d& p, const Eigen::Vector3d& w, const Eigen::Vector3d& goal,
-                      double t_flight, Eigen::Vector3d* v, Flight* f, int* flights) const;
+                      double t_flight, Eigen::Vector3d* v, WarmStart* warm, Flight* f, int* flights) const;
   HittingStatus SolveFlight(const Eigen::Vector3d& p, const Eigen::Vector3d& w, const Eigen::Vector3d& goal,
-                            Eigen::Vector3d* v, double* t_flight, int* flights) const;
+                            Eigen::Vector3d* v, double* t_flight, WarmStart* warm, int* flights) const;
   bool InvertContact(const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in, const Eigen::Vector3d& v_out,
                      Eigen::Vector3d* n, double* s, Eigen::Vector3d* w_out, double* residual) const;
 

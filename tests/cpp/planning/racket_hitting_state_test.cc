@@ -330,27 +330,38 @@ TEST_F(HittingTest, ConfigCheckAndTargetDraw) {
   EXPECT_STREQ(HittingStatusName(HittingStatus::kNetNotCleared), "net_not_cleared");
 }
 
-// Cost of one Compute over typical shots (run with --gtest_also_run_disabled_tests).
+// Cost of one Compute over typical shots (run with --gtest_also_run_disabled_tests). The
+// flight count is the machine-independent part of the cost; wall-clock tails include whatever
+// else the machine runs.
 TEST_F(HittingTest, DISABLED_Timing) {
   const RacketHittingState solver(config, table, racket);
   const std::vector<Case> cases = Cases(500, 17);
   std::vector<double> us;
+  std::vector<int> flights;
   HittingState hs;
-  int flights = 0;
-  for (int rep = 0; rep < 2; ++rep) {
+  int ok = 0;
+  for (int rep = 0; rep < 3; ++rep) {
     us.clear();
-    flights = 0;
+    flights.clear();
+    ok = 0;
     for (const Case& k : cases) {
       const auto t0 = std::chrono::steady_clock::now();
       solver.Compute(k.h, k.spin, k.target, &hs);
       const auto t1 = std::chrono::steady_clock::now();
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-      flights += hs.iterations;
+      flights.push_back(hs.iterations);
+      ok += hs.converged;
     }
   }
+  double total_us = 0, total_flights = 0;
+  for (size_t i = 0; i < us.size(); ++i) total_us += us[i], total_flights += flights[i];
   std::sort(us.begin(), us.end());
-  std::printf("Compute: median %.1f us, p99 %.1f us, max %.1f us, mean flights %.1f\n", us[us.size() / 2],
-              us[us.size() * 99 / 100], us.back(), double(flights) / cases.size());
+  std::sort(flights.begin(), flights.end());
+  const size_t n = us.size();
+  std::printf("Compute over %zu shots (%d ok): median %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us; "
+              "flights median %d, p99 %d, max %d; %.2f us per flight\n",
+              n, ok, us[n / 2], us[n * 9 / 10], us[n * 99 / 100], us.back(), flights[n / 2], flights[n * 99 / 100],
+              flights.back(), total_us / total_flights);
 }
 
 }  // namespace
