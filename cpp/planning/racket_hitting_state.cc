@@ -99,6 +99,11 @@ struct RacketHittingState::WarmStart {
   bool have_jacobian = false;
   Eigen::Matrix3d jacobian_inverse = Eigen::Matrix3d::Zero();
   double jacobian_t = 0.0;
+  bool contact_failed = false;  // the last Newton stopped because (b) found no racket
+};
+
+struct RacketHittingState::Shot {
+  Eigen::Vector3d p, v_in, w_in, goal;
 };
 
 void HittingStateConfig::Check() const {
@@ -184,17 +189,24 @@ bool RacketHittingState::FlyWithSensitivity(const Eigen::Vector3d& p, const Eige
   return pos.allFinite() && vel.allFinite();
 }
 
-bool RacketHittingState::SolveFixedTime(const Eigen::Vector3d& p, const Eigen::Vector3d& w,
-                                        const Eigen::Vector3d& goal, double t_flight, Eigen::Vector3d* v,
-                                        WarmStart* warm, Flight* f, int* flights) const {
+bool RacketHittingState::SolveFixedTime(const Shot& shot, double t_flight, Eigen::Vector3d* v, WarmStart* warm,
+                                        Flight* f, int* flights) const {
   // Newton with the variational Jacobian; a Jacobian from a nearby flight time is kept (chord
-  // steps, flights without sensitivity) as long as each step shrinks the residual enough.
+  // steps, flights without sensitivity) as long as each step shrinks the residual enough. Every
+  // flight uses the outgoing spin that the contact inversion gives for the v flown.
   bool refresh = !warm->have_jacobian || std::abs(t_flight - warm->jacobian_t) > kChordTimeChange * t_flight;
   double previous = kInf;
+  warm->contact_failed = false;
+  Eigen::Vector3d w = Eigen::Vector3d::Zero(), n;
   for (int it = 0; it < config_.max_newton_iterations; ++it) {
+    double s, residual;
+    if (config_.use_magnus && !InvertContact(shot.v_in, shot.w_in, *v, &n, &s, &w, &residual)) {
+      warm->contact_failed = true;
+      return false;
+    }
     ++*flights;
-    if (!FlyWithSensitivity(p, *v, w, t_flight, refresh, f)) return false;
-    const Eigen::Vector3d r = f->pos - goal;
+    if (!FlyWithSensitivity(shot.p, *v, w, t_flight, refresh, f)) return false;
+    const Eigen::Vector3d r = f->pos - shot.goal;
     const double norm = r.norm();
     if (norm <= config_.landing_tolerance) return true;
     if (refresh) {
@@ -217,10 +229,11 @@ bool RacketHittingState::SolveFixedTime(const Eigen::Vector3d& p, const Eigen::V
   return false;
 }
 
-HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Eigen::Vector3d& w,
-                                              const Eigen::Vector3d& goal, Eigen::Vector3d* v,
-                                              double* t_flight, WarmStart* warm, int* flights) const {
+HittingStatus RacketHittingState::SolveFlight(const Shot& shot, Eigen::Vector3d* v, double* t_flight,
+                                              WarmStart* warm, int* flights) const {
   const double g = config_.nominal.gravity;
+  const Eigen::Vector3d& p = shot.p;
+  const Eigen::Vector3d& goal = shot.goal;
   struct Eval {
     bool converged = false;
     bool clears = false;
@@ -232,7 +245,7 @@ HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Ei
     Eval e;
     e.v = Ballistic(p, goal, T, g);
     if (warm->have_solution) e.v += warm->v - Ballistic(p, goal, warm->t, g);
-    e.converged = SolveFixedTime(p, w, goal, T, &e.v, warm, &f, flights);
+    e.converged = SolveFixedTime(shot, T, &e.v, warm, &f, flights);
     if (!e.converged) return e;
     warm->have_solution = true;
     warm->v = e.v;
@@ -243,8 +256,6 @@ HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Ei
     return e;
   };
 
-  // A previous solve (the last spin pass) that had to raise T gives a near bracket end.
-  const double previous_t = warm->have_solution ? warm->t : 0.0;
   const double t_pref = config_.flight_time;
   const Eval pref = evaluate(t_pref);
   if (pref.clears) {
@@ -252,9 +263,8 @@ HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Ei
     *t_flight = t_pref;
     return HittingStatus::kOk;
   }
-  // Raise T: first the previous solve's T (the last spin pass had to raise it too), then
-  // secant steps through the two highest failing flight times aimed a little above the margin,
-  // else fixed steps; max_flight_time only when these do not clear.
+  // Raise T: secant steps through the two highest failing flight times aimed a little above the
+  // margin, else fixed steps; max_flight_time only when these do not clear.
   double lo_t = t_pref, lo2_t = 0.0;
   Eval lo = pref, lo2;
   const double t_max = config_.max_flight_time;
@@ -262,9 +272,7 @@ HittingStatus RacketHittingState::SolveFlight(const Eigen::Vector3d& p, const Ei
   Eval hi;
   for (int k = 0; k < kRaiseSteps && !hi.clears; ++k) {
     double T = lo_t + kRaiseFraction * (t_max - t_pref);
-    if (k == 0 && previous_t > t_pref) {
-      T = previous_t;
-    } else if (k > 0 && std::isfinite(lo.excess) && std::isfinite(lo2.excess) && lo.excess > lo2.excess) {
+    if (k > 0 && std::isfinite(lo.excess) && std::isfinite(lo2.excess) && lo.excess > lo2.excess) {
       const double aim = 2.0 * config_.clearance_tolerance;
       T = lo_t + (aim - lo.excess) * (lo_t - lo2_t) / (lo.excess - lo2.excess);
     }
@@ -373,29 +381,23 @@ HittingStatus RacketHittingState::Compute(const prediction::StrikingPoint& h, co
                                p.z() < table_.height + c.radius;
   if (!target_on_court || !before_net || under_table_top) return finish(HittingStatus::kBadInput);
 
-  const Eigen::Vector3d goal(target.x(), target.y(), table_.height + c.radius);
-  Eigen::Vector3d w_flight = Eigen::Vector3d::Zero();  // first pass without Magnus
+  const Shot shot{p, h.vel, spin_in, Eigen::Vector3d(target.x(), target.y(), table_.height + c.radius)};
+  WarmStart warm;
   Eigen::Vector3d v_out = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::UnitX(), w_out = Eigen::Vector3d::Zero();
   double t_flight = 0.0, s = 0.0, residual = kInf;
-  bool spin_settled = false;
-  WarmStart warm;
-  for (int it = 0; it < config_.max_spin_iterations; ++it) {
-    const HittingStatus fs = SolveFlight(p, w_flight, goal, &v_out, &t_flight, &warm, &out->iterations);
-    out->ball_velocity_out = v_out;
-    out->flight_time = t_flight;
-    if (fs != HittingStatus::kOk) return finish(fs);
-    const bool contact_ok = InvertContact(h.vel, spin_in, v_out, &n, &s, &w_out, &residual);
-    out->normal = n;
-    out->racket_velocity = s * n;
-    out->ball_spin_out = w_out;
-    out->residual = residual;
-    if (!contact_ok) return finish(HittingStatus::kContactNotConverged);
-    if (!config_.use_magnus || (w_out - w_flight).norm() <= config_.spin_tolerance) {
-      spin_settled = true;
-      break;
-    }
-    w_flight = w_out;
-  }
+  const HittingStatus fs = SolveFlight(shot, &v_out, &t_flight, &warm, &out->iterations);
+  out->ball_velocity_out = v_out;
+  out->flight_time = t_flight;
+  if (fs != HittingStatus::kOk)
+    return finish(fs == HittingStatus::kFlightNotConverged && warm.contact_failed ? HittingStatus::kContactNotConverged
+                                                                                 : fs);
+  // The contact inversion for the solution (the one its last flight used when use_magnus).
+  const bool contact_ok = InvertContact(h.vel, spin_in, v_out, &n, &s, &w_out, &residual);
+  out->normal = n;
+  out->racket_velocity = s * n;
+  out->ball_spin_out = w_out;
+  out->residual = residual;
+  if (!contact_ok) return finish(HittingStatus::kContactNotConverged);
   out->racket_center = p - (c.radius + racket_.half_thickness) * n;
 
   // The modelled outgoing ball (the contact model's v, ω from the racket found) flown under the
@@ -422,15 +424,15 @@ HittingStatus RacketHittingState::Compute(const prediction::StrikingPoint& h, co
       const double sx = HermiteCrossing(prev.pos, prev.vel, ball.pos, ball.vel, dt, 0, 0.0);
       out->net_clearance = HermiteAt(prev.pos, prev.vel, ball.pos, ball.vel, dt, sx).z() - c.radius - table_.net_top();
     }
-    if (prev.pos.z() > goal.z() && ball.pos.z() <= goal.z()) {
-      const double sz = HermiteCrossing(prev.pos, prev.vel, ball.pos, ball.vel, dt, 2, goal.z());
+    if (prev.pos.z() > shot.goal.z() && ball.pos.z() <= shot.goal.z()) {
+      const double sz = HermiteCrossing(prev.pos, prev.vel, ball.pos, ball.vel, dt, 2, shot.goal.z());
       out->landing = HermiteAt(prev.pos, prev.vel, ball.pos, ball.vel, dt, sz).head<2>();
       out->flight_time = (k + sz) * dt;
       landed = true;
     }
   }
   out->landing_error = landed ? (out->landing - target).norm() : kInf;
-  return finish(spin_settled ? HittingStatus::kOk : HittingStatus::kContactNotConverged);
+  return finish(HittingStatus::kOk);
 }
 
 }  // namespace ttbot::planning

@@ -15,8 +15,8 @@
 //     Start: the drag-free ballistic shot v = (x_target − p)/T + ½ g T e_z.
 //     Net: clearance c(T) = z(x = 0) − r_ball − net_top (gap between the ball and the net's top
 //     edge where the ball crosses the net plane). The preferred T is kept when c ≥ the margin;
-//     otherwise T is raised (a higher, slower arc) by bisection on c(T) = margin within
-//     (T_pref, max_flight_time], keeping the bracket end that clears. c(max_flight_time) below
+//     otherwise T is raised (a higher, slower arc) to the root of c(T) = margin within
+//     (T_pref, max_flight_time], keeping the bracket end that clears (search: see below). c(max_flight_time) below
 //     the margin is a clear failure (kNetNotCleared). A path that is below the table's top
 //     over the table before T, or still rising at T, is rejected the same way.
 // (b) Contact (inverse of world/ball_contact.h). The mirror law
@@ -33,11 +33,21 @@
 //     it) and does not turn (ω_racket = 0).
 // Spin coupling: the outgoing spin ω_out (for Magnus in (a)) is estimated by the same contact
 // model from the incoming spin given by the caller (zero when the predictor has no estimate).
-// (a) and (b) alternate until ω_out changes by less than spin_tolerance (one pass without
-// Magnus). Reported landing point and clearance are then recomputed by flying the modelled
-// outgoing state.
+// (b) runs inside every Newton iteration of (a): each flight uses the ω_out that (b) gives for
+// the v_out flown, so a converged flight (‖r‖ ≤ landing_tolerance) is one of a consistent
+// (v_out, ω_out) and no separate spin loop is needed. The Jacobian leaves out ∂ω_out/∂v_out
+// (the contact is not smooth at the rolling/sliding switch); that makes Newton's convergence
+// linear, with a ratio of about 0.1 for realistic shots. Newton keeps the Jacobian of the last
+// sensitivity flight as a chord while each step shrinks the residual at least fivefold, and
+// starts from the previous solution shifted by the change of the ballistic shot. The flight
+// time is raised for the net first to the neighbourhood of the margin (a few trial times, then
+// max_flight_time) and then refined by bracketed false position (Illinois) with bisection as
+// the fallback. Reported landing point and clearance are then recomputed by flying the
+// modelled outgoing state under the full nominal model (Magnus included even when use_magnus
+// is false, so that landing_error then shows what ignoring it costs).
 //
-// World frame, SI units. Allocation-free; the cost is a few dozen RK4 flights of T/dt steps.
+// World frame, SI units. Allocation-free; the cost is about five RK4 flights of T/dt steps when
+// the preferred T clears, a few dozen when it has to be raised.
 
 #include <Eigen/Core>
 #include <array>
@@ -67,12 +77,10 @@ struct HittingStateConfig {
   double integration_dt = 0.004;       ///< RK4 step of the flight model [s]
   int max_newton_iterations = 12;      ///< per flight time in (a)
   double landing_tolerance = 1e-4;     ///< ‖r(v_out)‖ accepted in (a) [m]
-  int max_bisection_iterations = 30;   ///< on the flight time for the net
+  int max_bisection_iterations = 30;   ///< bracket refinements of the flight time for the net
   double clearance_tolerance = 1e-4;   ///< bisection stops within this above the margin [m]
   int max_contact_iterations = 40;     ///< fixed point (b)
   double contact_tolerance = 1e-6;     ///< ‖v_model − v_out‖ accepted in (b) [m/s]
-  int max_spin_iterations = 8;         ///< alternations of (a) and (b)
-  double spin_tolerance = 1e-3;        ///< change of ω_out accepted [rad/s]
 
   /// Throws std::invalid_argument (flight_time > max_flight_time, dt ≥ flight_time).
   void Check() const;
@@ -93,8 +101,6 @@ struct HittingStateConfig {
     a->Visit("clearance_tolerance", &clearance_tolerance, "bisection stops this close above the margin [m]", Limits::Range(1e-7, 0.1));
     a->Visit("max_contact_iterations", &max_contact_iterations, "fixed-point iterations of the contact inversion", Limits::Range(1, 1000));
     a->Visit("contact_tolerance", &contact_tolerance, "accepted outgoing-velocity residual of the contact inversion [m/s]", Limits::Range(1e-12, 1));
-    a->Visit("max_spin_iterations", &max_spin_iterations, "alternations of flight and contact for the outgoing spin", Limits::Range(1, 100));
-    a->Visit("spin_tolerance", &spin_tolerance, "accepted change of the outgoing spin [rad/s]", Limits::Range(1e-9, 100));
   }
 };
 
@@ -104,6 +110,7 @@ enum class HittingStatus {
   kFlightNotConverged, ///< Newton in (a) failed for every flight time tried
   kNetNotCleared,      ///< no flight time up to max_flight_time clears the net with the margin
   kContactNotConverged,///< (b) did not meet contact_tolerance, or the racket would not push
+                       ///< (the ball would not approach it: u_n ≥ 0)
 };
 
 const char* HittingStatusName(HittingStatus s);
@@ -146,12 +153,13 @@ class RacketHittingState {
  private:
   struct Flight;
   struct WarmStart;  // the last solution and Jacobian, carried from solve to solve
+  struct Shot;       // p, v_in, ω_in and the landing goal (x_t, y_t, z_table + r_ball)
   bool FlyWithSensitivity(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
                           double t_flight, bool sensitivity, Flight* f) const;
-  bool SolveFixedTime(const Eigen::Vector3d& p, const Eigen::Vector3d& w, const Eigen::Vector3d& goal,
-                      double t_flight, Eigen::Vector3d* v, WarmStart* warm, Flight* f, int* flights) const;
-  HittingStatus SolveFlight(const Eigen::Vector3d& p, const Eigen::Vector3d& w, const Eigen::Vector3d& goal,
-                            Eigen::Vector3d* v, double* t_flight, WarmStart* warm, int* flights) const;
+  bool SolveFixedTime(const Shot& shot, double t_flight, Eigen::Vector3d* v, WarmStart* warm, Flight* f,
+                      int* flights) const;
+  HittingStatus SolveFlight(const Shot& shot, Eigen::Vector3d* v, double* t_flight, WarmStart* warm,
+                            int* flights) const;
   bool InvertContact(const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in, const Eigen::Vector3d& v_out,
                      Eigen::Vector3d* n, double* s, Eigen::Vector3d* w_out, double* residual) const;
 
