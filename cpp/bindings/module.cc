@@ -10,6 +10,7 @@ void InitWorld(pybind11::module_& m);
 void InitRt(pybind11::module_& m);
 void InitPrediction(pybind11::module_& m);
 void InitIk(pybind11::module_& m);
+void InitHitting(pybind11::module_& m);
 }  // namespace ttbot::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -23,4 +24,5 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitRt(m);
   ttbot::bindings::InitPrediction(m);
   ttbot::bindings::InitIk(m);
+  ttbot::bindings::InitHitting(m);
 }
