@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace ttbot::planning {
@@ -82,6 +83,14 @@ double MonotoneCubicRoot(const double c[4], double lo, double hi) {
   return x;
 }
 
+// Sums of the absolute monomial coefficients of H'_k and H''_k (bounds of |H'_k|, |H''_k| on
+// [0, 1]), for the rounding allowance of Peaks().
+constexpr double kAbsSumDh[6] = {120, 66, 14, 120, 55, 8};
+constexpr double kAbsSumDdh[6] = {360, 192, 38, 360, 168, 25};
+// A few dozen roundings per value: the basis or the monomial coefficients, Horner, the dot
+// product and the scaling by 1/T^n, each bounded by ε Σ_k |p_k| · (abs sum of H_k^(n)).
+constexpr double kRoundingUlps = 32.0;
+
 }  // namespace
 
 Quintic::Quintic() : Quintic(JointState{}, JointState{}, 1.0) {}
@@ -158,9 +167,17 @@ QuinticPeaks Quintic::Peaks() const {
       const double v = std::abs(vel(s)) / t;
       if (v > best_v) best_v = v, best_v_s = s;
     }
-    out.velocity[j] = best_v;
+    // Rounded up by a bound on the rounding of both this and Evaluate(), so that no evaluated
+    // state exceeds the peak (a constant-velocity plan evaluates to q̈ ~ 1e-14, not 0).
+    double scale_v = 0.0, scale_a = 0.0;
+    for (int k = 0; k < 6; ++k) {
+      scale_v += std::abs(p_(j, k)) * kAbsSumDh[k];
+      scale_a += std::abs(p_(j, k)) * kAbsSumDdh[k];
+    }
+    const double eps = std::numeric_limits<double>::epsilon() * kRoundingUlps;
+    out.velocity[j] = best_v + eps * scale_v / t;
     out.velocity_time[j] = best_v_s * t;
-    out.acceleration[j] = best_a;
+    out.acceleration[j] = best_a + eps * scale_a / t2;
     out.acceleration_time[j] = best_a_s * t;
   }
   return out;

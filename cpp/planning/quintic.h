@@ -25,6 +25,8 @@
 // an end or at a root of the jerk (a quadratic, closed form); |q̇| peaks at an end or at a root
 // of q̈ (a cubic), found on each interval between jerk roots, where q̈ is monotone, by
 // bracketed Newton (bisection safeguard, bounded iterations) — exact to rounding, no sampling.
+// The peaks are then rounded up by a bound on the rounding error (~1e-14 of the data's scale),
+// so that they are upper bounds of every state Evaluate() returns, as a limit check needs.
 //
 // Fixed size (kinematics::kWamDof joints), no allocation anywhere.
 
