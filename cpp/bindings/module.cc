@@ -9,6 +9,7 @@ void InitWam(pybind11::module_& m);
 void InitWorld(pybind11::module_& m);
 void InitRt(pybind11::module_& m);
 void InitPrediction(pybind11::module_& m);
+void InitTrajectory(pybind11::module_& m);
 }  // namespace ttbot::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -21,4 +22,5 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitWorld(m);
   ttbot::bindings::InitRt(m);
   ttbot::bindings::InitPrediction(m);
+  ttbot::bindings::InitTrajectory(m);
 }
