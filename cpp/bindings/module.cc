@@ -11,6 +11,7 @@ void InitRt(pybind11::module_& m);
 void InitPrediction(pybind11::module_& m);
 void InitIk(pybind11::module_& m);
 void InitHitting(pybind11::module_& m);
+void InitTrajectory(pybind11::module_& m);
 }  // namespace ttbot::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -25,4 +26,5 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitPrediction(m);
   ttbot::bindings::InitIk(m);
   ttbot::bindings::InitHitting(m);
+  ttbot::bindings::InitTrajectory(m);
 }
