@@ -159,9 +159,7 @@ class YamlWriter {
           first = false;
         }
       } else {
-        *out_ << " [";
-        for (std::size_t i = 0; i < v.size(); ++i) *out_ << (i ? ", " : "") << Scalar(v[i]);
-        *out_ << "]\n";
+        *out_ << " " << Flow(v) << "\n";
       }
     } else {
       *out_ << " " << Scalar(v) << "\n";
@@ -169,8 +167,21 @@ class YamlWriter {
   }
 
  private:
+  /// A scalar, or a list (of lists ...) of scalars in flow style: [1, 2] or [[1, 2], [3, 4]].
+  template <typename T>
+  static std::string Flow(const T& v) {
+    if constexpr (IsStdArray<T>::value || IsStdVector<T>::value) {
+      std::string s = "[";
+      for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Flow(v[i]);
+      return s + "]";
+    } else {
+      return Scalar(v);
+    }
+  }
+
   template <typename T>
   static std::string Scalar(const T& v) {
+    static_assert(std::is_arithmetic_v<T> || std::is_same_v<T, std::string>, "YamlWriter: unsupported scalar type");
     if constexpr (std::is_same_v<T, bool>) {
       return v ? "true" : "false";
     } else if constexpr (std::is_floating_point_v<T>) {

@@ -47,6 +47,9 @@ StrikePlanner::StrikePlanner(const StrikeConfig& config, const world::WamConfig&
       sequencer_(config.sequencer, wam.awaiting()),
       policy_(MakePolicy(config)) {
   config_.Check();
+  // The follow-through comes to rest inside the limits the plan checks use, plus a little.
+  const double m = config_.plan_limits.joint_margin + 0.02;
+  sequencer_.SetJointLimits(JointVector(wam.joint_lower.data()).array() + m, JointVector(wam.joint_upper.data()).array() - m);
 }
 
 StrikePlanner::~StrikePlanner() = default;
@@ -159,10 +162,8 @@ bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
   PlanCheck check = CheckPlan(hit_move, wam_, table_, racket_, config_.plan_limits);
   if (check.safe) {
     // The follow-through the sequencer appends must be safe as well.
-    JointState rest_after;
-    rest_after.q = plan_.hit_state.q + 0.5 * config_.sequencer.follow_through_s * plan_.hit_state.qd;
-    const PlanCheck follow = CheckPlan(Quintic(plan_.hit_state, rest_after, config_.sequencer.follow_through_s), wam_,
-                                       table_, racket_, config_.plan_limits);
+    const PlanCheck follow =
+        CheckPlan(sequencer_.FollowThrough(plan_.hit_state), wam_, table_, racket_, config_.plan_limits);
     if (!follow.safe) check = follow;
   }
   plan_.feasible = check.feasible;

@@ -1,6 +1,7 @@
 #include "planning/stroke_sequencer.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace ttbot::planning {
 
@@ -20,6 +21,23 @@ const char* PhaseName(Phase p) {
 StrokeSequencer::StrokeSequencer(const SequencerConfig& config, const JointVector& awaiting_q) : config_(config) {
   awaiting_.q = awaiting_q;
   desired_ = awaiting_;
+}
+
+void StrokeSequencer::SetJointLimits(const JointVector& lower, const JointVector& upper) {
+  lower_ = lower;
+  upper_ = upper;
+}
+
+Quintic StrokeSequencer::FollowThrough(const JointState& hit) const {
+  double T = config_.follow_through_s;
+  for (int j = 0; j < hit.q.size(); ++j) {
+    const double room = hit.qd[j] > 0 ? upper_[j] - hit.q[j] : hit.q[j] - lower_[j];
+    if (std::abs(hit.qd[j]) * T > 2.0 * room) T = 2.0 * std::max(room, 0.0) / std::abs(hit.qd[j]);
+  }
+  T = std::max(T, 0.1 * config_.follow_through_s);
+  JointState rest;
+  rest.q = hit.q + 0.5 * T * hit.qd;
+  return Quintic(hit, rest, T);
 }
 
 void StrokeSequencer::StartMove(const JointState& to, double duration, double t, Phase phase) {
@@ -81,11 +99,11 @@ const JointState& StrokeSequencer::Desired(double t) {
       if (tau >= move_.duration()) {
         // Follow-through: keep the hitting velocity's direction and come to rest.
         const JointState hit = move_.end();
-        JointState rest;
-        rest.q = hit.q + 0.5 * config_.follow_through_s * hit.qd;
         desired_ = hit;
         has_target_ = false;
-        StartMove(rest, config_.follow_through_s, t, Phase::kFollowThrough);
+        move_ = FollowThrough(hit);
+        move_t0_ = t;
+        phase_ = Phase::kFollowThrough;
       }
       break;
     case Phase::kFollowThrough:

@@ -32,13 +32,14 @@ const char* PhaseName(Phase p);
 
 struct SequencerConfig {
   /// Joint angles of the forehand, middle and backhand preparation poses [rad]: blade centre
-  /// at (−1.85, −0.45 / 0 / +0.45, 1.0), 0.15 m behind the virtual hitting plane, normal +x,
-  /// each the posture nearest the awaiting pose (least squares in q) with ≥ 0.4 rad to every
-  /// joint limit. Derivation: README, "Preparation poses".
+  /// at (−1.75, −0.45 / 0 / +0.45, 1.0), 0.15 m behind the virtual hitting plane, normal +x;
+  /// among IK solutions from random seeds, the one that balances joint-limit margin (≥ 0.49
+  /// rad), joint speed for a 3 m/s stroke from there and distance to the awaiting pose.
+  /// Derivation: README, "Preparation poses".
   std::array<std::array<double, 7>, 3> preparation_q = {{
-      {2.0602, -0.1802, -0.8198, 2.0041, -2.2305, -0.2929, 0.4186},
-      {1.3069, -0.9345, -0.7328, 2.2530, -2.3326, -0.8287, 0.1956},
-      {1.3327, -1.5962, -0.9322, 1.9045, -1.9093, -0.9653, 0.1649}}};
+      {0.8586, 0.0387, -0.0326, 1.6827, -2.3775, -0.8562, 0.4793},
+      {1.6360, -1.0434, -0.8579, 2.2282, -2.3286, -0.5816, 0.1079},
+      {1.4687, -1.5090, -1.0739, 1.7282, -2.0016, -1.1071, 0.1627}}};
   double preparation_duration_s = 0.4;  ///< awaiting -> preparation pose
   double hit_duration_s = 0.4;          ///< planned length of the hitting movement
   double freeze_before_hit_s = 0.03;    ///< no replanning closer to the hit than this
@@ -75,6 +76,13 @@ class StrokeSequencer {
   /// Stops where the reference is (zero velocity over follow_through_s) and stays there.
   void SafeStop(double t);
 
+  /// Joint range the follow-through must stay in (default: unbounded) [rad].
+  void SetJointLimits(const JointVector& lower, const JointVector& upper);
+  /// The follow-through after hitting with `hit`: a quintic to rest at q + ½ T q̇ (the hitting
+  /// velocity's direction kept), T = follow_through_s, shortened (not below a tenth of it) so
+  /// that no joint's ½ T |q̇_j| passes its limit (SetJointLimits).
+  Quintic FollowThrough(const JointState& hit) const;
+
   /// The desired joint state at time t (advance t monotonically); runs phase transitions.
   const JointState& Desired(double t);
 
@@ -99,6 +107,8 @@ class StrokeSequencer {
   bool has_target_ = false;
   JointState target_;
   double t_hit_ = 0.0;
+  JointVector lower_ = JointVector::Constant(-1e9);
+  JointVector upper_ = JointVector::Constant(1e9);
 };
 
 }  // namespace ttbot::planning

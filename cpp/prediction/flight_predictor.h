@@ -61,8 +61,8 @@ namespace ttbot::prediction {
 /// region, cpp/world/wam_config.h) or a sphere (e.g. around the shoulder).
 struct WorkspaceConfig {
   std::string shape = "box";                              ///< "box" or "sphere"
-  std::array<double, 3> box_min = {-1.8, -0.75, 0.85};   ///< [m]
-  std::array<double, 3> box_max = {-1.6, 0.75, 1.3};     ///< [m]
+  std::array<double, 3> box_min = {-1.75, -0.75, 0.8};  ///< [m]
+  std::array<double, 3> box_max = {-1.45, 0.75, 1.35};  ///< [m]
   /// Shoulder centre (WamConfig::base_position) [m].
   std::array<double, 3> sphere_center = {-2.0, 0.0, 1.4};
   /// [m]; the arm reaches 0.55 + 0.30 + 0.06 + 0.17 ≈ 1.08 m from the shoulder, less a margin.
@@ -91,7 +91,7 @@ struct PredictionConfig {
   bool use_magnus = true;       ///< Magnus term k_M (ω × v) in the model
   world::BallCoefficients ball; ///< nominal coefficients (flight, table contact)
   world::TableConfig table;     ///< table top and net geometry
-  double hitting_plane_x = -1.7;  ///< x_h of the virtual hitting plane [m]
+  double hitting_plane_x = -1.6;  ///< x_h of the virtual hitting plane [m]
   WorkspaceConfig workspace;
   /// Striking points earlier than t_now + min_reaction_time are left out of H [s]; the window
   /// of interest is [t_now + min_reaction_time, start.t + horizon].

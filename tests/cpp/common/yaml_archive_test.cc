@@ -12,9 +12,11 @@ namespace {
 struct Inner {
   double gain = 2.0;
   std::array<double, 3> axis{0, 0, 1};
+  std::array<std::array<double, 2>, 3> table{{{1, 2}, {3, 4}, {5, 6}}};
   template <class A> void Serialize(A* a) {
     a->Visit("gain", &gain, "a gain", Limits::Range(0, 10));
     a->Visit("axis", &axis, "an axis");
+    a->Visit("table", &table, "a list of lists");
   }
 };
 
@@ -66,12 +68,14 @@ TEST(YamlArchive, PrintedYamlLoadsBackExactly) {
   Outer o;
   o.inner.gain = 0.1 + 0.2;  // not representable in few digits
   o.inner.axis = {1.0 / 3.0, -2e-17, 5};
+  o.inner.table[1] = {0.7, -1.0 / 7.0};
   o.count = 2;
   o.mode = "realtime";
   Outer back;
   LoadYamlString(ToYaml(o), "printed", &back);
   EXPECT_EQ(back.inner.gain, o.inner.gain);
   EXPECT_EQ(back.inner.axis, o.inner.axis);
+  EXPECT_EQ(back.inner.table, o.inner.table);  // nested lists print as [[a, b], ...]
   EXPECT_EQ(back.count, 2);
   EXPECT_EQ(back.mode, "realtime");
 }

@@ -33,7 +33,7 @@ namespace {
 
 struct Serve {
   Eigen::Vector3d pos, vel, spin;
-  bool crossing_in_workspace;  // with the default box
+  bool crossing_in_workspace;  // with the box of Pinned()
 };
 
 // Each bounces once on the robot's half and crosses x = −1.7 (flight_predictor_test checks the
@@ -47,6 +47,15 @@ std::vector<Serve> Serves() {
       {{1.25, 0.3, 1.15}, {-8.0, -0.5, -0.8}, {0, 150, 30}, true},
       {{1.2, 0.1, 1.00}, {-6.0, 0.2, -2.5}, {0, -100, 0}, true},
   };
+}
+
+// The plane and box these serves were chosen for (the defaults may move with calibration).
+PredictionConfig Pinned() {
+  PredictionConfig c;
+  c.hitting_plane_x = -1.7;
+  c.workspace.box_min = {-1.8, -0.75, 0.85};
+  c.workspace.box_max = {-1.6, 0.75, 1.3};
+  return c;
 }
 
 BallSample Start(const Serve& s, double t = 5.0) { return BallSample{t, s.pos, s.vel, s.spin}; }
@@ -117,7 +126,7 @@ class StrikingPointsTest : public testing::Test {
 };
 
 TEST_F(StrikingPointsTest, SetIsEq1AndSelectorTakesTheCrossing) {
-  const PredictionConfig c;
+  const PredictionConfig c = Pinned();
   FlightPredictor predictor(c);
   for (const Serve& s : Serves()) {
     SCOPED_TRACE(testing::Message() << "serve " << s.pos.transpose() << " | " << s.vel.transpose());
@@ -147,7 +156,7 @@ int Nearest(const StrikingPointSet& set) {
 }
 
 TEST_F(StrikingPointsTest, SelectorTakesNearestWhenCrossingIsOutsideTheWorkspace) {
-  PredictionConfig c;
+  PredictionConfig c = Pinned();
   c.workspace.box_max[0] = -1.71;  // the plane x = −1.7 lies just in front of the box
   FlightPredictor predictor(c);
   int n_checked = 0;
@@ -168,7 +177,7 @@ TEST_F(StrikingPointsTest, SelectorTakesNearestWhenCrossingIsOutsideTheWorkspace
 }
 
 TEST_F(StrikingPointsTest, SelectorTakesNearestWhenCrossingIsTooSoon) {
-  const PredictionConfig c;
+  const PredictionConfig c = Pinned();
   FlightPredictor predictor(c);
   const Serve s = Serves()[2];
   predictor.Predict(Start(s), p_.get());
@@ -187,7 +196,7 @@ TEST_F(StrikingPointsTest, SelectorTakesNearestWhenCrossingIsTooSoon) {
 }
 
 TEST_F(StrikingPointsTest, NothingToStrikeGivesEmptySet) {
-  PredictionConfig c;
+  PredictionConfig c = Pinned();
   FlightPredictor predictor(c);
   StrikingPoint h{-1.0, Eigen::Vector3d::Constant(7.0), Eigen::Vector3d::Constant(8.0)};
   const StrikingPoint untouched = h;
@@ -217,7 +226,7 @@ TEST_F(StrikingPointsTest, NothingToStrikeGivesEmptySet) {
 // A hand-made prediction whose robot-half bounce falls on a sample instant: that sample is the
 // ball on the table (t_b < t in eq. 1 is strict), the crossing is merged in time order.
 TEST_F(StrikingPointsTest, HandMadePredictionIsFilteredByEq1) {
-  PredictionConfig c;
+  PredictionConfig c = Pinned();
   c.min_reaction_time = 0.0;
   c.workspace.box_min = {-5.0, -5.0, 0.0};
   c.workspace.box_max = {5.0, 5.0, 5.0};
@@ -265,7 +274,7 @@ TEST_F(StrikingPointsTest, SelectorBreaksTiesTowardsTheEarliest) {
 }
 
 TEST_F(StrikingPointsTest, SphereWorkspace) {
-  PredictionConfig c;
+  PredictionConfig c = Pinned();
   c.workspace.shape = "sphere";
   FlightPredictor predictor(c);
   for (const Serve& s : Serves()) {
@@ -281,7 +290,7 @@ TEST_F(StrikingPointsTest, SphereWorkspace) {
 // A workspace over the robot's half and a plane over the table: the ball bounces again after
 // the crossing, and H ends at that second bounce.
 TEST_F(StrikingPointsTest, SetEndsAtTheNextBounce) {
-  PredictionConfig c;
+  PredictionConfig c = Pinned();
   c.hitting_plane_x = -1.0;
   c.workspace.box_min = {-1.8, -0.8, 0.78};
   c.workspace.box_max = {-0.2, 0.8, 1.5};
@@ -305,7 +314,7 @@ TEST_F(StrikingPointsTest, SetEndsAtTheNextBounce) {
 }
 
 TEST_F(StrikingPointsTest, CapacityTruncatesTheLatest) {
-  PredictionConfig c;
+  PredictionConfig c = Pinned();
   c.dt = 0.0005;
   c.horizon = 1.0;
   c.workspace.box_min = {-3.0, -2.0, 0.0};
@@ -323,7 +332,7 @@ TEST_F(StrikingPointsTest, CapacityTruncatesTheLatest) {
 }
 
 TEST_F(StrikingPointsTest, BuildAndSelectDoNotAllocate) {
-  const PredictionConfig c;
+  const PredictionConfig c = Pinned();
   FlightPredictor predictor(c);
   StrikingPoint h;
   const std::vector<Serve> serves = Serves();
