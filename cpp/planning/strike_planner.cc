@@ -120,7 +120,7 @@ bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
   plan_.ball_vel_in = h.vel;
 
   // Racket state at the hit (inverted contact and flight models).
-  if (hitting_.Compute(h, state.spin, &hitting_state_) != HittingStatus::kOk) {
+  if (hitting_.Compute(h, h.spin, &hitting_state_) != HittingStatus::kOk) {
     plan_.reason = HittingStatusName(hitting_state_.status);
     return true;
   }

@@ -19,6 +19,9 @@ struct StrikingPoint {
   double t = 0.0;                                 ///< [s]
   Eigen::Vector3d pos = Eigen::Vector3d::Zero();  ///< p [m]
   Eigen::Vector3d vel = Eigen::Vector3d::Zero();  ///< v [m/s], incoming ball velocity
+  /// Predicted spin there [rad/s] (not part of h; the racket hitting state needs it: the
+  /// table bounce alone gives ~100 rad/s of topspin, which changes the return by decimetres).
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();
 };
 
 }  // namespace ttbot::prediction

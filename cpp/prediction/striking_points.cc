@@ -6,7 +6,7 @@
 namespace ttbot::prediction {
 namespace {
 
-StrikingPoint ToPoint(const BallSample& s) { return StrikingPoint{s.t, s.pos, s.vel}; }
+StrikingPoint ToPoint(const BallSample& s) { return StrikingPoint{s.t, s.pos, s.vel, s.spin}; }
 
 }  // namespace
 

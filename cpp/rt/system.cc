@@ -250,6 +250,11 @@ void System::Physics(const Tick&) {
     if (n == contacts_seen_[k]) continue;
     contacts_seen_[k] = n;
     judge_->OnContact(world_->time(), kind, b.state.pos);
+    // A stroke is decided once the returned ball lands (the rest of its flight cannot change it).
+    if (kind == world::Contact::kTable && judge_->Finish().landed) {
+      FinishStroke();
+      return;
+    }
   }
   if (!b.in_play) FinishStroke();
 }

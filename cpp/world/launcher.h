@@ -12,8 +12,10 @@
 // angle up to spin_axis_spread about a random perpendicular direction. For a ball flying
 // towards −x, â = (0, −1, 0) is topspin and (0, 1, 0) backspin.
 //
-// The defaults serve 5.4–6.0 m/s balls with light topspin from x = 1.6 m, z = 1.0 m that clear the
-// net, bounce once on the robot's half and arrive at the robot's forehand (y < 0) side.
+// The defaults serve 6.2–6.8 m/s balls, 18° ± 1.5° up, with light topspin from x = 1.6 m,
+// z = 1.0 m that clear the net, bounce once on the robot's half (x ≈ −0.75 m) and reach the
+// robot's virtual hitting plane (x = −1.6 m) ~0.74 s after the serve near the top of their
+// bounce (z ≈ 1.0 m), on the robot's forehand (y < 0) side.
 
 #include <array>
 #include <cstdint>
@@ -29,9 +31,9 @@ struct LauncherConfig {
   std::array<double, 3> position_mean = {1.6, 0.0, 1.0};  ///< exit point [m]
   std::array<double, 3> position_spread = {0.02, 0.05, 0.02};  ///< half-width or σ [m]
   std::string position_distribution = "uniform";
-  double speed_mean = 5.7;            ///< [m/s]
+  double speed_mean = 6.5;            ///< [m/s]
   double speed_spread = 0.3;          ///< half-width [m/s], uniform
-  double elevation_mean_deg = 24.0;   ///< [deg]
+  double elevation_mean_deg = 18.0;   ///< [deg]
   double elevation_spread_deg = 1.5;  ///< half-width [deg], uniform
   double azimuth_mean_deg = -5.0;     ///< [deg], > 0 towards +y
   double azimuth_spread_deg = 2.0;    ///< half-width [deg], uniform

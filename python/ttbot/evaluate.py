@@ -22,10 +22,10 @@ from ttbot.executor import make_executor
 
 # Launcher azimuth (mean, half-width) [deg] per region; > 0 serves towards +y (backhand).
 REGION_AZIMUTH: Dict[str, tuple] = {
-    "forehand": (-7.0, 1.0),
-    "middle": (0.0, 1.5),
-    "backhand": (7.0, 1.0),
-    "spread": (0.0, 9.0),
+    "forehand": (-7.5, 1.5),
+    "middle": (0.0, 2.0),
+    "backhand": (7.5, 1.5),
+    "spread": (0.0, 10.0),
 }
 REGIONS = tuple(REGION_AZIMUTH)
 POSES = ("forehand", "middle", "backhand", "oracle")
