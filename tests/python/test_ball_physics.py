@@ -341,7 +341,7 @@ def test_serves_bounce_once_on_the_robot_half():
     half_w = 1.525 / 2
     for serve in _serves(7, 60):
         speed = np.linalg.norm(serve.state.vel)
-        assert 5.0 <= speed <= 6.0 + 1e-12
+        assert 6.2 - 1e-12 <= speed <= 6.8 + 1e-12  # launcher default 6.5 +- 0.3 m/s
         sim = c.BallSimulator()
         sim.set_coefficients(serve.coefficients)
         sim.reset(serve.state)

@@ -14,6 +14,13 @@ G, R = 9.81, 0.020
 TOP = 0.76 + R  # ball centre height at a table contact
 HALF_LENGTH, HALF_WIDTH = 1.37, 0.7625
 X_H = -1.7
+# The plane and box these serves were chosen for (the defaults move with calibration).
+PINNED = {"hitting_plane_x": X_H, "workspace": {"box_min": [-1.8, -0.75, 0.85], "box_max": [-1.6, 0.75, 1.3]}}
+
+
+def _predictor(**over):
+    cfg = {**PINNED, **over}
+    return c.FlightPredictor(cfg)
 E_TABLE, MU_TABLE = 0.93, 0.25
 
 # Opponent-end serves that bounce once on the robot's half and then cross x = -1.7.
@@ -90,7 +97,7 @@ def dop853_crossing(p, v, w, k_drag=0.14, k_magnus=0.004):
 
 
 def drag_free():
-    return c.FlightPredictor({"ball": {"k_drag": 0.0}, "use_magnus": False})
+    return _predictor(ball={"k_drag": 0.0}, use_magnus=False)
 
 
 @pytest.mark.parametrize("serve", SERVES[:3])
@@ -117,7 +124,7 @@ def test_drag_free_crossing_matches_numpy_parabola(serve):
 def test_full_model_crossing_matches_dop853(serve):
     p0, v0, w0 = serve
     t_ref, pos_ref, bounces_ref = dop853_crossing(p0, v0, w0)
-    r = c.FlightPredictor().predict(0.0, p0, v0, w0)
+    r = _predictor().predict(0.0, p0, v0, w0)
     assert r["valid"] and r["stop"] == "passed"
     x = r["plane_crossing"]
     assert x["t"] == pytest.approx(t_ref, abs=1e-9)
@@ -128,7 +135,7 @@ def test_full_model_crossing_matches_dop853(serve):
 
 
 def test_flags_and_stops():
-    pred = c.FlightPredictor()
+    pred = _predictor()
     away = pred.predict(0.0, [-1.0, 0.0, 1.0], [5.0, 0.0, 1.0])
     assert not away["towards_robot"] and not away["valid"]
     assert away["plane_crossing"] is None and away["robot_bounce"] is None
@@ -137,7 +144,7 @@ def test_flags_and_stops():
     assert (net["samples"][:, 1] > 0).all()
     floor = pred.predict(0.0, [-1.0, 1.0, 1.0], [-0.5, 0.0, 0.0])
     assert floor["stop"] == "floor" and floor["bounces"] == []
-    short = c.FlightPredictor({"horizon": 0.1}).predict(1.0, *SERVES[0])
+    short = _predictor(horizon=0.1).predict(1.0, *SERVES[0])
     assert short["stop"] == "horizon" and short["samples"].shape == (51, 10)
     assert short["samples"][-1, 0] == pytest.approx(1.1, abs=1e-12)
     rest = pred.predict(0.0, [-0.5, 0.0, 1.0], [0.0, 0.0, 0.0])
@@ -145,7 +152,7 @@ def test_flags_and_stops():
 
 
 def test_striking_point_set_and_selector():
-    pred = c.FlightPredictor()
+    pred = _predictor()
     cfg = pred.config()
     lo, hi = np.array(cfg["workspace"]["box_min"]), np.array(cfg["workspace"]["box_max"])
     r = pred.predict(2.0, *SERVES[1])
@@ -178,7 +185,7 @@ def test_striking_point_set_and_selector():
 
 def test_config_round_trip_and_errors():
     defaults = c.prediction_config_defaults()
-    assert defaults["hitting_plane_x"] == X_H and defaults["workspace"]["shape"] == "box"
+    assert defaults["hitting_plane_x"] == c.default_config()["strike"]["prediction"]["hitting_plane_x"] and defaults["workspace"]["shape"] == "box"
     a = c.FlightPredictor({"hitting_plane_x": -1.5, "workspace": {"shape": "sphere"}}).config()
     b = c.FlightPredictor("hitting_plane_x: -1.5\nworkspace: {shape: sphere}\n").config()
     assert a == b and a["hitting_plane_x"] == -1.5 and a["workspace"]["shape"] == "sphere"

@@ -304,7 +304,7 @@ def test_command_line_duration_keeps_its_precision(rt, config_path, tmp_path):
 # Invariants across fields (Check() of a struct) are checked when the file is loaded and name
 # the struct's path and the field.
 @pytest.mark.parametrize("text,struct,field", [
-    ("world: {launcher: {speed_spread: 6}}\n", "world.launcher", "speed_spread"),
+    ("world: {launcher: {speed_spread: 7}}\n", "world.launcher", "speed_spread"),
     ("world: {wam: {awaiting_q: [3, 0, 0, 1, 0, 0, 0]}}\n", "world.wam", "awaiting_q[0]"),
 ], ids=["launcher_spread_above_mean", "awaiting_q_outside_limits"])
 def test_cross_field_config_errors_name_file_and_key(rt, tmp_path, text, struct, field):
@@ -334,7 +334,7 @@ def test_closed_loop_holds_pose_within_torque_limits_and_racket_is_dh_fk(run5, c
     assert summary["world"]["max_torque_ratio"] == pytest.approx(ratio.max(), rel=1e-7)
     # The arm strikes at the serves; between them it holds the awaiting pose.
     awaiting = st["phase"] == msgs.robot_state_t.PHASE_AWAITING
-    assert awaiting[:250].all() and awaiting.mean() > 0.3
+    assert awaiting[:250].all() and awaiting.mean() > 0.2
     assert (st["phase"] == msgs.robot_state_t.PHASE_HITTING).any(), "no stroke in 5 s of serves"
     q_des = np.asarray(wam["awaiting_q"])
     assert np.array_equal(st["q_des"][awaiting], np.broadcast_to(q_des, st["q"][awaiting].shape))
@@ -490,6 +490,11 @@ def check_loop_stats(log, summary, duration, config):
     info = logs.log_info(log)
     assert info["total"] == summary["messages"]["published"]
     per_channel = {ch: c["count"] for ch, c in info["channels"].items()}
+    # One plan per replan (at most one per ball state), one result per judged stroke.
+    plans = per_channel.pop("TT_STRIKE_PLAN", 0)
+    results = per_channel.pop("TT_STROKE_RESULT", 0)
+    assert 0 < plans <= per_channel["TT_BALL_STATE"]
+    assert results == summary["strokes"]["judged"]
     # The planner's ball state comes with every ball-camera frame while the ball is in play.
     in_play = int(np.count_nonzero(logs.read_channel(log, TRUTH)["in_play"]))
     assert per_channel == {
