@@ -169,7 +169,28 @@ Result BenchReplan(double seconds) {
         }
         planner->Desired(flights[f][k].t);
       });
-  r.note = "StrikePlanner::OnBallState at 200 Hz; " + Num(static_cast<double>(plans) / calls) + " of calls replan";
+  // The same calls again, each timed alone, keeping only those that replanned: the figure the
+  // 1 ms replan budget is about (the table's row mixes in the calls that only predict).
+  std::vector<double> replans;
+  for (int pass = 0; pass < 4; ++pass)
+    for (const auto& flight : flights) {
+      ++flight_id;
+      planner = std::make_unique<planning::StrikePlanner>(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
+      for (const BallSample& s : flight) {
+        planner->Desired(s.t);
+        const int64_t t0 = MonotonicNowNs();
+        const bool replanned = planner->OnBallState(s, flight_id, nullptr);
+        const int64_t dt = MonotonicNowNs() - t0;
+        if (replanned) replans.push_back(static_cast<double>(dt));
+      }
+    }
+  Result only;
+  Summarize(replans, &only);
+  r.extra_json = "\"replans\": " + std::to_string(replans.size()) + ", \"replan_p50_us\": " + Num(only.p50) +
+                 ", \"replan_p99_us\": " + Num(only.p99) + ", \"replan_max_us\": " + Num(only.max);
+  r.note = "StrikePlanner::OnBallState at 200 Hz; " + Num(static_cast<double>(plans) / calls) +
+           " of calls replan; replanning calls alone: p50 " + Num(only.p50) + " us, p99 " + Num(only.p99) + " us, max " +
+           Num(only.max) + " us (n " + std::to_string(replans.size()) + ")";
   return r;
 }
 
