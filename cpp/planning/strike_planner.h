@@ -41,7 +41,7 @@ namespace ttbot::planning {
 struct StrikeConfig {
   bool enabled = true;             ///< false: the arm holds the awaiting pose
   std::string policy = "fixed";    ///< "fixed" (always `pose`) or "oracle" (region of the true hit)
-  std::string pose = "middle";     ///< pose of the fixed policy
+  std::string pose = "forehand";   ///< pose of the fixed policy (the default launcher serves to the forehand)
   double react_after_s = 0.05;     ///< the move to the preparation pose starts this long after a flight starts [s]
   decision::RegionConfig regions;
   SequencerConfig sequencer;

@@ -15,7 +15,7 @@
 // The defaults serve 6.2–6.8 m/s balls, 18° ± 1.5° up, with light topspin from x = 1.6 m,
 // z = 1.0 m that clear the net, bounce once on the robot's half (x ≈ −0.75 m) and reach the
 // robot's virtual hitting plane (x = −1.6 m) ~0.74 s after the serve near the top of their
-// bounce (z ≈ 1.0 m), on the robot's forehand (y < 0) side.
+// bounce (z ≈ 1.0 m), in the robot's forehand region (y ≈ −0.5 … −0.33 m).
 
 #include <array>
 #include <cstdint>
@@ -35,8 +35,8 @@ struct LauncherConfig {
   double speed_spread = 0.3;          ///< half-width [m/s], uniform
   double elevation_mean_deg = 18.0;   ///< [deg]
   double elevation_spread_deg = 1.5;  ///< half-width [deg], uniform
-  double azimuth_mean_deg = -5.0;     ///< [deg], > 0 towards +y
-  double azimuth_spread_deg = 2.0;    ///< half-width [deg], uniform
+  double azimuth_mean_deg = -7.5;     ///< [deg], > 0 towards +y
+  double azimuth_spread_deg = 1.5;    ///< half-width [deg], uniform
   std::array<double, 3> spin_axis = {0.0, -1.0, 0.0};  ///< world frame, normalised on use
   double spin_axis_spread_deg = 10.0;  ///< largest tilt of the axis [deg]
   double spin_mean = 40.0;            ///< |ω| [rad/s]

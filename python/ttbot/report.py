@@ -57,9 +57,30 @@ def arm_figures(state: Dict[str, np.ndarray], torque_limit: np.ndarray) -> dict:
     if state["q"].shape[0] == 0:
         return {}
     return {
-        "max_posture_error_rad": float(np.abs(state["q"] - state["q_des"]).max()),
+        "max_tracking_error_rad": float(np.abs(state["q"] - state["q_des"]).max()),
         "max_torque_ratio": float((np.abs(state["torque"]) / torque_limit).max()),
         "torque_limit_exceeded": int((np.abs(state["torque"]) > torque_limit + 1e-9).sum()),
+    }
+
+
+def stroke_figures(results: Dict[str, np.ndarray], plans: Dict[str, np.ndarray], target) -> dict:
+    """The robot's strokes: one TT_STROKE_RESULT per incoming ball, plans from TT_STRIKE_PLAN."""
+    n = len(results.get("utime", []))
+    if n == 0:
+        return {}
+    returned = results["hit"] & results["over_net"] & results["on_opponent_half"]
+    landing = results["landing"][returned]
+    err = np.linalg.norm(landing - np.asarray(target, dtype=float), axis=1) if len(landing) else np.zeros(0)
+    reasons: Dict[str, int] = {}
+    for r in plans.get("reason", []):
+        if r:
+            reasons[str(r)] = reasons.get(str(r), 0) + 1
+    return {
+        "strokes": n, "hit": int(results["hit"].sum()), "returned": int(returned.sum()),
+        "return_rate": float(returned.mean()), "mean_reward": float(results["reward"].mean()),
+        "landing_error_m": [float(e) for e in err],
+        "min_distance_m": [float(d) for d in results["min_distance"] if np.isfinite(d)],
+        "plans": int(len(plans.get("utime", []))), "plan_issues": reasons,
     }
 
 
@@ -68,8 +89,10 @@ def session_figures(log_path, config: dict) -> dict:
     truth = logs.read_channel(log_path, "TT_BALL_TRUTH")
     state = logs.read_channel(log_path, "TT_ROBOT_STATE")
     limit = np.asarray(config["world"]["wam"]["torque_limit"], dtype=float)
+    strokes = stroke_figures(logs.read_channel(log_path, "TT_STROKE_RESULT"),
+                             logs.read_channel(log_path, "TT_STRIKE_PLAN"), config["strike"]["hitting"]["target"])
     return {"serves": serve_figures(truth, config["world"]["table"]),
-            "arm": arm_figures(state, limit)}
+            "arm": arm_figures(state, limit), "strokes": strokes}
 
 
 def _stat(values: List[float], unit: str, scale: float = 1.0) -> str:
@@ -94,7 +117,15 @@ def format_figures(fig: dict) -> str:
         ]
     a = fig["arm"]
     if a:
-        lines += [f"arm: max |q - q_des| {a['max_posture_error_rad']:.2e} rad, "
+        lines += [f"arm: max |q - q_des| {a['max_tracking_error_rad']:.2e} rad, "
                   f"max |torque|/limit {a['max_torque_ratio']:.3f}, "
                   f"ticks over the limit {a['torque_limit_exceeded']}"]
+    k = fig.get("strokes") or {}
+    if k:
+        issues = ", ".join(f"{r} {c}" for r, c in sorted(k["plan_issues"].items())) or "none"
+        lines += [f"strokes: {k['strokes']}, hit {k['hit']}, returned {k['returned']} "
+                  f"({100 * k['return_rate']:.0f} %), mean reward {k['mean_reward']:.3f}",
+                  f"  landing error       {_stat(k['landing_error_m'], 'cm', 100)}",
+                  f"  ball-racket min     {_stat(k['min_distance_m'], 'cm', 100)}",
+                  f"  plans {k['plans']}; plans with an issue: {issues}"]
     return "\n".join(lines)
