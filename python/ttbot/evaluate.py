@@ -25,7 +25,7 @@ REGION_AZIMUTH: Dict[str, tuple] = {
     "forehand": (-7.5, 1.5),
     "middle": (0.0, 2.0),
     "backhand": (7.5, 1.5),
-    "spread": (0.0, 10.0),
+    "spread": (0.0, 12.0),
 }
 REGIONS = tuple(REGION_AZIMUTH)
 POSES = ("forehand", "middle", "backhand", "oracle")
