@@ -78,8 +78,9 @@ TEST(RealtimeSafety, PublishingFromATickNeitherAllocatesNorBlocks) {
   EXPECT_EQ(pub.dropped(), 0u);
 }
 
-// The whole ttbot-rt loop (world physics with serves, bounces and rackets, the controller, every
-// publication) on the fast clock: not one allocation or blocking call inside any tick.
+// The whole ttbot-rt loop (world physics with serves, bounces and rackets, the striking pipeline
+// replanning at every ball state, the controller, the stroke judge, every publication) on the
+// fast clock: not one allocation or blocking call inside any tick.
 TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
   SystemConfig config;
   config.executive.clock = "fast";
@@ -100,6 +101,8 @@ TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
   EXPECT_GT(system.world().contacts(world::Contact::kTable), 0);
   EXPECT_EQ(system.executive().task_stats(0).ticks(), 2000);  // control, 500 Hz for 4 s
   EXPECT_EQ(system.publisher().dropped(), 0u);
+  EXPECT_GT(system.planner().plan().plan_id, 50);  // replanned through the first stroke
+  EXPECT_GE(system.strokes().hit, 1);
 }
 
 }  // namespace
