@@ -94,9 +94,9 @@ py::class_<T> BindConfig(py::module_& m, const char* name, const char* doc) {
 }
 
 // TableConfig and RacketGeometry belong to the world package's bindings; here they are given
-// as None (defaults) or a dict of fields, merged with the YAML loader's checks.
+// as None (defaults), a dict of fields merged with the YAML loader's checks, or the object itself.
 template <class T>
-T ConfigFromPy(const py::object& obj, const char* what) {
+T StructFromPy(const py::object& obj, const char* what) {
   T value;
   if (obj.is_none()) return value;
   if (py::isinstance<py::dict>(obj)) {
@@ -241,8 +241,8 @@ void BindSimulator(py::module_& m) {
   using world::BallSimulator;
   py::class_<BallSimulator>(m, "BallSimulator")
       .def(py::init([](const py::object& table, const py::object& racket) {
-             return BallSimulator(ConfigFromPy<world::TableConfig>(table, "table"),
-                                  ConfigFromPy<world::RacketGeometry>(racket, "racket"));
+             return BallSimulator(StructFromPy<world::TableConfig>(table, "table"),
+                                  StructFromPy<world::RacketGeometry>(racket, "racket"));
            }),
            py::arg("table") = py::none(), py::arg("racket") = py::none(),
            "table, racket: None (defaults) or a dict of TableConfig / RacketGeometry fields")

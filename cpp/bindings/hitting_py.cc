@@ -21,18 +21,6 @@ using planning::HittingState;
 using planning::HittingStateConfig;
 using planning::RacketHittingState;
 
-template <class T>
-T FromPy(const py::object& obj, const char* what) {
-  T value;
-  if (obj.is_none()) return value;
-  // A dict goes through JSON, which is YAML, so dict and text get the same checks.
-  const std::string text = py::isinstance<py::dict>(obj)
-                               ? py::module_::import("json").attr("dumps")(obj).cast<std::string>()
-                               : obj.cast<std::string>();
-  common::LoadYamlString(text, what, &value);
-  return value;
-}
-
 py::dict StateDict(const HittingState& s) {
   py::dict d;
   d["status"] = planning::HittingStatusName(s.status);
@@ -62,9 +50,9 @@ void InitHitting(py::module_& m) {
   py::class_<RacketHittingState>(m, "RacketHittingState",
                                  "Racket normal and velocity that return a ball onto a target (racket_hitting_state.h)")
       .def(py::init([](const py::object& config, const py::object& table, const py::object& racket) {
-             return RacketHittingState(FromPy<HittingStateConfig>(config, "hitting"),
-                                       FromPy<world::TableConfig>(table, "table"),
-                                       FromPy<world::RacketGeometry>(racket, "racket"));
+             return RacketHittingState(ConfigFromPy<HittingStateConfig>(config, "hitting"),
+                                       ConfigFromPy<world::TableConfig>(table, "table"),
+                                       ConfigFromPy<world::RacketGeometry>(racket, "racket"));
            }),
            py::arg("config") = py::none(), py::arg("table") = py::none(), py::arg("racket") = py::none(),
            "config, table, racket: None (defaults), a dict or YAML text merged over the defaults")

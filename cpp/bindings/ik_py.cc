@@ -22,17 +22,6 @@ using kinematics::JointVector;
 using kinematics::RacketIk;
 using kinematics::RacketIkConfig;
 
-template <typename T> T ConfigFromPy(const py::object& obj, const char* what) {
-  T c;
-  if (obj.is_none()) return c;
-  // A dict goes through JSON, which is YAML, so dict and text get the same checks.
-  const std::string text = py::isinstance<py::dict>(obj)
-                               ? py::module_::import("json").attr("dumps")(obj).cast<std::string>()
-                               : obj.cast<std::string>();
-  if (!text.empty()) common::LoadYamlString(text, what, &c);
-  return c;
-}
-
 py::dict ResultDict(const IkResult& r) {
   py::dict d;
   d["status"] = kinematics::IkStatusName(r.status);

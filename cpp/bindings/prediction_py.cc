@@ -25,17 +25,6 @@ using prediction::PredictionConfig;
 using prediction::StrikingPoint;
 using prediction::StrikingPointSet;
 
-PredictionConfig ConfigFromPy(const py::object& obj) {
-  PredictionConfig c;
-  if (obj.is_none()) return c;
-  // A dict goes through JSON, which is YAML, so dict and text get the same checks.
-  const std::string text = py::isinstance<py::dict>(obj)
-                               ? py::module_::import("json").attr("dumps")(obj).cast<std::string>()
-                               : obj.cast<std::string>();
-  common::LoadYamlString(text, "prediction", &c);
-  return c;
-}
-
 py::dict SampleDict(const BallSample& s) {
   py::dict d;
   d["t"] = s.t;
@@ -142,7 +131,7 @@ void InitPrediction(py::module_& m) {
       }, py::arg("set"), "The chosen striking point {t, pos, vel}, or None when H is empty.");
 
   py::class_<PyPredictor>(m, "FlightPredictor", "Nominal-model flight prediction (flight_predictor.h)")
-      .def(py::init([](const py::object& config) { return PyPredictor(ConfigFromPy(config)); }),
+      .def(py::init([](const py::object& config) { return PyPredictor(ConfigFromPy<PredictionConfig>(config, "prediction")); }),
            py::arg("config") = py::none(), "config: None (defaults), a dict or YAML text merged over the defaults")
       .def("config", [](const PyPredictor& p) { return ToPyDict(p.config()); })
       .def("predict", &PyPredictor::Predict, py::arg("t"), py::arg("pos"), py::arg("vel"),

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common/serialize.h"
+#include "common/yaml_archive.h"
 
 namespace ttbot::bindings {
 
@@ -71,6 +72,20 @@ pybind11::dict FieldDocs(T config) {
   PyDocWriter w(&d, "");
   config.Serialize(&w);
   return d;
+}
+
+/// A parameter struct from Python: None (the defaults), a dict or YAML text, merged over the
+/// defaults with every check of the loader; errors name `what` and the key (ConfigError). A
+/// dict goes through JSON, which is YAML, so dict and text get the same checks.
+template <typename T>
+T ConfigFromPy(const pybind11::object& obj, const char* what) {
+  T c;
+  if (obj.is_none()) return c;
+  const std::string text = pybind11::isinstance<pybind11::dict>(obj)
+                               ? pybind11::module_::import("json").attr("dumps")(obj).cast<std::string>()
+                               : obj.cast<std::string>();
+  if (!text.empty()) common::LoadYamlString(text, what, &c);
+  return c;
 }
 
 }  // namespace ttbot::bindings

@@ -25,17 +25,6 @@ using kinematics::JointVector;
 using planning::JointState;
 using planning::Quintic;
 
-template <typename T> T ConfigFromPy(const py::object& obj, const char* what) {
-  T c;
-  if (obj.is_none()) return c;
-  // A dict goes through JSON, which is YAML, so dict and text get the same checks.
-  const std::string text = py::isinstance<py::dict>(obj)
-                               ? py::module_::import("json").attr("dumps")(obj).cast<std::string>()
-                               : obj.cast<std::string>();
-  if (!text.empty()) common::LoadYamlString(text, what, &c);
-  return c;
-}
-
 JointState MakeState(const JointVector& q, const std::optional<JointVector>& qd, const std::optional<JointVector>& qdd) {
   JointState s;
   s.q = q;

@@ -13,5 +13,6 @@ foreach(_src ${TTBOT_TEST_SOURCES})
   add_executable(${_name} ${_src} ${_support})
   target_link_libraries(${_name} PRIVATE ttbot_core GTest::gtest_main ${CMAKE_DL_LIBS})
   target_compile_definitions(${_name} PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()

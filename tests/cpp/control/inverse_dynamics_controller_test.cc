@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.h"
+
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -15,15 +17,6 @@
 #include "planning/stroke_sequencer.h"
 #include "world/scene_mjcf.h"
 
-// Counts heap allocations so the test can assert that Compute() makes none.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ttbot::control {
 namespace {
@@ -211,10 +204,10 @@ TEST(InverseDynamicsController, ComputeIsAllocationFree) {
   const JointVector q = rig.wam.awaiting(), qd = JointVector::Constant(0.5), a = JointVector::Constant(1.0);
   c.Compute(q, qd, q, qd, a);
   constexpr int kCalls = 2000;
-  const long before = g_allocations.load();
+  const long before = ttbot::test_support::Allocations();
   double sink = 0.0;
   for (int k = 0; k < kCalls; ++k) sink += c.Compute(q, qd, q, qd, a).torque[0];
-  const long allocations = g_allocations.load() - before;
+  const long allocations = ttbot::test_support::Allocations() - before;
   EXPECT_EQ(allocations, 0) << "sink " << sink;
 }
 

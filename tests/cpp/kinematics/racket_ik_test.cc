@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,15 +17,6 @@
 #include <random>
 #include <vector>
 
-// Counts heap allocations so the test can assert that Solve() makes none.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ttbot::kinematics {
 namespace {
@@ -227,12 +220,12 @@ TEST(RacketIk, SolveIsAllocationFree) {
   const world::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   const Vector3d p(-1.7, 0.3, 1.1), n = TiltedNormal(0.3, -0.2);
-  const long before = g_allocations.load();
+  const long before = ttbot::test_support::Allocations();
   const IkResult r = ik.Solve(p, n, wam.awaiting(), wam.awaiting());
   const IkResult r2 = ik.Solve(Vector3d(0, 0, 0), n, wam.awaiting(), wam.awaiting());  // refused path
   const IkResult r3 = ik.Solve(Vector3d(-2.0, 0.0, 0.32), Vector3d::UnitZ(), wam.awaiting(), wam.awaiting());
   const JointVector qd = ik.JointVelocity(r.q, n, Vector3d(3, 0, 1));
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(ttbot::test_support::Allocations() - before, 0);
   EXPECT_TRUE(r.ok());
   EXPECT_FALSE(r2.ok());
   EXPECT_FALSE(r3.ok());

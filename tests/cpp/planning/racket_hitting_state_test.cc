@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -19,15 +21,6 @@
 #include "world/ball_flight.h"
 #include "world/ball_simulator.h"
 
-// Counts heap allocations so the test can assert that Compute() makes none.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ttbot::planning {
 namespace {
@@ -302,9 +295,9 @@ TEST_F(HittingTest, ComputeDoesNotAllocate) {
   const RacketHittingState solver(config, table, racket);
   const std::vector<Case> cases = Cases(20, 13);
   HittingState hs;
-  const long before = g_allocations.load();
+  const long before = ttbot::test_support::Allocations();
   for (const Case& k : cases) solver.Compute(k.h, k.spin, k.target, &hs);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(ttbot::test_support::Allocations() - before, 0);
 }
 
 TEST_F(HittingTest, ConfigCheckAndTargetDraw) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -17,21 +19,6 @@
 
 #include "world/ball_simulator.h"
 
-// Counting global operator new: Predict must not allocate.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ttbot::prediction {
 namespace {
@@ -497,14 +484,14 @@ TEST(FlightPredictorTest, PredictDoesNotAllocate) {
   FlightPredictor predictor(PredictionConfig{});
   auto p = NewPrediction();
   const std::vector<Serve> serves = RealisticServes();
-  const long before = g_allocations.load();
+  const long before = ttbot::test_support::Allocations();
   for (const Serve& s : serves) predictor.Predict(Ball(0.0, s.pos, s.vel, s.spin), p.get());
   predictor.Predict(Ball(0.0, {1.2, 0.1, 0.95}, {-6.0, 0.0, 0.0}), p.get());  // net
   predictor.Predict(Ball(0.0, {-0.5, 0.0, 1.0}, {0.0, 0.0, 0.0}), p.get());   // bounces
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(ttbot::test_support::Allocations() - before, 0);
   // The counter does count.
   auto probe = std::make_unique<double>(1.0);
-  EXPECT_GT(g_allocations.load() - before, 0);
+  EXPECT_GT(ttbot::test_support::Allocations() - before, 0);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.h"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -12,21 +14,6 @@
 #include <new>
 #include <vector>
 
-// Counting global operator new: building H and selecting must not allocate.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ttbot::prediction {
 namespace {
@@ -336,15 +323,15 @@ TEST_F(StrikingPointsTest, BuildAndSelectDoNotAllocate) {
   FlightPredictor predictor(c);
   StrikingPoint h;
   const std::vector<Serve> serves = Serves();
-  const long before = g_allocations.load();
+  const long before = ttbot::test_support::Allocations();
   for (const Serve& s : serves) {
     predictor.Predict(Start(s), p_.get());
     BuildStrikingPointSet(*p_, c, 5.0, set_.get());
     selector_.Select(*set_, &h);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(ttbot::test_support::Allocations() - before, 0);
   auto probe = std::make_unique<double>(1.0);
-  EXPECT_GT(g_allocations.load() - before, 0);
+  EXPECT_GT(ttbot::test_support::Allocations() - before, 0);
 }
 
 }  // namespace
