@@ -16,6 +16,8 @@ inline constexpr const char kBallPosition[] = "TT_BALL_POSITION";
 inline constexpr const char kBallState[] = "TT_BALL_STATE";
 inline constexpr const char kOpponentRacket[] = "TT_OPPONENT_RACKET";
 inline constexpr const char kOpponentRacketTruth[] = "TT_OPPONENT_RACKET_TRUTH";
+inline constexpr const char kOpponentStroke[] = "TT_OPPONENT_STROKE";
+inline constexpr const char kRally[] = "TT_RALLY";
 inline constexpr const char kRobotRacket[] = "TT_ROBOT_RACKET";
 inline constexpr const char kRobotState[] = "TT_ROBOT_STATE";
 inline constexpr const char kRobotCommand[] = "TT_ROBOT_COMMAND";
@@ -31,6 +33,8 @@ inline constexpr ChannelInfo kChannels[] = {
     {kBallState, "ball_state_t", "ball state estimate that feeds the planner"},
     {kOpponentRacket, "racket_pose_t", "opponent racket pose as perception reports it"},
     {kOpponentRacketTruth, "racket_pose_t", "opponent racket pose, simulator truth (sim only)"},
+    {kOpponentStroke, "opponent_stroke_t", "each opponent stroke: target, phases, true hitting point (sim only)"},
+    {kRally, "rally_t", "each rally's outcome (sim only)"},
     {kRobotRacket, "racket_pose_t", "robot racket pose from forward kinematics"},
     {kRobotState, "robot_state_t", "arm state at the control rate"},
     {kRobotCommand, "robot_command_t", "desired joint state for the controller"},
