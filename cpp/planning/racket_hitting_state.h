@@ -150,6 +150,13 @@ class RacketHittingState {
 
   const HittingStateConfig& config() const { return config_; }
 
+  /// Contact inversion (b) alone: the racket normal n and normal speed s (racket velocity s n,
+  /// not turning) that send a ball arriving with v_in, ω_in away with v_out under the world's
+  /// contact model with the nominal coefficients; ω_out is the spin it leaves with. False when
+  /// no racket does it within contact_tolerance (*residual says how close it came).
+  bool InvertContact(const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in, const Eigen::Vector3d& v_out,
+                     Eigen::Vector3d* n, double* s, Eigen::Vector3d* w_out, double* residual) const;
+
  private:
   struct Flight;
   struct WarmStart;  // the last solution and Jacobian, carried from solve to solve
@@ -160,8 +167,6 @@ class RacketHittingState {
                       int* flights) const;
   HittingStatus SolveFlight(const Shot& shot, Eigen::Vector3d* v, double* t_flight, WarmStart* warm,
                             int* flights) const;
-  bool InvertContact(const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in, const Eigen::Vector3d& v_out,
-                     Eigen::Vector3d* n, double* s, Eigen::Vector3d* w_out, double* residual) const;
 
   HittingStateConfig config_;
   world::TableConfig table_;

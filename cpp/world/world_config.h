@@ -7,6 +7,7 @@
 #include "world/ball_model.h"
 #include "world/camera_rig.h"
 #include "world/launcher.h"
+#include "world/opponent_config.h"
 #include "world/racket_geometry.h"
 #include "world/table.h"
 #include "world/wam_config.h"
@@ -33,6 +34,7 @@ struct WorldConfig {
   WamConfig wam;
   CameraRig cameras;
   OpponentRacketConfig opponent_racket;
+  OpponentConfig opponent;
 
   template <class A> void Serialize(A* a) {
     a->Visit("table", &table, "ITTF table and net");
@@ -42,6 +44,7 @@ struct WorldConfig {
     a->Visit("wam", &wam, "the Barrett WAM: mount, limits, inertias, racket mount, awaiting pose");
     a->Visit("cameras", &cameras, "camera placement");
     a->Visit("opponent_racket", &opponent_racket, "the opponent's racket");
+    a->Visit("opponent", &opponent, "the simulated human opponent and rallies");
   }
 };
 
