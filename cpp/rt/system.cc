@@ -71,6 +71,13 @@ System::System(const SystemConfig& config, const RunOptions& options)
                                                        config_.world.racket);
   judge_ = std::make_unique<world::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
+  if (config_.world.opponent.enabled) {
+    referee_ = std::make_unique<opponent::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
+                                                        static_cast<uint64_t>(config_.executive.seed));
+    opponent_stroke_msg_.player = rally_msg_.player = referee_->profile().name;
+    opponent_stroke_msg_.player.reserve(64);
+    rally_msg_.player.reserve(64);
+  }
 
   const auto& e = config_.executive;
   executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
@@ -110,7 +117,7 @@ void System::Run(const std::atomic<bool>* stop) {
   executive_.Run(config_.executive.duration_s, &stop_now, [&] {
     if ((stop && stop->load()) || commands_->shutdown_requested()) stop_now.store(true);
     for (int n = commands_->TakeServeRequests(); n > 0; --n) world_->ServeNow();
-    world_->set_serving(commands_->running());
+    world_->set_serving(commands_->running() && !referee_);  // rallies: the opponent plays, the launcher rests
     if (executive_.mode() == ClockMode::kFast) publisher_->WaitBelow(publisher_->capacity() / 2);
     if (options_.status_interval_s > 0) {
       const int64_t now = MonotonicNowNs();
@@ -202,7 +209,7 @@ void System::BallCameras(const Tick&) {
   if (planner_->needs_truth() && planner_->deciding())
     have_truth = world_->TruthPlaneCrossing(config_.strike.prediction.hitting_plane_x, config_.strike.prediction.horizon,
                                             &truth.t, &truth.pos, &truth.vel);
-  if (planner_->OnBallState(est, b.flight_id, have_truth ? &truth : nullptr)) {
+  if (planner_->OnBallState(est, IncomingBall(), have_truth ? &truth : nullptr)) {
     const planning::StrikePlan& plan = planner_->plan();
     if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
     if (!plan.safe && planner_->refused()) flight_refused_ = true;
@@ -231,12 +238,20 @@ void System::PublishPlan(const planning::StrikePlan& plan) {
   publisher_->Publish(wire::kStrikePlan, m);
 }
 
+int System::IncomingBall() const { return referee_ ? referee_->incoming_id() : world_->ball().flight_id; }
+
 void System::Physics(const Tick&) {
+  if (referee_) referee_->BeforeStep(world_.get());
   world_->Step();
+  if (referee_) {
+    referee_->AfterStep(*world_, strokes_.returned);
+    PublishOpponent();
+  }
   const world::BallTruth& b = world_->ball();
-  if (b.flight_id != judged_flight_) {
+  const int incoming = IncomingBall();
+  if (incoming != judged_flight_) {
     if (judge_open_) FinishStroke();
-    judged_flight_ = b.flight_id;
+    judged_flight_ = incoming;
     judge_->Reset();
     judge_open_ = b.in_play;
     flight_refused_ = false;
@@ -257,6 +272,55 @@ void System::Physics(const Tick&) {
     }
   }
   if (!b.in_play) FinishStroke();
+}
+
+void System::PublishOpponent() {
+  opponent::StrokeRecord r;
+  while (referee_->TakeStroke(&r)) {
+    ttbot_msgs::opponent_stroke_t& m = opponent_stroke_msg_;
+    const opponent::OpponentStroke& s = r.stroke;
+    auto us = [](double t) { return static_cast<int64_t>(std::llround(t * 1e6)); };
+    m.utime = utime();
+    m.stroke_id = s.stroke_id;
+    m.rally_id = r.rally_id;
+    m.flight_id = r.flight_id;
+    m.player_index = static_cast<int8_t>(s.player_index);
+    m.start_utime = us(s.start_t);
+    m.forward_utime = us(s.forward_t);
+    m.contact_utime = us(s.contact_t);
+    m.late_change = s.late_change;
+    m.change_utime = s.late_change ? us(s.change_t) : 0;
+    for (int i = 0; i < 2; ++i) {
+      m.first_target[i] = s.first_target[i];
+      m.target[i] = s.target[i];
+    }
+    m.target_region = static_cast<int8_t>(s.target_region);
+    m.hit = s.hit;
+    m.has_true_hit = s.hit && r.has_true_hit;
+    CopyVec3(r.true_hit, m.true_hit);
+    CopyVec3(r.true_hit_vel, m.true_hit_vel);
+    m.true_hit_utime = m.has_true_hit ? us(r.true_hit_t) : 0;
+    CopyVec3(r.ball_pos, m.ball_pos);
+    CopyVec3(r.ball_vel, m.ball_vel);
+    publisher_->Publish(wire::kOpponentStroke, m);
+  }
+  opponent::RallyRecord rally;
+  while (referee_->TakeRally(&rally)) {
+    ttbot_msgs::rally_t& m = rally_msg_;
+    m.utime = utime();
+    m.rally_id = rally.rally_id;
+    m.player_index = static_cast<int8_t>(referee_->opponent().player_index());
+    m.start_utime = static_cast<int64_t>(std::llround(rally.start_t * 1e6));
+    m.opponent_strokes = rally.opponent_strokes;
+    m.robot_returns = rally.robot_returns;
+    m.ended_by = static_cast<int8_t>(rally.ended_by);
+    m.first_stroke_id = rally.first_stroke_id;
+    publisher_->Publish(wire::kRally, m);
+    ++rallies_.rallies;
+    rallies_.opponent_strokes += rally.opponent_strokes;
+    rallies_.robot_returns += rally.robot_returns;
+    ++rallies_.ended_by[rally.ended_by];
+  }
 }
 
 void System::FinishStroke() {
@@ -355,6 +419,11 @@ std::string System::SummaryJson() const {
     << ", \"mean_reward\": " << st.reward_sum / n
     << ", \"landing_error_mean_m\": " << (st.returned ? st.landing_error_sum / st.returned : 0.0)
     << ", \"min_distance_mean_m\": " << st.min_distance_sum / n << "},\n";
+  const RallyTotals& ra = rallies_;
+  o << "  \"rallies\": {\"count\": " << ra.rallies << ", \"opponent_strokes\": " << ra.opponent_strokes
+    << ", \"robot_returns\": " << ra.robot_returns << ", \"ended_by\": {\"robot_miss\": " << ra.ended_by[0]
+    << ", \"opponent_miss\": " << ra.ended_by[1] << ", \"opponent_out\": " << ra.ended_by[2]
+    << ", \"timeout\": " << ra.ended_by[3] << "}},\n";
   o << "  \"tasks\": {";
   for (int i = 0; i < executive_.num_tasks(); ++i) {
     const PeriodStats& st = executive_.task_stats(i);

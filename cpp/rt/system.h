@@ -22,6 +22,8 @@
 #include <string>
 
 #include <ttbot_msgs/loop_stats_t.hpp>
+#include <ttbot_msgs/opponent_stroke_t.hpp>
+#include <ttbot_msgs/rally_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 #include <ttbot_msgs/strike_plan_t.hpp>
 #include <ttbot_msgs/stroke_result_t.hpp>
@@ -32,6 +34,7 @@
 #include "rt/system_config.h"
 #include "wire/command_listener.h"
 #include "wire/publisher.h"
+#include "opponent/rally_referee.h"
 #include "planning/strike_planner.h"
 #include "world/stroke_judge.h"
 #include "world/world.h"
@@ -48,6 +51,14 @@ struct StrokeTotals {
   double reward_sum = 0.0;
   double landing_error_sum = 0.0;  ///< over returned balls, ‖landing − target‖ [m]
   double min_distance_sum = 0.0;   ///< [m]
+};
+
+/// Rallies against the simulated opponent over a run.
+struct RallyTotals {
+  int64_t rallies = 0;
+  int64_t opponent_strokes = 0;
+  int64_t robot_returns = 0;
+  int64_t ended_by[4] = {0, 0, 0, 0};  ///< index = RallyRecord::End
 };
 
 struct RunOptions {
@@ -73,6 +84,7 @@ class System {
   const wire::Publisher& publisher() const { return *publisher_; }
   double max_abs_torque_ratio() const { return max_torque_ratio_; }
   const StrokeTotals& strokes() const { return strokes_; }
+  const RallyTotals& rallies() const { return rallies_; }
   const planning::StrikePlanner& planner() const { return *planner_; }
 
  private:
@@ -83,6 +95,8 @@ class System {
   void Physics(const Tick& tick);
   void PublishPlan(const planning::StrikePlan& plan);
   void FinishStroke();
+  void PublishOpponent();
+  int IncomingBall() const;
   void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
   int64_t utime() const;
 
@@ -102,7 +116,11 @@ class System {
   ttbot_msgs::strike_plan_t plan_msg_;
   ttbot_msgs::stroke_result_t result_msg_;
   StrokeTotals strokes_;
-  int judged_flight_ = 0;       // flight the judge follows (0: none)
+  std::unique_ptr<opponent::RallyReferee> referee_;  // null unless world.opponent.enabled
+  ttbot_msgs::opponent_stroke_t opponent_stroke_msg_;
+  ttbot_msgs::rally_t rally_msg_;
+  RallyTotals rallies_;
+  int judged_flight_ = 0;       // incoming ball the judge follows (0: none)
   bool judge_open_ = false;     // a result is still to be published for judged_flight_
   bool flight_refused_ = false;
   int64_t contacts_seen_[6] = {0, 0, 0, 0, 0, 0};
