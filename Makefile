@@ -16,6 +16,8 @@ BUILD_DIR := build/pip
 
 demo: build
 	$(VENV)/bin/ttbot run --clock fast --duration 20 --log out/demo.lcmlog
+	$(VENV)/bin/ttbot run --clock fast --duration 60 --opponent A --pose middle --log out/demo-rallies.lcmlog
+	$(VENV)/bin/ttbot rallies --duration 60
 
 test: build cpp-test py-test
 

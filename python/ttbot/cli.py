@@ -23,7 +23,7 @@ def _cmd_run(args) -> int:
     return run.run(run.RunOptions(
         config=args.config, clock=args.clock, duration=args.duration, seed=args.seed,
         lcm_url=args.lcm_url, log=args.log, summary=args.summary,
-        status_interval=args.status_interval, netns=args.netns))
+        status_interval=args.status_interval, netns=args.netns, opponent=args.opponent, pose=args.pose))
 
 
 def _cmd_spy(args) -> int:
@@ -113,6 +113,19 @@ def _cmd_eval_reaction(args) -> int:
     return 0
 
 
+def _cmd_rallies(args) -> int:
+    from ttbot import rallies
+
+    s = rallies.survey(args.players, args.duration, args.seed, args.workers)
+    print(rallies.format_survey(s))
+    for p, f in s.items():
+        print(rallies.format_rally_figures(f, f"player {p}"))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(rallies.to_json(s) + "\n")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -130,6 +143,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--log", type=Path, help="LCM log to write (default out/ttbot-<time>.lcmlog)")
     r.add_argument("--summary", type=Path, help="summary JSON (default: next to the log)")
     r.add_argument("--status-interval", type=float, default=1.0, metavar="SECONDS")
+    r.add_argument("--opponent", metavar="PLAYER",
+                   help="rallies against this simulated player (A..E) instead of the launcher")
+    r.add_argument("--pose", choices=["forehand", "middle", "backhand"],
+                   help="fixed preparation pose of the robot (default: the config's)")
     r.add_argument("--netns", action="store_true",
                    help="run inside a fresh private network namespace (needs root)")
     r.set_defaults(func=_cmd_run)
@@ -186,6 +203,14 @@ def _parser() -> argparse.ArgumentParser:
     er.add_argument("--workers", type=int)
     er.add_argument("--scheduler")
     er.set_defaults(func=_cmd_eval_reaction)
+
+    ra = sub.add_parser("rallies", help="rallies of every simulated player against the robot: figures per player")
+    ra.add_argument("--players", nargs="+", default=["A", "B", "C", "D", "E"])
+    ra.add_argument("--duration", type=float, default=60.0, metavar="SECONDS", help="simulated per player")
+    ra.add_argument("--seed", type=int, default=1)
+    ra.add_argument("--workers", type=int)
+    ra.add_argument("--json", type=Path, metavar="PATH")
+    ra.set_defaults(func=_cmd_rallies)
 
     b = sub.add_parser("bench", help="benchmarks: every stage, then the loop on both clocks vs its goals")
     b.add_argument("--fast-seconds", type=float, default=60.0, metavar="SECONDS",

@@ -91,8 +91,11 @@ def session_figures(log_path, config: dict) -> dict:
     limit = np.asarray(config["world"]["wam"]["torque_limit"], dtype=float)
     strokes = stroke_figures(logs.read_channel(log_path, "TT_STROKE_RESULT"),
                              logs.read_channel(log_path, "TT_STRIKE_PLAN"), config["strike"]["hitting"]["target"])
+    from ttbot import rallies
+
     return {"serves": serve_figures(truth, config["world"]["table"]),
-            "arm": arm_figures(state, limit), "strokes": strokes}
+            "arm": arm_figures(state, limit), "strokes": strokes,
+            "rallies": rallies.rally_figures(log_path)}
 
 
 def _stat(values: List[float], unit: str, scale: float = 1.0) -> str:
@@ -104,7 +107,7 @@ def _stat(values: List[float], unit: str, scale: float = 1.0) -> str:
 
 def format_figures(fig: dict) -> str:
     s = fig["serves"]
-    lines = [f"serves: {len(s)}"]
+    lines = [f"serves: {len(s)}"] if s else []
     if s:
         bx = [f["bounce_xy"][0] for f in s if "bounce_xy" in f]
         by = [f["bounce_xy"][1] for f in s if "bounce_xy" in f]
@@ -128,4 +131,8 @@ def format_figures(fig: dict) -> str:
                   f"  landing error       {_stat(k['landing_error_m'], 'cm', 100)}",
                   f"  ball-racket min     {_stat(k['min_distance_m'], 'cm', 100)}",
                   f"  plans {k['plans']}; plans with an issue: {issues}"]
+    if fig.get("rallies"):
+        from ttbot import rallies
+
+        lines.append(rallies.format_rally_figures(fig["rallies"]))
     return "\n".join(lines)

@@ -36,22 +36,43 @@ class RunOptions:
     summary: Optional[Path] = None  # None: next to the log, .summary.json
     status_interval: Optional[float] = 1.0  # [s]
     netns: bool = False
+    opponent: Optional[str] = None  # a player profile: rallies against it instead of the launcher
+    pose: Optional[str] = None  # fixed preparation pose (default: the config's)
 
 
 def default_log_path(out_dir: Path = Path("out")) -> Path:
     return out_dir / f"ttbot-{time.strftime('%Y%m%d-%H%M%S')}.lcmlog"
 
 
+def _overrides(opts: RunOptions) -> str:
+    text = ""
+    if opts.opponent:
+        text += f"world:\n  opponent:\n    enabled: true\n    player: {opts.opponent}\n"
+    if opts.pose:
+        text += f"strike:\n  policy: fixed\n  pose: {opts.pose}\n"
+    return text
+
+
 def resolve(opts: RunOptions) -> RunOptions:
-    """Fills every default, so the command and the report name the same files."""
+    """Fills every default, so the command and the report name the same files. With an
+    opponent or a pose, the merged config is written next to the log and run."""
     log = Path(opts.log) if opts.log else default_log_path()
+    config = Path(opts.config) if opts.config else paths.default_config()
+    text = _overrides(opts)
+    if text:
+        from ttbot import _core
+
+        merged = log.with_suffix(".config.yaml")
+        merged.parent.mkdir(parents=True, exist_ok=True)
+        merged.write_text(_core.config_yaml(str(config), text))
+        config = merged
     return RunOptions(
-        config=Path(opts.config) if opts.config else paths.default_config(),
+        config=config,
         clock=opts.clock, duration=opts.duration, seed=opts.seed,
         lcm_url=opts.lcm_url or (netns.UDPM_URL if opts.netns else MEMQ_URL),
         log=log,
         summary=Path(opts.summary) if opts.summary else log.with_suffix(".summary.json"),
-        status_interval=opts.status_interval, netns=opts.netns)
+        status_interval=opts.status_interval, netns=opts.netns, opponent=opts.opponent, pose=opts.pose)
 
 
 def command(opts: RunOptions, rt: Optional[Path] = None) -> List[str]:

@@ -105,5 +105,28 @@ TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
   EXPECT_GE(system.strokes().hit, 1);
 }
 
+// The same with rallies: the opponent's planning (prediction, aim) and swing, the referee and the
+// robot's strokes against its balls.
+TEST(RealtimeSafety, RalliesNeitherAllocateNorBlock) {
+  SystemConfig config;
+  config.executive.clock = "fast";
+  config.executive.duration_s = 8.0;
+  config.lcm.url = "memq://";
+  config.world.opponent.enabled = true;
+  System system(config);
+  long allocations = -1, blocking = -1;
+  {
+    Armed armed;
+    system.Run(nullptr);
+    allocations = armed.allocations();
+    blocking = armed.blocking_calls();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(blocking, 0);
+  EXPECT_GE(system.rallies().rallies, 1);
+  EXPECT_GE(system.rallies().opponent_strokes, 2);
+  EXPECT_EQ(system.publisher().dropped(), 0u);
+}
+
 }  // namespace
 }  // namespace ttbot::rt
