@@ -6,6 +6,7 @@
     ttbot config     ttbot.paths    where the default config is, and what a config says
     ttbot netns run  ttbot.netns    run a command in a fresh private network namespace
     ttbot bench      ttbot.bench    benchmarks of the realtime core and the loop's timing goals
+    ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
 """
 
 from __future__ import annotations
@@ -113,6 +114,38 @@ def _cmd_eval_reaction(args) -> int:
     return 0
 
 
+def _cmd_dataset_build(args) -> int:
+    import time
+
+    from ttbot.dataset import build
+
+    t0 = time.monotonic()
+    m = build.build(args.out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
+                    keep_logs=args.keep_logs)
+    counts = ", ".join(f"{k} {v}" for k, v in m["counts"].items())
+    print(f"{args.out}/manifest.json: {counts}; {time.monotonic() - t0:.1f} s")
+    return 0
+
+
+def _cmd_dataset_stats(args) -> int:
+    from ttbot.dataset import stats
+
+    st = stats.stats(args.dir)
+    print(stats.format_stats(st))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(stats.to_json(st) + "\n")
+    return 0
+
+
+def _cmd_dataset_verify(args) -> int:
+    from ttbot.dataset import manifest
+
+    m = manifest.verify(args.dir)
+    print(f"{args.dir}: {len(m['files'])} files match the manifest")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -201,16 +234,34 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--skip-realtime", action="store_true",
                    help="skip the timer baseline and the realtime run")
     b.set_defaults(func=_cmd_bench)
+
+    d = sub.add_parser("dataset", help="anticipation data sets from recorded rallies").add_subparsers(
+        dest="dataset_command", required=True, metavar="DATASETCOMMAND")
+    db = d.add_parser("build", help="record and build knowledge base, train, test, other players")
+    db.add_argument("--out", type=Path, required=True, metavar="DIR")
+    db.add_argument("--seed", type=int, default=1, help="build seed; the same seed gives the same data")
+    db.add_argument("--workers", type=int, help="parallel recordings (default: CPU count)")
+    db.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    db.add_argument("--keep-logs", action="store_true", help="keep the LCM logs under DIR/logs")
+    db.set_defaults(func=_cmd_dataset_build)
+    ds = d.add_parser("stats", help="target distribution per region and per player")
+    ds.add_argument("dir", type=Path, metavar="DIR")
+    ds.add_argument("--json", type=Path, metavar="PATH", help="also write the stats as JSON")
+    ds.set_defaults(func=_cmd_dataset_stats)
+    dv = d.add_parser("verify", help="check every file against the manifest's checksums")
+    dv.add_argument("dir", type=Path, metavar="DIR")
+    dv.set_defaults(func=_cmd_dataset_verify)
     return p
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     from ttbot import logs, netns  # the error types a user can cause
+    from ttbot.dataset.record import DatasetError
 
     try:
         return args.func(args)
-    except (FileNotFoundError, ValueError, KeyError, netns.NetnsError, logs.LogCorruptError) as e:
+    except (FileNotFoundError, ValueError, KeyError, netns.NetnsError, logs.LogCorruptError, DatasetError) as e:
         print(f"ttbot: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
         return 2
 

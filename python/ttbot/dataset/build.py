@@ -1,0 +1,119 @@
+"""``ttbot dataset build``: records and extracts every set, set by set, into one directory.
+
+    DIR/knowledge_base.npz  train.npz  test.npz  other_players.npz   (ttbot.dataset.table)
+    DIR/manifest.json                                                 (ttbot.dataset.manifest)
+    DIR/logs/<set>/*.lcmlog   the recordings: deleted once extracted, unless keep_logs; a log
+                              that fails to read stays for a look
+
+Each set's file is written atomically and the manifest is rewritten after each set, so a build
+that fails (a truncated log: ``file: byte offset N: reason``) keeps the sets before it. Running
+the build again into the same directory keeps every set whose manifest entry and file still
+match (same seed, config and plan; checksum verified) and builds the rest.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+from typing import Callable, List, Optional, Sequence
+
+from ttbot import logs, paths
+from ttbot.dataset import manifest as mf
+from ttbot.dataset import record, sets
+from ttbot.dataset import table as tbl
+from ttbot.executor import make_executor
+
+
+def _plan_entry(spec: sets.SetSpec, seed: int) -> dict:
+    return {"unit": spec.unit, "count": spec.count, "file": f"{spec.name}.npz",
+            "parts": [{"player": p.player, "count": p.count, "first_seed": sets.job_seed(seed, p, 0),
+                       "job_duration_s": spec.job_duration_s} for p in spec.parts]}
+
+
+def _start_manifest(out: Path, seed: int, config_yaml: str) -> dict:
+    """The existing manifest when it is of the same seed and config, else a new one."""
+    fresh = mf.new(seed, config_yaml)
+    if not mf.path(out).is_file():
+        return fresh
+    old = mf.read(out)
+    if old["seed"] != seed or old["config_hash"] != fresh["config_hash"]:
+        raise record.DatasetError(
+            f"{out} holds a data set of seed {old['seed']} and config {old['config_hash'][:12]}; "
+            f"this build is seed {seed}, config {fresh['config_hash'][:12]}: use another --out")
+    return old
+
+
+def _set_is_intact(manifest: dict, out: Path, name: str) -> bool:
+    fname = f"{name}.npz"
+    digest = manifest["files"].get(fname)
+    return digest is not None and (out / fname).is_file() and mf.sha256_file(out / fname) == digest
+
+
+def _drop_set(manifest: dict, name: str) -> None:
+    manifest["sets"].pop(name, None)
+    manifest["counts"].pop(name, None)
+    for f in [f for f in manifest["files"] if f == f"{name}.npz" or f.startswith(f"logs/{name}/")]:
+        del manifest["files"][f]
+
+
+def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional[str] = None,
+          recorder=None, specs: Optional[Sequence[sets.SetSpec]] = None, keep_logs: bool = False,
+          progress: Optional[Callable[[str], None]] = print) -> dict:
+    """Builds the sets of `specs` (default :func:`ttbot.dataset.sets.default_sets`) into `out`;
+    returns the manifest. The first error stops the build; the sets done before it stay."""
+    out = Path(out)
+    say = progress or (lambda _msg: None)
+    if recorder is None:
+        cfg = paths.find_default_config()
+        recorder = record.SimRecorder(str(cfg) if cfg else "")
+    specs = list(specs) if specs is not None else sets.default_sets()
+    config_yaml = recorder.config_text()  # fails here, before any job, on a config without opponent
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = _start_manifest(out, seed, config_yaml)
+    n_workers = record.default_workers(workers)
+    t_build = time.monotonic()
+    done: List[str] = []
+    with make_executor(n_workers, scheduler) as ex:
+        for spec in specs:
+            entry = _plan_entry(spec, seed)
+            if mf.set_entry_matches(manifest, spec.name, entry, seed, manifest["config_hash"]) \
+                    and _set_is_intact(manifest, out, spec.name):
+                say(f"{spec.name}: kept ({manifest['counts'][spec.name]} {spec.unit}, checksum ok)")
+                done.append(spec.name)
+                continue
+            _drop_set(manifest, spec.name)
+            t_set = time.monotonic()
+            log_dir = out / "logs" / spec.name
+            parts = []
+            try:
+                for part in spec.parts:
+                    t = record.record_part(recorder, spec, part, seed, ex, n_workers, log_dir, keep_logs, say)
+                    parts.append((part, t))
+            except logs.LogCorruptError:
+                mf.write(out, manifest)
+                say(f"{spec.name}: failed; sets kept: {', '.join(done) or 'none'}")
+                raise
+            table = tbl.concat([t for _, t in parts])
+            tbl.save(table, out / entry["file"])
+            for (part, t), p in zip(parts, entry["parts"]):
+                p["strokes"], p["rallies"] = tbl.n_rows(t, "stroke"), tbl.n_rows(t, "rally")
+            entry.update(strokes=tbl.n_rows(table, "stroke"), rallies=tbl.n_rows(table, "rally"),
+                         samples=tbl.n_rows(table, "sample"), code_version=manifest["code_version"])
+            manifest["sets"][spec.name] = entry
+            manifest["counts"][spec.name] = spec.count
+            mf.add_file(manifest, out, entry["file"])
+            if keep_logs:
+                for f in sorted(log_dir.glob("*.lcmlog")):
+                    mf.add_file(manifest, out, f.relative_to(out).as_posix())
+            elif log_dir.is_dir():
+                shutil.rmtree(log_dir)
+            mf.write(out, manifest)
+            done.append(spec.name)
+            say(f"{spec.name}: {spec.count} {spec.unit} ({entry['strokes']} strokes, {entry['rallies']} rallies) "
+                f"in {time.monotonic() - t_set:.1f} s")
+    logs_root = out / "logs"
+    if logs_root.is_dir() and not any(logs_root.iterdir()):
+        logs_root.rmdir()
+    say(f"built {', '.join(done)} in {time.monotonic() - t_build:.1f} s -> {out}")
+    return manifest

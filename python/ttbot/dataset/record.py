@@ -1,0 +1,142 @@
+"""Recording jobs: simulator runs of the opponent against the robot, each written to an LCM log
+and extracted (:mod:`ttbot.dataset.extract`), run in parallel with :mod:`ttbot.executor`.
+
+One job is ``(set, player, seed, duration)`` -> one log -> one table. A part of a set (one
+player's share, :class:`ttbot.dataset.sets.Part`) runs jobs k = 0, 1, ... in rounds until its
+units are counted, then keeps the first ``count`` units in job order (:func:`take`). Rounds are
+sized in multiples of the worker count so every core stays busy; the first round is planned
+from a guessed yield per job, later ones from the yield measured so far. The content never
+depends on the round sizes: job k's units depend only on its seed, and extra units are cut.
+
+A recorder does the simulating. :class:`SimRecorder` calls ``_core.run_system`` in-process;
+tests pass their own (anything with ``config_text()`` and ``record(job)``) that writes
+synthetic logs.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import List, Optional
+
+import numpy as np
+
+from ttbot import logs
+from ttbot.dataset import extract, sets
+from ttbot.dataset import table as tbl
+
+#: Rounds in a row without a single unit before a part gives up (a config that never plays).
+MAX_EMPTY_ROUNDS = 3
+
+
+class DatasetError(RuntimeError):
+    """A set that cannot be built as asked (its count is out of reach, a bad input)."""
+
+
+@dataclass(frozen=True)
+class Job:
+    set_name: str
+    player: str
+    seed: int
+    duration_s: float
+    k: int  # index of the job in its part
+    log_path: str
+
+
+@dataclass(frozen=True)
+class SimRecorder:
+    """Records a job with the simulator: the opponent plays rallies back to back against the
+    robot's fixed middle preparation pose, on the fast clock."""
+
+    config: str = ""  # config file; "" = the built-in defaults
+
+    BASE_OVERRIDES = "executive:\n  clock: fast\nworld:\n  opponent:\n    enabled: true\n"
+
+    def overrides(self, job: Job) -> str:
+        return (f"executive:\n  clock: fast\n  duration_s: {job.duration_s}\n  seed: {job.seed}\n"
+                f"world:\n  opponent:\n    enabled: true\n    player: {job.player}\n")
+
+    def config_text(self) -> str:
+        """The merged configuration every job shares (its hash goes into the manifest); raises
+        ``_core.ConfigError`` when the simulator has no opponent."""
+        from ttbot import _core
+
+        return _core.config_yaml(self.config, self.BASE_OVERRIDES)
+
+    def record(self, job: Job) -> None:
+        from ttbot import _core
+
+        _core.run_system(self.config, self.overrides(job), job.log_path)
+
+
+def _run_job(task) -> tuple:
+    """Worker: record, extract, delete the log (unless kept). Returns ("ok", table) or
+    ("corrupt", path, offset, reason): LogCorruptError does not survive pickling back."""
+    recorder, job, keep_log = task
+    recorder.record(job)
+    try:
+        table = extract.extract_log(job.log_path, job.seed)
+    except logs.LogCorruptError as e:
+        return ("corrupt", e.path, e.offset, e.reason)  # the log stays, for a look at it
+    if not keep_log:
+        os.remove(job.log_path)
+    return ("ok", table)
+
+
+def n_units(table: tbl.Table, unit: str) -> int:
+    if unit == sets.STROKES:
+        return tbl.n_rows(table, "stroke")
+    return len(extract.usable_rallies(table))
+
+
+def take(table: tbl.Table, unit: str, count: int) -> tbl.Table:
+    """The first `count` units of `table` in row order.
+
+    strokes: the first `count` strokes, and the finished rallies they belong to;
+    rallies: the first `count` rallies whose first stroke is usable, and all their strokes.
+    """
+    if unit == sets.STROKES:
+        strokes = np.arange(min(count, tbl.n_rows(table, "stroke")))
+        keys = set(zip(table["stroke_seed"][strokes].tolist(), table["stroke_rally_id"][strokes].tolist()))
+        rallies = [i for i, k in enumerate(zip(table["rally_seed"].tolist(), table["rally_rally_id"].tolist()))
+                   if k in keys]
+        return tbl.select(table, strokes, rallies)
+    rallies = extract.usable_rallies(table)[:count]
+    return tbl.select(table, extract.rally_strokes(table, rallies), rallies)
+
+
+def record_part(recorder, spec: sets.SetSpec, part: sets.Part, build_seed: int, executor, workers: int,
+                log_dir: Path, keep_logs: bool = False, progress=None) -> tbl.Table:
+    """Exactly ``part.count`` units of `part`, from as many jobs as it takes."""
+    log_dir.mkdir(parents=True, exist_ok=True)
+    tables: List[tbl.Table] = []
+    have, empty_rounds = 0, 0
+    while have < part.count:
+        per_job = have / len(tables) if have else spec.units_per_job
+        need = math.ceil((part.count - have) / max(per_job, 1e-9) * 1.1)  # 10 % to spare
+        n = max(workers, math.ceil(need / workers) * workers)
+        first = len(tables)
+        jobs = [Job(spec.name, part.player, sets.job_seed(build_seed, part, k), spec.job_duration_s, k,
+                    str(log_dir / f"{spec.name}-{part.player}-{sets.job_seed(build_seed, part, k)}.lcmlog"))
+                for k in range(first, first + n)]
+        results = executor.map(_run_job, [(recorder, j, keep_logs) for j in jobs])
+        for r in results:  # in job order: the first bad log is the one reported
+            if r[0] == "corrupt":
+                raise logs.LogCorruptError(r[1], r[2], r[3])
+            tables.append(r[1])
+        got = sum(n_units(t, spec.unit) for t in tables[first:])
+        have += got
+        empty_rounds = 0 if got else empty_rounds + 1
+        if progress:
+            progress(f"  {spec.name}/{part.player}: {have}/{part.count} {spec.unit} after {len(tables)} jobs")
+        if empty_rounds >= MAX_EMPTY_ROUNDS:
+            raise DatasetError(
+                f"{spec.name}/{part.player}: {have} of {part.count} {spec.unit} after {len(tables)} jobs of "
+                f"{spec.job_duration_s} s; the last {MAX_EMPTY_ROUNDS} rounds gave none (does the opponent play?)")
+    return take(tbl.concat(tables), spec.unit, part.count)
+
+
+def default_workers(workers: Optional[int]) -> int:
+    return workers or os.cpu_count() or 1
