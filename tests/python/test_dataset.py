@@ -238,7 +238,7 @@ def test_default_sets_are_the_papers_with_disjoint_seeds():
         sets.job_seed(1, specs["train"].parts[0], sets.PART_STRIDE)
 
 
-def test_truncated_log_is_reported_and_earlier_sets_are_kept(tmp_path, capsys):
+def test_truncated_log_is_reported_and_earlier_sets_are_kept(tmp_path, capsys, monkeypatch):
     out = tmp_path / "d"
     with pytest.raises(logs.LogCorruptError) as e:
         _build(out, recorder=FakeRecorder(truncate_set="test"))
@@ -252,23 +252,27 @@ def test_truncated_log_is_reported_and_earlier_sets_are_kept(tmp_path, capsys):
 
     # The CLI says the same, in one line, with exit code 2.
     shutil.rmtree(out)
-    args = ["dataset", "build", "--out", str(out), "--seed", "7", "--workers", "1"]
-    import ttbot.dataset.build as b
-
-    real = b.build
-    try:
-        b.build = lambda *a, **k: real(*a, **{**k, "recorder": FakeRecorder(truncate_set="test"),
-                                              "specs": small_specs(), "progress": None})
-        assert cli.main(args) == 2
-    finally:
-        b.build = real
+    assert _cli_build(monkeypatch, out, FakeRecorder(truncate_set="test")) == 2
     err = capsys.readouterr().err
     assert f"ttbot: error: {bad}: byte offset " in err and "truncated event" in err
 
     # Building again keeps the finished sets and ends like a clean build.
-    _build(out)
+    assert _cli_build(monkeypatch, out, FakeRecorder()) == 0
+    printed = capsys.readouterr().out
+    assert "knowledge_base: kept (9 strokes, checksum ok)" in printed and "train: kept" in printed
+    assert "knowledge_base 9, train 5, test 4, other_players 4" in printed
     _build(tmp_path / "clean")
-    assert _files(out) == {k: v for k, v in _files(tmp_path / "clean").items()}
+    assert _files(out) == _files(tmp_path / "clean")
+
+
+_REAL_BUILD = build.build
+
+
+def _cli_build(monkeypatch, out, recorder):
+    """`ttbot dataset build` with a synthetic recorder and the small sets."""
+    monkeypatch.setattr(build, "build", lambda *a, **k: _REAL_BUILD(*a, **{**k, "recorder": recorder,
+                                                                         "specs": small_specs()}))
+    return cli.main(["dataset", "build", "--out", str(out), "--seed", "7", "--workers", "1"])
 
 
 def test_manifest_lists_everything_and_verify_names_a_changed_file(tmp_path, capsys):
@@ -278,6 +282,12 @@ def test_manifest_lists_everything_and_verify_names_a_changed_file(tmp_path, cap
     assert m["seed"] == 7 and m["code_version"].startswith("0.")
     assert m["config_hash"] == manifest.config_hash(FakeRecorder().config_text())
     assert m["sets"]["other_players"]["parts"][1]["player"] == "C"
+    for name in m["counts"]:  # the seeds listed are the ones the data came from, disjoint over sets
+        t = loader.load_set(out, name)
+        assert set(t["stroke_seed"].tolist()) | set(t["rally_seed"].tolist()) <= set(m["seeds"][name])
+        assert max(np.concatenate([t["stroke_seed"], t["rally_seed"]])) == max(m["seeds"][name])
+    all_seeds = [s for v in m["seeds"].values() for s in v]
+    assert len(all_seeds) == len(set(all_seeds))
     manifest.verify(out)
     assert cli.main(["dataset", "verify", str(out)]) == 0
 

@@ -18,6 +18,8 @@ import time
 from pathlib import Path
 from typing import Callable, List, Optional, Sequence
 
+import numpy as np
+
 from ttbot import logs, paths
 from ttbot.dataset import manifest as mf
 from ttbot.dataset import record, sets
@@ -29,6 +31,13 @@ def _plan_entry(spec: sets.SetSpec, seed: int) -> dict:
     return {"unit": spec.unit, "count": spec.count, "file": f"{spec.name}.npz",
             "parts": [{"player": p.player, "count": p.count, "first_seed": sets.job_seed(seed, p, 0),
                        "job_duration_s": spec.job_duration_s} for p in spec.parts]}
+
+
+def _seeds_used(t: tbl.Table, first_seed: int) -> List[int]:
+    """The job seeds a part's units came from: every job up to the last one it took from (the
+    jobs after it ran but were cut)."""
+    used = np.concatenate([t["stroke_seed"], t["rally_seed"]])
+    return list(range(first_seed, int(used.max()) + 1)) if len(used) else []
 
 
 def _start_manifest(out: Path, seed: int, config_yaml: str) -> dict:
@@ -52,6 +61,7 @@ def _set_is_intact(manifest: dict, out: Path, name: str) -> bool:
 
 def _drop_set(manifest: dict, name: str) -> None:
     manifest["sets"].pop(name, None)
+    manifest.get("seeds", {}).pop(name, None)
     manifest["counts"].pop(name, None)
     for f in [f for f in manifest["files"] if f == f"{name}.npz" or f.startswith(f"logs/{name}/")]:
         del manifest["files"][f]
@@ -98,6 +108,8 @@ def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional
             tbl.save(table, out / entry["file"])
             for (part, t), p in zip(parts, entry["parts"]):
                 p["strokes"], p["rallies"] = tbl.n_rows(t, "stroke"), tbl.n_rows(t, "rally")
+                p["seeds"] = _seeds_used(t, p["first_seed"])
+            manifest.setdefault("seeds", {})[spec.name] = [s for p in entry["parts"] for s in p["seeds"]]
             entry.update(strokes=tbl.n_rows(table, "stroke"), rallies=tbl.n_rows(table, "rally"),
                          samples=tbl.n_rows(table, "sample"), code_version=manifest["code_version"])
             manifest["sets"][spec.name] = entry

@@ -6,8 +6,10 @@
       "config_hash": "<sha256 of the merged config YAML every job shares>",
       "seed": S,                        # the build seed
       "counts": {"knowledge_base": 600, "train": 220, ...},   # complete sets only
-      "sets": {name: {"unit", "count", "strokes", "rallies", "samples", "file",
-                      "parts": [{"player", "count", "first_seed", "jobs", "job_duration_s"}]}},
+      "seeds": {name: [job seeds the set's units came from]},
+      "sets": {name: {"unit", "count", "strokes", "rallies", "samples", "file", "code_version",
+                      "parts": [{"player", "count", "first_seed", "seeds", "job_duration_s",
+                                 "strokes", "rallies"}]}},
       "files": {"knowledge_base.npz": "<sha256>", ...}        # every file but the manifest
     }
 
@@ -62,7 +64,7 @@ def code_version() -> str:
 
 def new(seed: int, config_yaml: str) -> dict:
     return {"format": FORMAT, "code_version": code_version(), "config_hash": config_hash(config_yaml),
-            "seed": seed, "counts": {}, "sets": {}, "files": {}}
+            "seed": seed, "counts": {}, "seeds": {}, "sets": {}, "files": {}}
 
 
 def path(directory: PathLike) -> Path:

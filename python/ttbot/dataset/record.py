@@ -4,8 +4,8 @@ and extracted (:mod:`ttbot.dataset.extract`), run in parallel with :mod:`ttbot.e
 One job is ``(set, player, seed, duration)`` -> one log -> one table. A part of a set (one
 player's share, :class:`ttbot.dataset.sets.Part`) runs jobs k = 0, 1, ... in rounds until its
 units are counted, then keeps the first ``count`` units in job order (:func:`take`). Rounds are
-sized in multiples of the worker count so every core stays busy; the first round is planned
-from a guessed yield per job, later ones from the yield measured so far. The content never
+sized in multiples of the worker count so every core stays busy; the first round (at most two
+jobs per worker) measures the yield per job, later ones are planned from it with 10 % to spare. The content never
 depends on the round sizes: job k's units depend only on its seed, and extra units are cut.
 
 A recorder does the simulating. :class:`SimRecorder` calls ``_core.run_system`` in-process;
@@ -27,6 +27,9 @@ from ttbot import logs
 from ttbot.dataset import extract, sets
 from ttbot.dataset import table as tbl
 
+#: The first round of a part runs at most this many jobs per worker; later rounds are sized
+#: from the yield it measured.
+PROBE_JOBS_PER_WORKER = 2
 #: Rounds in a row without a single unit before a part gives up (a config that never plays).
 MAX_EMPTY_ROUNDS = 3
 
@@ -116,6 +119,8 @@ def record_part(recorder, spec: sets.SetSpec, part: sets.Part, build_seed: int, 
     while have < part.count:
         per_job = have / len(tables) if have else spec.units_per_job
         need = math.ceil((part.count - have) / max(per_job, 1e-9) * 1.1)  # 10 % to spare
+        if not tables:  # the guess may be far off: measure on a round of two jobs per worker
+            need = min(need, PROBE_JOBS_PER_WORKER * workers)
         n = max(workers, math.ceil(need / workers) * workers)
         first = len(tables)
         jobs = [Job(spec.name, part.player, sets.job_seed(build_seed, part, k), spec.job_duration_s, k,

@@ -63,10 +63,12 @@ def set_stats(table: tbl.Table, unit: str) -> dict:
 
 
 def stats(directory: Union[str, Path]) -> Dict[str, dict]:
-    """Per complete set of the directory (checksums verified first)."""
+    """Per complete set of the directory, in build order (checksums verified first)."""
     m = mf.verify(directory)
-    return {name: set_stats(loader.load_set(directory, name, verify=False), e["unit"])
-            for name, e in m["sets"].items()}
+    order = [s.name for s in sets.default_sets()]
+    names = sorted(m["sets"], key=lambda n: (order.index(n) if n in order else len(order), n))
+    return {name: set_stats(loader.load_set(directory, name, verify=False), m["sets"][name]["unit"])
+            for name in names}
 
 
 def _fmt(v, spec=".3f") -> str:
@@ -82,7 +84,7 @@ def format_stats(st: Dict[str, dict]) -> str:
                      f"late change {_fmt(t['late_change_fraction'])}")
         lines.append(f"  {'':<12} {'region':<9} {'count':>6} {'frac':>6} {'X mean':>7} {'X std':>6} "
                      f"{'Z mean':>7} {'Z std':>6}")
-        groups = [("all", t)] + list(s["per_player"].items())
+        groups = [("all", t)] + (list(s["per_player"].items()) if len(s["per_player"]) > 1 else [])
         for who, d in groups:
             for region, r in d["regions"].items():
                 lines.append(f"  {who:<12} {region:<9} {r['count']:>6} {_fmt(r['fraction'], '.2f'):>6} "
