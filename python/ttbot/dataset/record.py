@@ -63,10 +63,16 @@ class SimRecorder:
 
     def config_text(self) -> str:
         """The merged configuration every job shares (its hash goes into the manifest); raises
-        ``_core.ConfigError`` when the simulator has no opponent."""
+        DatasetError when the simulator has no opponent, ``_core.ConfigError`` for a bad config."""
         from ttbot import _core
 
-        return _core.config_yaml(self.config, self.BASE_OVERRIDES)
+        try:
+            return _core.config_yaml(self.config, self.BASE_OVERRIDES)
+        except _core.ConfigError as e:
+            if "world.opponent" in str(e):
+                raise DatasetError(f"the simulator of this build has no opponent to record ({e}); "
+                                   f"rebuild ttbot._core with world.opponent") from e
+            raise
 
     def record(self, job: Job) -> None:
         from ttbot import _core
