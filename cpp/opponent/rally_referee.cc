@@ -7,6 +7,7 @@ RallyReferee::RallyReferee(const world::WorldConfig& world, const prediction::Pr
     : config_(world.opponent),
       ball_(world.ball),
       robot_plane_x_(robot_side.hitting_plane_x),
+      table_height_(world.table.height),
       opponent_(world.opponent, robot_side, contact, world.table, world.racket, seed),
       rng_(seed ^ 0x4a11ull) {}
 
@@ -86,7 +87,10 @@ void RallyReferee::AfterStep(const world::World& w, int64_t robot_returns) {
     if (rally_.first_stroke_id == 0) rally_.first_stroke_id = s.stroke_id;
   }
   if (!in_rally_) return;
-  const bool over = !w.ball().in_play;
+  // Over when the ball reaches the floor or lies dead (rolling or resting on the table).
+  const world::BallState& b = w.ball().state;
+  const bool dead = b.vel.norm() < 0.3 && b.pos.z() < table_height_ + 0.05;
+  const bool over = !w.ball().in_play || dead;
   if (over || t - rally_.start_t > config_.rally_timeout_s) {
     RallyRecord::End how = RallyRecord::kTimeout;
     if (over) {

@@ -6,7 +6,8 @@
 // Per physics step: BeforeStep() (maybe feed a new ball; the opponent's racket pose for the end
 // of the step), World::Step(), AfterStep() (contacts; the opponent's finished stroke with the
 // ball's true crossing of the robot's plane; the end of the rally). A rally ends when the ball
-// reaches the floor (or after rally_timeout_s):
+// reaches the floor or lies dead on the table (slower than 0.3 m/s, within 5 cm of the top), or
+// after rally_timeout_s:
 //   last hit by the opponent: its ball reached the robot's plane after one bounce → ROBOT_MISS,
 //                             else OPPONENT_OUT;
 //   last hit by the robot:    the robot's stroke was judged returned → OPPONENT_MISS, else ROBOT_MISS;
@@ -64,6 +65,7 @@ class RallyReferee {
   world::OpponentConfig config_;
   world::BallModelConfig ball_;
   double robot_plane_x_;
+  double table_height_;
   Opponent opponent_;
   common::Rng rng_;
 

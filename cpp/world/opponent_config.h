@@ -86,18 +86,19 @@ inline std::vector<PlayerProfile> DefaultPlayerProfiles() {
   p[1].forward_s = 0.13;
   p[1].early_cue = 0.1;
   p[2].name = "C";
-  p[2].region_weights = {0.2, 0.6, 0.2};
+  p[2].region_weights = {0.1, 0.8, 0.1};
   p[2].backswing_offset = {0.25, 0.1, -0.05};
   p[2].forward_s = 0.2;
   p[2].early_cue = 0.35;
   p[3].name = "D";
   p[3].region_weights = {0.1, 0.75, 0.15};
-  p[3].target_z = 1.05;
+  p[3].target_z = 0.97;
+  p[3].target_z_spread = 0.03;
   p[3].late_change_probability = 0.2;
   p[4].name = "E";
-  p[4].region_weights = {0.2, 0.65, 0.15};
+  p[4].region_weights = {0.1, 0.8, 0.1};
   p[4].velocity_noise = 0.035;
-  p[4].bounce_x = -0.6;
+  p[4].bounce_x = -0.85;
   return p;
 }
 
@@ -107,7 +108,7 @@ struct OpponentConfig {
   std::vector<PlayerProfile> profiles = DefaultPlayerProfiles();
   std::array<double, 3> ready_position = {1.75, 0.0, 1.0};  ///< racket centre between strokes [m]
   double rally_pause_s = 1.0;      ///< between the end of a rally and the next start [s]
-  double rally_timeout_s = 30.0;   ///< a rally longer than this is ended [s]
+  double rally_timeout_s = 12.0;   ///< a rally longer than this is ended [s]
   /// The ball put in play for the opponent's first stroke: position and velocity [m, m/s].
   std::array<double, 3> feed_position = {0.3, 0.0, 1.0};
   std::array<double, 3> feed_velocity = {3.0, 0.0, 1.0};
