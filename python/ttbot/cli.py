@@ -158,6 +158,17 @@ def _cmd_dataset_verify(args) -> int:
     return 0
 
 
+def _cmd_dataset_cues(args) -> int:
+    from ttbot.dataset import cues
+
+    rows = cues.curve(args.dir)
+    print(cues.format_curve(rows, forward_s=0.16))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(cues.to_json(rows) + "\n")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -275,6 +286,10 @@ def _parser() -> argparse.ArgumentParser:
     dv = d.add_parser("verify", help="check every file against the manifest's checksums")
     dv.add_argument("dir", type=Path, metavar="DIR")
     dv.set_defaults(func=_cmd_dataset_verify)
+    dc = d.add_parser("cues", help="how informative the opponent's stroke is vs time to its hit (ridge reference)")
+    dc.add_argument("dir", type=Path, metavar="DIR")
+    dc.add_argument("--json", type=Path, metavar="PATH")
+    dc.set_defaults(func=_cmd_dataset_cues)
     return p
 
 

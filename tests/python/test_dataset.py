@@ -433,3 +433,20 @@ def test_a_real_recording_builds_a_small_deterministic_set(tmp_path):
     assert np.ptp(kb["stroke_true_hit"][:, 0]) < 1e-6
     X, Y = loader.design_matrix(kb, 0.05)
     assert np.isfinite(X[:, :9]).all() and np.isfinite(Y).all()
+
+
+def test_cues_reveal_the_target_progressively(tmp_path):
+    """The anticipation paper's Fig. 7 trend on a small real build: a ridge reference trained on
+    the knowledge base predicts the test strokes' X better the closer to the hit, and at contact
+    far better than not anticipating (the middle pose's distance to the true hitting point)."""
+    _opponent_or_skip()
+    from ttbot.dataset import cues
+
+    specs = [sets.SetSpec("knowledge_base", sets.STROKES, (sets.Part("A", 150, 0),), 60.0, 15.0),
+             sets.SetSpec("test", sets.RALLIES, (sets.Part("A", 40, 2),), 60.0, 10.0)]
+    build.build(tmp_path / "d", seed=5, workers=2, specs=specs, progress=None)
+    rows = {r["t_before_hit_s"]: r for r in cues.curve(tmp_path / "d", times=(0.16, 0.08, 0.0))}
+    print("\n" + cues.format_curve(list(rows.values()), forward_s=0.16))
+    forward, mid, contact = rows[0.16]["x_error_mean_m"], rows[0.08]["x_error_mean_m"], rows[0.0]["x_error_mean_m"]
+    assert contact < mid < forward
+    assert contact < 0.5 * rows[0.0]["middle_pose_x_distance_m"]
