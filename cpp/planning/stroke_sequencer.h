@@ -44,7 +44,7 @@ struct SequencerConfig {
   double hit_duration_s = 0.4;          ///< planned length of the hitting movement
   double freeze_before_hit_s = 0.03;    ///< no replanning closer to the hit than this
   double follow_through_s = 0.25;       ///< decelerate to rest after the hit
-  double return_duration_s = 1.0;       ///< back to the awaiting pose
+  double return_duration_s = 0.5;       ///< back to the awaiting pose (in time for the next ball of a rally)
 
   template <class A> void Serialize(A* a) {
     using common::Limits;

@@ -93,7 +93,9 @@ def session_figures(log_path, config: dict) -> dict:
                              logs.read_channel(log_path, "TT_STRIKE_PLAN"), config["strike"]["hitting"]["target"])
     from ttbot import rallies
 
-    return {"serves": serve_figures(truth, config["world"]["table"]),
+    # In rallies the flights start with a feed to the opponent, not a launcher serve.
+    rally_mode = bool(config["world"].get("opponent", {}).get("enabled"))
+    return {"serves": [] if rally_mode else serve_figures(truth, config["world"]["table"]),
             "arm": arm_figures(state, limit), "strokes": strokes,
             "rallies": rallies.rally_figures(log_path)}
 
