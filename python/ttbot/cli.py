@@ -18,6 +18,13 @@ from pathlib import Path
 from typing import List, Optional
 
 
+def _write_json(path: Optional[Path], text: str) -> None:
+    """Writes `text` to `path` (if given), creating its folder."""
+    if path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text + "\n")
+
+
 def _cmd_run(args) -> int:
     from ttbot import run
 
@@ -96,9 +103,7 @@ def _cmd_eval_launcher(args) -> int:
                               args.scheduler)
         print(evaluate.format_result(r))
         payload = r
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(evaluate.to_json(payload) + "\n")
+    _write_json(args.json, evaluate.to_json(payload))
     return 0
 
 
@@ -108,9 +113,7 @@ def _cmd_eval_reaction(args) -> int:
     times = args.times or [round(0.05 * k, 3) for k in range(0, 9)]
     res = evaluate.reaction_curve(times, args.serves, args.region, args.seed, args.workers, args.scheduler)
     print(evaluate.format_curve(res))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(evaluate.to_json(res) + "\n")
+    _write_json(args.json, evaluate.to_json(res))
     return 0
 
 
@@ -121,9 +124,8 @@ def _cmd_rallies(args) -> int:
     print(rallies.format_survey(s))
     for p, f in s.items():
         print(rallies.format_rally_figures(f, f"player {p}"))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(rallies.to_json(s) + "\n")
+    _write_json(args.json, rallies.to_json(s))
+    return 0
 
 
 def _cmd_dataset_build(args) -> int:
@@ -144,9 +146,7 @@ def _cmd_dataset_stats(args) -> int:
 
     st = stats.stats(args.dir)
     print(stats.format_stats(st))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(stats.to_json(st) + "\n")
+    _write_json(args.json, stats.to_json(st))
     return 0
 
 
@@ -163,9 +163,7 @@ def _cmd_dataset_cues(args) -> int:
 
     rows = cues.curve(args.dir)
     print(cues.format_curve(rows, forward_s=0.16))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(cues.to_json(rows) + "\n")
+    _write_json(args.json, cues.to_json(rows))
     return 0
 
 

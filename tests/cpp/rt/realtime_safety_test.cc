@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <ttbot_msgs/loop_stats_t.hpp>
@@ -78,22 +79,27 @@ TEST(RealtimeSafety, PublishingFromATickNeitherAllocatesNorBlocks) {
   EXPECT_EQ(pub.dropped(), 0u);
 }
 
+// Runs the loop on the fast clock under the counters; returns (allocations, blocking calls).
+std::pair<long, long> RunCounted(System* system) {
+  Armed armed;
+  system->Run(nullptr);
+  return {armed.allocations(), armed.blocking_calls()};
+}
+
+SystemConfig FastConfig(double seconds) {
+  SystemConfig config;
+  config.executive.clock = "fast";
+  config.executive.duration_s = seconds;
+  config.lcm.url = "memq://";
+  return config;
+}
+
 // The whole ttbot-rt loop (world physics with serves, bounces and rackets, the striking pipeline
 // replanning at every ball state, the controller, the stroke judge, every publication) on the
 // fast clock: not one allocation or blocking call inside any tick.
 TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
-  SystemConfig config;
-  config.executive.clock = "fast";
-  config.executive.duration_s = 4.0;  // serves at 1 s and 3 s, bounces, landing on the floor
-  config.lcm.url = "memq://";
-  System system(config);
-  long allocations = -1, blocking = -1;
-  {
-    Armed armed;
-    system.Run(nullptr);
-    allocations = armed.allocations();
-    blocking = armed.blocking_calls();
-  }
+  System system(FastConfig(4.0));  // serves at 1 s and 3 s, bounces, landing on the floor
+  const auto [allocations, blocking] = RunCounted(&system);
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(blocking, 0);
   // The run did the work it is meant to show: serves, contacts, every task ticking.
@@ -108,19 +114,10 @@ TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
 // The same with rallies: the opponent's planning (prediction, aim) and swing, the referee and the
 // robot's strokes against its balls.
 TEST(RealtimeSafety, RalliesNeitherAllocateNorBlock) {
-  SystemConfig config;
-  config.executive.clock = "fast";
-  config.executive.duration_s = 8.0;
-  config.lcm.url = "memq://";
+  SystemConfig config = FastConfig(8.0);
   config.world.opponent.enabled = true;
   System system(config);
-  long allocations = -1, blocking = -1;
-  {
-    Armed armed;
-    system.Run(nullptr);
-    allocations = armed.allocations();
-    blocking = armed.blocking_calls();
-  }
+  const auto [allocations, blocking] = RunCounted(&system);
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(blocking, 0);
   EXPECT_GE(system.rallies().rallies, 1);
