@@ -19,6 +19,7 @@ struct Outcome {
   bool crossed = false;
   Eigen::Vector3d crossing = Eigen::Vector3d::Zero();
   double max_jump = 0.0;  // largest racket-centre change in one 1 ms step [m]
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);  // racket centre
 };
 
 world::PlayerProfile Noiseless(world::PlayerProfile p) {
@@ -48,6 +49,8 @@ Outcome PlayOne(const rt::SystemConfig& sc, const world::OpponentConfig& oc, uin
     Eigen::Quaterniond q;
     op.Update(w.time(), w.dt(), w.ball(), &c, &q);
     out.max_jump = std::max(out.max_jump, (c - prev).norm());
+    out.lo = out.lo.cwiseMin(c);
+    out.hi = out.hi.cwiseMax(c);
     prev = c;
     w.SetOpponentRacketTarget(c, q);
     w.Step();
@@ -92,10 +95,43 @@ TEST(Opponent, NoiselessBallCrossesTheRobotPlaneWhereItAimed) {
                 o.crossing.z(), 1e3 * err, 1e3 * o.max_jump);
     worst = std::max(worst, err);
     EXPECT_LT(o.max_jump, 0.02);  // ≤ 20 m/s between 1 ms steps: no teleporting racket
+    // A human's reach behind its end of the table.
+    EXPECT_GE(o.lo.x(), 1.4);
+    EXPECT_LE(o.hi.x(), 2.4);
+    EXPECT_LE(std::max(-o.lo.y(), o.hi.y()), 0.9);
+    EXPECT_GE(o.lo.z(), 0.6);
+    EXPECT_LE(o.hi.z(), 1.6);
     ++n;
   }
   EXPECT_EQ(n, 12);
   EXPECT_LE(worst, 0.015);
+}
+
+// A late change of mind during the forward swing: the stroke says so, the final target differs
+// from the first, and the ball (no other noise) goes to the final one.
+TEST(Opponent, LateChangeSendsTheBallToTheNewTarget) {
+  const rt::SystemConfig sc;
+  world::OpponentConfig oc = sc.world.opponent;
+  oc.ball_position_sigma = oc.ball_velocity_sigma = 0.0;
+  for (auto& p : oc.profiles) {
+    p = Noiseless(p);
+    p.late_change_probability = 1.0;
+  }
+  int changed = 0;
+  double worst = 0.0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const Outcome o = PlayOne(sc, oc, seed, 0.0);
+    ASSERT_TRUE(o.contact && o.crossed) << "seed " << seed;
+    EXPECT_TRUE(o.stroke.late_change);
+    EXPECT_GT(o.stroke.change_t, o.stroke.forward_t);
+    EXPECT_LT(o.stroke.change_t, o.stroke.contact_t);
+    changed += (o.stroke.target - o.stroke.first_target).norm() > 0.05;
+    worst = std::max(worst, std::hypot(o.crossing.y() - o.stroke.target.x(), o.crossing.z() - o.stroke.target.y()));
+  }
+  std::printf("late changes: %d of 8 moved the target by > 5 cm; worst error to the final target %.1f mm\n", changed,
+              1e3 * worst);
+  EXPECT_GE(changed, 3);  // the new target is drawn from the same profile: it may land close to the first
+  EXPECT_LE(worst, 0.03);
 }
 
 }  // namespace
