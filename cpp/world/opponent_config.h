@@ -108,7 +108,7 @@ struct OpponentConfig {
   std::vector<PlayerProfile> profiles = DefaultPlayerProfiles();
   std::array<double, 3> ready_position = {1.75, 0.0, 1.0};  ///< racket centre between strokes [m]
   double rally_pause_s = 1.0;      ///< between the end of a rally and the next start [s]
-  double rally_timeout_s = 12.0;   ///< a rally longer than this is ended [s]
+  double rally_timeout_s = 40.0;   ///< a rally longer than this is ended [s]
   /// The ball put in play for the opponent's first stroke: position and velocity [m, m/s].
   std::array<double, 3> feed_position = {0.3, 0.0, 1.0};
   std::array<double, 3> feed_velocity = {3.0, 0.0, 1.0};
