@@ -3,6 +3,7 @@
 #include <memory>
 #include <vector>
 
+#include "opponent/opponent.h"
 #include "planning/strike_planner.h"
 #include "rt/system_config.h"
 #include "world/world.h"
@@ -191,6 +192,50 @@ Result BenchReplan(double seconds) {
   r.note = "StrikePlanner::OnBallState at 200 Hz; " + Num(static_cast<double>(plans) / calls) +
            " of calls replan; replanning calls alone: p50 " + Num(only.p50) + " us, p99 " + Num(only.p99) + " us, max " +
            Num(only.max) + " us (n " + std::to_string(replans.size()) + ")";
+  return r;
+}
+
+Result BenchOpponent(double seconds) {
+  const rt::SystemConfig sc;
+  world::World w(sc.world, 1e-3, 3);
+  w.set_serving(false);
+  opponent::Opponent op(sc.world.opponent, sc.strike.prediction, sc.strike.hitting, sc.world.table, sc.world.racket, 3);
+  const world::OpponentConfig& oc = sc.world.opponent;
+  int64_t contacts = 0, strokes = 0;
+  auto feed = [&] {
+    world::BallState b;
+    b.pos = Eigen::Vector3d(oc.feed_position.data());
+    b.vel = Eigen::Vector3d(oc.feed_velocity.data());
+    w.SetBall(b, sc.world.ball.nominal);
+    op.Reset(w.time());
+  };
+  feed();
+  Eigen::Vector3d c;
+  Eigen::Quaterniond q;
+  // One call = Opponent::Update of one 1 ms physics step, each timed alone (most calls only
+  // evaluate the swing, some replan: the tail is what a physics tick pays).
+  std::vector<double> ns;
+  const int64_t end = MonotonicNowNs() + static_cast<int64_t>(seconds * 1e9);
+  while (MonotonicNowNs() < end) {
+    const int64_t t0 = MonotonicNowNs();
+    op.Update(w.time(), w.dt(), w.ball(), &c, &q);
+    ns.push_back(static_cast<double>(MonotonicNowNs() - t0));
+    w.SetOpponentRacketTarget(c, q);
+    w.Step();
+    if (w.contacts(world::Contact::kOpponentRacket) > contacts) {
+      contacts = w.contacts(world::Contact::kOpponentRacket);
+      op.OnContact(w.time());
+    }
+    opponent::OpponentStroke s;
+    strokes += op.TakeStroke(&s);
+    if (!w.ball().in_play || w.ball().state.pos.x() < -1.8) feed();
+  }
+  Result r;
+  r.name = "opponent_update";
+  r.timing = "call";
+  r.n = static_cast<int64_t>(ns.size());
+  Summarize(ns, &r);
+  r.note = "per physics step over repeated feeds and strokes (" + std::to_string(strokes) + " strokes); replans every 20 ms";
   return r;
 }
 

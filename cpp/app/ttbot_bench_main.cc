@@ -407,6 +407,7 @@ constexpr Bench kBenches[] = {
     {"racket_ik", "RacketIk::Solve, warm started, for those hitting states"},
     {"plan_check", "CheckPlan of a 0.4 s hitting quintic (limits, table clearance)"},
     {"replan", "StrikePlanner::OnBallState: the whole replan (prediction .. checked quintic)"},
+    {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
     {"timer_sleep_spin", "same, then busy wait from --spin-us before the release"},
@@ -489,6 +490,7 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "racket_ik") return BenchRacketIk(s);
   if (n == "plan_check") return BenchPlanCheck(s);
   if (n == "replan") return BenchReplan(s);
+  if (n == "opponent_update") return BenchOpponent(s);
   if (n == "system_fast") return BenchSystemFast(o.sim_seconds, report);
   if (n == "timer_sleep") return BenchTimer(n, s, 0.0);
   if (n == "timer_sleep_spin") return BenchTimer(n, s, o.spin_us);

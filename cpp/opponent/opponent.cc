@@ -79,8 +79,11 @@ void Opponent::DrawTarget(Eigen::Vector2d* target, int* region) {
   target->y() = profile_.target_z + rng_.Uniform(-profile_.target_z_spread, profile_.target_z_spread);
 }
 
-bool Opponent::Aim(const Eigen::Vector2d& target) {
-  if (!aim_.Solve(contact_ball_p_, contact_ball_v_, contact_ball_w_, target, bounce_x_, &aim_result_)) return false;
+bool Opponent::Aim(const Eigen::Vector2d& target, bool warm) {
+  const Eigen::Vector3d guess = aim_result_.ball_velocity;
+  if (!aim_.Solve(contact_ball_p_, contact_ball_v_, contact_ball_w_, target, bounce_x_, &aim_result_,
+                  warm && aim_result_.ok ? &guess : nullptr))
+    return false;
   // Execution noise grows with the racket's speed (drawn once per stroke, so a replan keeps it).
   const double speed = aim_result_.racket_velocity.norm();
   contact_velocity_ = aim_result_.racket_velocity + profile_.velocity_noise * speed * velocity_noise_;
@@ -108,6 +111,7 @@ bool Opponent::Plan(double t, const world::BallTruth& ball) {
   if (!prediction_->valid) return false;
   const prediction::BallSample& c = prediction_->crossing;
   const double tc = c.t;
+  const bool new_stroke = !has_stroke_;
   if (!has_stroke_) {
     if (tc - t < profile_.forward_s + 0.02) return false;  // too late to start a stroke
     stroke_ = OpponentStroke{};
@@ -124,14 +128,24 @@ bool Opponent::Plan(double t, const world::BallTruth& ball) {
     has_stroke_ = true;
     finished_ = false;
   }
-  stroke_.contact_t = tc + jitter_;  // the human's timing error stays with the stroke
+  // A refined contact prediction is taken only if the aim for it succeeds; otherwise the stroke
+  // keeps the last consistent pair of contact time and racket state.
+  const Eigen::Vector3d old_p = contact_ball_p_, old_v = contact_ball_v_, old_w = contact_ball_w_;
+  const AimResult old_aim = aim_result_;
   contact_ball_p_ = Mirror(c.pos);
   contact_ball_v_ = Mirror(c.vel);
   contact_ball_w_ = Mirror(c.spin);
-  if (!Aim(stroke_.target)) {
-    if (phase_ == Phase::kReady) has_stroke_ = false, --stroke_counter_;
+  if (!Aim(stroke_.target, /*warm=*/!new_stroke)) {
+    if (new_stroke) {
+      has_stroke_ = false;
+      --stroke_counter_;
+    } else {
+      contact_ball_p_ = old_p, contact_ball_v_ = old_v, contact_ball_w_ = old_w;
+      aim_result_ = old_aim;
+    }
     return false;
   }
+  stroke_.contact_t = tc + jitter_;  // the human's timing error stays with the stroke
   stroke_.forward_t = stroke_.contact_t - profile_.forward_s;
   if (phase_ == Phase::kReady) stroke_.start_t = std::max(t, stroke_.forward_t - profile_.backswing_s);
   return true;
@@ -195,7 +209,7 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
         Eigen::Vector2d target;
         int region = 1;
         DrawTarget(&target, &region);
-        if (Aim(target)) {
+        if (Aim(target, /*warm=*/false)) {
           stroke_.target = target;
           stroke_.target_region = region;
           StartSegment(tn, contact_center_, contact_velocity_, contact_normal_, stroke_.contact_t - tn);

@@ -16,7 +16,8 @@
 // the step; OnContact() when the world reports an opponent-racket contact; TakeStroke() returns
 // each stroke once, at its contact or when its swing ended without one. Replanning runs at
 // most every 20 ms until the forward swing starts (and once at a late change); each costs one
-// prediction and a StrokeAim solve (~0.5 ms). Allocation-free after construction.
+// prediction and a StrokeAim solve, warm started from the last one for the same target
+// (~0.1 ms; ~0.5 ms cold). Allocation-free after construction.
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -72,7 +73,7 @@ class Opponent {
 
  private:
   bool Plan(double t, const world::BallTruth& ball);
-  bool Aim(const Eigen::Vector2d& target);
+  bool Aim(const Eigen::Vector2d& target, bool warm);
   void DrawTarget(Eigen::Vector2d* target, int* region);
   void StartSegment(double t, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& n1,
                     double duration);

@@ -1,14 +1,24 @@
 #include "opponent/stroke_aim.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace ttbot::opponent {
 
+namespace {
+// The aim's own flight model: the robot's, at 4 ms RK4 steps (~1e-6 m at the plane; half the cost).
+prediction::PredictionConfig AimConfig(prediction::PredictionConfig c) {
+  c.dt = std::max(c.dt, 0.004);
+  c.substeps = 1;
+  return c;
+}
+}  // namespace
+
 StrokeAim::StrokeAim(const prediction::PredictionConfig& robot_side, const planning::HittingStateConfig& contact,
                      const world::TableConfig& table, const world::RacketGeometry& racket)
-    : config_(robot_side),
-      predictor_(robot_side),
+    : config_(AimConfig(robot_side)),
+      predictor_(config_),
       contact_(contact, table, racket),
       racket_(racket),
       ball_radius_(contact.nominal.radius),
@@ -35,7 +45,8 @@ bool StrokeAim::Residual(const Eigen::Vector3d& p, const Eigen::Vector3d& v_in, 
 }
 
 bool StrokeAim::Solve(const Eigen::Vector3d& p, const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in,
-                      const Eigen::Vector2d& target, double bounce_x, AimResult* out) const {
+                      const Eigen::Vector2d& target, double bounce_x, AimResult* out,
+                      const Eigen::Vector3d* guess) const {
   *out = AimResult{};
   const double g = config_.ball.gravity;
   const double x_h = config_.hitting_plane_x;
@@ -47,7 +58,9 @@ bool StrokeAim::Solve(const Eigen::Vector3d& p, const Eigen::Vector3d& v_in, con
   v.z() += 0.5 * g * T;
 
   Eigen::Vector3d r, w;
-  if (!Residual(p, v_in, w_in, v, target, bounce_x, &r, &w)) {
+  if (guess && Residual(p, v_in, w_in, *guess, target, bounce_x, &r, &w)) {
+    v = *guess;
+  } else if (!Residual(p, v_in, w_in, v, target, bounce_x, &r, &w)) {
     // Lift the start until the flight clears the net and bounces where it should.
     bool found = false;
     for (int k = 0; k < 8 && !found; ++k) {

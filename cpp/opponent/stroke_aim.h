@@ -13,7 +13,8 @@
 // the racket agree. Then the racket: normal n and velocity s n (the world's contact model
 // inverted), blade centre p − (r_ball + half_thickness) n.
 //
-// World frame, SI units; allocation-free after construction (~0.1 ms per Newton step).
+// World frame, SI units; allocation-free after construction (~50 us per Newton step; the
+// predictions use 4 ms RK4 steps).
 
 #include <Eigen/Core>
 #include <memory>
@@ -46,8 +47,11 @@ class StrokeAim {
   ~StrokeAim();
 
   /// Ball at the contact: position p, velocity v_in and spin ω_in. Target (y_t, z_t), bounce x_b.
+  /// `guess`, when given, starts Newton there (e.g. the last solution for the same target: a
+  /// refined contact prediction then needs one or two steps instead of five or six).
   bool Solve(const Eigen::Vector3d& p, const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in,
-             const Eigen::Vector2d& target, double bounce_x, AimResult* out) const;
+             const Eigen::Vector2d& target, double bounce_x, AimResult* out,
+             const Eigen::Vector3d* guess = nullptr) const;
 
   double tolerance = 1e-3;  ///< accepted ‖r‖ [m]
   int max_iterations = 12;

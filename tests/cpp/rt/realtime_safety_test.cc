@@ -114,7 +114,7 @@ TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
 // The same with rallies: the opponent's planning (prediction, aim) and swing, the referee and the
 // robot's strokes against its balls.
 TEST(RealtimeSafety, RalliesNeitherAllocateNorBlock) {
-  SystemConfig config = FastConfig(8.0);
+  SystemConfig config = FastConfig(12.0);
   config.world.opponent.enabled = true;
   System system(config);
   const auto [allocations, blocking] = RunCounted(&system);
