@@ -10,6 +10,7 @@ file(GLOB TTBOT_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/planning/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/decision/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/opponent/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/perception/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cc)
 
 add_library(ttbot_core STATIC ${TTBOT_CORE_SOURCES})
