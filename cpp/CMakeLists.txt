@@ -6,6 +6,7 @@ file(GLOB TTBOT_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/world/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/kinematics/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/perception/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/prediction/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/planning/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/decision/*.cc

@@ -1,0 +1,437 @@
+#include "perception/ball_filter.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "world/ball_contact.h"
+
+namespace ttbot::perception {
+
+namespace {
+
+using Vec6 = BallFilter::Vec6;
+using Mat6 = BallFilter::Mat6;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+constexpr double kCrossingTolerance = 1e-12;  // [m] on g(τ) at the impact
+constexpr int kMaxNewton = 50;
+
+// a(v) = −g e_z − k_D ‖v‖ v and, if A is not null, ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖).
+Vector3d Accel(const world::BallCoefficients& c, const Vector3d& v, Matrix3d* A) {
+  const double s = v.norm();
+  Vector3d a = -c.k_drag * s * v;
+  a.z() -= c.gravity;
+  if (A) {
+    *A = -c.k_drag * s * Matrix3d::Identity();
+    if (s > 0) *A -= (c.k_drag / s) * v * v.transpose();
+  }
+  return a;
+}
+
+// White-acceleration process noise over h with density q.
+void AddProcessNoise(double q, double h, Mat6* P) {
+  const double q11 = q * h * h * h / 3.0, q12 = q * h * h / 2.0, q22 = q * h;
+  for (int i = 0; i < 3; ++i) {
+    (*P)(i, i) += q11;
+    (*P)(i, i + 3) += q12;
+    (*P)(i + 3, i) += q12;
+    (*P)(i + 3, i + 3) += q22;
+  }
+}
+
+void Transform(const Mat6& F, Mat6* P) { *P = (F * *P * F.transpose()).eval(); }
+
+void Symmetrise(Mat6* P) { *P = (0.5 * (*P + P->transpose())).eval(); }
+
+}  // namespace
+
+void BallFilterConfig::Check() const {
+  if (estimator != "ekf" && estimator != "polyfit")
+    throw std::invalid_argument("BallFilterConfig: estimator must be \"ekf\" or \"polyfit\"");
+  if (init_points < 3 || init_points > kMaxPoints || polyfit_window < 3 || polyfit_window > kMaxPoints)
+    throw std::invalid_argument("BallFilterConfig: init_points and polyfit_window must lie in [3, 16]");
+  if (reinit_frames < 1 || reinit_frames > kMaxPoints)
+    throw std::invalid_argument("BallFilterConfig: reinit_frames must lie in [1, 16]");
+  if (!(reinit_chi2 >= gate_chi2))
+    throw std::invalid_argument("BallFilterConfig: reinit_chi2 must be at least gate_chi2");
+  if (!(max_step > 0) || !(measurement_sigma > 0) || !(accel_noise >= 0))
+    throw std::invalid_argument("BallFilterConfig: max_step, measurement_sigma > 0, accel_noise >= 0");
+}
+
+const char* StatusName(BallFilter::Status s) {
+  switch (s) {
+    case BallFilter::Status::kEmpty: return "empty";
+    case BallFilter::Status::kInitialising: return "initialising";
+    case BallFilter::Status::kTracking: return "tracking";
+    case BallFilter::Status::kLost: return "lost";
+  }
+  return "?";
+}
+
+const char* OutcomeName(BallFilter::Outcome o) {
+  switch (o) {
+    case BallFilter::Outcome::kIgnored: return "ignored";
+    case BallFilter::Outcome::kInitPoint: return "init_point";
+    case BallFilter::Outcome::kInitialised: return "initialised";
+    case BallFilter::Outcome::kAccepted: return "accepted";
+    case BallFilter::Outcome::kRejected: return "rejected";
+    case BallFilter::Outcome::kNewFlight: return "new_flight";
+  }
+  return "?";
+}
+
+BallFilter::BallFilter(const BallFilterConfig& config)
+    : config_(config), reset_t_(-std::numeric_limits<double>::infinity()) {
+  config_.Check();
+  polyfit_ = config_.estimator == "polyfit";
+  model_ = config_.ball;
+  model_.k_magnus = 0.0;
+  r_ = config_.measurement_sigma * config_.measurement_sigma * Matrix3d::Identity();
+}
+
+Vec6 BallFilter::StepRk4(const world::BallCoefficients& c, const Vec6& x, double h, Mat6* jac) {
+  // The stages of world::FlightStepRk4 (p does not enter a), with their v-derivatives
+  // dv_i = ∂v_i/∂v and da_i = ∂a_i/∂v.
+  const Vector3d v1 = x.tail<3>();
+  Matrix3d A1, A2, A3, A4;
+  const Vector3d a1 = Accel(c, v1, jac ? &A1 : nullptr);
+  const Vector3d v2 = v1 + 0.5 * h * a1;
+  const Vector3d a2 = Accel(c, v2, jac ? &A2 : nullptr);
+  const Vector3d v3 = v1 + 0.5 * h * a2;
+  const Vector3d a3 = Accel(c, v3, jac ? &A3 : nullptr);
+  const Vector3d v4 = v1 + h * a3;
+  const Vector3d a4 = Accel(c, v4, jac ? &A4 : nullptr);
+  Vec6 out;
+  out.head<3>() = x.head<3>() + (h / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
+  out.tail<3>() = v1 + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  if (jac) {
+    const Matrix3d I = Matrix3d::Identity();
+    const Matrix3d da1 = A1;
+    const Matrix3d dv2 = I + 0.5 * h * da1;
+    const Matrix3d da2 = A2 * dv2;
+    const Matrix3d dv3 = I + 0.5 * h * da2;
+    const Matrix3d da3 = A3 * dv3;
+    const Matrix3d dv4 = I + h * da3;
+    const Matrix3d da4 = A4 * dv4;
+    jac->setIdentity();
+    jac->topRightCorner<3, 3>() = (h / 6.0) * (I + 2.0 * dv2 + 2.0 * dv3 + dv4);
+    jac->bottomRightCorner<3, 3>() = I + (h / 6.0) * (da1 + 2.0 * da2 + 2.0 * da3 + da4);
+  }
+  return out;
+}
+
+Vector3d BallFilter::Rebound(const world::BallCoefficients& c, const Vector3d& v, Matrix3d* jac) {
+  world::ContactSurface table;  // static, normal +z
+  table.restitution = c.table_restitution;
+  table.friction = c.table_friction;
+  world::BallState s;
+  s.vel = v;
+  const world::ContactResult r = world::ApplyBallContact(table, c.mass, c.radius, &s);
+  if (jac) {
+    const double e = c.table_restitution;
+    jac->setZero();
+    if (!r.applied) {
+      jac->setIdentity();
+    } else if (!r.sliding) {
+      (*jac)(0, 0) = (*jac)(1, 1) = 0.6;  // v_t⁺ = 3/5 v_t
+      (*jac)(2, 2) = -e;
+    } else {
+      // v_t⁺ = u_t − s û, s = μ (1 + e)(−v_z), u_t = (v_x, v_y).
+      const Eigen::Vector2d u = v.head<2>();
+      const double un = u.norm();
+      const Eigen::Vector2d uh = u / un;
+      const double mu1e = c.table_friction * (1.0 + e);
+      const double s_mag = mu1e * (-v.z());
+      jac->topLeftCorner<2, 2>() =
+          Eigen::Matrix2d::Identity() - (s_mag / un) * (Eigen::Matrix2d::Identity() - uh * uh.transpose());
+      jac->topRightCorner<2, 1>() = mu1e * uh;
+      (*jac)(2, 2) = -e;
+    }
+  }
+  return s.vel;
+}
+
+void BallFilter::PolyFit(const double* t, const Vector3d* z, int n, double sigma, Vec6* x, Mat6* cov,
+                         Vector3d* accel) {
+  assert(n >= 3);
+  // Scaled basis (1, s, s²/2), s = τ / T, τ = t_i − t_last, T = t_last − t_first, so that the
+  // normal matrix stays well conditioned; c₁ = d₁ / T.
+  const double t_last = t[n - 1];
+  const double T = std::max(t_last - t[0], 1e-9);
+  Matrix3d BtB = Matrix3d::Zero();
+  Matrix3d Btz = Matrix3d::Zero();  // column j: axis j
+  for (int i = 0; i < n; ++i) {
+    const double s = (t[i] - t_last) / T;
+    const Vector3d b(1.0, s, 0.5 * s * s);
+    BtB += b * b.transpose();
+    Btz += b * z[i].transpose();
+  }
+  const Matrix3d inv = BtB.inverse();
+  const Matrix3d d = inv * Btz;  // rows: d₀, d₁, d₂; columns: axes
+  x->head<3>() = d.row(0).transpose();
+  x->tail<3>() = d.row(1).transpose() / T;
+  if (accel) *accel = d.row(2).transpose() / (T * T);
+  const double s2 = sigma * sigma;
+  cov->setZero();
+  for (int k = 0; k < 3; ++k) {
+    (*cov)(k, k) = s2 * inv(0, 0);
+    (*cov)(k, k + 3) = (*cov)(k + 3, k) = s2 * inv(0, 1) / T;
+    (*cov)(k + 3, k + 3) = s2 * inv(1, 1) / (T * T);
+  }
+}
+
+bool BallFilter::Substep(double h, Vec6* x, Mat6* P) const {
+  const double q = config_.accel_noise * config_.accel_noise;
+  const double floor_z = config_.table.height + model_.radius;
+  Mat6 F;
+  const Vec6 x1 = StepRk4(model_, *x, h, &F);
+  const double g0 = (*x)(2) - floor_z, g1 = x1(2) - floor_z;
+  if (!(g0 > 0.0 && g1 <= 0.0)) {
+    *x = x1;
+    Transform(F, P);
+    AddProcessNoise(q, h, P);
+    return false;
+  }
+  // Impact time τ ∈ (0, h]: safeguarded Newton on g(τ) = z(RK4(x, τ)) − r − H, dg/dτ ≈ v_z.
+  double lo = 0.0, hi = h;
+  double tau = h * g0 / (g0 - g1);
+  Vec6 xc = x1;
+  for (int it = 0; it < kMaxNewton; ++it) {
+    xc = StepRk4(model_, *x, tau, nullptr);
+    const double g = xc(2) - floor_z;
+    if (std::abs(g) <= kCrossingTolerance) break;
+    if (g > 0) lo = tau; else hi = tau;
+    double next = tau - g / xc(5);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    tau = next;
+  }
+  const double half_l = config_.table.half_length(), half_w = config_.table.half_width();
+  if (std::abs(xc(0)) > half_l || std::abs(xc(1)) > half_w) {  // past the table: no bounce
+    *x = x1;
+    Transform(F, P);
+    AddProcessNoise(q, h, P);
+    return false;
+  }
+  // Flight to the impact.
+  Mat6 Fa;
+  xc = StepRk4(model_, *x, tau, &Fa);
+  Transform(Fa, P);
+  AddProcessNoise(q, tau, P);
+  // Impulse and saltation matrix Ξ = D_R + (f⁺ − D_R f⁻) e_zᵀ / v_z⁻.
+  Matrix3d Jv;
+  const Vector3d v_in = xc.tail<3>();
+  const Vector3d v_out = Rebound(model_, v_in, &Jv);
+  Mat6 DR = Mat6::Identity();
+  DR.bottomRightCorner<3, 3>() = Jv;
+  Vec6 f_in, f_out;
+  f_in << v_in, Accel(model_, v_in, nullptr);
+  f_out << v_out, Accel(model_, v_out, nullptr);
+  Mat6 Xi = DR;
+  Xi.col(2) += (f_out - DR * f_in) / v_in.z();
+  xc.tail<3>() = v_out;
+  Transform(Xi, P);
+  const double st2 = config_.bounce_vel_sigma_t * config_.bounce_vel_sigma_t;
+  (*P)(3, 3) += st2;
+  (*P)(4, 4) += st2;
+  (*P)(5, 5) += config_.bounce_vel_sigma_n * config_.bounce_vel_sigma_n;
+  // The rest of the substep.
+  const double rest = h - tau;
+  if (rest > 0) {
+    Mat6 Fb;
+    xc = StepRk4(model_, xc, rest, &Fb);
+    Transform(Fb, P);
+    AddProcessNoise(q, rest, P);
+  }
+  *x = xc;
+  return true;
+}
+
+int BallFilter::Propagate(double t0, double t1, Vec6* x, Mat6* P) const {
+  const double dt = t1 - t0;
+  if (!(dt > 0)) return 0;
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / config_.max_step - 1e-9)));
+  const double h = dt / n;
+  int bounces = 0;
+  for (int i = 0; i < n; ++i) bounces += Substep(h, x, P) ? 1 : 0;
+  Symmetrise(P);
+  return bounces;
+}
+
+bool BallFilter::Predict(double t, BallEstimate* out) const {
+  if (status_ != Status::kTracking && status_ != Status::kLost) return false;
+  Vec6 x;
+  x << est_.pos, est_.vel;
+  Mat6 P = est_.cov;
+  Propagate(est_.t, t, &x, &P);
+  out->t = std::max(t, est_.t);
+  out->pos = x.head<3>();
+  out->vel = x.tail<3>();
+  out->cov = P;
+  return true;
+}
+
+void BallFilter::Reset(double t) {
+  status_ = Status::kEmpty;
+  reset_t_ = t;
+  win_n_ = 0;
+  far_n_ = 0;
+}
+
+void BallFilter::StartInit(double t, const Vector3d& z) {
+  status_ = Status::kInitialising;
+  win_n_ = 0;
+  far_n_ = 0;
+  InitPoint(t, z);
+}
+
+BallFilter::Outcome BallFilter::InitPoint(double t, const Vector3d& z) {
+  win_t_[win_n_] = t;
+  win_z_[win_n_] = z;
+  ++win_n_;
+  if (win_n_ < config_.init_points) return Outcome::kInitPoint;
+  Vec6 x;
+  Mat6 P;
+  const int first = win_n_ - config_.init_points;
+  Vector3d acc;
+  PolyFit(&win_t_[first], &win_z_[first], config_.init_points, config_.measurement_sigma, &x, &P, &acc);
+  // A point far off the fit (an outlier among the first points): slide the window and wait.
+  double worst = 0;
+  for (int i = first; i < win_n_; ++i) {
+    const double tau = win_t_[i] - win_t_[win_n_ - 1];
+    const Vector3d p = x.head<3>() + tau * x.tail<3>() + 0.5 * tau * tau * acc;
+    worst = std::max(worst, (win_z_[i] - p).squaredNorm() / (config_.measurement_sigma * config_.measurement_sigma));
+  }
+  if (worst > config_.gate_chi2) {
+    std::copy(win_t_.begin() + first + 1, win_t_.begin() + win_n_, win_t_.begin());
+    std::copy(win_z_.begin() + first + 1, win_z_.begin() + win_n_, win_z_.begin());
+    win_n_ = config_.init_points - 1;
+    return Outcome::kInitPoint;
+  }
+  // Keep the fitted points as the start of the polyfit window.
+  if (first > 0) {
+    std::copy(win_t_.begin() + first, win_t_.begin() + win_n_, win_t_.begin());
+    std::copy(win_z_.begin() + first, win_z_.begin() + win_n_, win_z_.begin());
+    win_n_ = config_.init_points;
+  }
+  est_.t = t;
+  est_.pos = x.head<3>();
+  est_.vel = x.tail<3>();
+  est_.cov = P;
+  last_accept_t_ = t;
+  status_ = Status::kTracking;
+  return Outcome::kInitialised;
+}
+
+void BallFilter::FitWindow() {
+  const int n = std::min(win_n_, config_.polyfit_window);
+  Vec6 x;
+  Mat6 P;
+  PolyFit(&win_t_[win_n_ - n], &win_z_[win_n_ - n], n, config_.measurement_sigma, &x, &P);
+  est_.pos = x.head<3>();
+  est_.vel = x.tail<3>();
+  est_.cov = P;
+}
+
+BallFilter::Outcome BallFilter::Update(double t, const Vector3d& z) {
+  if (t < reset_t_ || (status_ != Status::kEmpty && t <= (status_ == Status::kInitialising ? win_t_[win_n_ - 1] : est_.t))) {
+    ++ignored_;
+    return Outcome::kIgnored;
+  }
+  switch (status_) {
+    case Status::kEmpty:
+    case Status::kLost:
+      StartInit(t, z);
+      return Outcome::kInitPoint;
+    case Status::kInitialising:
+      return InitPoint(t, z);
+    case Status::kTracking:
+      break;
+  }
+  if (t - last_accept_t_ > config_.lost_timeout) {
+    StartInit(t, z);
+    return Outcome::kInitPoint;
+  }
+
+  Vec6 x;
+  x << est_.pos, est_.vel;
+  Mat6 P = est_.cov;
+  const int nb = Propagate(est_.t, t, &x, &P);
+  bounces_ += nb;
+  if (nb > 0) win_n_ = 0;  // the polyfit window restarts after a bounce
+  est_.t = t;
+  est_.pos = x.head<3>();
+  est_.vel = x.tail<3>();
+  est_.cov = P;
+
+  const Vector3d y = z - x.head<3>();
+  const Matrix3d S = P.topLeftCorner<3, 3>() + r_;
+  const Matrix3d S_inv = S.inverse();
+  const double d2 = y.dot(S_inv * y);
+  if (d2 > config_.gate_chi2) {
+    ++rejected_;
+    if (d2 > config_.reinit_chi2) {
+      if (far_n_ == BallFilterConfig::kMaxPoints) {
+        std::copy(far_t_.begin() + 1, far_t_.end(), far_t_.begin());
+        std::copy(far_z_.begin() + 1, far_z_.end(), far_z_.begin());
+        --far_n_;
+      }
+      far_t_[far_n_] = t;
+      far_z_[far_n_] = z;
+      ++far_n_;
+      if (far_n_ >= config_.reinit_frames) {
+        // A new flight: its initialisation starts from the far points.
+        ++new_flights_;
+        const int n = far_n_;
+        status_ = Status::kInitialising;
+        win_n_ = 0;
+        far_n_ = 0;
+        for (int i = 0; i < n; ++i) {
+          if (InitPoint(far_t_[i], far_z_[i]) == Outcome::kInitialised) {
+            // Later far points (n > init_points) go through the normal update.
+            for (int j = i + 1; j < n; ++j) Update(far_t_[j], far_z_[j]);
+            break;
+          }
+        }
+        return Outcome::kNewFlight;
+      }
+    } else {
+      far_n_ = 0;
+    }
+    if (t - last_accept_t_ > config_.lost_timeout) status_ = Status::kLost;
+    return Outcome::kRejected;
+  }
+  far_n_ = 0;
+  last_accept_t_ = t;
+
+  if (polyfit_) {
+    if (win_n_ == BallFilterConfig::kMaxPoints) {
+      std::copy(win_t_.begin() + 1, win_t_.end(), win_t_.begin());
+      std::copy(win_z_.begin() + 1, win_z_.end(), win_z_.begin());
+      --win_n_;
+    }
+    win_t_[win_n_] = t;
+    win_z_[win_n_] = z;
+    ++win_n_;
+    if (win_n_ >= config_.init_points) FitWindow();
+    return Outcome::kAccepted;
+  }
+
+  // Kalman update, Joseph form.
+  Eigen::Matrix<double, 6, 3> K = P.leftCols<3>() * S_inv;
+  Mat6 IKH = Mat6::Identity();
+  IKH.leftCols<3>() -= K;
+  x += K * y;
+  P = (IKH * P * IKH.transpose() + K * r_ * K.transpose()).eval();
+  Symmetrise(&P);
+  est_.pos = x.head<3>();
+  est_.vel = x.tail<3>();
+  est_.cov = P;
+  return Outcome::kAccepted;
+}
+
+}  // namespace ttbot::perception
