@@ -8,6 +8,7 @@ void InitBall(pybind11::module_& m);
 void InitWam(pybind11::module_& m);
 void InitWorld(pybind11::module_& m);
 void InitRt(pybind11::module_& m);
+void InitPerception(pybind11::module_& m);
 void InitPrediction(pybind11::module_& m);
 void InitIk(pybind11::module_& m);
 void InitHitting(pybind11::module_& m);
@@ -23,6 +24,7 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitWam(m);
   ttbot::bindings::InitWorld(m);
   ttbot::bindings::InitRt(m);
+  ttbot::bindings::InitPerception(m);
   ttbot::bindings::InitPrediction(m);
   ttbot::bindings::InitIk(m);
   ttbot::bindings::InitHitting(m);

@@ -39,7 +39,9 @@
 // until init_points post-bounce points exist the propagated state stands.
 //
 // New flight: d² > reinit_chi2 on reinit_frames consecutive measurements (a hit, a new serve)
-// restarts the initialisation from those measurements; no accepted point for lost_timeout
+// restarts the initialisation from those measurements (by default reinit_chi2 = gate_chi2:
+// K gated points in a row also recover from a bad initial fit, which the gate alone would
+// lock out; raise it to restart only on points far outside the gate); no accepted point for lost_timeout
 // makes the track kLost (the next measurement starts a new one); Reset(t) drops the track and
 // ignores measurements older than t.
 //
@@ -78,7 +80,7 @@ struct BallFilterConfig {
   int reinit_frames = 3;               ///< K consecutive far points start a new flight
   double lost_timeout = 0.1;           ///< no accepted point for this long → kLost [s]
 
-  /// init_points ≤ polyfit_window is not required; reinit_frames ≤ kMaxPoints, gate ≤ reinit.
+  /// Estimator name, buffer sizes ≤ kMaxPoints, gate_chi2 ≤ reinit_chi2, positive σ and step.
   /// Throws std::invalid_argument.
   void Check() const;
 

@@ -1,0 +1,61 @@
+// Python view of ball state estimation (cpp/perception/ball_filter.h; the documentation lives
+// there). BallFilterConfig crosses as a dict or YAML text merged over the defaults with the
+// loader's checks (one field list: its Serialize visitor) and comes back as a dict.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "bindings/py_archive.h"
+#include "perception/ball_filter.h"
+
+namespace py = pybind11;
+
+namespace ttbot::bindings {
+namespace {
+
+using perception::BallEstimate;
+using perception::BallFilter;
+using perception::BallFilterConfig;
+
+py::dict EstimateDict(const BallEstimate& e) {
+  py::dict d;
+  d["t"] = e.t;
+  d["pos"] = e.pos;
+  d["vel"] = e.vel;
+  d["cov"] = e.cov;
+  return d;
+}
+
+}  // namespace
+
+void InitPerception(py::module_& m) {
+  m.def("ball_filter_config_defaults", [] { return ToPyDict(BallFilterConfig{}); },
+        "BallFilterConfig defaults as a dict.");
+  m.def("ball_filter_config_fields", [] { return FieldDocs(BallFilterConfig{}); },
+        "Dotted key -> (description, lower bound, upper bound, allowed strings) of BallFilterConfig.");
+
+  py::class_<BallFilter>(m, "BallFilter", "Ball EKF on the drag model / quadratic-fit estimator (ball_filter.h)")
+      .def(py::init([](const py::object& config) { return BallFilter(ConfigFromPy<BallFilterConfig>(config, "ball_filter")); }),
+           py::arg("config") = py::none(), "config: None (defaults), a dict or YAML text merged over the defaults")
+      .def("config", [](const BallFilter& f) { return ToPyDict(f.config()); })
+      .def("update", [](BallFilter& f, double t, const Eigen::Vector3d& z) {
+             return std::string(perception::OutcomeName(f.Update(t, z)));
+           }, py::arg("t"), py::arg("z"),
+           "Processes the measured ball centre z [m] at t [s]; returns the outcome: 'ignored', 'init_point',\n"
+           "'initialised', 'accepted', 'rejected' or 'new_flight'.")
+      .def("predict", [](const BallFilter& f, double t) -> py::object {
+             BallEstimate e;
+             return f.Predict(t, &e) ? py::object(EstimateDict(e)) : py::none();
+           }, py::arg("t"), "{t, pos, vel, cov (6x6)} propagated to t, or None without a track.")
+      .def("reset", &BallFilter::Reset, py::arg("t"), "Drops the track; measurements before t are ignored.")
+      .def_property_readonly("status", [](const BallFilter& f) { return std::string(perception::StatusName(f.status())); })
+      .def_property_readonly("estimate", [](const BallFilter& f) { return EstimateDict(f.estimate()); })
+      .def_property_readonly("rejected", &BallFilter::rejected)
+      .def_property_readonly("new_flights", &BallFilter::new_flights)
+      .def_property_readonly("bounces", &BallFilter::bounces)
+      .def_property_readonly("ignored", &BallFilter::ignored);
+}
+
+}  // namespace ttbot::bindings
