@@ -111,7 +111,6 @@ bool Opponent::Plan(double t, const world::BallTruth& ball) {
   if (!prediction_->valid) return false;
   const prediction::BallSample& c = prediction_->crossing;
   const double tc = c.t;
-  const bool new_stroke = !has_stroke_;
   if (!has_stroke_) {
     if (tc - t < profile_.forward_s + 0.02) return false;  // too late to start a stroke
     stroke_ = OpponentStroke{};
@@ -119,14 +118,23 @@ bool Opponent::Plan(double t, const world::BallTruth& ball) {
     stroke_.player_index = player_index_;
     DrawTarget(&stroke_.first_target, &stroke_.target_region);
     stroke_.target = stroke_.first_target;
-    bounce_x_ = profile_.bounce_x + rng_.Uniform(-profile_.bounce_x_spread, profile_.bounce_x_spread);
+    bounce_base_ = profile_.bounce_x + rng_.Uniform(-profile_.bounce_x_spread, profile_.bounce_x_spread);
+    bounce_x_ = bounce_base_;
     jitter_ = profile_.timing_sigma * rng_.Normal();
     for (int i = 0; i < 3; ++i) velocity_noise_[i] = rng_.Normal();
     for (int i = 0; i < 3; ++i) normal_noise_[i] = rng_.Normal();
-    stroke_.late_change = rng_.Uniform01() < profile_.late_change_probability;
+    late_change_drawn_ = rng_.Uniform01() < profile_.late_change_probability;
     change_fraction_ = rng_.Uniform(0.2, 0.7);
     has_stroke_ = true;
+    aimed_ = false;
+    change_tried_ = false;
+    aim_attempts_ = 0;
     finished_ = false;
+  }
+  if (!aimed_ && tc - t < profile_.forward_s + 0.02) {
+    // No feasible stroke found in time: the opponent lets the ball go (a miss, on the record).
+    finished_ = true;
+    return false;
   }
   // A refined contact prediction is taken only if the aim for it succeeds; otherwise the stroke
   // keeps the last consistent pair of contact time and racket state.
@@ -135,16 +143,25 @@ bool Opponent::Plan(double t, const world::BallTruth& ball) {
   contact_ball_p_ = Mirror(c.pos);
   contact_ball_v_ = Mirror(c.vel);
   contact_ball_w_ = Mirror(c.spin);
-  if (!Aim(stroke_.target, /*warm=*/!new_stroke)) {
-    if (new_stroke) {
-      has_stroke_ = false;
-      --stroke_counter_;
-    } else {
-      contact_ball_p_ = old_p, contact_ball_v_ = old_v, contact_ball_w_ = old_w;
-      aim_result_ = old_aim;
+  if (!Aim(stroke_.target, /*warm=*/aimed_)) {
+    contact_ball_p_ = old_p, contact_ball_v_ = old_v, contact_ball_w_ = old_w;
+    aim_result_ = old_aim;
+    if (!aimed_) {
+      // The target is kept; the next replan tries another bounce depth, then a slightly lower
+      // target (some (y, z) cannot be reached through the drawn bounce point: a fold of the map).
+      static constexpr double kBounceOffsets[] = {-0.1, 0.1, -0.2, 0.2, -0.3, 0.3};
+      const int k = aim_attempts_++ % 7;
+      if (k < 6) {
+        bounce_x_ = std::clamp(bounce_base_ + kBounceOffsets[k], -1.25, -0.3);
+      } else {
+        bounce_x_ = bounce_base_;
+        stroke_.target.y() -= 0.03;
+        stroke_.first_target = stroke_.target;
+      }
     }
     return false;
   }
+  aimed_ = true;
   stroke_.contact_t = tc + jitter_;  // the human's timing error stays with the stroke
   stroke_.forward_t = stroke_.contact_t - profile_.forward_s;
   if (phase_ == Phase::kReady) stroke_.start_t = std::max(t, stroke_.forward_t - profile_.backswing_s);
@@ -171,7 +188,7 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
   const bool incoming = ball.in_play && ball.state.vel.x() > 0.5 && ball.state.pos.x() < profile_.contact_x - 0.05;
   if ((phase_ == Phase::kReady || phase_ == Phase::kBackswing) && incoming && tn - last_plan_t_ >= kReplanInterval) {
     last_plan_t_ = tn;
-    const bool planned = Plan(tn, ball);
+    const bool planned = Plan(t, ball);  // the ball state is the one at t, before this step
     if (planned && phase_ == Phase::kBackswing && stroke_.forward_t - tn > 0.02) {
       // The backswing pose follows the refined contact state.
       const Eigen::Vector3d generic = ready_p_ + Eigen::Vector3d(profile_.backswing_offset.data());
@@ -184,7 +201,7 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
 
   switch (phase_) {
     case Phase::kReady:
-      if (has_stroke_ && tn >= stroke_.start_t) {
+      if (has_stroke_ && aimed_ && tn >= stroke_.start_t) {
         const Eigen::Vector3d generic = ready_p_ + Eigen::Vector3d(profile_.backswing_offset.data());
         const Eigen::Vector3d specific = contact_center_ - 0.5 * profile_.forward_s * contact_velocity_;
         const Eigen::Vector3d b = generic + profile_.early_cue * (specific - generic);
@@ -202,17 +219,23 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
       }
       break;
     case Phase::kForward:
-      if (stroke_.late_change && stroke_.change_t == 0.0 &&
-          tn >= stroke_.forward_t + change_fraction_ * profile_.forward_s && stroke_.contact_t - tn > 0.02) {
-        // A late change of mind: a new target, the rest of the swing replanned from here.
-        stroke_.change_t = tn;
+      if (late_change_drawn_ && !change_tried_ && tn >= stroke_.forward_t + change_fraction_ * profile_.forward_s &&
+          stroke_.contact_t - tn > 0.02) {
+        // A late change of mind: a new target, the rest of the swing replanned from here. Only a
+        // change that could be aimed counts (else the swing goes on to the first target).
+        change_tried_ = true;
         Eigen::Vector2d target;
         int region = 1;
         DrawTarget(&target, &region);
+        const AimResult old_aim = aim_result_;
         if (Aim(target, /*warm=*/false)) {
+          stroke_.late_change = true;
+          stroke_.change_t = tn;
           stroke_.target = target;
           stroke_.target_region = region;
           StartSegment(tn, contact_center_, contact_velocity_, contact_normal_, stroke_.contact_t - tn);
+        } else {
+          aim_result_ = old_aim;
         }
       }
       if (tn >= stroke_.contact_t) {
@@ -252,7 +275,6 @@ bool Opponent::TakeStroke(OpponentStroke* out) {
   if (!finished_) return false;
   finished_ = false;
   *out = stroke_;
-  out->late_change = stroke_.change_t > 0.0;
   if (phase_ == Phase::kReturn || phase_ == Phase::kReady) has_stroke_ = false;
   return true;
 }

@@ -108,6 +108,11 @@ class Opponent {
   Eigen::Vector3d contact_center_, contact_velocity_, contact_normal_;
   Eigen::Vector3d velocity_noise_, normal_noise_;  // drawn once per stroke (unit normals)
   double bounce_x_ = 0.0;
+  double bounce_base_ = 0.0;      // the drawn bounce point; bounce_x_ may differ while aiming
+  bool aimed_ = false;            // an aim succeeded for this stroke
+  int aim_attempts_ = 0;
+  bool late_change_drawn_ = false;
+  bool change_tried_ = false;
   double jitter_ = 0.0;           // contact-time error of this stroke [s]
   double change_fraction_ = 0.0;  // of the forward swing, when a late change happens
 };

@@ -28,6 +28,7 @@ void RallyReferee::BeforeStep(world::World* w) {
     feed.pos.y() += rng_.Uniform(-config_.feed_y_spread, config_.feed_y_spread);
     feed.vel = Eigen::Vector3d(config_.feed_velocity.data());
     w->SetBall(feed, ball_.Draw(&rng_));
+    ++incoming_id_;  // a new ball: the robot's judge closes the last one, its planner starts afresh
     opponent_contacts_ = w->contacts(world::Contact::kOpponentRacket);
     robot_contacts_ = w->contacts(world::Contact::kRobotRacket);
   }

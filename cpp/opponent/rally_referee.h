@@ -12,8 +12,8 @@
 //                             else OPPONENT_OUT;
 //   last hit by the robot:    the robot's stroke was judged returned → OPPONENT_MISS, else ROBOT_MISS;
 //   the opponent missed the feed → OPPONENT_MISS.
-// `incoming_id()` counts balls coming at the robot (a feed or an opponent contact): the robot's
-// planner and judge treat each as a new incoming ball. Allocation-free per step.
+// `incoming_id()` counts new balls (a feed or an opponent contact): the robot's planner and judge
+// treat each as a new ball (the planner decides only for balls coming towards the robot). Allocation-free per step.
 
 #include <Eigen/Core>
 

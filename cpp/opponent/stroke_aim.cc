@@ -98,7 +98,7 @@ bool StrokeAim::Solve(const Eigen::Vector3d& p, const Eigen::Vector3d& v_in, con
     if (!moved) break;
   }
   out->residual = r.norm();
-  if (!(out->residual <= 10 * tolerance)) return false;
+  if (!(out->residual <= accept)) return false;
 
   double s = 0, res = 0;
   Eigen::Vector3d n;

@@ -53,7 +53,8 @@ class StrokeAim {
              const Eigen::Vector2d& target, double bounce_x, AimResult* out,
              const Eigen::Vector3d* guess = nullptr) const;
 
-  double tolerance = 1e-3;  ///< accepted ‖r‖ [m]
+  double tolerance = 1e-3;  ///< Newton stops at ‖r‖ ≤ this [m]
+  double accept = 1e-2;     ///< a solution is accepted with ‖r‖ ≤ this (AimResult::residual) [m]
   int max_iterations = 12;
 
  private:

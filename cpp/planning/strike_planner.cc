@@ -85,7 +85,9 @@ bool StrikePlanner::OnBallState(const BallSample& state, int flight_id, const St
   const bool have_h = selector_.Select(*points_, &h);
   if (have_h) last_strike_t_ = h.t;
 
-  if (!decided_) {
+  // Only a ball coming towards the robot calls for a preparation (not one on its way to the
+  // opponent, e.g. a rally's feed or the robot's own return).
+  if (!decided_ && state.vel.x() < 0.0) {
     decision::DecisionInput in;
     in.t = state.t;
     in.flight_start_t = flight_start_t_;

@@ -69,6 +69,7 @@ void StrokeSequencer::SetHitTarget(const JointState& hit, double t_hit, double t
 
 void StrokeSequencer::CancelHit(double t) {
   has_target_ = false;
+  if (phase_ == Phase::kHitting || phase_ == Phase::kPreparing) desired_ = move_.At(t - move_t0_);  // from the reference at t
   if (phase_ == Phase::kHitting || phase_ == Phase::kReady || phase_ == Phase::kPreparing) {
     StartMove(awaiting_, config_.return_duration_s, t, Phase::kReturning);
   }
@@ -98,12 +99,14 @@ const JointState& StrokeSequencer::Desired(double t) {
       desired_ = move_.At(tau);
       if (tau >= move_.duration()) {
         // Follow-through: keep the hitting velocity's direction and come to rest.
+        // The follow-through starts at the hit itself, not at the tick that notices it.
         const JointState hit = move_.end();
-        desired_ = hit;
+        const double t_hit = move_t0_ + move_.duration();
         has_target_ = false;
         move_ = FollowThrough(hit);
-        move_t0_ = t;
+        move_t0_ = t_hit;
         phase_ = Phase::kFollowThrough;
+        desired_ = move_.At(t - t_hit);
       }
       break;
     case Phase::kFollowThrough:

@@ -8,7 +8,8 @@ TT_STROKE_RESULT during the run).
 Regions are launcher presets: the azimuth of the serve decides where on the hitting plane
 (y, at x = -1.7 m) the ball arrives. They are calibrated against the robot's regions
 (``strike.regions``: forehand y < -0.25 m, backhand y > 0.25 m) by ``region_crossings``.
-A run of N serves is split into chunks with seeds derived from the given seed, run in parallel.
+A run of N serves is split into chunks of 25 serves, each with its own seed derived from the given
+seed (so the result does not depend on how many workers run them), run in parallel.
 """
 
 from __future__ import annotations
@@ -87,15 +88,17 @@ def _run_chunk(job: dict) -> dict:
             "max_torque_ratio": summary["world"]["max_torque_ratio"]}
 
 
-def _chunks(serves: int, workers: int) -> List[int]:
-    n = max(1, min(workers, serves))
-    return [serves // n + (1 if i < serves % n else 0) for i in range(n)]
+SERVES_PER_CHUNK = 25  # one simulator seed per block of serves: results do not depend on the worker count
 
 
-def _jobs(region: str, pose: str, serves: int, seed: int, react_at: Optional[float], workers: int,
-          config: str) -> List[dict]:
+def _chunks(serves: int) -> List[int]:
+    full, rest = divmod(serves, SERVES_PER_CHUNK)
+    return [SERVES_PER_CHUNK] * full + ([rest] if rest else [])
+
+
+def _jobs(region: str, pose: str, serves: int, seed: int, react_at: Optional[float], config: str) -> List[dict]:
     return [{"region": region, "pose": pose, "serves": n, "seed": seed * 1000 + k, "react_at": react_at,
-             "config": config} for k, n in enumerate(_chunks(serves, workers))]
+             "config": config} for k, n in enumerate(_chunks(serves))]
 
 
 def _combine(region: str, pose: str, react_at: Optional[float], seed: int, parts: Sequence[dict]) -> EvalResult:
@@ -123,7 +126,7 @@ def evaluate_many(cases: Sequence[tuple], serves: int, seed: int = 1, workers: O
 
     workers = workers or os.cpu_count() or 1
     config = _config_path()
-    per_case = [_jobs(r, p, serves, seed, t, workers, config) for r, p, t in cases]
+    per_case = [_jobs(r, p, serves, seed, t, config) for r, p, t in cases]
     flat = [j for jobs in per_case for j in jobs]
     with make_executor(workers, scheduler) as ex:
         outs = ex.map(_run_chunk, flat)

@@ -47,8 +47,9 @@ def rally_figures(log_path) -> dict:
         "mean_length": float(lengths.mean()) if n else 0.0,
         "ended_by": {ENDS[k]: int((rallies["ended_by"] == k).sum()) for k in range(4)} if n else {},
         "robot_returns": int(rallies["robot_returns"].sum()) if n else 0,
-        "opponent_strokes": int(len(hits)),
-        "late_change_fraction": float(strokes["late_change"].mean()) if len(hits) else 0.0,
+        "opponent_strokes": int(strokes["hit"].sum()) if len(hits) else 0,  # that met the ball
+        "opponent_swings": int(len(hits)),
+        "late_change_fraction": float(strokes["late_change"][strokes["hit"]].mean()) if len(hits) and strokes["hit"].any() else 0.0,
         "target_regions": {REGIONS[k]: int(targets[k]) for k in range(3)},
         "true_hit_regions": {REGIONS[k]: int(true_regions[k]) for k in range(3)},
         "aim_error_m_mean": float(err.mean()) if len(err) else 0.0,

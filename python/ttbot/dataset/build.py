@@ -50,6 +50,9 @@ def _start_manifest(out: Path, seed: int, config_yaml: str) -> dict:
         raise record.DatasetError(
             f"{out} holds a data set of seed {old['seed']} and config {old['config_hash'][:12]}; "
             f"this build is seed {seed}, config {fresh['config_hash'][:12]}: use another --out")
+    # Sets kept from an earlier build keep their own code_version; the manifest's top level names
+    # the code of this build (a mix is visible per set).
+    old["code_version"] = fresh["code_version"]
     return old
 
 
@@ -111,7 +114,7 @@ def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional
                 p["seeds"] = _seeds_used(t, p["first_seed"])
             manifest.setdefault("seeds", {})[spec.name] = [s for p in entry["parts"] for s in p["seeds"]]
             entry.update(strokes=tbl.n_rows(table, "stroke"), rallies=tbl.n_rows(table, "rally"),
-                         samples=tbl.n_rows(table, "sample"), code_version=manifest["code_version"])
+                         samples=tbl.n_rows(table, "sample"), code_version=mf.code_version())
             manifest["sets"][spec.name] = entry
             manifest["counts"][spec.name] = spec.count
             mf.add_file(manifest, out, entry["file"])

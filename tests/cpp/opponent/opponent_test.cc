@@ -104,7 +104,7 @@ TEST(Opponent, NoiselessBallCrossesTheRobotPlaneWhereItAimed) {
     ++n;
   }
   EXPECT_EQ(n, 12);
-  EXPECT_LE(worst, 0.015);
+  EXPECT_LE(worst, 0.005);
 }
 
 // A late change of mind during the forward swing: the stroke says so, the final target differs
@@ -117,21 +117,27 @@ TEST(Opponent, LateChangeSendsTheBallToTheNewTarget) {
     p = Noiseless(p);
     p.late_change_probability = 1.0;
   }
-  int changed = 0;
+  int changed = 0, flagged = 0;
   double worst = 0.0;
   for (uint64_t seed = 1; seed <= 8; ++seed) {
     const Outcome o = PlayOne(sc, oc, seed, 0.0);
     ASSERT_TRUE(o.contact && o.crossed) << "seed " << seed;
-    EXPECT_TRUE(o.stroke.late_change);
-    EXPECT_GT(o.stroke.change_t, o.stroke.forward_t);
-    EXPECT_LT(o.stroke.change_t, o.stroke.contact_t);
-    changed += (o.stroke.target - o.stroke.first_target).norm() > 0.05;
+    if (o.stroke.late_change) {
+      ++flagged;
+      EXPECT_GT(o.stroke.change_t, o.stroke.forward_t);
+      EXPECT_LT(o.stroke.change_t, o.stroke.contact_t);
+      changed += (o.stroke.target - o.stroke.first_target).norm() > 0.05;
+    } else {
+      // A change whose new target could not be aimed is no change: the first target stands.
+      EXPECT_EQ(o.stroke.target, o.stroke.first_target);
+    }
     worst = std::max(worst, std::hypot(o.crossing.y() - o.stroke.target.x(), o.crossing.z() - o.stroke.target.y()));
   }
-  std::printf("late changes: %d of 8 moved the target by > 5 cm; worst error to the final target %.1f mm\n", changed,
-              1e3 * worst);
+  std::printf("late changes: %d of 8 flagged, %d moved the target by > 5 cm; worst error to the final target %.1f mm\n",
+              flagged, changed, 1e3 * worst);
+  EXPECT_GE(flagged, 5);
   EXPECT_GE(changed, 3);  // the new target is drawn from the same profile: it may land close to the first
-  EXPECT_LE(worst, 0.03);
+  EXPECT_LE(worst, 0.015);
 }
 
 }  // namespace
