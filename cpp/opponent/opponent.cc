@@ -130,6 +130,7 @@ bool Opponent::Plan(double t, const world::BallTruth& ball) {
     change_tried_ = false;
     aim_attempts_ = 0;
     finished_ = false;
+    reported_ = false;
   }
   if (!aimed_ && tc - t < profile_.forward_s + 0.02) {
     // No feasible stroke found in time: the opponent lets the ball go (a miss, on the record).
@@ -248,7 +249,7 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
       if (tn >= segment_t0_ + segment_.duration()) {
         StartSegment(segment_t0_ + segment_.duration(), ready_p_, Eigen::Vector3d::Zero(), ready_n_, kReturnDuration);
         phase_ = Phase::kReturn;
-        if (has_stroke_ && !stroke_.hit) finished_ = true;  // the swing is over: a miss
+        if (has_stroke_ && !stroke_.hit && !reported_) finished_ = true;  // the swing is over: a miss
       }
       break;
     case Phase::kReturn:
@@ -265,8 +266,12 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
   *orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n_);
 }
 
+void Opponent::AbandonStroke() {
+  if (has_stroke_ && !stroke_.hit && !reported_) finished_ = true;
+}
+
 void Opponent::OnContact(double t) {
-  if (!has_stroke_ || stroke_.hit) return;
+  if (!has_stroke_ || stroke_.hit || reported_) return;
   stroke_.hit = true;
   finished_ = true;
 }
@@ -274,6 +279,7 @@ void Opponent::OnContact(double t) {
 bool Opponent::TakeStroke(OpponentStroke* out) {
   if (!finished_) return false;
   finished_ = false;
+  reported_ = true;
   *out = stroke_;
   if (phase_ == Phase::kReturn || phase_ == Phase::kReady) has_stroke_ = false;
   return true;

@@ -65,6 +65,10 @@ class Opponent {
   void OnContact(double t);
   /// The finished stroke (contact made, or swing over without one), once; false if none.
   bool TakeStroke(OpponentStroke* out);
+  /// The rally is over: a stroke that has not met the ball is finished now, as a miss.
+  void AbandonStroke();
+  /// A stroke is under way and not yet reported (a contact now is this stroke's).
+  bool live_stroke() const { return has_stroke_ && !reported_; }
 
   Phase phase() const { return phase_; }
   bool has_stroke() const { return has_stroke_; }
@@ -101,6 +105,7 @@ class Opponent {
   // The stroke being played.
   bool has_stroke_ = false;
   bool finished_ = false;
+  bool reported_ = false;  // TakeStroke has returned the current stroke
   int stroke_counter_ = 0;
   OpponentStroke stroke_;
   Eigen::Vector3d contact_ball_p_, contact_ball_v_, contact_ball_w_;  // predicted ball at contact

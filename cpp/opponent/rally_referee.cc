@@ -53,18 +53,22 @@ void RallyReferee::AfterStep(const world::World& w, int64_t robot_returns) {
   if (w.contacts(world::Contact::kOpponentRacket) > opponent_contacts_) {
     opponent_contacts_ = w.contacts(world::Contact::kOpponentRacket);
     if (last_hitter_ != Hitter::kOpponent) {
+      // A contact is a stroke only if the opponent was swinging at this ball (not a passive touch).
+      const bool stroke = opponent_.live_stroke();
       opponent_.OnContact(t);
       last_hitter_ = Hitter::kOpponent;
       ++incoming_id_;
-      ++rally_.opponent_strokes;
+      rally_.opponent_strokes += stroke;
       // Where this ball would cross the robot's plane (truth, no robot racket).
       stroke_ = StrokeRecord{};
       stroke_.rally_id = rally_.rally_id;
       stroke_.flight_id = w.flight_id();
       stroke_.ball_pos = w.ball().state.pos;
       stroke_.ball_vel = w.ball().state.vel;
+      int bounces = 0;
       stroke_.has_true_hit = w.TruthPlaneCrossing(robot_plane_x_, 2.0, &stroke_.true_hit_t, &stroke_.true_hit,
-                                                  &stroke_.true_hit_vel);
+                                                  &stroke_.true_hit_vel, &bounces) &&
+                             bounces == 1;  // a legal ball for the robot: one bounce on its half
       last_opponent_true_hit_ = stroke_.has_true_hit;
     }
   }
@@ -73,6 +77,27 @@ void RallyReferee::AfterStep(const world::World& w, int64_t robot_returns) {
     if (last_hitter_ != Hitter::kRobot) {
       last_hitter_ = Hitter::kRobot;
       returns_at_robot_hit_ = robot_returns;
+    }
+  }
+  // The end of the rally first: a swing still waiting for its ball is then a miss of this rally
+  // (published before the rally's record).
+  if (in_rally_) {
+    const world::BallState& b = w.ball().state;
+    const bool dead = b.vel.norm() < 0.3 && b.pos.z() < table_height_ + 0.05;
+    const bool over = !w.ball().in_play || dead;
+    if (over || t - rally_.start_t > config_.rally_timeout_s) {
+      RallyRecord::End how = RallyRecord::kTimeout;
+      if (over) {
+        switch (last_hitter_) {
+          case Hitter::kNone: how = RallyRecord::kOpponentMiss; break;
+          case Hitter::kOpponent: how = last_opponent_true_hit_ ? RallyRecord::kRobotMiss : RallyRecord::kOpponentOut; break;
+          case Hitter::kRobot:
+            how = robot_returns > returns_at_robot_hit_ ? RallyRecord::kOpponentMiss : RallyRecord::kRobotMiss;
+            break;
+        }
+      }
+      opponent_.AbandonStroke();
+      EndRally(t, how);
     }
   }
   OpponentStroke s;
@@ -86,24 +111,6 @@ void RallyReferee::AfterStep(const world::World& w, int64_t robot_returns) {
     stroke_.time = t;
     stroke_ready_ = true;
     if (rally_.first_stroke_id == 0) rally_.first_stroke_id = s.stroke_id;
-  }
-  if (!in_rally_) return;
-  // Over when the ball reaches the floor or lies dead (rolling or resting on the table).
-  const world::BallState& b = w.ball().state;
-  const bool dead = b.vel.norm() < 0.3 && b.pos.z() < table_height_ + 0.05;
-  const bool over = !w.ball().in_play || dead;
-  if (over || t - rally_.start_t > config_.rally_timeout_s) {
-    RallyRecord::End how = RallyRecord::kTimeout;
-    if (over) {
-      switch (last_hitter_) {
-        case Hitter::kNone: how = RallyRecord::kOpponentMiss; break;
-        case Hitter::kOpponent: how = last_opponent_true_hit_ ? RallyRecord::kRobotMiss : RallyRecord::kOpponentOut; break;
-        case Hitter::kRobot:
-          how = robot_returns > returns_at_robot_hit_ ? RallyRecord::kOpponentMiss : RallyRecord::kRobotMiss;
-          break;
-      }
-    }
-    EndRally(t, how);
   }
 }
 

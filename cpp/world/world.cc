@@ -121,12 +121,16 @@ void World::SetBall(const BallState& state, const BallCoefficients& coefficients
 }
 
 bool World::TruthPlaneCrossing(double plane_x, double horizon_s, double* t, Eigen::Vector3d* pos,
-                               Eigen::Vector3d* vel) const {
+                               Eigen::Vector3d* vel, int* robot_half_bounces) const {
   if (ball_.flight_id == 0) return false;
   BallSimulator sim = ball_sim_;
   BallState prev = sim.state();
+  int bounces = 0;
+  ContactEvent events[4];
   for (double tau = 0.0; tau < horizon_s; tau += dt_) {
-    sim.Step(dt_, nullptr, 0, nullptr, 0);
+    const int n = sim.Step(dt_, nullptr, 0, events, 4);
+    for (int k = 0; k < n; ++k) bounces += events[k].kind == ContactEvent::kTable && events[k].pos.x() < 0.0;
+    if (robot_half_bounces) *robot_half_bounces = bounces;
     const BallState& cur = sim.state();
     if (prev.pos.x() > plane_x && cur.pos.x() <= plane_x && cur.vel.x() < 0) {
       // Linear interpolation inside the 1 ms step (the path's curvature there is ~5 um).

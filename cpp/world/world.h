@@ -88,8 +88,10 @@ class World {
   /// the ball from its current true state, with this serve's drawn coefficients and no
   /// rackets, until its centre crosses x = plane_x moving towards the robot. Returns false
   /// if it does not within horizon_s. Allocation-free (~0.3 us per simulated ms).
+  /// `robot_half_bounces`, when given, receives the number of table bounces at x < 0 before the
+  /// crossing (a ball for the robot to strike has exactly one).
   bool TruthPlaneCrossing(double plane_x, double horizon_s, double* t, Eigen::Vector3d* pos,
-                          Eigen::Vector3d* vel) const;
+                          Eigen::Vector3d* vel, int* robot_half_bounces = nullptr) const;
 
   /// Number of ball contacts so far, by kind (index = Contact value).
   int64_t contacts(Contact kind) const { return contact_counts_[static_cast<int>(kind)]; }
