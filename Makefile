@@ -8,7 +8,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	python3 python3-dev python3-venv \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
-	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless
+	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev
 PY_PACKAGES := numpy scipy lcm pyyaml pytest scikit-build-core pybind11 ninja
 BUILD_DIR := build/pip
 

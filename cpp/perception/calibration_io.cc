@@ -1,0 +1,108 @@
+#include "perception/calibration_io.h"
+
+#include <Eigen/LU>  // determinant
+#include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace ttbot::perception {
+namespace {
+
+[[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& what) {
+  throw std::runtime_error(path + ": " + key + ": " + what);
+}
+
+cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const char* key, int rows, int cols) {
+  const cv::FileNode node = fs[key];
+  if (node.empty()) Fail(path, key, "missing");
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception& e) {
+    Fail(path, key, std::string("not a matrix (") + e.what() + ")");
+  }
+  if (m.total() != static_cast<std::size_t>(rows * cols))
+    Fail(path, key, "expected " + std::to_string(rows) + "x" + std::to_string(cols) + " values, got " +
+                        std::to_string(m.rows) + "x" + std::to_string(m.cols));
+  m.convertTo(m, CV_64F);
+  m = m.reshape(1, rows);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      if (!std::isfinite(m.at<double>(r, c))) Fail(path, key, "not finite");
+  return m;
+}
+
+int ReadInt(const cv::FileStorage& fs, const std::string& path, const char* key) {
+  const cv::FileNode node = fs[key];
+  if (node.empty() || !node.isInt()) Fail(path, key, "missing or not an integer");
+  return static_cast<int>(node);
+}
+
+}  // namespace
+
+void WriteCalibration(const std::string& path, const std::string& camera_name, const CameraModel& c) {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot open for writing");
+  fs << "camera_name" << camera_name;
+  fs << "image_width" << c.width << "image_height" << c.height;
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+  cv::Mat D(1, 5, CV_64F);
+  for (int i = 0; i < 5; ++i) D.at<double>(0, i) = c.distortion[i];
+  cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    t.at<double>(r, 0) = c.t[r];
+    for (int k = 0; k < 3; ++k) R.at<double>(r, k) = c.R(r, k);
+  }
+  fs << "camera_matrix" << K << "distortion_coefficients" << D << "rotation_matrix" << R << "translation_vector" << t;
+}
+
+CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such calibration file");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(path + ": not an OpenCV FileStorage file (" + e.what() + ")");
+  }
+  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot be read as an OpenCV FileStorage file");
+  CameraModel c;
+  if (camera_name) {
+    const cv::FileNode n = fs["camera_name"];
+    *camera_name = n.isString() ? static_cast<std::string>(n) : std::string();
+  }
+  c.width = ReadInt(fs, path, "image_width");
+  c.height = ReadInt(fs, path, "image_height");
+  if (c.width <= 0 || c.height <= 0) Fail(path, "image_width", "image size must be positive");
+  const cv::Mat K = ReadMatrix(fs, path, "camera_matrix", 3, 3);
+  c.fx = K.at<double>(0, 0);
+  c.fy = K.at<double>(1, 1);
+  c.cx = K.at<double>(0, 2);
+  c.cy = K.at<double>(1, 2);
+  if (!(c.fx > 0 && c.fy > 0)) Fail(path, "camera_matrix", "focal lengths must be positive");
+  const cv::Mat D = ReadMatrix(fs, path, "distortion_coefficients", 1, 5);
+  for (int i = 0; i < 5; ++i) c.distortion[i] = D.at<double>(0, i);
+  const cv::Mat R = ReadMatrix(fs, path, "rotation_matrix", 3, 3);
+  const cv::Mat t = ReadMatrix(fs, path, "translation_vector", 3, 1);
+  for (int r = 0; r < 3; ++r) {
+    c.t[r] = t.at<double>(r, 0);
+    for (int k = 0; k < 3; ++k) c.R(r, k) = R.at<double>(r, k);
+  }
+  if ((c.R * c.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || c.R.determinant() < 0)
+    Fail(path, "rotation_matrix", "not a rotation");
+  return c;
+}
+
+std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> paths;
+  for (const auto& cam : cameras) {
+    const std::string path = (std::filesystem::path(dir) / (cam.name + ".yaml")).string();
+    WriteCalibration(path, cam.name, CameraModel::FromConfig(cam));
+    paths.push_back(path);
+  }
+  return paths;
+}
+
+}  // namespace ttbot::perception
