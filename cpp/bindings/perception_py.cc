@@ -9,6 +9,8 @@
 
 #include "bindings/py_archive.h"
 #include "perception/ball_filter.h"
+#include "perception/calibration_io.h"
+#include "world/camera_rig.h"
 
 namespace py = pybind11;
 
@@ -31,6 +33,33 @@ py::dict EstimateDict(const BallEstimate& e) {
 }  // namespace
 
 void InitPerception(py::module_& m) {
+  m.def(
+      "write_rig_calibrations",
+      [](const std::string& dir, const py::object& rig) {
+        const auto r = ConfigFromPy<world::CameraRig>(rig, "cameras");
+        auto paths = perception::WriteRigCalibrations(dir, r.ball_cameras);
+        for (auto& p : perception::WriteRigCalibrations(dir, r.opponent_cameras)) paths.push_back(p);
+        return paths;
+      },
+      py::arg("dir"), py::arg("rig") = py::none(),
+      "Writes <dir>/<camera>.yaml (OpenCV FileStorage) for every camera of the rig (default: the\n"
+      "world's cameras); returns the paths.");
+  m.def(
+      "read_calibration",
+      [](const std::string& path) {
+        std::string name;
+        const perception::CameraModel c = perception::ReadCalibration(path, &name);
+        py::dict d;
+        d["camera_name"] = name;
+        d["image_size"] = py::make_tuple(c.width, c.height);
+        d["fx"] = c.fx, d["fy"] = c.fy, d["cx"] = c.cx, d["cy"] = c.cy;
+        d["distortion"] = c.distortion;
+        d["R"] = c.R;
+        d["t"] = c.t;
+        d["center"] = c.Center();
+        return d;
+      },
+      py::arg("path"), "One calibration file (OpenCV FileStorage YAML) as a dict; RuntimeError names the file and key.");
   m.def("ball_filter_config_defaults", [] { return ToPyDict(BallFilterConfig{}); },
         "BallFilterConfig defaults as a dict.");
   m.def("ball_filter_config_fields", [] { return FieldDocs(BallFilterConfig{}); },

@@ -167,6 +167,24 @@ def _cmd_dataset_cues(args) -> int:
     return 0
 
 
+def _cmd_calib_write(args) -> int:
+    from ttbot import _core
+
+    for path in _core.write_rig_calibrations(str(args.dir)):
+        print(path)
+    return 0
+
+
+def _cmd_calib_show(args) -> int:
+    from ttbot import _core
+
+    d = _core.read_calibration(str(args.file))
+    print(f"{d['camera_name']}: {d['image_size'][0]}x{d['image_size'][1]}, fx {d['fx']:.2f} fy {d['fy']:.2f} "
+          f"cx {d['cx']:.2f} cy {d['cy']:.2f}, distortion {list(d['distortion'])}, "
+          f"centre {[round(float(v), 4) for v in d['center']]}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -244,6 +262,15 @@ def _parser() -> argparse.ArgumentParser:
     er.add_argument("--workers", type=int)
     er.add_argument("--scheduler")
     er.set_defaults(func=_cmd_eval_reaction)
+
+    ca = sub.add_parser("calib", help="camera calibrations (OpenCV FileStorage YAML)").add_subparsers(
+        dest="calib_command", required=True, metavar="CALIBCOMMAND")
+    cw = ca.add_parser("write", help="write the simulated cameras' calibrations into DIR")
+    cw.add_argument("dir", type=Path, metavar="DIR")
+    cw.set_defaults(func=_cmd_calib_write)
+    csh = ca.add_parser("show", help="print one calibration file")
+    csh.add_argument("file", type=Path)
+    csh.set_defaults(func=_cmd_calib_show)
 
     ra = sub.add_parser("rallies", help="rallies of every simulated player against the robot: figures per player")
     ra.add_argument("--players", nargs="+", default=["A", "B", "C", "D", "E"])
