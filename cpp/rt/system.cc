@@ -17,6 +17,9 @@
 namespace ttbot::rt {
 namespace {
 
+// Seconds on the simulation clock to the wire's microseconds.
+int64_t ToUtime(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
+
 void CopyVec3(const Eigen::Vector3d& v, double out[3]) {
   for (int i = 0; i < 3; ++i) out[i] = v[i];
 }
@@ -107,7 +110,7 @@ System::~System() {
   publisher_.reset();
 }
 
-int64_t System::utime() const { return static_cast<int64_t>(std::llround(world_->time() * 1e6)); }
+int64_t System::utime() const { return ToUtime(world_->time()); }
 
 void System::Run(const std::atomic<bool>* stop) {
   ApplySchedulingPolicy(config_.executive);
@@ -223,7 +226,7 @@ void System::PublishPlan(const planning::StrikePlan& plan) {
   m.plan_id = plan.plan_id;
   m.flight_id = plan.flight_id;
   m.preparation_pose = static_cast<int8_t>(plan.pose);
-  m.hit_utime = static_cast<int64_t>(std::llround(plan.hit_time * 1e6));
+  m.hit_utime = ToUtime(plan.hit_time);
   CopyVec3(plan.hit_pos, m.hit_pos);
   CopyVec3(plan.ball_vel_in, m.ball_vel_in);
   CopyVec3(plan.racket_normal, m.racket_normal);
@@ -279,17 +282,16 @@ void System::PublishOpponent() {
   while (referee_->TakeStroke(&r)) {
     ttbot_msgs::opponent_stroke_t& m = opponent_stroke_msg_;
     const opponent::OpponentStroke& s = r.stroke;
-    auto us = [](double t) { return static_cast<int64_t>(std::llround(t * 1e6)); };
     m.utime = utime();
     m.stroke_id = s.stroke_id;
     m.rally_id = r.rally_id;
     m.flight_id = r.flight_id;
     m.player_index = static_cast<int8_t>(s.player_index);
-    m.start_utime = us(s.start_t);
-    m.forward_utime = us(s.forward_t);
-    m.contact_utime = us(s.contact_t);
+    m.start_utime = ToUtime(s.start_t);
+    m.forward_utime = ToUtime(s.forward_t);
+    m.contact_utime = ToUtime(s.contact_t);
     m.late_change = s.late_change;
-    m.change_utime = s.late_change ? us(s.change_t) : 0;
+    m.change_utime = s.late_change ? ToUtime(s.change_t) : 0;
     for (int i = 0; i < 2; ++i) {
       m.first_target[i] = s.first_target[i];
       m.target[i] = s.target[i];
@@ -299,7 +301,7 @@ void System::PublishOpponent() {
     m.has_true_hit = s.hit && r.has_true_hit;
     CopyVec3(r.true_hit, m.true_hit);
     CopyVec3(r.true_hit_vel, m.true_hit_vel);
-    m.true_hit_utime = m.has_true_hit ? us(r.true_hit_t) : 0;
+    m.true_hit_utime = m.has_true_hit ? ToUtime(r.true_hit_t) : 0;
     CopyVec3(r.ball_pos, m.ball_pos);
     CopyVec3(r.ball_vel, m.ball_vel);
     publisher_->Publish(wire::kOpponentStroke, m);
@@ -310,7 +312,7 @@ void System::PublishOpponent() {
     m.utime = utime();
     m.rally_id = rally.rally_id;
     m.player_index = static_cast<int8_t>(referee_->opponent().player_index());
-    m.start_utime = static_cast<int64_t>(std::llround(rally.start_t * 1e6));
+    m.start_utime = ToUtime(rally.start_t);
     m.opponent_strokes = rally.opponent_strokes;
     m.robot_returns = rally.robot_returns;
     m.ended_by = static_cast<int8_t>(rally.ended_by);
@@ -339,7 +341,7 @@ void System::FinishStroke() {
   m.reward = o.reward;
   m.reward_pos = o.reward_pos;
   m.reward_vel = o.reward_vel;
-  m.hit_utime = o.hit ? static_cast<int64_t>(std::llround(o.hit_time * 1e6)) : 0;
+  m.hit_utime = o.hit ? ToUtime(o.hit_time) : 0;
   publisher_->Publish(wire::kStrokeResult, m);
 
   StrokeTotals& s = strokes_;
