@@ -142,25 +142,12 @@ bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
   plan_.hit_state.qd = ik_.JointVelocity(ik.q, hitting_state_.normal, hitting_state_.racket_velocity);
   plan_.hit_state.qdd.setZero();
 
-  // The hitting movement the sequencer will run: from the reference now when it runs already,
-  // else from the preparation pose at rest, starting when the hit is near and the preparation done.
-  JointState start;
-  double t0 = t;
-  if (sequencer_.phase() == Phase::kHitting) {
-    start = sequencer_.hitting_movement().At(t - sequencer_.hitting_start_time());
-  } else {
-    start.q = rest;
-    double prep_end = t;
-    if (sequencer_.phase() == Phase::kPreparing)
-      prep_end = sequencer_.hitting_start_time() + sequencer_.hitting_movement().duration();
-    t0 = std::max({t, prep_end, h.t - config_.sequencer.hit_duration_s});
-  }
-  const double duration = h.t - t0;
-  if (duration < 1e-3) {
+  // The hitting movement the sequencer will run, checked before it is handed over.
+  Quintic hit_move;
+  if (!sequencer_.PlanHittingMovement(plan_.hit_state, h.t, t, &hit_move)) {
     plan_.reason = "too_late";
     return true;
   }
-  const Quintic hit_move(start, plan_.hit_state, duration);
   PlanCheck check = CheckPlan(hit_move, wam_, table_, racket_, config_.plan_limits);
   if (check.safe) {
     // The follow-through the sequencer appends must be safe as well.

@@ -67,6 +67,29 @@ void StrokeSequencer::SetHitTarget(const JointState& hit, double t_hit, double t
   }
 }
 
+bool StrokeSequencer::PlanHittingMovement(const JointState& hit, double t_hit, double t, Quintic* out) const {
+  JointState start;
+  double t0 = t;
+  switch (phase_) {
+    case Phase::kHitting:
+      start = move_.At(t - move_t0_);
+      break;
+    case Phase::kPreparing:  // from the preparation pose, once reached
+      start = move_.end();
+      t0 = std::max({t, move_t0_ + move_.duration(), t_hit - config_.hit_duration_s});
+      break;
+    case Phase::kReady:  // desired_ holds the preparation pose
+      start = desired_;
+      t0 = std::max(t, t_hit - config_.hit_duration_s);
+      break;
+    default:
+      return false;
+  }
+  if (t_hit - t0 < 1e-3) return false;
+  *out = Quintic(start, hit, t_hit - t0);
+  return true;
+}
+
 void StrokeSequencer::CancelHit(double t) {
   has_target_ = false;
   if (phase_ == Phase::kHitting || phase_ == Phase::kPreparing) desired_ = move_.At(t - move_t0_);  // from the reference at t

@@ -71,6 +71,11 @@ class StrokeSequencer {
   void SetHitTarget(const JointState& hit, double t_hit, double t);
   /// Cancels a pending or running hit: follow-through is skipped, the arm returns to awaiting.
   void CancelHit(double t);
+  /// The hitting movement to `hit` at t_hit as it would run if the target were set at time t:
+  /// from the reference at t when hitting already, else from the preparation pose at rest,
+  /// starting at the latest of t, the end of the preparation and t_hit − hit_duration_s. False
+  /// (and *out untouched) when no phase with a hit is running or less than 1 ms would be left.
+  bool PlanHittingMovement(const JointState& hit, double t_hit, double t, Quintic* out) const;
   /// Forgets a pending hit target without changing the movement.
   void ClearHitTarget() { has_target_ = false; }
   /// Stops where the reference is (zero velocity over follow_through_s) and stays there.

@@ -74,12 +74,18 @@ TEST(StrokeSequencer, PreparationCompletesBeforeALateHit) {
   RunTicks(&s, 0.0, 0.5, &last);
   s.StartPreparation(PreparationPose::kBackhand, 0.5);
   s.SetHitTarget(HitState(), 1.0, 0.5);
+  // What the planner checks before handing a target over is the movement that will run.
+  Quintic planned;
+  ASSERT_TRUE(s.PlanHittingMovement(HitState(), 1.0, 0.5, &planned));
   s.StartPreparation(PreparationPose::kForehand, 0.6);  // cannot be undone: ignored
   RunTicks(&s, 0.5, 0.95, &last);
   EXPECT_EQ(s.pose(), PreparationPose::kBackhand);
   EXPECT_EQ(s.phase(), Phase::kHitting);
   EXPECT_NEAR(s.hitting_start_time(), 0.5 + c.preparation_duration_s, 0.0021);
   EXPECT_NEAR(s.hitting_movement().duration(), 1.0 - 0.5 - c.preparation_duration_s, 0.0021);
+  EXPECT_NEAR(planned.duration(), s.hitting_movement().duration(), 0.0021);  // up to one 2 ms tick
+  EXPECT_LE((planned.start().q - s.hitting_movement().start().q).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LE(planned.start().qd.cwiseAbs().maxCoeff(), 1e-12);
   // Less time, more acceleration: compare with the on-time plan's peak.
   const Quintic on_time(s.hitting_movement().start(), HitState(), c.hit_duration_s);
   EXPECT_GT(s.hitting_movement().Peaks().acceleration.maxCoeff(), 4.0 * on_time.Peaks().acceleration.maxCoeff());
