@@ -159,7 +159,7 @@ void System::Control(const Tick&) {
   }
   robot_state_.phase = static_cast<int8_t>(planner_->phase());
   robot_state_.fault_flags = (out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0) |
-                             (flight_refused_ ? ttbot_msgs::robot_state_t::FAULT_UNSAFE_PLAN : 0);
+                             (planner_->refused() ? ttbot_msgs::robot_state_t::FAULT_UNSAFE_PLAN : 0);
   const world::RacketState& r = world_->robot_racket();
   if (judge_open_) {
     const world::BallTruth& b = world_->ball();
@@ -215,7 +215,6 @@ void System::BallCameras(const Tick&) {
   if (planner_->OnBallState(est, IncomingBall(), have_truth ? &truth : nullptr)) {
     const planning::StrikePlan& plan = planner_->plan();
     if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
-    if (!plan.safe && planner_->refused()) flight_refused_ = true;
     PublishPlan(plan);
   }
 }
@@ -257,7 +256,6 @@ void System::Physics(const Tick&) {
     judged_flight_ = incoming;
     judge_->Reset();
     judge_open_ = b.in_play;
-    flight_refused_ = false;
     for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<world::Contact>(k));
     return;
   }
@@ -349,7 +347,7 @@ void System::FinishStroke() {
   s.hit += o.hit;
   s.over_net += o.over_net;
   s.returned += o.returned;
-  s.refused += flight_refused_;
+  s.refused += planner_->refused();  // the planner still follows the ball being judged
   s.reward_sum += o.reward;
   if (o.returned) {
     const auto& target = config_.strike.hitting.target;

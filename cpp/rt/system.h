@@ -122,7 +122,6 @@ class System {
   RallyTotals rallies_;
   int judged_flight_ = 0;       // incoming ball the judge follows (0: none)
   bool judge_open_ = false;     // a result is still to be published for judged_flight_
-  bool flight_refused_ = false;
   int64_t contacts_seen_[6] = {0, 0, 0, 0, 0, 0};
   double max_torque_ratio_ = 0.0;
   int64_t last_status_wall_ns_ = 0;
