@@ -6,8 +6,8 @@ the judged strokes from the run's summary (``strokes``: one judgement per serve,
 TT_STROKE_RESULT during the run).
 
 Regions are launcher presets: the azimuth of the serve decides where on the hitting plane
-(y, at x = -1.7 m) the ball arrives. They are calibrated against the robot's regions
-(``strike.regions``: forehand y < -0.25 m, backhand y > 0.25 m) by ``region_crossings``.
+(y, at x = -1.6 m) the ball arrives. They are calibrated against the robot's regions
+(``strike.regions``: forehand y < -0.25 m, backhand y > 0.25 m; see README, "Evaluations").
 A run of N serves is split into chunks of 25 serves, each with its own seed derived from the given
 seed (so the result does not depend on how many workers run them), run in parallel.
 """

@@ -20,13 +20,9 @@ import numpy as np
 
 from ttbot import logs, paths
 from ttbot.executor import make_executor
+from ttbot.regions import REGIONS, region_of
 
-REGIONS = ("forehand", "middle", "backhand")
 ENDS = ("robot_miss", "opponent_miss", "opponent_out", "timeout")
-
-
-def region_of(y: np.ndarray, forehand_below: float = -0.25, backhand_above: float = 0.25) -> np.ndarray:
-    return np.where(y < forehand_below, 0, np.where(y > backhand_above, 2, 1))
 
 
 def rally_figures(log_path) -> dict:

@@ -19,17 +19,7 @@ import numpy as np
 from ttbot.dataset import loader, sets
 from ttbot.dataset import manifest as mf
 from ttbot.dataset import table as tbl
-
-FOREHAND_MAX_Y = -0.25  # [m]
-BACKHAND_MIN_Y = 0.25  # [m]
-REGIONS = ("forehand", "middle", "backhand")
-
-
-def region_of(y: np.ndarray) -> np.ndarray:
-    """0 forehand, 1 middle, 2 backhand (the order of opponent_stroke_t.REGION_*)."""
-    y = np.asarray(y)
-    return np.where(y < FOREHAND_MAX_Y, 0, np.where(y > BACKHAND_MIN_Y, 2, 1))
-
+from ttbot.regions import REGIONS, region_of  # noqa: F401 (re-exported for callers of stats)
 
 def _moments(v: np.ndarray) -> dict:
     return {"mean": float(v.mean()), "std": float(v.std()), "min": float(v.min()), "max": float(v.max())} \
