@@ -182,6 +182,15 @@ void Opponent::StartSegment(double t, const Eigen::Vector3d& p1, const Eigen::Ve
   n1_ = n1;
 }
 
+void Opponent::StartBackswing(double t) {
+  // Mostly the same pose for every target, with `early_cue` of the contact pose pulled back
+  // along the racket's velocity (world/opponent_config.h).
+  const Eigen::Vector3d generic = ready_p_ + Eigen::Vector3d(profile_.backswing_offset.data());
+  const Eigen::Vector3d specific = contact_center_ - 0.5 * profile_.forward_s * contact_velocity_;
+  StartSegment(t, generic + profile_.early_cue * (specific - generic), Eigen::Vector3d::Zero(),
+               Slerp(ready_n_, contact_normal_, profile_.early_cue), stroke_.forward_t - t);
+}
+
 void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::Vector3d* center,
                       Eigen::Quaterniond* orientation) {
   const double tn = t + dt;
@@ -191,24 +200,15 @@ void Opponent::Update(double t, double dt, const world::BallTruth& ball, Eigen::
     last_plan_t_ = tn;
     const bool planned = Plan(t, ball);  // the ball state is the one at t, before this step
     if (planned && phase_ == Phase::kBackswing && stroke_.forward_t - tn > 0.02) {
-      // The backswing pose follows the refined contact state.
-      const Eigen::Vector3d generic = ready_p_ + Eigen::Vector3d(profile_.backswing_offset.data());
-      const Eigen::Vector3d specific = contact_center_ - 0.5 * profile_.forward_s * contact_velocity_;
-      const Eigen::Vector3d b = generic + profile_.early_cue * (specific - generic);
-      StartSegment(tn, b, Eigen::Vector3d::Zero(), Slerp(ready_n_, contact_normal_, profile_.early_cue),
-                   stroke_.forward_t - tn);
+      StartBackswing(tn);  // the backswing pose follows the refined contact state
     }
   }
 
   switch (phase_) {
     case Phase::kReady:
       if (has_stroke_ && aimed_ && tn >= stroke_.start_t) {
-        const Eigen::Vector3d generic = ready_p_ + Eigen::Vector3d(profile_.backswing_offset.data());
-        const Eigen::Vector3d specific = contact_center_ - 0.5 * profile_.forward_s * contact_velocity_;
-        const Eigen::Vector3d b = generic + profile_.early_cue * (specific - generic);
         stroke_.start_t = tn;
-        StartSegment(tn, b, Eigen::Vector3d::Zero(), Slerp(ready_n_, contact_normal_, profile_.early_cue),
-                     stroke_.forward_t - tn);
+        StartBackswing(tn);
         phase_ = Phase::kBackswing;
       }
       break;

@@ -79,6 +79,8 @@ class Opponent {
   bool Plan(double t, const world::BallTruth& ball);
   bool Aim(const Eigen::Vector2d& target, bool warm);
   void DrawTarget(Eigen::Vector2d* target, int* region);
+  // Backswing from the racket's state at t to the backswing pose, at rest at the forward swing's start.
+  void StartBackswing(double t);
   void StartSegment(double t, const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& n1,
                     double duration);
 
