@@ -17,7 +17,7 @@ option(TTBOT_BUILD_PYTHON "Build the Python extension ttbot._core" ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core)  # camera calibrations (FileStorage); later imaging
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)  # calibrations (FileStorage), rendering, detection
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)

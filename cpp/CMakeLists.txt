@@ -11,13 +11,13 @@ file(GLOB TTBOT_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/planning/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/decision/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/opponent/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/perception/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/imaging/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cc)
 
 add_library(ttbot_core STATIC ${TTBOT_CORE_SOURCES})
 target_include_directories(ttbot_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_link_libraries(ttbot_core PUBLIC
-  Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core)
+  Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core opencv_imgproc)
 target_compile_options(ttbot_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
 
