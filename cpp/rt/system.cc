@@ -11,6 +11,7 @@
 #include <ttbot_msgs/ball_truth_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 
+#include "perception/calibration_io.h"
 #include "wire/channels.h"
 #include "world/scene_mjcf.h"
 
@@ -74,6 +75,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
                                                        config_.world.racket);
   judge_ = std::make_unique<world::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
+  SetUpBallPerception();
   if (config_.world.opponent.enabled) {
     referee_ = std::make_unique<opponent::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
                                                         static_cast<uint64_t>(config_.executive.seed));
@@ -103,6 +105,28 @@ System::System(const SystemConfig& config, const RunOptions& options)
   loop_stats_.exec_time_mean_ms.resize(n);
   loop_stats_.exec_time_max_ms.resize(n);
   loop_stats_.missed.resize(n);
+}
+
+void System::SetUpBallPerception() {
+  const auto& p = config_.perception;
+  const auto& rig = config_.world.cameras.ball_cameras;
+  for (size_t c = 0; c < rig.size(); ++c) {
+    // Perception sees the cameras through their calibrations; the simulated cameras are the rig.
+    const perception::CameraModel truth = perception::CameraModel::FromConfig(rig[c]);
+    ball_cameras_.push_back(p.calibration_dir.empty()
+                                ? truth
+                                : perception::ReadCalibration(p.calibration_dir + "/" + rig[c].name + ".yaml"));
+    projected_cameras_.push_back(std::make_unique<imaging::ProjectedBallCamera>(
+        truth, config_.world.ball.nominal.radius, p.projected,
+        static_cast<uint64_t>(config_.executive.seed) * 7919u + 101u * c + 17u));
+  }
+  if (p.ball_source == "truth_plus_noise") return;
+  ball_pipeline_ = std::make_unique<perception::BallPipeline>(ball_cameras_.data(), static_cast<int>(rig.size()), p.ball);
+  candidates_.resize(rig.size());
+  camera_candidates_.resize(rig.size());
+  frame_seq_.assign(rig.size(), 0);
+  for (auto* v : {&detections_msg_.u, &detections_msg_.v, &detections_msg_.radius_px, &detections_msg_.score})
+    v->reserve(kMaxCandidates);
 }
 
 System::~System() {
@@ -185,12 +209,90 @@ void System::BallCameras(const Tick&) {
   m.k_magnus = b.coefficients.k_magnus;
   publisher_->Publish(wire::kBallTruth, m);
 
-  // The planner's ball state: truth plus Gaussian noise until the Kalman filter exists. Spin is
-  // not observed (zeros), as the filter will not estimate it by default.
+  prediction::BallSample est;
+  int flight_id = IncomingBall();
+  bool have_state = false;
+  if (ball_pipeline_) PerceiveBall(&est, &flight_id, &have_state);
+  else SenseBallTruthPlusNoise(&est, &have_state);
+  if (!have_state) return;
+
+  // The striking pipeline replans from every ball state.
+  prediction::StrikingPoint truth;
+  bool have_truth = false;
+  if (planner_->needs_truth() && planner_->deciding())
+    have_truth = world_->TruthPlaneCrossing(config_.strike.prediction.hitting_plane_x, config_.strike.prediction.horizon,
+                                            &truth.t, &truth.pos, &truth.vel);
+  if (planner_->OnBallState(est, flight_id, have_truth ? &truth : nullptr)) {
+    const planning::StrikePlan& plan = planner_->plan();
+    if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
+    PublishPlan(plan);
+  }
+}
+
+void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state) {
+  const world::BallTruth& b = world_->ball();
+  const double t = world_->time();
+  const int64_t now = utime();
+  const int nc = static_cast<int>(ball_cameras_.size());
+  for (int c = 0; c < nc; ++c) {
+    // Balls out of play are taken away (a lab's ball rolls off); the cameras see only live ones.
+    const int n = projected_cameras_[c]->Detect(t, b.state.pos, b.in_play, candidates_[c].data(), kMaxCandidates);
+    camera_candidates_[c] = {candidates_[c].data(), n};
+    if (n < 0) continue;
+    ttbot_msgs::ball_detections_t& m = detections_msg_;
+    m.utime = now;
+    m.camera_id = static_cast<int16_t>(c);
+    m.frame_seq = frame_seq_[c]++;
+    m.n = static_cast<int16_t>(n);
+    m.u.resize(n);
+    m.v.resize(n);
+    m.radius_px.resize(n);
+    m.score.resize(n);
+    for (int k = 0; k < n; ++k) {
+      m.u[k] = candidates_[c][k].pixel.x();
+      m.v[k] = candidates_[c][k].pixel.y();
+      m.radius_px[k] = candidates_[c][k].radius_px;
+      m.score[k] = candidates_[c][k].score;
+    }
+    publisher_->Publish(wire::kBallDetections, m);
+  }
+  const perception::FrameSetResult& r = ball_pipeline_->Process(t, camera_candidates_.data());
+  if (r.have_point) {
+    ttbot_msgs::ball_position_t& m = position_msg_;
+    m.utime = now;
+    CopyVec3(r.point.point, m.pos);
+    const double s2 = config_.perception.ball.filter.measurement_sigma * config_.perception.ball.filter.measurement_sigma;
+    for (int i = 0; i < 9; ++i) m.cov[i] = i % 4 == 0 ? s2 : 0.0;
+    m.camera_mask = static_cast<int16_t>(r.camera_mask);
+    m.reprojection_error_px = r.point.rms_reprojection_px;
+    publisher_->Publish(wire::kBallPosition, m);
+  }
+  if (!r.have_state) return;
+  ttbot_msgs::ball_state_t& e = state_msg_;
+  e.utime = now;
+  CopyVec3(r.state.pos, e.pos);
+  CopyVec3(r.state.vel, e.vel);
+  for (int i = 0; i < 36; ++i) e.cov[i] = r.state.cov(i / 6, i % 6);
+  e.status = ttbot_msgs::ball_state_t::STATUS_TRACKING;
+  e.source = config_.perception.ball.filter.estimator == "polyfit" ? ttbot_msgs::ball_state_t::SOURCE_POLYNOMIAL
+                                                                   : ttbot_msgs::ball_state_t::SOURCE_KALMAN;
+  e.flight_id = r.flight_id;
+  publisher_->Publish(wire::kBallState, e);
+  est->t = t;
+  est->pos = r.state.pos;
+  est->vel = r.state.vel;
+  *flight_id = r.flight_id;
+  *have_state = true;
+}
+
+void System::SenseBallTruthPlusNoise(prediction::BallSample* est, bool* have_state) {
+  // Truth plus Gaussian noise (the striking issue's feed). Spin is not observed (zeros).
+  const world::BallTruth& b = world_->ball();
   if (!b.in_play) return;
   const auto& s = config_.sensing;
-  ttbot_msgs::ball_state_t e{};
-  e.utime = m.utime;
+  ttbot_msgs::ball_state_t& e = state_msg_;
+  e = ttbot_msgs::ball_state_t{};
+  e.utime = utime();
   for (int i = 0; i < 3; ++i) {
     e.pos[i] = b.state.pos[i] + s.ball_position_sigma * sensing_rng_.Normal();
     e.vel[i] = b.state.vel[i] + s.ball_velocity_sigma * sensing_rng_.Normal();
@@ -201,22 +303,10 @@ void System::BallCameras(const Tick&) {
   e.source = ttbot_msgs::ball_state_t::SOURCE_TRUTH_PLUS_NOISE;
   e.flight_id = b.flight_id;
   publisher_->Publish(wire::kBallState, e);
-
-  // The striking pipeline replans from every ball state.
-  prediction::BallSample est;
-  est.t = world_->time();
-  est.pos = Eigen::Vector3d(e.pos[0], e.pos[1], e.pos[2]);
-  est.vel = Eigen::Vector3d(e.vel[0], e.vel[1], e.vel[2]);
-  prediction::StrikingPoint truth;
-  bool have_truth = false;
-  if (planner_->needs_truth() && planner_->deciding())
-    have_truth = world_->TruthPlaneCrossing(config_.strike.prediction.hitting_plane_x, config_.strike.prediction.horizon,
-                                            &truth.t, &truth.pos, &truth.vel);
-  if (planner_->OnBallState(est, IncomingBall(), have_truth ? &truth : nullptr)) {
-    const planning::StrikePlan& plan = planner_->plan();
-    if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
-    PublishPlan(plan);
-  }
+  est->t = world_->time();
+  est->pos = Eigen::Vector3d(e.pos[0], e.pos[1], e.pos[2]);
+  est->vel = Eigen::Vector3d(e.vel[0], e.vel[1], e.vel[2]);
+  *have_state = true;
 }
 
 void System::PublishPlan(const planning::StrikePlan& plan) {

@@ -5,10 +5,11 @@
 // sensing/control task at time t sees the world at t, before physics advances it):
 //   control         500 Hz  stroke sequencer's reference -> inverse-dynamics controller -> arm
 //                           torques; publishes TT_ROBOT_STATE, TT_ROBOT_RACKET; feeds the judge
-//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH and, while the ball is in play, TT_BALL_STATE
-//                           (truth plus noise; perception will render, detect and filter here),
-//                           then replans the stroke from it (planning/strike_planner.h) and
-//                           publishes TT_STRIKE_PLAN
+//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH; each ball camera's candidates (TT_BALL_DETECTIONS),
+//                           the triangulated point (TT_BALL_POSITION) and the filter's state
+//                           (TT_BALL_STATE) from perception/ball_pipeline.h (or truth plus noise
+//                           when perception.ball_source says so), then replans the stroke from
+//                           that state (planning/strike_planner.h) and publishes TT_STRIKE_PLAN
 //   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET
 //   stats             1 Hz  publishes TT_LOOP_STATS
 //   physics        1000 Hz  advances the world by one step (arm, ball, launcher); reports ball
@@ -18,9 +19,14 @@
 // clock, back-pressure on the publisher so that no message is ever dropped there.
 
 #include <atomic>
+#include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include <ttbot_msgs/ball_detections_t.hpp>
+#include <ttbot_msgs/ball_position_t.hpp>
+#include <ttbot_msgs/ball_state_t.hpp>
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/opponent_stroke_t.hpp>
 #include <ttbot_msgs/rally_t.hpp>
@@ -30,6 +36,8 @@
 
 #include "common/random.h"
 #include "control/inverse_dynamics_controller.h"
+#include "imaging/projected_ball_camera.h"
+#include "perception/ball_pipeline.h"
 #include "rt/executive.h"
 #include "rt/system_config.h"
 #include "wire/command_listener.h"
@@ -94,6 +102,9 @@ class System {
   void Stats(const Tick& tick);
   void Physics(const Tick& tick);
   void PublishPlan(const planning::StrikePlan& plan);
+  void SetUpBallPerception();
+  void PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state);
+  void SenseBallTruthPlusNoise(prediction::BallSample* est, bool* have_state);
   void FinishStroke();
   void PublishOpponent();
   int IncomingBall() const;
@@ -113,6 +124,17 @@ class System {
   ttbot_msgs::loop_stats_t loop_stats_;
   std::unique_ptr<planning::StrikePlanner> planner_;
   std::unique_ptr<world::StrokeJudge> judge_;
+  // Ball perception: cameras as calibrated (perception's view) and the simulated cameras.
+  static constexpr int kMaxCandidates = 8;
+  std::vector<perception::CameraModel> ball_cameras_;
+  std::vector<std::unique_ptr<imaging::ProjectedBallCamera>> projected_cameras_;
+  std::unique_ptr<perception::BallPipeline> ball_pipeline_;
+  std::vector<std::array<perception::BallDetection, kMaxCandidates>> candidates_;
+  std::vector<perception::CameraCandidates> camera_candidates_;
+  std::vector<int64_t> frame_seq_;
+  ttbot_msgs::ball_detections_t detections_msg_{};
+  ttbot_msgs::ball_position_t position_msg_{};
+  ttbot_msgs::ball_state_t state_msg_{};
   ttbot_msgs::strike_plan_t plan_msg_;
   ttbot_msgs::stroke_result_t result_msg_;
   StrokeTotals strokes_;

@@ -6,12 +6,13 @@
 #include "control/inverse_dynamics_controller.h"
 #include "planning/strike_planner.h"
 #include "rt/executive_config.h"
+#include "rt/perception_config.h"
 #include "world/stroke_judge.h"
 #include "world/world_config.h"
 
 namespace ttbot::rt {
 
-/// Simulated sensing before perception exists: truth plus Gaussian noise.
+/// Simulated sensing without perception (perception.ball_source "truth_plus_noise"): truth plus Gaussian noise.
 struct SensingConfig {
   double ball_position_sigma = 0.005;    ///< [m]
   double ball_velocity_sigma = 0.05;     ///< [m/s]
@@ -35,6 +36,7 @@ struct SystemConfig {
   world::WorldConfig world;
   control::ControllerConfig controller;
   SensingConfig sensing;
+  PerceptionConfig perception;
   planning::StrikeConfig strike;
   world::StrokeRewardConfig reward;
 
@@ -43,7 +45,8 @@ struct SystemConfig {
     a->Visit("lcm", &lcm, "the wire");
     a->Visit("world", &world, "the simulated world");
     a->Visit("controller", &controller, "inverse-dynamics joint controller");
-    a->Visit("sensing", &sensing, "simulated sensing noise (until perception lands)");
+    a->Visit("sensing", &sensing, "truth-plus-noise sensing (when perception is switched off)");
+    a->Visit("perception", &perception, "cameras, ball detection, triangulation, Kalman filter");
     a->Visit("strike", &strike, "the striking pipeline: prediction, decision, hitting state, IK, plans");
     a->Visit("reward", &reward, "the stroke reward of the striking-point paper (eq. 10-15)");
   }

@@ -16,7 +16,9 @@ namespace ttbot::world {
 
 /// Where the opponent's racket waits while no opponent model moves it (opponent issue).
 struct OpponentRacketConfig {
-  std::array<double, 3> idle_position = {1.75, 0.25, 1.0};  ///< [m]
+  // Put aside, beyond the end line and outside the side line: in launcher runs the robot's
+  // returns must not bounce off it back at the robot.
+  std::array<double, 3> idle_position = {2.6, 1.1, 0.8};  ///< [m]
   std::array<double, 3> idle_normal = {-1.0, 0.0, 0.0};     ///< faces the robot
 
   template <class A> void Serialize(A* a) {

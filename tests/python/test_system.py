@@ -493,13 +493,23 @@ def check_loop_stats(log, summary, duration, config):
     # One plan per replan (at most one per ball state), one result per judged stroke.
     plans = per_channel.pop("TT_STRIKE_PLAN", 0)
     results = per_channel.pop("TT_STROKE_RESULT", 0)
-    assert 0 < plans <= per_channel["TT_BALL_STATE"]
+    assert 0 < plans <= per_channel["TT_BALL_STATE"]  # (popped below)
     assert results == summary["strokes"]["judged"]
-    # The planner's ball state comes with every ball-camera frame while the ball is in play.
+    # Perception: every ball camera's delivered frame has its candidates (a few frames drop),
+    # a 3-D point and a filtered state come with (nearly) every frame set while the ball is in
+    # play; a state may outlive the ball by the filter's lost_timeout (20 frames) per flight.
     in_play = int(np.count_nonzero(logs.read_channel(log, TRUTH)["in_play"]))
+    flights = int(summary["world"]["flights"])
+    detections = per_channel.pop("TT_BALL_DETECTIONS")
+    points = per_channel.pop("TT_BALL_POSITION")
+    states = per_channel.pop("TT_BALL_STATE")
+    assert 0.98 * 4 * want["ball_cameras"] <= detections <= 4 * want["ball_cameras"]
+    assert 0.97 * in_play <= points <= in_play + 1
+    # (the first state of a flight comes with its init_points-th point)
+    assert 0.97 * in_play - 4 * flights <= states <= in_play + 20 * flights
     assert per_channel == {
         "TT_ROBOT_STATE": want["control"], "TT_ROBOT_RACKET": want["control"],
-        TRUTH: want["ball_cameras"], "TT_BALL_STATE": in_play,
+        TRUTH: want["ball_cameras"],
         "TT_OPPONENT_RACKET_TRUTH": want["racket_cameras"],
         "TT_OPPONENT_RACKET": want["racket_cameras"], STATS: want["stats"] + 1}
     return want
@@ -657,10 +667,13 @@ def test_run_system_rejects_a_run_that_never_ends(config_path):
         _core.run_system(str(config_path), "executive: {clock: fast, duration_s: 0}\nlcm: {url: \"memq://\"}\n")
 
 
-# --- the planner's ball state before perception: truth plus Gaussian noise --------------------
+# --- the planner's ball state without perception: truth plus Gaussian noise -------------------
 
-def test_ball_state_is_truth_plus_the_configured_noise(run5, config):
-    log, _, _ = run5
+def test_ball_state_is_truth_plus_the_configured_noise(rt, config, tmp_path):
+    # perception.ball_source truth_plus_noise: the striking issue's feed, kept for comparison runs.
+    cfg = tmp_path / "truth_plus_noise.yaml"
+    cfg.write_text("perception: {ball_source: truth_plus_noise}\n")
+    log, _, _ = run_fast(rt, cfg, tmp_path, "tpn", RUN_S)
     truth = logs.read_channel(log, TRUTH)
     est = logs.read_channel(log, "TT_BALL_STATE")
     by_time = {int(u): i for i, u in enumerate(truth["utime"])}

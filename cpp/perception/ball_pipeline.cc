@@ -1,0 +1,136 @@
+#include "perception/ball_pipeline.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ttbot::perception {
+
+BallPipeline::BallPipeline(const CameraModel* cameras, int n_cameras, const BallPipelineConfig& config)
+    : config_(config), triangulator_(cameras, n_cameras, config.triangulation), filter_(config.filter) {}
+
+bool BallPipeline::PredictPixel(int camera, double t, Eigen::Vector2d* pixel) const {
+  BallEstimate e;
+  if (filter_.status() != BallFilter::Status::kTracking || t < filter_.time() || !filter_.Predict(t, &e)) return false;
+  return triangulator_.camera(camera).Project(e.pos, pixel);
+}
+
+bool BallPipeline::Choose(double t, const CameraCandidates* candidates) {
+  const int nc = triangulator_.n_cameras();
+  Eigen::Vector3d predicted;
+  bool have_prediction = false;
+  if (filter_.status() == BallFilter::Status::kTracking && t > filter_.time()) {
+    BallEstimate e;
+    have_prediction = filter_.Predict(t, &e);
+    predicted = e.pos;
+  }
+  int n = 0;
+  for (int c = 0; c < nc; ++c) {
+    const CameraCandidates& cc = candidates[c];
+    if (cc.n <= 0) continue;
+    int pick = -1;
+    Eigen::Vector2d px;
+    if (have_prediction && triangulator_.camera(c).Project(predicted, &px)) {
+      double best = config_.association_px;
+      for (int k = 0; k < cc.n; ++k) {
+        if (cc.detections[k].score < config_.min_score) continue;
+        const double d = (cc.detections[k].pixel - px).norm();
+        if (d < best) best = d, pick = k;
+      }
+    }
+    if (pick < 0) {
+      double best = -1;
+      for (int k = 0; k < cc.n; ++k)
+        if (cc.detections[k].score >= config_.min_score && cc.detections[k].score > best)
+          best = cc.detections[k].score, pick = k;
+    }
+    if (pick < 0) continue;
+    obs_[n].camera = c;
+    obs_[n].pixel = cc.detections[pick].pixel;
+    ++n;
+  }
+  if (n < config_.triangulation.min_views) return false;
+  if (triangulator_.Solve(obs_.data(), n, &result_.point)) {
+    result_.camera_mask = 0;
+    for (int i = 0; i < n; ++i)
+      if (result_.point.inlier[i]) result_.camera_mask |= 1 << obs_[i].camera;
+    return true;
+  }
+  return SearchCombinations(candidates);
+}
+
+bool BallPipeline::SearchCombinations(const CameraCandidates* candidates) {
+  // Odometer over (candidate index + 1) per camera; 0 = camera left out.
+  const int nc = triangulator_.n_cameras();
+  std::array<int, kMaxCameras> limit{}, idx{};
+  for (int c = 0; c < nc; ++c) limit[c] = candidates[c].n > 0 ? std::min(candidates[c].n, config_.max_candidates) : 0;
+  TriangulationResult best, trial;
+  int best_mask = 0;
+  std::array<Observation, kMaxCameras> o{};
+  while (true) {
+    int n = 0;
+    for (int c = 0; c < nc; ++c) {
+      if (idx[c] == 0) continue;
+      const BallDetection& d = candidates[c].detections[idx[c] - 1];
+      if (d.score < config_.min_score) { n = -100; break; }
+      o[n].camera = c;
+      o[n].pixel = d.pixel;
+      ++n;
+    }
+    if (n >= config_.triangulation.min_views && triangulator_.Solve(o.data(), n, &trial) &&
+        (trial.views > best.views ||
+         (trial.views == best.views && trial.rms_reprojection_px < best.rms_reprojection_px) || !best.ok)) {
+      best = trial;
+      best_mask = 0;
+      for (int i = 0; i < n; ++i)
+        if (trial.inlier[i]) best_mask |= 1 << o[i].camera;
+    }
+    int c = 0;
+    while (c < nc && idx[c] == limit[c]) idx[c++] = 0;
+    if (c == nc) break;
+    ++idx[c];
+  }
+  if (!best.ok) return false;
+  result_.point = best;
+  result_.camera_mask = best_mask;
+  return true;
+}
+
+void BallPipeline::UpdateFlight(double t) {
+  result_.new_flight = false;
+  const BallEstimate& e = filter_.estimate();
+  const auto remember = [&] {
+    last_track_t_ = t;
+    last_track_p_ = e.pos;
+    last_track_v_ = e.vel;
+  };
+  if (result_.outcome == BallFilter::Outcome::kAccepted) remember();
+  if (result_.outcome != BallFilter::Outcome::kInitialised) return;
+  const int direction = e.vel.x() < 0 ? -1 : 1;
+  const double jump = (e.pos - (last_track_p_ + (t - last_track_t_) * last_track_v_)).norm();
+  if (direction != last_direction_ || t - last_track_t_ > config_.new_flight_gap_s || jump > config_.new_flight_jump_m) {
+    ++flight_id_;
+    result_.new_flight = true;
+  }
+  last_direction_ = direction;
+  remember();
+}
+
+const FrameSetResult& BallPipeline::Process(double t, const CameraCandidates* candidates) {
+  result_.t = t;
+  result_.frames = 0;
+  for (int c = 0; c < triangulator_.n_cameras(); ++c) result_.frames += candidates[c].n >= 0;
+  result_.have_point = Choose(t, candidates);
+  if (!result_.have_point) result_.camera_mask = 0;
+  result_.outcome = result_.have_point ? filter_.Update(t, result_.point.point) : BallFilter::Outcome::kIgnored;
+  UpdateFlight(t);
+  // The filter notices a lost track only at its next point; a state older than lost_timeout is none.
+  result_.have_state = filter_.status() == BallFilter::Status::kTracking && t - filter_.time() <= config_.filter.lost_timeout;
+  if (result_.have_state) {
+    if (t > filter_.time()) filter_.Predict(t, &result_.state);
+    else result_.state = filter_.estimate();
+  }
+  result_.flight_id = flight_id_;
+  return result_;
+}
+
+}  // namespace ttbot::perception

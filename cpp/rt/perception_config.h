@@ -1,0 +1,36 @@
+#pragma once
+// How ttbot-rt perceives the ball and the opponent's racket (the perception issue).
+//
+// ball_source:
+//   "projected"         the fast vision mode: each ball camera reports the true ball projected to
+//                       pixels with noise, misses, drops and false blobs (imaging/projected_ball_camera.h),
+//                       then the real pipeline: association, triangulation, Kalman filter
+//   "truth_plus_noise"  the striking issue's feed: truth plus Gaussian noise on TT_BALL_STATE (sensing.*)
+// calibration_dir: OpenCV FileStorage YAML per camera, <dir>/<camera name>.yaml (perception/calibration_io.h);
+// "" takes the calibrations from the rig's geometry (world.cameras), i.e. perfect ones.
+
+#include <string>
+
+#include "common/serialize.h"
+#include "imaging/projected_ball_camera.h"
+#include "perception/ball_pipeline.h"
+
+namespace ttbot::rt {
+
+struct PerceptionConfig {
+  std::string ball_source = "projected";
+  std::string calibration_dir;
+  imaging::ProjectedBallConfig projected;
+  perception::BallPipelineConfig ball;
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("ball_source", &ball_source, "where the planner's ball state comes from",
+             Limits::OneOf({"projected", "truth_plus_noise"}));
+    a->Visit("calibration_dir", &calibration_dir, "directory of <camera>.yaml calibrations (\"\": from the rig)");
+    a->Visit("projected", &projected, "fast vision mode: truth projected to pixels with noise and dropouts");
+    a->Visit("ball", &ball, "ball pipeline: association, triangulation, filter");
+  }
+};
+
+}  // namespace ttbot::rt

@@ -1,0 +1,163 @@
+// The ball pipeline on projected detections: 3-D points and states against the truth, false
+// blobs kept out, and the perceived flights counted as the planner needs them.
+#include "perception/ball_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <vector>
+
+#include "imaging/projected_ball_camera.h"
+#include "support/allocation_counter.h"
+#include "world/camera_rig.h"
+
+namespace ttbot::perception {
+namespace {
+
+constexpr double kRadius = 0.02;
+
+// Independent truth: gravity + quadratic drag at 0.1 ms Euler steps, table bounce reflecting v_z
+// with restitution 0.9 and keeping 0.8 of the tangential velocity.
+struct Ball {
+  Eigen::Vector3d p, v;
+  void Advance(double dt) {
+    for (int i = 0, n = static_cast<int>(dt / 1e-4 + 0.5); i < n; ++i) {
+      const Eigen::Vector3d a = Eigen::Vector3d(0, 0, -9.81) - 0.1 * v.norm() * v;
+      v += 1e-4 * a;
+      p += 1e-4 * v;
+      if (p.z() < 0.76 + kRadius && v.z() < 0 && std::abs(p.x()) < 1.37 && std::abs(p.y()) < 0.7625) {
+        v.z() = -0.9 * v.z();
+        v.x() *= 0.8;
+        v.y() *= 0.8;
+      }
+    }
+  }
+};
+
+struct Rig {
+  std::vector<CameraModel> cameras;
+  std::vector<imaging::ProjectedBallCamera> projected;
+  explicit Rig(const imaging::ProjectedBallConfig& pc, int dead = -1) {
+    int c = 0;
+    for (const auto& cfg : world::CameraRig{}.ball_cameras) {
+      cameras.push_back(CameraModel::FromConfig(cfg));
+      imaging::ProjectedBallConfig p = pc;
+      if (c == dead) p.dead_after_s = 0.0;
+      projected.emplace_back(cameras.back(), kRadius, p, 11 + c);
+      ++c;
+    }
+  }
+};
+
+struct Frames {
+  BallDetection det[4][4];
+  CameraCandidates cand[4];
+  void Observe(Rig* rig, double t, const Eigen::Vector3d& p, bool present) {
+    for (int c = 0; c < 4; ++c) cand[c] = {det[c], rig->projected[c].Detect(t, p, present, det[c], 4)};
+  }
+};
+
+BallPipelineConfig DefaultConfig() {
+  BallPipelineConfig c;
+  c.filter.ball.k_drag = 0.1;
+  return c;
+}
+
+TEST(BallPipeline, PointsAndStatesFollowTheBallAndFalseBlobsStayOut) {
+  imaging::ProjectedBallConfig pc;
+  pc.pixel_sigma = 0.25;
+  pc.false_blob_rate = 0.5;  // a false candidate in every other frame of every camera
+  Rig rig(pc);
+  BallPipeline pipe(rig.cameras.data(), 4, DefaultConfig());
+  Frames f;
+  double sum2 = 0, vsum2 = 0;
+  int points = 0, false_points = 0, frames = 0, states_after_50ms = 0;
+  const long before = test_support::Allocations();
+  for (int serve = 0; serve < 6; ++serve) {
+    Ball b{{1.5, 0.1 * serve - 0.3, 1.0}, {-6.0, 0.3 - 0.1 * serve, 1.8}};
+    const double t0 = serve * 2.0;
+    for (int k = 0; k < 130; ++k) {  // 0.65 s: past the bounce to the robot's plane
+      const double t = t0 + k * 0.005;
+      f.Observe(&rig, t, b.p, true);
+      const FrameSetResult& r = pipe.Process(t, f.cand);
+      ++frames;
+      if (r.have_point) {
+        const double e = (r.point.point - b.p).norm();
+        ++points;
+        if (e > 0.02) ++false_points;
+        else sum2 += e * e;
+      }
+      if (r.have_state && k * 0.005 >= 0.05) {
+        vsum2 += (r.state.vel - b.v).squaredNorm();
+        ++states_after_50ms;
+      }
+      if (r.have_state) EXPECT_EQ(r.flight_id, serve + 1) << "serve " << serve << " frame " << k;
+      b.Advance(0.005);
+    }
+    for (int k = 0; k < 200; ++k) pipe.Process(t0 + 0.65 + k * 0.005, (f.Observe(&rig, 0, b.p, false), f.cand));
+  }
+  EXPECT_EQ(test_support::Allocations() - before, 0);
+  const double rms = std::sqrt(sum2 / (points - false_points));
+  const double vrms = std::sqrt(vsum2 / states_after_50ms);
+  std::printf("frames %d, points %d (%.2f %%), false %d, 3-D RMS %.2f mm, velocity RMS after 50 ms %.3f m/s\n", frames,
+              points, 100.0 * points / frames, false_points, 1e3 * rms, vrms);
+  EXPECT_GE(points, 0.99 * frames);
+  EXPECT_LE(false_points, 0.005 * frames);
+  EXPECT_LE(rms, 3e-3);
+  EXPECT_LE(vrms, 0.25);  // through a bounce the truth here is not the filter's rebound model
+}
+
+TEST(BallPipeline, NewServeWhileTheOldBallIsSeenIsANewFlightAndAShortGapIsNot) {
+  imaging::ProjectedBallConfig pc;
+  pc.false_blob_rate = 0;
+  pc.drop_probability = 0;
+  pc.miss_probability = 0;
+  Rig rig(pc);
+  BallPipeline pipe(rig.cameras.data(), 4, DefaultConfig());
+  Frames f;
+  Ball b{{1.5, 0.0, 1.0}, {-6.0, 0.0, 1.8}};
+  double t = 0;
+  for (int k = 0; k < 40; ++k, t += 0.005, b.Advance(0.005)) pipe.Process(t, (f.Observe(&rig, t, b.p, true), f.cand));
+  EXPECT_EQ(pipe.last().flight_id, 1);
+  // All cameras miss 6 frames (30 ms): the same ball, the same flight.
+  for (int k = 0; k < 6; ++k, t += 0.005, b.Advance(0.005)) pipe.Process(t, (f.Observe(&rig, t, b.p, false), f.cand));
+  for (int k = 0; k < 20; ++k, t += 0.005, b.Advance(0.005)) pipe.Process(t, (f.Observe(&rig, t, b.p, true), f.cand));
+  EXPECT_EQ(pipe.last().flight_id, 1);
+  EXPECT_TRUE(pipe.last().have_state);
+  // A new ball from the launcher, the same way, while the old one was still tracked.
+  Ball serve{{1.5, 0.2, 1.0}, {-6.0, -0.5, 1.8}};
+  for (int k = 0; k < 20; ++k, t += 0.005, serve.Advance(0.005))
+    pipe.Process(t, (f.Observe(&rig, t, serve.p, true), f.cand));
+  EXPECT_EQ(pipe.last().flight_id, 2);
+  // (the loop has advanced the truth by one frame past the last processed one)
+  EXPECT_LT((pipe.last().state.pos + 0.005 * pipe.last().state.vel - serve.p).norm(), 0.01);
+  // The ball is hit back: a new flight the other way.
+  serve.v = Eigen::Vector3d(5.0, 0.5, 1.5);
+  for (int k = 0; k < 20; ++k, t += 0.005, serve.Advance(0.005))
+    pipe.Process(t, (f.Observe(&rig, t, serve.p, true), f.cand));
+  EXPECT_EQ(pipe.last().flight_id, 3);
+  EXPECT_GT(pipe.last().state.vel.x(), 4.0);
+}
+
+TEST(BallPipeline, OneDeadCameraStillGivesPoints) {
+  imaging::ProjectedBallConfig pc;
+  pc.drop_probability = 0;
+  Rig rig(pc, /*dead=*/2);
+  BallPipeline pipe(rig.cameras.data(), 4, DefaultConfig());
+  Frames f;
+  Ball b{{1.5, 0.0, 1.0}, {-6.0, -0.4, 1.8}};
+  int points = 0;
+  double sum2 = 0;
+  for (int k = 0; k < 120; ++k, b.Advance(0.005)) {
+    const FrameSetResult& r = pipe.Process(k * 0.005, (f.Observe(&rig, k * 0.005, b.p, true), f.cand));
+    EXPECT_EQ(r.frames, 3);
+    if (r.have_point && (r.point.point - b.p).norm() < 0.02) ++points, sum2 += (r.point.point - b.p).squaredNorm();
+    EXPECT_EQ(r.camera_mask & (1 << 2), 0);
+  }
+  std::printf("one camera dead: %d/120 points, 3-D RMS %.2f mm\n", points, 1e3 * std::sqrt(sum2 / points));
+  EXPECT_GE(points, 118);
+  EXPECT_LE(std::sqrt(sum2 / points), 6e-3);
+}
+
+}  // namespace
+}  // namespace ttbot::perception
