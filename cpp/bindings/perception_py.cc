@@ -60,6 +60,23 @@ void InitPerception(py::module_& m) {
         return d;
       },
       py::arg("path"), "One calibration file (OpenCV FileStorage YAML) as a dict; RuntimeError names the file and key.");
+  m.def(
+      "project_points",
+      [](const py::object& camera, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points) {
+        const perception::CameraModel c =
+            perception::CameraModel::FromConfig(ConfigFromPy<world::CameraConfig>(camera, "camera"));
+        Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> px(points.rows(), 2);
+        Eigen::Array<bool, Eigen::Dynamic, 1> ok(points.rows());
+        for (Eigen::Index i = 0; i < points.rows(); ++i) {
+          Eigen::Vector2d p;
+          ok[i] = c.Project(points.row(i).transpose(), &p);
+          px.row(i) = p.transpose();
+        }
+        return py::make_tuple(px, ok);
+      },
+      py::arg("camera"), py::arg("points"),
+      "Pixels of world points (N x 3) in a rig camera (a world.cameras entry as a dict): (N x 2, ok[N]),\n"
+      "ok false behind the camera.");
   m.def("ball_filter_config_defaults", [] { return ToPyDict(BallFilterConfig{}); },
         "BallFilterConfig defaults as a dict.");
   m.def("ball_filter_config_fields", [] { return FieldDocs(BallFilterConfig{}); },

@@ -18,7 +18,8 @@ struct ProjectedBallConfig {
   double miss_probability = 0.003;  ///< ball visible but not detected [1]
   double drop_probability = 0.002;  ///< whole frame lost [1]
   double false_blob_rate = 0.02;  ///< expected false candidates per frame [1]
-  double dead_after_s = -1.0;     ///< the camera delivers nothing from this sim time on (< 0: never) [s]
+  double dead_after_s = -1.0;     ///< the camera delivers nothing from this sim time on (< 0: never) [s];
+                                  ///< set per camera by the system (perception.dead_ball_camera)
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -26,7 +27,6 @@ struct ProjectedBallConfig {
     a->Visit("miss_probability", &miss_probability, "probability of missing a visible ball [1]", Limits::Range(0, 1));
     a->Visit("drop_probability", &drop_probability, "probability of a dropped frame [1]", Limits::Range(0, 1));
     a->Visit("false_blob_rate", &false_blob_rate, "expected false candidates per frame [1]", Limits::Range(0, 10));
-    a->Visit("dead_after_s", &dead_after_s, "camera dead from this sim time on (<0: never) [s]", Limits::Range(-1, 1e9));
   }
 };
 

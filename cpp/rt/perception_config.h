@@ -20,6 +20,8 @@ namespace ttbot::rt {
 struct PerceptionConfig {
   std::string ball_source = "projected";
   std::string calibration_dir;
+  int dead_ball_camera = -1;     ///< this ball camera dies (−1: none)
+  double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
   imaging::ProjectedBallConfig projected;
   perception::BallPipelineConfig ball;
 
@@ -28,6 +30,8 @@ struct PerceptionConfig {
     a->Visit("ball_source", &ball_source, "where the planner's ball state comes from",
              Limits::OneOf({"projected", "truth_plus_noise"}));
     a->Visit("calibration_dir", &calibration_dir, "directory of <camera>.yaml calibrations (\"\": from the rig)");
+    a->Visit("dead_ball_camera", &dead_ball_camera, "index of a ball camera that dies (-1: none)", Limits::Range(-1, 7));
+    a->Visit("camera_dies_at_s", &camera_dies_at_s, "sim time at which it dies [s]", Limits::Range(0, 1e9));
     a->Visit("projected", &projected, "fast vision mode: truth projected to pixels with noise and dropouts");
     a->Visit("ball", &ball, "ball pipeline: association, triangulation, filter");
   }

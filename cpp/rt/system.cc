@@ -116,8 +116,10 @@ void System::SetUpBallPerception() {
     ball_cameras_.push_back(p.calibration_dir.empty()
                                 ? truth
                                 : perception::ReadCalibration(p.calibration_dir + "/" + rig[c].name + ".yaml"));
+    imaging::ProjectedBallConfig projected = p.projected;
+    projected.dead_after_s = static_cast<int>(c) == p.dead_ball_camera ? p.camera_dies_at_s : -1.0;
     projected_cameras_.push_back(std::make_unique<imaging::ProjectedBallCamera>(
-        truth, config_.world.ball.nominal.radius, p.projected,
+        truth, config_.world.ball.nominal.radius, projected,
         static_cast<uint64_t>(config_.executive.seed) * 7919u + 101u * c + 17u));
   }
   if (p.ball_source == "truth_plus_noise") return;

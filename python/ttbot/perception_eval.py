@@ -1,0 +1,319 @@
+"""``ttbot eval perception``: the perception issue's figures, measured against the simulator's truth.
+
+Runs of the C++ core in-process (``ttbot._core.run_system``, fast clock, logs in a temporary
+directory), then, from the logs:
+
+- **ball** (launcher serves over the whole table): every TT_BALL_POSITION against TT_BALL_TRUTH at
+  the same frame time. A point within ``FALSE_POINT_M`` of the true ball is a true point (its error
+  goes into ``ball_rms_mm``); any other point — far from the ball, or while no ball is in play — is
+  a false point (``false_point_rate`` = false points / frame sets). ``ball_detection_rate`` = frame
+  sets with a true point / frame sets in which the live ball projects into at least two cameras that
+  delivered a frame. The same with one ball camera dead from the start: ``ball_rms_mm_one_camera_dead``.
+- **filter**: TT_BALL_STATE velocity against the truth, over states at least 50 ms after the start
+  of their flight segment (serve, racket contact or table bounce: a bounce changes the velocity
+  abruptly, the filter needs its new points as after a serve): ``velocity_rms_mps_after_50ms``; the
+  same without restarting at bounces is reported as ``velocity_rms_mps_after_50ms_through_bounces``.
+- **hitting point**: for every state of a ball coming to the robot, the nominal-model prediction
+  (``ttbot._core.FlightPredictor``, the planner's) of where it crosses the virtual hitting plane,
+  against the true crossing (the truth samples interpolated at x = x_h): the mean error over states
+  binned by time to the hit (``hit_point_curve``); ``hit_point_error_cm_at_150ms`` is the bin
+  centred on 150 ms.
+- **racket** (rallies against player A): TT_OPPONENT_RACKET against TT_OPPONENT_RACKET_TRUTH at the
+  same frame: median centre distance and median angle between the normals.
+- **closed loop**: the launcher return rate (forehand serves, forehand pose) with perception and with
+  the truth-plus-noise feed, on the same serves.
+- **latency**: ``ttbot-bench`` stages ``ball_frameset`` and ``racket_frameset`` (p99), when present.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from . import evaluate, logs, paths
+
+FALSE_POINT_M = 0.02
+SEGMENT_SETTLE_S = 0.05
+CURVE_BIN_S = 0.025
+CURVE_MAX_S = 0.5
+CONTACT_RACKETS = (2, 3)  # ball_truth_t.last_contact: robot racket, opponent racket
+CONTACT_TABLE = 1
+
+
+def _merge(a: dict, b: dict) -> dict:
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _launcher_overrides(serves: int, seed: int, region: str = "spread", pose: str = "oracle") -> dict:
+    duration = evaluate.FIRST_SERVE_S + serves * evaluate.SERVE_INTERVAL_S - 0.05
+    az, spread = evaluate.REGION_AZIMUTH[region]
+    strike = {"policy": "oracle"} if pose == "oracle" else {"policy": "fixed", "pose": pose}
+    return {"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
+            "world": {"launcher": {"azimuth_mean_deg": az, "azimuth_spread_deg": spread,
+                                   "serve_interval": evaluate.SERVE_INTERVAL_S, "serve_interval_spread": 0.0,
+                                   "first_serve_time": evaluate.FIRST_SERVE_S}},
+            "strike": strike}
+
+
+def _run(config: str, overrides: dict, log: Optional[Path]) -> dict:
+    from ttbot import _core
+
+    # JSON is YAML (flow style): the override text merges over the config like any YAML.
+    return json.loads(_core.run_system(config, json.dumps(overrides), str(log) if log else ""))
+
+
+def _config_dict(config: str, overrides: dict) -> dict:
+    from ttbot import _core
+
+    return _core.load_config(config, json.dumps(overrides))
+
+
+# --- ball -----------------------------------------------------------------------------------
+
+def _visible_views(truth: dict, config: dict, frames: Dict[int, int]) -> np.ndarray:
+    """Per truth sample: the number of ball cameras that delivered a frame and see the ball."""
+    from ttbot import _core
+
+    cams = config["world"]["cameras"]["ball_cameras"]
+    n = len(truth["utime"])
+    views = np.zeros(n, dtype=int)
+    for c, cam in enumerate(cams):
+        px, ok = _core.project_points(cam, np.ascontiguousarray(truth["pos"], dtype=float))
+        inside = ok & (px[:, 0] >= 2) & (px[:, 1] >= 2) & (px[:, 0] <= cam["width"] - 3) & (px[:, 1] <= cam["height"] - 3)
+        delivered = np.array([frames.get((c, int(u)), 0) for u in truth["utime"]], dtype=bool)
+        views += inside & delivered
+    return views
+
+
+def ball_figures(log: Path, config: dict) -> dict:
+    truth = logs.read_channel(log, "TT_BALL_TRUTH")
+    pts = logs.read_channel(log, "TT_BALL_POSITION")
+    det = logs.read_channel(log, "TT_BALL_DETECTIONS")
+    by_time = {int(u): i for i, u in enumerate(truth["utime"])}
+    frames = {(int(c), int(u)): 1 for c, u in zip(det["camera_id"], det["utime"])}
+    idx = np.array([by_time[int(u)] for u in pts["utime"]], dtype=int)
+    live = truth["in_play"][idx].astype(bool)
+    err = np.linalg.norm(pts["pos"] - truth["pos"][idx], axis=1)
+    true_pt = live & (err <= FALSE_POINT_M)
+    views = _visible_views(truth, config, frames)
+    eligible = truth["in_play"].astype(bool) & (views >= 2)
+    found = np.zeros(len(truth["utime"]), dtype=bool)
+    found[idx[true_pt]] = True
+    return {
+        "frame_sets": int(len(truth["utime"])),
+        "points": int(len(idx)),
+        "ball_rms_mm": float(1e3 * np.sqrt(np.mean(err[true_pt] ** 2))) if true_pt.any() else float("nan"),
+        "ball_detection_rate": float(found[eligible].mean()) if eligible.any() else float("nan"),
+        "false_point_rate": float((~true_pt).sum() / len(truth["utime"])),
+        "false_points": int((~true_pt).sum()),
+    }
+
+
+def _segment_starts(truth: dict, split_at_bounce: bool) -> np.ndarray:
+    """Per truth sample: the time its flight segment started (serve, racket contact, [bounce])."""
+    t = truth["utime"] * 1e-6
+    fid, contact = truth["flight_id"], truth["last_contact"]
+    kinds = CONTACT_RACKETS + ((CONTACT_TABLE,) if split_at_bounce else ())
+    start = np.empty(len(t))
+    s = t[0]
+    for i in range(len(t)):
+        if i > 0:
+            new_flight = fid[i] != fid[i - 1]
+            # a new contact: last_contact changes, or the same kind again with a velocity kink
+            changed = contact[i] != contact[i - 1] and contact[i] in kinds
+            bounced_again = (split_at_bounce and contact[i] == CONTACT_TABLE and truth["vel"][i - 1, 2] < 0
+                             < truth["vel"][i, 2])
+            if new_flight or changed or bounced_again:
+                s = t[i]
+        start[i] = s
+    return start
+
+
+def filter_figures(log: Path) -> dict:
+    truth = logs.read_channel(log, "TT_BALL_TRUTH")
+    st = logs.read_channel(log, "TT_BALL_STATE")
+    by_time = {int(u): i for i, u in enumerate(truth["utime"])}
+    idx = np.array([by_time[int(u)] for u in st["utime"]], dtype=int)
+    live = truth["in_play"][idx].astype(bool)
+    t = st["utime"] * 1e-6
+    out = {}
+    for key, split in (("velocity_rms_mps_after_50ms", True), ("velocity_rms_mps_after_50ms_through_bounces", False)):
+        age = t - _segment_starts(truth, split)[idx]
+        sel = live & (age >= SEGMENT_SETTLE_S)
+        dv = np.linalg.norm(st["vel"][sel] - truth["vel"][idx[sel]], axis=1)
+        out[key] = float(np.sqrt(np.mean(dv ** 2))) if sel.any() else float("nan")
+    sel = live
+    out["position_rms_mm_filtered"] = float(1e3 * np.sqrt(np.mean(
+        np.sum((st["pos"][sel] - truth["pos"][idx[sel]]) ** 2, axis=1)))) if sel.any() else float("nan")
+    return out
+
+
+def _true_crossings(truth: dict, plane_x: float) -> Dict[int, tuple]:
+    """Per true flight: (t, pos) where the ball's centre crosses x = plane_x moving to the robot."""
+    out = {}
+    t, p, v, fid = truth["utime"] * 1e-6, truth["pos"], truth["vel"], truth["flight_id"]
+    for i in range(1, len(t)):
+        if fid[i] != fid[i - 1] or fid[i] in out or not truth["in_play"][i]:
+            continue
+        if p[i - 1, 0] > plane_x >= p[i, 0] and v[i, 0] < 0:
+            a = (p[i - 1, 0] - plane_x) / (p[i - 1, 0] - p[i, 0])
+            out[int(fid[i])] = (t[i - 1] + a * (t[i] - t[i - 1]), p[i - 1] + a * (p[i] - p[i - 1]))
+    return out
+
+
+def hit_point_curve(log: Path, config: dict) -> dict:
+    from ttbot import _core
+
+    truth = logs.read_channel(log, "TT_BALL_TRUTH")
+    st = logs.read_channel(log, "TT_BALL_STATE")
+    pred_cfg = config["strike"]["prediction"]
+    predictor = _core.FlightPredictor(pred_cfg)
+    crossings = _true_crossings(truth, pred_cfg["hitting_plane_x"])
+    by_time = {int(u): i for i, u in enumerate(truth["utime"])}
+    edges = np.arange(0.0, CURVE_MAX_S + 1e-9, CURVE_BIN_S)
+    sums, counts = np.zeros(len(edges)), np.zeros(len(edges), dtype=int)
+    for k in range(len(st["utime"])):
+        i = by_time[int(st["utime"][k])]
+        f = int(truth["flight_id"][i])
+        if f not in crossings or not truth["in_play"][i] or st["vel"][k, 0] >= 0:
+            continue
+        t_hit, p_hit = crossings[f]
+        tt = t_hit - st["utime"][k] * 1e-6
+        if not (0 <= tt <= CURVE_MAX_S + CURVE_BIN_S / 2):
+            continue
+        r = predictor.predict(st["utime"][k] * 1e-6, st["pos"][k], st["vel"][k])
+        c = r["plane_crossing"]
+        if c is None:
+            continue
+        b = int(round(tt / CURVE_BIN_S))
+        sums[b] += float(np.linalg.norm(np.asarray(c["pos"]) - p_hit))
+        counts[b] += 1
+    curve = [{"time_to_hit_s": float(edges[b]), "error_cm": float(100 * sums[b] / counts[b]), "n": int(counts[b])}
+             for b in range(len(edges)) if counts[b]]
+    at = next((c["error_cm"] for c in curve if abs(c["time_to_hit_s"] - 0.15) < 1e-9), float("nan"))
+    return {"hit_point_error_cm_at_150ms": at, "hit_point_curve": curve}
+
+
+# --- racket ---------------------------------------------------------------------------------
+
+def racket_figures(log: Path) -> dict:
+    est = logs.read_channel(log, "TT_OPPONENT_RACKET")
+    truth = logs.read_channel(log, "TT_OPPONENT_RACKET_TRUTH")
+    by_time = {int(u): i for i, u in enumerate(truth["utime"])}
+    keep = np.array([int(u) in by_time for u in est["utime"]])
+    idx = np.array([by_time[int(u)] for u in est["utime"][keep]], dtype=int)
+    dc = np.linalg.norm(est["center"][keep] - truth["center"][idx], axis=1)
+    cosang = np.clip(np.sum(est["normal"][keep] * truth["normal"][idx], axis=1), -1, 1)
+    ang = np.degrees(np.arccos(cosang))
+    source = int(np.bincount(est["source"]).argmax()) if len(est["source"]) else -1
+    return {"racket_frames": int(keep.sum()), "racket_estimates_per_frame": float(keep.sum() / max(len(truth["utime"]), 1)),
+            "racket_center_error_cm_median": float(100 * np.median(dc)) if len(dc) else float("nan"),
+            "racket_normal_error_deg_median": float(np.median(ang)) if len(ang) else float("nan"),
+            "racket_center_error_cm_p90": float(100 * np.percentile(dc, 90)) if len(dc) else float("nan"),
+            "racket_source": {0: "truth", 1: "truth_plus_noise", 2: "vision"}.get(source, "none")}
+
+
+# --- latency --------------------------------------------------------------------------------
+
+def latency_figures(seconds: float = 2.0) -> dict:
+    found = paths.find_ttbot_bench()
+    bench = str(found) if found else shutil.which("ttbot-bench")
+    out = {"ball_frameset_latency_p99_ms": float("nan"), "racket_frameset_latency_p99_ms": float("nan")}
+    if not bench:
+        return out
+    names = subprocess.run([bench, "--list"], capture_output=True, text=True).stdout.split()
+    stages = [n for n in ("ball_frameset", "racket_frameset") if n in names]
+    if not stages:
+        return out
+    with tempfile.TemporaryDirectory() as d:
+        j = Path(d) / "bench.json"
+        subprocess.run([bench, "--only", ",".join(stages), "--seconds", str(seconds), "--json", str(j)],
+                       check=True, capture_output=True, text=True)
+        data = json.loads(j.read_text())
+    for r in data.get("results", data if isinstance(data, list) else []):
+        if r.get("name") in stages:
+            out[f"{r['name']}_latency_p99_ms"] = float(r["p99_us"]) * 1e-3
+    return out
+
+
+# --- all ------------------------------------------------------------------------------------
+
+def evaluate_perception(serves: int = 40, loop_serves: int = 100, rally_seconds: float = 30.0, seed: int = 1,
+                        dead_camera: int = 0, bench: bool = True) -> dict:
+    found = paths.find_default_config()
+    config = str(found) if found else ""
+    res: dict = {"serves": serves, "seed": seed}
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        ov = _launcher_overrides(serves, seed)
+        cfg = _config_dict(config, ov)
+        log = d / "ball.lcmlog"
+        _run(config, ov, log)
+        res.update(ball_figures(log, cfg))
+        res.update(filter_figures(log))
+        res.update(hit_point_curve(log, cfg))
+        res["ball_source"] = cfg["perception"]["ball_source"]
+
+        dead = _merge(ov, {"perception": {"dead_ball_camera": dead_camera, "camera_dies_at_s": 0.0}})
+        log = d / "dead.lcmlog"
+        _run(config, dead, log)
+        b = ball_figures(log, _config_dict(config, dead))
+        res["ball_rms_mm_one_camera_dead"] = b["ball_rms_mm"]
+        res["ball_detection_rate_one_camera_dead"] = b["ball_detection_rate"]
+        res["dead_camera"] = dead_camera
+
+        rally = {"executive": {"clock": "fast", "duration_s": rally_seconds, "seed": seed},
+                 "world": {"opponent": {"enabled": True, "player": "A"}},
+                 "strike": {"policy": "fixed", "pose": "middle"}}
+        log = d / "rally.lcmlog"
+        _run(config, rally, log)
+        res.update(racket_figures(log))
+
+    loop = {}
+    for name, source in (("perception", None), ("truth_plus_noise", "truth_plus_noise")):
+        ov = _launcher_overrides(loop_serves, seed, region="forehand", pose="forehand")
+        if source:
+            ov = _merge(ov, {"perception": {"ball_source": source}})
+        s = _run(config, ov, None)
+        loop[name] = s["strokes"]["returned"] / max(s["strokes"]["judged"], 1)
+    res["return_rate_perception"] = loop["perception"]
+    res["return_rate_truth_plus_noise"] = loop["truth_plus_noise"]
+    res["return_rate_difference_points"] = 100 * (loop["perception"] - loop["truth_plus_noise"])
+    if bench:
+        res.update(latency_figures())
+    return res
+
+
+GOALS = [
+    ("ball_rms_mm", "<=", 3.0), ("ball_rms_mm_one_camera_dead", "<=", 6.0), ("ball_detection_rate", ">=", 0.99),
+    ("false_point_rate", "<=", 0.005), ("velocity_rms_mps_after_50ms", "<=", 0.1),
+    ("hit_point_error_cm_at_150ms", "<=", 2.0), ("racket_center_error_cm_median", "<=", 1.0),
+    ("racket_normal_error_deg_median", "<=", 5.0), ("ball_frameset_latency_p99_ms", "<=", 1.0),
+    ("racket_frameset_latency_p99_ms", "<=", 8.0),
+]
+
+
+def format_figures(r: dict) -> str:
+    lines = [f"perception ({r['ball_source']} ball cameras, racket: {r.get('racket_source')}), {r['serves']} serves, seed {r['seed']}"]
+    for key, op, goal in GOALS:
+        v = r.get(key, float("nan"))
+        ok = (v <= goal) if op == "<=" else (v >= goal)
+        verdict = "n/a" if v != v else ("met" if ok else "NOT met")
+        lines.append(f"  {key:<34} {v:10.4f}   goal {op} {goal:<6} {verdict}")
+    lines.append(f"  {'velocity_rms (through bounces)':<34} {r['velocity_rms_mps_after_50ms_through_bounces']:10.4f}")
+    lines.append(f"  return rate with perception {100 * r['return_rate_perception']:.1f} %, truth+noise "
+                 f"{100 * r['return_rate_truth_plus_noise']:.1f} % ({r['return_rate_difference_points']:+.1f} points; "
+                 f"goal within 3)")
+    lines.append("  predicted hitting point error vs time to the hit:")
+    for c in r["hit_point_curve"]:
+        lines.append(f"    {1e3 * c['time_to_hit_s']:5.0f} ms  {c['error_cm']:6.2f} cm  (n {c['n']})")
+    return "\n".join(lines)
