@@ -32,15 +32,14 @@ bool RenderRacketDiscMask(const perception::CameraModel& camera, const Eigen::Ve
              static_cast<int>(std::ceil(box.height)) + 2 * o.window_margin_px + 1);
   w &= cv::Rect(0, 0, camera.width, camera.height);
   if (w.width < 2 || w.height < 2) return false;
-  // Fill with 8 bits of sub-pixel precision, in window coordinates (OpenCV pixel centres at
-  // integers).
-  constexpr int kShift = 8;
-  std::vector<cv::Point> poly;
-  for (const auto& p : hull)
-    poly.emplace_back(static_cast<int>(std::lround((p.x - w.x) * (1 << kShift))),
-                      static_cast<int>(std::lround((p.y - w.y) * (1 << kShift))));
+  // A pixel is racket when its centre (integer coordinates in OpenCV) lies inside the silhouette:
+  // an unbiased sampling of the outline (cv::fillConvexPoly also paints the pixels its edges touch,
+  // which grows the shape by about half a pixel).
   cv::Mat m = cv::Mat::zeros(w.size(), CV_8U);
-  cv::fillConvexPoly(m, poly, cv::Scalar(255), cv::LINE_8, kShift);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      if (cv::pointPolygonTest(hull, cv::Point2f(static_cast<float>(x + w.x), static_cast<float>(y + w.y)), false) > 0)
+        m.at<uint8_t>(y, x) = 255;
   if (o.boundary_flip > 0) {
     cv::Mat eroded, dilated;
     cv::erode(m, eroded, cv::Mat());

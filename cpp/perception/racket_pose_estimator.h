@@ -50,7 +50,7 @@ struct RacketPoseConfig {
   double circle_inlier_distance = 0.012;  ///< rim point off the fitted circle beyond which it is dropped [m]
   double agree_radius_fraction = 0.6;  ///< view agrees if its centroid is within this × blade radius [pixel/pixel]
   RacketStereoConfig stereo;
-  PlaneRansacConfig plane{0.008, 0.999, 20, 300, 8};
+  PlaneRansacConfig plane{0.015, 0.999, 20, 300, 8};
   ConstantVelocityFilterConfig velocity;
 
   template <class A> void Serialize(A* a) {

@@ -16,6 +16,8 @@ void RacketStereoConfig::Check() const {
   if (!(line_inset >= 0 && line_inset < 0.5)) fail("line_inset", "must lie in [0, 0.5)");
   if (!(sample_step_px > 0)) fail("sample_step_px", "must be > 0");
   if (!(min_run_px >= 0)) fail("min_run_px", "must be >= 0");
+  if (!(conic_snap_px >= 0)) fail("conic_snap_px", "must be >= 0");
+  if (!(conic_outlier_px > 0)) fail("conic_outlier_px", "must be > 0");
 }
 
 RacketStereo::RacketStereo(const CameraModel* cameras, int n_cameras, const RacketStereoConfig& config)
@@ -91,6 +93,33 @@ void RacketStereo::Summarize(const RacketView& view, MaskSummary* out) const {
   out->centroid = out->pixels > 0 ? Eigen::Vector2d(view.window.x + su / out->pixels, view.window.y + sv / out->pixels)
                                   : Eigen::Vector2d(view.window.x + 0.5 * (view.window.width - 1),
                                                     view.window.y + 0.5 * (view.window.height - 1));
+  // Outline points: the outer ends of each row's and column's outermost runs of ≥ 2 pixels, at the
+  // midpoint between the last inside and first outside pixel centre; not at the window's edge.
+  out->n_outline = 0;
+  auto add = [&](double u, double v) {
+    if (out->n_outline < MaskSummary::kMaxOutline) out->outline[out->n_outline++] = cam.Undistort(Eigen::Vector2d(u, v));
+  };
+  auto on = [&](int x, int y) { return m.ptr<uint8_t>(y)[x] != 0; };
+  for (int y = 0; y < m.rows; y += stride) {
+    int lo = -1, hi = -1;
+    for (int x = 0; x + 1 < m.cols; ++x)
+      if (on(x, y) && on(x + 1, y)) { lo = x; break; }
+    for (int x = m.cols - 1; x >= 1; --x)
+      if (on(x, y) && on(x - 1, y)) { hi = x; break; }
+    if (lo > 0) add(view.window.x + lo - 0.5, view.window.y + y);
+    if (hi >= 0 && hi < m.cols - 1) add(view.window.x + hi + 0.5, view.window.y + y);
+  }
+  for (int x = 0; x < m.cols; x += stride) {
+    int lo = -1, hi = -1;
+    for (int y = 0; y + 1 < m.rows; ++y)
+      if (on(x, y) && on(x, y + 1)) { lo = y; break; }
+    for (int y = m.rows - 1; y >= 1; --y)
+      if (on(x, y) && on(x, y - 1)) { hi = y; break; }
+    if (lo > 0) add(view.window.x + x, view.window.y + lo - 0.5);
+    if (hi >= 0 && hi < m.rows - 1) add(view.window.x + x, view.window.y + hi + 0.5);
+  }
+  FitOutline(cam, out);
+
   // The window's corners and edge midpoints, undistorted, with a 2-pixel margin: a box that
   // holds the window's (curved, once undistorted) outline for clipping the lines.
   const double x0 = view.window.x - 2.0, y0 = view.window.y - 2.0;
@@ -104,6 +133,56 @@ void RacketStereo::Summarize(const RacketView& view, MaskSummary* out) const {
       out->box_lo = out->box_lo.cwiseMin(n);
       out->box_hi = out->box_hi.cwiseMax(n);
     }
+}
+
+void RacketStereo::FitOutline(const CameraModel& cam, MaskSummary* s) const {
+  s->has_conic = false;
+  const int n = s->n_outline;
+  if (n < 8) return;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int k = 0; k < n; ++k) mean += s->outline[k];
+  mean /= n;
+  double spread = 0;
+  for (int k = 0; k < n; ++k) spread += (s->outline[k] - mean).squaredNorm();
+  const double scale = std::sqrt(spread / n);
+  if (!(scale > 0)) return;
+  // Sampson distance |Q| / |∇Q| in scaled units, compared with the gate in pixels.
+  const double gate = config_.conic_outlier_px / std::min(cam.fx, cam.fy) / scale;
+  Eigen::Matrix<double, 6, 1> q;
+  auto value = [&](const Eigen::Vector2d& X, double* grad) {
+    const double x = X.x(), y = X.y();
+    *grad = std::hypot(2 * q[0] * x + q[1] * y + q[3], q[1] * x + 2 * q[2] * y + q[4]);
+    return q[0] * x * x + q[1] * x * y + q[2] * y * y + q[3] * x + q[4] * y + q[5];
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    // With a = 1 − c:  c (y² − x²) + b xy + d x + e y + f = −x².
+    Eigen::Matrix<double, 5, 5> AtA = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> Atb = Eigen::Matrix<double, 5, 1>::Zero();
+    int used = 0;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d X = (s->outline[k] - mean) / scale;
+      if (pass == 1) {
+        double grad;
+        const double v = value(X, &grad);
+        if (!(std::abs(v) <= gate * grad)) continue;
+      }
+      const double x = X.x(), y = X.y();
+      Eigen::Matrix<double, 5, 1> a;
+      a << y * y - x * x, x * y, x, y, 1.0;
+      AtA += a * a.transpose();
+      Atb += a * (-x * x);
+      ++used;
+    }
+    if (used < 8) return;
+    const Eigen::Matrix<double, 5, 1> sol = AtA.ldlt().solve(Atb);
+    if (!sol.allFinite()) return;
+    q << 1 - sol[0], sol[1], sol[0], sol[2], sol[3], sol[4];
+  }
+  if (!(q[1] * q[1] - 4 * q[0] * q[2] < 0)) return;  // not an ellipse
+  s->has_conic = true;
+  s->conic = q;
+  s->conic_mean = mean;
+  s->conic_scale = scale;
 }
 
 void RacketStereo::Extremes(const CameraModel& cam, const RacketView& view, const MaskSummary& s,
@@ -160,6 +239,24 @@ void RacketStereo::Extremes(const CameraModel& cam, const RacketView& view, cons
   if (inside && s1 - start >= min_run) {  // the last run reaches the window's edge
     if (!have_first) have_first = true, *first_ok = start_ok, first_s = start;
     *last_ok = false;
+  }
+  // Onto the outline ellipse: Q(X₀ + s D) = A s² + B s + C with X₀ = (x0 − mean)/scale, D = d/scale.
+  if (s.has_conic && (*first_ok || *last_ok)) {
+    const auto& q = s.conic;
+    const Eigen::Vector2d X0 = (x0 - s.conic_mean) / s.conic_scale, D = d / s.conic_scale;
+    const double A = q[0] * D.x() * D.x() + q[1] * D.x() * D.y() + q[2] * D.y() * D.y();
+    const double B = 2 * q[0] * X0.x() * D.x() + q[1] * (X0.x() * D.y() + X0.y() * D.x()) + 2 * q[2] * X0.y() * D.y() +
+                     q[3] * D.x() + q[4] * D.y();
+    const double C = q[0] * X0.x() * X0.x() + q[1] * X0.x() * X0.y() + q[2] * X0.y() * X0.y() + q[3] * X0.x() +
+                     q[4] * X0.y() + q[5];
+    const double disc = B * B - 4 * A * C;
+    if (disc > 0 && A != 0) {
+      double r1 = (-B - std::sqrt(disc)) / (2 * A), r2 = (-B + std::sqrt(disc)) / (2 * A);
+      if (r1 > r2) std::swap(r1, r2);
+      const double snap = config_.conic_snap_px / f;
+      if (*first_ok && std::abs(r1 - first_s) <= snap) first_s = r1;
+      if (*last_ok && std::abs(r2 - last_s) <= snap) last_s = r2;
+    }
   }
   if (*first_ok) *first = x0 + first_s * d;
   if (*last_ok) *last = x0 + last_s * d;

@@ -18,6 +18,16 @@
 // d = (m_y, −m_x) of the line's camera-frame normal, which turns the ray positively about m in
 // either camera, so first↔first and last↔last are the same rim points of the blade (the chord's
 // ends keep their order in both views unless the chord points between the two centres).
+// Sub-pixel refinement: a binary mask puts each crossing at the midpoint between an inside and
+// an outside pixel centre, up to ±0.5 pixel off the true outline, and on a blade of ~11 pixels
+// radius that is centimetres of depth. So each view's outline is also fitted with a conic in
+// undistorted normalised coordinates (the image of a circle under a pinhole is exactly a conic):
+// each row's and column's outermost runs of ≥ 2 pixels give the outline points (isolated false
+// pixels do not), algebraic least squares with a + c = 1 (Bookstein 1979; invariant under
+// Euclidean motions, excludes only a + c = 0), points beyond conic_outlier_px by the Sampson
+// distance dropped and the fit repeated; it must be an ellipse. A walked crossing within
+// conic_snap_px of the line's intersection with that ellipse moves onto it; one farther away
+// (the rim hidden, or cut by the window) keeps its walked position.
 // Each matched pair lies in one epipolar plane, so the two rays meet; the point is the mid-point
 // of their closest approach.
 //
@@ -33,10 +43,12 @@
 namespace ttbot::perception {
 
 struct RacketStereoConfig {
-  int lines_per_pair = 24;      ///< epipolar lines swept per camera pair
+  int lines_per_pair = 48;      ///< epipolar lines swept per camera pair
   double line_inset = 0.1;      ///< fraction of the angular range left out at each tangent
   double sample_step_px = 0.5;  ///< walking step along a line [pixel]
   double min_run_px = 2.0;      ///< shortest run of racket pixels that counts [pixel]
+  double conic_snap_px = 1.5;   ///< a crossing this close to the fitted outline moves onto it [pixel]
+  double conic_outlier_px = 1.5;  ///< outline points farther from the first conic are dropped [pixel]
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -44,6 +56,8 @@ struct RacketStereoConfig {
     a->Visit("line_inset", &line_inset, "fraction of the swept angular range left out at each tangent", Limits::Range(0, 0.45));
     a->Visit("sample_step_px", &sample_step_px, "walking step along an epipolar line [pixel]", Limits::Range(0.05, 5));
     a->Visit("min_run_px", &min_run_px, "shortest run of racket pixels along a line that counts [pixel]", Limits::Range(0, 50));
+    a->Visit("conic_snap_px", &conic_snap_px, "a crossing this close to the fitted outline ellipse moves onto it (0: never) [pixel]", Limits::Range(0, 20));
+    a->Visit("conic_outlier_px", &conic_outlier_px, "outline points farther from the first conic fit are dropped [pixel]", Limits::Range(0.1, 50));
   }
   /// Throws std::invalid_argument naming the field out of range.
   void Check() const;
@@ -53,12 +67,20 @@ struct RacketStereoConfig {
 /// (undistorted, normalised), which bound the racket's angular extent seen from this camera.
 struct MaskSummary {
   static constexpr int kMaxRows = 1080;  // taller windows are summarised on every k-th row
+  static constexpr int kMaxOutline = 4 * kMaxRows;
   int pixels = 0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< distorted image [pixel]
   int n_extremes = 0;
   std::array<Eigen::Vector2d, 2 * kMaxRows> extremes;  ///< normalised, undistorted
   Eigen::Vector2d box_lo = Eigen::Vector2d::Zero();    ///< the window's normalised bounding box
   Eigen::Vector2d box_hi = Eigen::Vector2d::Zero();
+  int n_outline = 0;
+  std::array<Eigen::Vector2d, kMaxOutline> outline;  ///< outline points, normalised, undistorted
+  /// Outline ellipse a X² + b XY + c Y² + d X + e Y + f = 0 in X = (x − conic_mean) / conic_scale.
+  bool has_conic = false;
+  Eigen::Matrix<double, 6, 1> conic = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Vector2d conic_mean = Eigen::Vector2d::Zero();
+  double conic_scale = 1.0;
 };
 
 class RacketStereo {
@@ -85,6 +107,9 @@ class RacketStereo {
   // coordinates; each flag says whether that end was found.
   void Extremes(const CameraModel& cam, const RacketView& view, const MaskSummary& s, const Eigen::Vector3d& m_cam,
                 bool* first_ok, Eigen::Vector2d* first, bool* last_ok, Eigen::Vector2d* last) const;
+
+  // The outline conic of s from its outline points (sets s->has_conic).
+  void FitOutline(const CameraModel& cam, MaskSummary* s) const;
 
   std::array<CameraModel, kMaxCameras> cameras_;
   int n_ = 0;
