@@ -43,7 +43,7 @@
 namespace ttbot::perception {
 
 struct RacketStereoConfig {
-  int lines_per_pair = 48;      ///< epipolar lines swept per camera pair
+  int lines_per_pair = 32;      ///< epipolar lines swept per camera pair
   double line_inset = 0.1;      ///< fraction of the angular range left out at each tangent
   double sample_step_px = 0.5;  ///< walking step along a line [pixel]
   double min_run_px = 2.0;      ///< shortest run of racket pixels that counts [pixel]
