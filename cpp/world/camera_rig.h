@@ -42,10 +42,12 @@ struct CameraRig {
       {"ball_cam_3", {1.2, -1.8, 2.6}, {-0.2, 0.0, 0.9}, 60.0, 640, 480, 200.0},
   };
   std::vector<CameraConfig> opponent_cameras = {
-      // Above and behind the robot, looking over the table at the opponent's stroke volume.
+      // Above and behind the robot, looking over the table at the opponent's stroke volume; the
+      // side ones 2 m out, so that seen from the opponent the three are ~27° apart (a blade edge-on
+      // to one camera is still well open to the others).
       {"opponent_cam_0", {-2.6, 0.0, 2.5}, {2.0, 0.0, 1.1}, 40.0, 640, 480, 60.0},
-      {"opponent_cam_1", {-2.4, 1.0, 2.4}, {2.0, 0.0, 1.1}, 40.0, 640, 480, 60.0},
-      {"opponent_cam_2", {-2.4, -1.0, 2.4}, {2.0, 0.0, 1.1}, 40.0, 640, 480, 60.0},
+      {"opponent_cam_1", {-2.0, 2.0, 2.6}, {2.0, 0.0, 1.1}, 40.0, 640, 480, 60.0},
+      {"opponent_cam_2", {-2.0, -2.0, 2.6}, {2.0, 0.0, 1.1}, 40.0, 640, 480, 60.0},
   };
 
   template <class A> void Serialize(A* a) {
