@@ -1,0 +1,53 @@
+#pragma once
+// One piece of work that a tick hands to its own thread and collects at a later tick (the
+// simulated cameras' rendering and the per-camera vision: in a real rig that runs in the cameras
+// and their drivers, beside the loop, not in it).
+//
+//   tick k:    Collect the job submitted at tick k−1 (fast clock: wait for it, so that runs stay
+//              deterministic; realtime clock: take it only if finished, else it counts as late
+//              and is dropped) — then fill the job's input and Submit.
+//   worker:    runs work() once per Submit.
+// The hand-off is two atomics and a futex: Submit and a finished Collect never block, allocate
+// or lock a mutex (the realtime-safety test holds the loop to that); only the worker sleeps.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <thread>
+
+namespace ttbot::rt {
+
+class AsyncStage {
+ public:
+  /// Starts the worker thread; `work` runs on it, once per Submit.
+  AsyncStage(std::string name, std::function<void()> work);
+  ~AsyncStage();
+  AsyncStage(const AsyncStage&) = delete;
+  AsyncStage& operator=(const AsyncStage&) = delete;
+
+  /// Hands the (already filled) input to the worker. False, and nothing happens, while the
+  /// previous job is still running or not yet collected.
+  bool Submit();
+  /// True once the submitted job has finished and was not collected yet; then the job's output
+  /// may be read until the next Submit. `wait`: block until it finishes (fast clock).
+  bool Collect(bool wait);
+  /// A job was submitted and not collected yet.
+  bool in_flight() const { return state_.load(std::memory_order_acquire) != kIdle; }
+
+  const std::string& name() const { return name_; }
+  int64_t submitted() const { return submitted_; }
+  int64_t late() const { return late_; }  ///< collections that found the job unfinished
+
+ private:
+  enum : int { kIdle = 0, kQueued = 1, kDone = 2, kStop = 3 };
+  void Loop();
+
+  std::string name_;
+  std::function<void()> work_;
+  std::atomic<int> state_{kIdle};  // futex word
+  int64_t submitted_ = 0, late_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace ttbot::rt
