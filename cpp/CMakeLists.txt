@@ -50,7 +50,8 @@ if(TTBOT_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   file(GLOB TTBOT_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cc)
-  pybind11_add_module(_core ${TTBOT_BINDING_SOURCES})
+  # No LTO: the extension must compute what ttbot-rt computes, bit for bit (tests compare logs).
+  pybind11_add_module(_core NO_EXTRAS ${TTBOT_BINDING_SOURCES})
   target_link_libraries(_core PRIVATE ttbot_core)
   # The development tree keeps the extension and the generated messages under build/py/ttbot,
   # which python/ttbot/__init__.py adds to the package path.

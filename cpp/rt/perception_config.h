@@ -6,6 +6,8 @@
 //                       pixels with noise, misses, drops and false blobs (imaging/projected_ball_camera.h),
 //                       then the real pipeline: association, triangulation, Kalman filter
 //   "truth_plus_noise"  the striking issue's feed: truth plus Gaussian noise on TT_BALL_STATE (sensing.*)
+// racket.source: "projected" (the racket's fast vision mode, rt/racket_perception.h) or
+// "truth_plus_noise" (sensing.racket_*).
 // calibration_dir: OpenCV FileStorage YAML per camera, <dir>/<camera name>.yaml (perception/calibration_io.h);
 // "" takes the calibrations from the rig's geometry (world.cameras), i.e. perfect ones.
 
@@ -14,6 +16,7 @@
 #include "common/serialize.h"
 #include "imaging/projected_ball_camera.h"
 #include "perception/ball_pipeline.h"
+#include "rt/racket_perception.h"
 
 namespace ttbot::rt {
 
@@ -24,6 +27,7 @@ struct PerceptionConfig {
   double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
   imaging::ProjectedBallConfig projected;
   perception::BallPipelineConfig ball;
+  RacketPerceptionConfig racket;
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -34,6 +38,7 @@ struct PerceptionConfig {
     a->Visit("camera_dies_at_s", &camera_dies_at_s, "sim time at which it dies [s]", Limits::Range(0, 1e9));
     a->Visit("projected", &projected, "fast vision mode: truth projected to pixels with noise and dropouts");
     a->Visit("ball", &ball, "ball pipeline: association, triangulation, filter");
+    a->Visit("racket", &racket, "the opponent's racket: racket pixels per camera, 3-D pose");
   }
 };
 

@@ -122,6 +122,15 @@ void System::SetUpBallPerception() {
         truth, config_.world.ball.nominal.radius, projected,
         static_cast<uint64_t>(config_.executive.seed) * 7919u + 101u * c + 17u));
   }
+  if (p.racket.source != "truth_plus_noise") {
+    std::vector<perception::CameraModel> calibrated;
+    for (const auto& c : config_.world.cameras.opponent_cameras)
+      calibrated.push_back(p.calibration_dir.empty() ? perception::CameraModel::FromConfig(c)
+                                                     : perception::ReadCalibration(p.calibration_dir + "/" + c.name + ".yaml"));
+    racket_perception_ = std::make_unique<RacketPerception>(config_.world.cameras.opponent_cameras, calibrated, p.racket,
+                                                            config_.world.racket,
+                                                            static_cast<uint64_t>(config_.executive.seed) * 104729u + 3u);
+  }
   if (p.ball_source == "truth_plus_noise") return;
   ball_pipeline_ = std::make_unique<perception::BallPipeline>(ball_cameras_.data(), static_cast<int>(rig.size()), p.ball);
   candidates_.resize(rig.size());
@@ -453,7 +462,24 @@ void System::RacketCameras(const Tick&) {
   ttbot_msgs::racket_pose_t m = TruePose(r, ttbot_msgs::racket_pose_t::OWNER_OPPONENT, utime());
   publisher_->Publish(wire::kOpponentRacketTruth, m);
 
-  // Truth plus noise on the perception channel until the racket tracker exists.
+  if (racket_perception_) {
+    perception::RacketPoseEstimate e;
+    if (racket_perception_->Collect(executive_.mode() == ClockMode::kFast, &e) && e.ok) {
+      ttbot_msgs::racket_pose_t v{};
+      v.utime = ToUtime(e.t);
+      v.owner = ttbot_msgs::racket_pose_t::OWNER_OPPONENT;
+      v.source = ttbot_msgs::racket_pose_t::SOURCE_VISION;
+      CopyVec3(e.center, v.center);
+      CopyVec3(e.normal, v.normal);
+      CopyVec3(e.velocity, v.velocity);
+      v.confidence = e.confidence;
+      v.camera_mask = static_cast<int16_t>(e.camera_mask);
+      publisher_->Publish(wire::kOpponentRacket, v);
+    }
+    racket_perception_->Submit(world_->time(), r);
+    return;
+  }
+  // Truth plus noise on the perception channel (perception.racket.source truth_plus_noise).
   const auto& s = config_.sensing;
   Eigen::Vector3d n = r.normal;
   for (int i = 0; i < 3; ++i) {

@@ -10,7 +10,9 @@
 //                           (TT_BALL_STATE) from perception/ball_pipeline.h (or truth plus noise
 //                           when perception.ball_source says so), then replans the stroke from
 //                           that state (planning/strike_planner.h) and publishes TT_STRIKE_PLAN
-//   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET
+//   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET: the estimate of
+//                           the frame set exposed at the previous racket tick (rt/racket_perception.h,
+//                           on its own thread; stamped with its exposure time), or truth plus noise
 //   stats             1 Hz  publishes TT_LOOP_STATS
 //   physics        1000 Hz  advances the world by one step (arm, ball, launcher); reports ball
 //                           contacts to the stroke judge and publishes TT_STROKE_RESULT when a
@@ -38,6 +40,7 @@
 #include "control/inverse_dynamics_controller.h"
 #include "imaging/projected_ball_camera.h"
 #include "perception/ball_pipeline.h"
+#include "rt/racket_perception.h"
 #include "rt/executive.h"
 #include "rt/system_config.h"
 #include "wire/command_listener.h"
@@ -135,6 +138,7 @@ class System {
   ttbot_msgs::ball_detections_t detections_msg_{};
   ttbot_msgs::ball_position_t position_msg_{};
   ttbot_msgs::ball_state_t state_msg_{};
+  std::unique_ptr<RacketPerception> racket_perception_;  // null: truth plus noise
   ttbot_msgs::strike_plan_t plan_msg_;
   ttbot_msgs::stroke_result_t result_msg_;
   StrokeTotals strokes_;

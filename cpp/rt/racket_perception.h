@@ -1,0 +1,85 @@
+#pragma once
+// The opponent's racket as ttbot-rt perceives it (the perception issue, item 5), one 60 Hz frame
+// set at a time, on its own thread (rt/async_stage.h): per opponent camera the racket pixels,
+// then perception::RacketPoseEstimator (epipolar rim matching, RANSAC plane, circle centre,
+// velocity filter) on the cameras as calibrated.
+//
+// source "projected": the racket pixels are the true blade face (what a colour score picks: the
+// rubber, not the wooden edge) projected through the simulated camera with boundary noise, a few false pixels and
+// dropped frames (imaging/racket_disc_mask.h) — the racket's fast vision mode.
+// The tick: Collect the frame set submitted at the previous racket tick (its estimate, stamped
+// with its exposure time), then Submit the current one.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "common/random.h"
+#include "common/serialize.h"
+#include "perception/camera_model.h"
+#include "perception/racket_pose_estimator.h"
+#include "rt/async_stage.h"
+#include "world/camera_rig.h"
+#include "world/racket_geometry.h"
+#include "world/world.h"
+
+namespace ttbot::rt {
+
+struct RacketPerceptionConfig {
+  std::string source = "projected";  ///< "projected" or "truth_plus_noise" (sensing.*)
+  double vertex_noise_px = 0.3;      ///< projected: jitter of the silhouette's outline [pixel]
+  double boundary_flip = 0.05;       ///< projected: probability an outline pixel flips [1]
+  int false_pixels = 4;              ///< projected: isolated false racket pixels per window
+  double drop_probability = 0.002;   ///< a camera's frame is lost [1]
+  int dead_camera = -1;              ///< this opponent camera delivers nothing (−1: none)
+  perception::RacketPoseConfig pose;
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("source", &source, "where TT_OPPONENT_RACKET comes from", Limits::OneOf({"projected", "truth_plus_noise"}));
+    a->Visit("vertex_noise_px", &vertex_noise_px, "projected: outline jitter [pixel]", Limits::Range(0, 10));
+    a->Visit("boundary_flip", &boundary_flip, "projected: probability an outline pixel flips [1]", Limits::Range(0, 1));
+    a->Visit("false_pixels", &false_pixels, "projected: false racket pixels per window", Limits::Range(0, 10000));
+    a->Visit("drop_probability", &drop_probability, "probability a camera frame is lost [1]", Limits::Range(0, 1));
+    a->Visit("dead_camera", &dead_camera, "index of an opponent camera that delivers nothing (-1: none)", Limits::Range(-1, 7));
+    a->Visit("pose", &pose, "3-D racket pose from the cameras' racket pixels");
+  }
+};
+
+class RacketPerception {
+ public:
+  /// `rig`: the simulated cameras; `calibrated`: the same cameras as perception knows them.
+  RacketPerception(const std::vector<world::CameraConfig>& rig, const std::vector<perception::CameraModel>& calibrated,
+                   const RacketPerceptionConfig& config, const world::RacketGeometry& racket, uint64_t seed);
+
+  /// The frame set submitted last, once finished (wait: block until it is, for the fast clock).
+  /// False when none is pending or (realtime) it is not finished yet. *estimate may be !ok.
+  bool Collect(bool wait, perception::RacketPoseEstimate* estimate);
+  /// Starts the frame set exposed at t with the racket at `racket`. False if the previous one
+  /// was not collected yet (this frame set is dropped).
+  bool Submit(double t, const world::RacketState& racket);
+
+  int64_t late() const { return stage_->late(); }
+  int64_t dropped() const { return dropped_; }
+
+ private:
+  void Work();  // on the stage's thread
+
+  RacketPerceptionConfig config_;
+  world::RacketGeometry racket_;
+  std::vector<perception::CameraModel> true_cameras_;
+  std::unique_ptr<perception::RacketPoseEstimator> estimator_;
+  common::Rng rng_;
+  // The job: input, output.
+  double job_t_ = 0;
+  world::RacketState job_racket_;
+  perception::RacketPoseEstimate job_estimate_;
+  std::vector<cv::Mat> masks_;
+  std::vector<perception::RacketView> views_;
+  int64_t dropped_ = 0;
+  std::unique_ptr<AsyncStage> stage_;  // last: its thread starts once everything else exists
+};
+
+}  // namespace ttbot::rt
