@@ -20,6 +20,8 @@ target_link_libraries(ttbot_core PUBLIC
   Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core opencv_imgproc)
 target_compile_options(ttbot_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
+# Where the shipped data files (config/racket_tracker.yaml) of this source tree are.
+target_compile_definitions(ttbot_core PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(ttbot-rt app/ttbot_rt_main.cc)
 target_link_libraries(ttbot-rt PRIVATE ttbot_core)

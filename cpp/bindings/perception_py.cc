@@ -5,10 +5,21 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstring>
 #include <string>
 
+#include <pybind11/numpy.h>
+
+#include <memory>
+
 #include "bindings/py_archive.h"
+#include "common/random.h"
+#include "imaging/racket_stroke_recorder.h"
 #include "perception/ball_filter.h"
+#include "perception/color_palette.h"
+#include "perception/racket_crf_learning.h"
+#include "perception/racket_crf_tracker.h"
+#include "perception/racket_tracker_model.h"
 #include "perception/calibration_io.h"
 #include "world/camera_rig.h"
 
@@ -30,9 +41,138 @@ py::dict EstimateDict(const BallEstimate& e) {
   return d;
 }
 
+using perception::RacketCrfTrainingSet;
+
+std::vector<std::array<double, 3>> Centres(const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
+  if (c.ndim() != 2 || c.shape(1) != 3) throw std::invalid_argument("centres: expected an array of shape (K, 3)");
+  std::vector<std::array<double, 3>> out(c.shape(0));
+  for (py::ssize_t k = 0; k < c.shape(0); ++k) out[k] = {c.at(k, 0), c.at(k, 1), c.at(k, 2)};
+  return out;
+}
+
+py::array_t<uint8_t> ImageArray(const cv::Mat& bgr) {
+  py::array_t<uint8_t> a({bgr.rows, bgr.cols, 3});
+  for (int y = 0; y < bgr.rows; ++y) std::memcpy(a.mutable_data(y), bgr.ptr<uint8_t>(y), 3 * bgr.cols);
+  return a;
+}
+
+void InitRacketTracking(py::module_& m) {
+  py::class_<RacketCrfTrainingSet>(m, "RacketTrainingSet",
+                                   "Labelled opponent-camera sequences and the CRF likelihood (racket_crf_learning.h)")
+      .def_property_readonly("frames", &RacketCrfTrainingSet::frames)
+      .def_property_readonly("n_sequences", [](const RacketCrfTrainingSet& s) { return s.sequences().size(); })
+      .def_property_readonly("bins", &RacketCrfTrainingSet::bins)
+      .def("sequence_info", [](const RacketCrfTrainingSet& s) {
+             py::list out;
+             for (const auto& q : s.sequences())
+               out.append(py::dict(py::arg("camera") = q.camera, py::arg("frames") = q.colour.size(),
+                                   py::arg("roi") = py::make_tuple(q.roi.x, q.roi.y, q.roi.width, q.roi.height)));
+             return out;
+           }, "camera, frames and crop (x, y, w, h) of every sequence")
+      .def("sample_hsv", [](const RacketCrfTrainingSet& s, int n, uint64_t seed) {
+             // Uniform over the stored pixels: sequence by frame count, then frame, then pixel.
+             common::Rng rng(seed);
+             const int frames = s.frames();
+             if (frames == 0 || n < 1) throw std::invalid_argument("sample_hsv: no frames or n < 1");
+             py::array_t<double> out({n, 3});
+             for (int i = 0; i < n; ++i) {
+               int f = static_cast<int>(rng.Uniform01() * frames);
+               const perception::RacketCrfSequence* q = nullptr;
+               for (const auto& seq : s.sequences()) {
+                 if (f < static_cast<int>(seq.colour.size())) { q = &seq; break; }
+                 f -= static_cast<int>(seq.colour.size());
+               }
+               const cv::Mat& img = q->colour[f];
+               const int x = static_cast<int>(rng.Uniform01() * img.cols), y = static_cast<int>(rng.Uniform01() * img.rows);
+               const int c = img.at<uint16_t>(y, x) & 0x7fff;
+               const int half = 1 << (7 - perception::ColorPalette::kBits), sh = 8 - perception::ColorPalette::kBits;
+               const int mask = (1 << perception::ColorPalette::kBits) - 1;
+               const Eigen::Vector3d hsv = perception::ColorPalette::BgrToHsv(
+                   ((c >> (2 * perception::ColorPalette::kBits)) << sh) + half,
+                   (((c >> perception::ColorPalette::kBits) & mask) << sh) + half, ((c & mask) << sh) + half);
+               out.mutable_at(i, 0) = hsv[0], out.mutable_at(i, 1) = hsv[1], out.mutable_at(i, 2) = hsv[2];
+             }
+             return out;
+           }, py::arg("n"), py::arg("seed") = 1,
+           "n random stored pixels as HSV (h [deg], s, v), each at its colour-table cell's centre colour")
+      .def("set_palette", [](RacketCrfTrainingSet& s, const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
+             const perception::ColorPalette p(Centres(c));
+             py::gil_scoped_release release;
+             s.SetPalette(p);
+           }, py::arg("centres"), "Maps every stored pixel to its bin of the palette (K, 3) of HSV centres")
+      .def("log_likelihood", [](const RacketCrfTrainingSet& s, const std::vector<double>& alpha,
+                                const std::array<double, 2>& beta, bool gradient) {
+             std::vector<double> ga;
+             std::array<double, 2> gb{};
+             double ll;
+             {
+               py::gil_scoped_release release;
+               ll = s.LogLikelihood(alpha, beta, gradient ? &ga : nullptr, gradient ? &gb : nullptr);
+             }
+             return py::make_tuple(ll, py::array_t<double>(ga.size(), ga.data()), py::array_t<double>(2, gb.data()));
+           }, py::arg("alpha"), py::arg("beta"), py::arg("gradient") = true,
+           "(log-likelihood, d/d alpha (K), d/d beta (2)) summed over the sequences (forward-backward)")
+      .def("face_counts", &RacketCrfTrainingSet::FaceCounts,
+           "K x 2: pixels of each bin in the labelled windows on the true rubber face, and off it");
+
+  m.def("record_racket_training_set",
+        [](int strokes, uint64_t seed, const std::string& player, int window_px, int step_px, int max_disp_px,
+           const py::object& image) {
+          imaging::RacketRecordingOptions o;
+          o.strokes = strokes;
+          o.seed = seed;
+          o.player = player;
+          o.image = ConfigFromPy<imaging::OpponentImageConfig>(image, "image");
+          int cuts = 0;
+          std::unique_ptr<RacketCrfTrainingSet> set;
+          {
+            py::gil_scoped_release release;
+            set = std::make_unique<RacketCrfTrainingSet>(
+                imaging::RecordRacketTrainingSet(o, window_px, step_px, max_disp_px, &cuts));
+          }
+          return py::make_tuple(std::move(set), cuts);
+        },
+        py::arg("strokes") = 10, py::arg("seed") = 1, py::arg("player") = "A", py::arg("window_px") = 32,
+        py::arg("step_px") = 4, py::arg("max_displacement_px") = 32, py::arg("image") = py::none(),
+        "Plays `strokes` strokes of the simulated opponent, renders the opponent cameras and returns\n"
+        "(RacketTrainingSet, cuts): labelled sequences per camera and stroke (imaging/racket_stroke_recorder.h).");
+  m.def("opponent_camera_frames",
+        [](int strokes, uint64_t seed, int stride) {
+          imaging::RacketRecordingOptions o;
+          o.strokes = strokes;
+          o.seed = seed;
+          py::list out;
+          int k = 0;
+          imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+            if (k++ % stride) return;
+            out.append(py::dict(py::arg("camera") = f.camera, py::arg("t") = f.t, py::arg("image") = ImageArray(*f.image),
+                                py::arg("racket_px") = f.racket_px, py::arg("red_face") = f.renderer->last_face_red()));
+          });
+          return out;
+        },
+        py::arg("strokes") = 1, py::arg("seed") = 1, py::arg("stride") = 10,
+        "Every stride-th rendered opponent-camera frame of `strokes` strokes: {camera, t, image (BGR), racket_px, red_face}");
+  m.def("palette_bins", [](const py::array_t<double, py::array::c_style | py::array::forcecast>& centres,
+                           const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& bgr) {
+          const perception::ColorPalette p(Centres(centres));
+          if (bgr.ndim() != 2 || bgr.shape(1) != 3) throw std::invalid_argument("bgr: expected shape (N, 3)");
+          py::array_t<int> out(bgr.shape(0));
+          for (py::ssize_t i = 0; i < bgr.shape(0); ++i) out.mutable_at(i) = p.Bin(bgr.at(i, 0), bgr.at(i, 1), bgr.at(i, 2));
+          return out;
+        }, py::arg("centres"), py::arg("bgr"), "Bin (colour-table lookup, as the tracker does) of each BGR colour");
+  m.def("save_racket_tracker_model", [](const std::string& path, const py::object& model) {
+          perception::SaveRacketTrackerModel(path, ConfigFromPy<perception::RacketTrackerModel>(model, path.c_str()));
+        }, py::arg("path"), py::arg("model"), "Writes a model (dict of racket_tracker_model.h's fields) as YAML");
+  m.def("load_racket_tracker_model", [](const std::string& path) {
+          return ToPyDict(perception::LoadRacketTrackerModel(path));
+        }, py::arg("path"), "The model file as a dict; ConfigError names the file and key");
+  m.def("default_racket_tracker_model_path", &perception::DefaultRacketTrackerModelPath);
+}
+
 }  // namespace
 
 void InitPerception(py::module_& m) {
+  InitRacketTracking(m);
   m.def(
       "write_rig_calibrations",
       [](const std::string& dir, const py::object& rig) {
