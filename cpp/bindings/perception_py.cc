@@ -166,6 +166,35 @@ void InitRacketTracking(py::module_& m) {
   m.def("load_racket_tracker_model", [](const std::string& path) {
           return ToPyDict(perception::LoadRacketTrackerModel(path));
         }, py::arg("path"), "The model file as a dict; ConfigError names the file and key");
+  py::class_<perception::RacketCrfTracker>(m, "RacketCrfTracker", "Per-camera racket CRF filter (racket_crf_tracker.h)")
+      .def(py::init([](const std::string& path, int width, int height) {
+             return perception::RacketCrfTracker(perception::LoadRacketTrackerModel(path), width, height);
+           }), py::arg("model_path"), py::arg("width") = 640, py::arg("height") = 480)
+      .def("update", [](perception::RacketCrfTracker& t, const py::array_t<uint8_t, py::array::c_style>& bgr) {
+             if (bgr.ndim() != 3 || bgr.shape(2) != 3) throw std::invalid_argument("bgr: expected (H, W, 3) uint8");
+             const cv::Mat img(static_cast<int>(bgr.shape(0)), static_cast<int>(bgr.shape(1)), CV_8UC3,
+                               const_cast<uint8_t*>(bgr.data()));
+             t.Update(img);
+           }, py::arg("bgr"))
+      .def("reset", &perception::RacketCrfTracker::Reset)
+      .def_property_readonly("window", [](const perception::RacketCrfTracker& t) {
+             const cv::Rect r = t.window();
+             return py::make_tuple(r.x, r.y, r.width, r.height);
+           })
+      .def_property_readonly("window_centre", &perception::RacketCrfTracker::window_centre)
+      .def_property_readonly("confidence", &perception::RacketCrfTracker::confidence)
+      .def_property_readonly("marginal", [](const perception::RacketCrfTracker& t) {
+             const cv::Mat& m = t.marginal();
+             py::array_t<double> a({m.rows, m.cols});
+             std::memcpy(a.mutable_data(), m.ptr<double>(), sizeof(double) * m.total());
+             return a;
+           })
+      .def_property_readonly("unary", [](const perception::RacketCrfTracker& t) {
+             const cv::Mat& m = t.unary();
+             py::array_t<double> a({m.rows, m.cols});
+             std::memcpy(a.mutable_data(), m.ptr<double>(), sizeof(double) * m.total());
+             return a;
+           });
   m.def("default_racket_tracker_model_path", &perception::DefaultRacketTrackerModelPath);
 }
 

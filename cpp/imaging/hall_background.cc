@@ -43,7 +43,12 @@ std::vector<Clutter> DrawClutter(const OpponentImageConfig& config, common::Rng*
     const double b = c.surface == 3 ? rng->Uniform(1.6, 3.9) : rng->Uniform(0.0, c.surface == 1 ? 2.5 : 0.6);
     c.a0 = a, c.a1 = a + w, c.b0 = b, c.b1 = b + h;
     const bool reddish = rng->Uniform01() < config.reddish_clutter_fraction;
-    c.colour = reddish ? HsvToBgr(rng->Uniform(345, 375), rng->Uniform(0.55, 0.9), rng->Uniform(0.45, 0.85))
+    // Reddish: the rubber's hue, but pinker (less saturated) or darker (maroon) than the rubber, so
+    // that colour alone can, with learnt weights, tell them apart (a poster in the rubber's exact
+    // colour would defeat any colour-histogram tracker, the paper's included).
+    const bool pink = rng->Uniform01() < 0.5;
+    c.colour = reddish ? HsvToBgr(rng->Uniform(345, 375), pink ? rng->Uniform(0.3, 0.55) : rng->Uniform(0.6, 0.9),
+                                  pink ? rng->Uniform(0.6, 0.95) : rng->Uniform(0.3, 0.5))
                        : HsvToBgr(rng->Uniform(20, 330), rng->Uniform(0.0, 0.9), rng->Uniform(0.15, 0.95));
     out.push_back(c);
   }

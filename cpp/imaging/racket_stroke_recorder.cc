@@ -69,6 +69,8 @@ namespace ttbot::imaging {
 
 namespace {
 
+constexpr int kContextPx = 64;
+
 // Full-frame frames of one camera's current run of labels, cropped when the run ends.
 struct PendingSequence {
   std::vector<cv::Mat> colour;
@@ -80,7 +82,9 @@ void Flush(int camera, int window_px, int step, int D_px, int width, int height,
   if (p->label.size() >= 2) {
     Eigen::Vector2i lo = p->label[0], hi = p->label[0];
     for (const auto& l : p->label) lo = lo.cwiseMin(l), hi = hi.cwiseMax(l);
-    const int margin = (window_px + D_px) / step;  // in cells
+    // Generous context around the labels, so that the likelihood's normaliser Z sees the
+    // distractors near the opponent that the tracker will meet on the full image.
+    const int margin = (window_px + D_px + kContextPx) / step;  // in cells
     const int cx0 = std::max(0, lo.x() - margin), cy0 = std::max(0, lo.y() - margin);
     const int cx1 = std::min(width / step, hi.x() + window_px / step + margin);
     const int cy1 = std::min(height / step, hi.y() + window_px / step + margin);

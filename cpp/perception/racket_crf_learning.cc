@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace ttbot::perception {
 
@@ -55,10 +56,28 @@ double RacketCrfTrainingSet::LogLikelihood(const std::vector<double>& alpha, con
                                            std::vector<double>* grad_alpha, std::array<double, 2>* grad_beta) const {
   if (grad_alpha) grad_alpha->assign(alpha.size(), 0.0);
   if (grad_beta) *grad_beta = {0.0, 0.0};
-  double ll = 0.0;
-  for (int s = 0; s < static_cast<int>(sequences_.size()); ++s)
-    ll += SequenceLogLikelihood(s, alpha, beta, grad_alpha, grad_beta);
-  return ll;
+  // Sequences are independent: two workers, each with its own gradient accumulators.
+  const int n = static_cast<int>(sequences_.size());
+  struct Part {
+    double ll = 0.0;
+    std::vector<double> ga;
+    std::array<double, 2> gb = {0.0, 0.0};
+  };
+  Part parts[2];
+  auto work = [&](int w) {
+    for (int s = w; s < n; s += 2)
+      parts[w].ll += SequenceLogLikelihood(s, alpha, beta, grad_alpha ? &parts[w].ga : nullptr,
+                                           grad_beta ? &parts[w].gb : nullptr);
+  };
+  std::thread second(work, 1);
+  work(0);
+  second.join();
+  for (const Part& p : parts) {
+    if (grad_alpha)
+      for (std::size_t k = 0; k < p.ga.size(); ++k) (*grad_alpha)[k] += p.ga[k];
+    if (grad_beta) (*grad_beta)[0] += p.gb[0], (*grad_beta)[1] += p.gb[1];
+  }
+  return parts[0].ll + parts[1].ll;
 }
 
 double RacketCrfTrainingSet::SequenceLogLikelihood(int si, const std::vector<double>& alpha,
@@ -68,6 +87,7 @@ double RacketCrfTrainingSet::SequenceLogLikelihood(int si, const std::vector<dou
   if (static_cast<int>(alpha.size()) != bins_)
     throw std::invalid_argument("alpha: has " + std::to_string(alpha.size()) + " weights for " +
                                 std::to_string(bins_) + " bins");
+  if (grad_alpha && static_cast<int>(grad_alpha->size()) != bins_) grad_alpha->assign(bins_, 0.0);
   const RacketCrfSequence& s = sequences_.at(si);
   const CrfGrid g = CrfGrid::For(s.roi.width, s.roi.height, step_px_, window_px_ / step_px_);
   const int n = g.size(), T = static_cast<int>(s.bins.size()), D = D_, K = 2 * D + 1, st = g.step;

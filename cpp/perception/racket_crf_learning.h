@@ -48,7 +48,8 @@ class RacketCrfTrainingSet {
   /// Σ over sequences of log P(θ* | I) for (alpha (K), beta); gradients if the pointers are set.
   double LogLikelihood(const std::vector<double>& alpha, const std::array<double, 2>& beta,
                        std::vector<double>* grad_alpha, std::array<double, 2>* grad_beta) const;
-  /// One sequence's log P(θ* | I) and its log Z.
+  /// One sequence's log P(θ* | I) and its log Z; its gradients are added to *grad_alpha (resized
+  /// to K zeros if it has another size) and *grad_beta.
   double SequenceLogLikelihood(int s, const std::vector<double>& alpha, const std::array<double, 2>& beta,
                                std::vector<double>* grad_alpha, std::array<double, 2>* grad_beta,
                                double* log_z = nullptr) const;

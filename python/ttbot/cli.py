@@ -7,6 +7,7 @@
     ttbot netns run  ttbot.netns    run a command in a fresh private network namespace
     ttbot bench      ttbot.bench    benchmarks of the realtime core and the loop's timing goals
     ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
+    ttbot train-racket  ttbot.perception.train_racket  learn the opponent-racket CRF tracker's model
 """
 
 from __future__ import annotations
@@ -185,6 +186,13 @@ def _cmd_calib_show(args) -> int:
     return 0
 
 
+def _cmd_train_racket(args) -> int:
+    from ttbot.perception import train_racket
+
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    return train_racket.run_cli(args.out, args.strokes, args.seed)
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -315,6 +323,12 @@ def _parser() -> argparse.ArgumentParser:
     dc.add_argument("dir", type=Path, metavar="DIR")
     dc.add_argument("--json", type=Path, metavar="PATH")
     dc.set_defaults(func=_cmd_dataset_cues)
+
+    tr = sub.add_parser("train-racket", help="learn the racket CRF tracker (palette, alpha, beta) from simulated strokes")
+    tr.add_argument("--out", type=Path, required=True, metavar="PATH", help="model file to write (YAML)")
+    tr.add_argument("--strokes", type=int, default=10, help="labelled strokes (default 10, as the paper)")
+    tr.add_argument("--seed", type=int, default=1)
+    tr.set_defaults(func=_cmd_train_racket)
     return p
 
 

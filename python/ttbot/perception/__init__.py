@@ -1,0 +1,1 @@
+"""Python jobs of perception: training the opponent-racket tracker (train_racket)."""
