@@ -40,7 +40,8 @@ else()
 endif()
 
 # Latency and throughput of every stage of the realtime core (`ttbot bench` runs it).
-add_executable(ttbot-bench app/ttbot_bench_main.cc app/bench_planning.cc app/bench_perception.cc)
+add_executable(ttbot-bench app/ttbot_bench_main.cc app/bench_planning.cc app/bench_perception.cc
+  app/bench_racket.cc)
 target_link_libraries(ttbot-bench PRIVATE ttbot_core)
 if(DEFINED SKBUILD_SCRIPTS_DIR)
   install(TARGETS ttbot-bench RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})

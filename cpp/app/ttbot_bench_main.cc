@@ -41,6 +41,7 @@
 #include "app/bench_measure.h"
 #include "app/bench_perception.h"
 #include "app/bench_planning.h"
+#include "app/bench_racket.h"
 #include "control/inverse_dynamics_controller.h"
 #include "kinematics/wam_dh.h"
 #include "rt/clock.h"
@@ -409,6 +410,8 @@ constexpr Bench kBenches[] = {
     {"plan_check", "CheckPlan of a 0.4 s hitting quintic (limits, table clearance)"},
     {"replan", "StrikePlanner::OnBallState: the whole replan (prediction .. checked quintic)"},
     {"triangulation", "Triangulator::Solve for one ball frame set (2-4 views, gating)"},
+    {"render_opponent_camera", "OpponentCameraRenderer::Render, one 640x480 frame of a stroke"},
+    {"racket_crf_update", "RacketCrfTracker::Update + RacketMask, one opponent-camera frame"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
@@ -493,6 +496,8 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "plan_check") return BenchPlanCheck(s);
   if (n == "replan") return BenchReplan(s);
   if (n == "opponent_update") return BenchOpponent(s);
+  if (n == "render_opponent_camera") return BenchRenderOpponentCamera(s);
+  if (n == "racket_crf_update") return BenchRacketCrfUpdate(s);
   if (n == "triangulation") return BenchTriangulation(s);
   if (n == "system_fast") return BenchSystemFast(o.sim_seconds, report);
   if (n == "timer_sleep") return BenchTimer(n, s, 0.0);

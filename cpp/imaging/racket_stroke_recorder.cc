@@ -69,7 +69,7 @@ namespace ttbot::imaging {
 
 namespace {
 
-constexpr int kContextPx = 64;
+constexpr int kContextPx = 96;
 
 // Full-frame frames of one camera's current run of labels, cropped when the run ends.
 struct PendingSequence {

@@ -1,0 +1,12 @@
+#pragma once
+// ttbot-bench stages of opponent-racket perception: rendering one opponent-camera frame, and one
+// racket CRF tracker update (forward step + racket mask) on such frames.
+
+#include "app/bench_measure.h"
+
+namespace ttbot::bench {
+
+Result BenchRenderOpponentCamera(double seconds);
+Result BenchRacketCrfUpdate(double seconds);
+
+}  // namespace ttbot::bench
