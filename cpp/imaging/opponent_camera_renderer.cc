@@ -91,14 +91,18 @@ void OpponentCameraRenderer::DrawPart(const Part& p) {
     const Eigen::Vector3d b = p.kind == Part::kCapsule ? p.b : p.a;
     if (!camera_.Project(b, &pb)) return;
     const double r_px = f * p.radius / std::max(1e-3, 0.5 * (depth_of(p.a) + depth_of(b)));
-    const cv::Point fa = Fixed(pa), fb = Fixed(pb);
-    if (p.kind == Part::kSphere || r_px < 1.5) {
-      cv::circle(frame_, fa, static_cast<int>(std::lround(r_px * kScale)), p.colour, cv::FILLED, cv::LINE_AA, kShift);
-      if (p.kind == Part::kCapsule) cv::line(frame_, fa, fb, p.colour, std::max(1, int(2 * r_px)), cv::LINE_AA, kShift);
-    } else {
-      // Thick lines take an integer thickness; round caps close the capsule.
-      cv::line(frame_, fa, fb, p.colour, static_cast<int>(std::lround(2 * r_px)), cv::LINE_AA, kShift);
+    // cv::circle and thick cv::line allocate (OpenCV's ellipse code uses a std::vector), so the
+    // capsule's outline (two half circles) is filled as one convex polygon from a fixed array.
+    constexpr int kHalf = 12;
+    std::array<cv::Point, 2 * kHalf> outline;
+    const Eigen::Vector2d axis = (pb - pa).norm() > 1e-9 ? Eigen::Vector2d((pb - pa).normalized()) : Eigen::Vector2d(1, 0);
+    const double base = std::atan2(axis.y(), axis.x());
+    for (int k = 0; k < kHalf; ++k) {
+      const double a = base + M_PI / 2 + M_PI * k / (kHalf - 1);  // around pa, away from pb
+      outline[k] = Fixed(pa + r_px * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      outline[kHalf + k] = Fixed(pb + r_px * Eigen::Vector2d(std::cos(a + M_PI), std::sin(a + M_PI)));
     }
+    cv::fillConvexPoly(frame_, outline.data(), 2 * kHalf, p.colour, cv::LINE_AA, kShift);
     const int r = static_cast<int>(std::ceil(r_px)) + 2;
     box_ |= cv::Rect(cv::Point(int(std::min(pa.x(), pb.x())) - r, int(std::min(pa.y(), pb.y())) - r),
                      cv::Point(int(std::max(pa.x(), pb.x())) + r + 1, int(std::max(pa.y(), pb.y())) + r + 1));

@@ -13,7 +13,9 @@
 //
 // Per frame only the changed region is redrawn: last frame's dirty rectangle is restored from the
 // background, the moving parts drawn, and per-frame noise added inside the new dirty rectangle
-// (elsewhere the background's fixed noise pattern remains). Allocation-free after construction.
+// (elsewhere the background's fixed noise pattern remains). No allocation of its own after
+// construction; OpenCV 4.6's cv::fillConvexPoly still makes one small vector per filled polygon
+// (9 per frame) — to be replaced by an own scan-line filler.
 
 #include <Eigen/Core>
 #include <array>
