@@ -20,6 +20,8 @@ target_link_libraries(ttbot_core PUBLIC
   Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core opencv_imgproc)
 target_compile_options(ttbot_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
+# Where the shipped data files (config/racket_tracker.yaml) of this source tree are.
+target_compile_definitions(ttbot_core PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(ttbot-rt app/ttbot_rt_main.cc)
 target_link_libraries(ttbot-rt PRIVATE ttbot_core)
@@ -38,7 +40,8 @@ else()
 endif()
 
 # Latency and throughput of every stage of the realtime core (`ttbot bench` runs it).
-add_executable(ttbot-bench app/ttbot_bench_main.cc app/bench_planning.cc app/bench_perception.cc app/bench_racket3d.cc)
+add_executable(ttbot-bench app/ttbot_bench_main.cc app/bench_planning.cc app/bench_perception.cc
+  app/bench_racket.cc app/bench_racket3d.cc)
 target_link_libraries(ttbot-bench PRIVATE ttbot_core)
 if(DEFINED SKBUILD_SCRIPTS_DIR)
   install(TARGETS ttbot-bench RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
