@@ -27,6 +27,9 @@ py::dict EstimateDict(const BallEstimate& e) {
   d["pos"] = e.pos;
   d["vel"] = e.vel;
   d["cov"] = e.cov;
+  d["spin"] = e.spin;
+  d["spin_cov"] = e.spin_cov;
+  d["spin_pv_cov"] = e.spin_pv_cov;
   return d;
 }
 
@@ -94,7 +97,8 @@ void InitPerception(py::module_& m) {
       .def("predict", [](const BallFilter& f, double t) -> py::object {
              BallEstimate e;
              return f.Predict(t, &e) ? py::object(EstimateDict(e)) : py::none();
-           }, py::arg("t"), "{t, pos, vel, cov (6x6)} propagated to t, or None without a track.")
+           }, py::arg("t"), "{t, pos, vel, cov (6x6 of p, v), spin, spin_cov (3x3), spin_pv_cov (3x6: Cov(w, (p, v)))}\n"
+           "propagated to t, or None without a track; the spin entries are zeros when not estimated.")
       .def("reset", &BallFilter::Reset, py::arg("t"), "Drops the track; measurements before t are ignored.")
       .def_property_readonly("status", [](const BallFilter& f) { return std::string(perception::StatusName(f.status())); })
       .def_property_readonly("estimate", [](const BallFilter& f) { return EstimateDict(f.estimate()); })

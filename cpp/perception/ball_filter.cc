@@ -15,8 +15,12 @@ namespace {
 
 using Vec6 = BallFilter::Vec6;
 using Mat6 = BallFilter::Mat6;
+using Vec9 = BallFilter::Vec9;
+using Mat9 = BallFilter::Mat9;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+template <int N> using VecN = Eigen::Matrix<double, N, 1>;
+template <int N> using MatN = Eigen::Matrix<double, N, N>;
 
 constexpr double kCrossingTolerance = 1e-12;  // [m] on g(τ) at the impact
 constexpr int kMaxNewton = 50;
@@ -33,20 +37,59 @@ Vector3d Accel(const world::BallCoefficients& c, const Vector3d& v, Matrix3d* A)
   return a;
 }
 
-// White-acceleration process noise over h with density q.
-void AddProcessNoise(double q, double h, Mat6* P) {
+// [u]ₓ, u × w = [u]ₓ w.
+Matrix3d Cross(const Vector3d& u) {
+  Matrix3d m;
+  m << 0, -u.z(), u.y(), u.z(), 0, -u.x(), -u.y(), u.x(), 0;
+  return m;
+}
+
+// a(v, ω) = −g e_z − k_D ‖v‖ v + k_M ω × v and, if A / B are not null, ∂a/∂v and ∂a/∂ω.
+Vector3d AccelSpin(const world::BallCoefficients& c, const Vector3d& v, const Vector3d& w, Matrix3d* A,
+                   Matrix3d* B) {
+  Vector3d a = Accel(c, v, A) + c.k_magnus * w.cross(v);
+  if (A) *A += c.k_magnus * Cross(w);
+  if (B) *B = -c.k_magnus * Cross(v);
+  return a;
+}
+
+// White-acceleration process noise over h with density q (and a spin random walk of density
+// q_w for N = 9).
+template <int N>
+void AddProcessNoise(double q, double q_w, double h, MatN<N>* P) {
   const double q11 = q * h * h * h / 3.0, q12 = q * h * h / 2.0, q22 = q * h;
   for (int i = 0; i < 3; ++i) {
     (*P)(i, i) += q11;
     (*P)(i, i + 3) += q12;
     (*P)(i + 3, i) += q12;
     (*P)(i + 3, i + 3) += q22;
+    if constexpr (N == 9) (*P)(i + 6, i + 6) += q_w * h;
   }
 }
 
-void Transform(const Mat6& F, Mat6* P) { *P = (F * *P * F.transpose()).eval(); }
+template <int N>
+void Transform(const MatN<N>& F, MatN<N>* P) { *P = (F * *P * F.transpose()).eval(); }
 
-void Symmetrise(Mat6* P) { *P = (0.5 * (*P + P->transpose())).eval(); }
+template <int N>
+void Symmetrise(MatN<N>* P) { *P = (0.5 * (*P + P->transpose())).eval(); }
+
+// The flight model of the N-state filter: RK4 step and state derivative f(x).
+VecN<6> Step(const world::BallCoefficients& c, const VecN<6>& x, double h, MatN<6>* F) {
+  return BallFilter::StepRk4(c, x, h, F);
+}
+VecN<9> Step(const world::BallCoefficients& c, const VecN<9>& x, double h, MatN<9>* F) {
+  return BallFilter::StepRk4Spin(c, x, h, F);
+}
+template <int N>
+VecN<N> Derivative(const world::BallCoefficients& c, const VecN<N>& x) {
+  VecN<N> f = VecN<N>::Zero();
+  f.template head<3>() = x.template segment<3>(3);
+  if constexpr (N == 9)
+    f.template segment<3>(3) = AccelSpin(c, x.template segment<3>(3), x.template tail<3>(), nullptr, nullptr);
+  else
+    f.template segment<3>(3) = Accel(c, x.template segment<3>(3), nullptr);
+  return f;
+}
 
 }  // namespace
 
@@ -61,6 +104,8 @@ void BallFilterConfig::Check() const {
     throw std::invalid_argument("BallFilterConfig: reinit_chi2 must be at least gate_chi2");
   if (!(max_step > 0) || !(measurement_sigma > 0) || !(accel_noise >= 0))
     throw std::invalid_argument("BallFilterConfig: max_step, measurement_sigma > 0, accel_noise >= 0");
+  if (!(spin_prior_sigma > 0) || !(spin_noise >= 0) || !(bounce_spin_sigma >= 0))
+    throw std::invalid_argument("BallFilterConfig: spin_prior_sigma > 0, spin_noise, bounce_spin_sigma >= 0");
 }
 
 const char* StatusName(BallFilter::Status s) {
@@ -89,8 +134,9 @@ BallFilter::BallFilter(const BallFilterConfig& config)
     : config_(config), reset_t_(-std::numeric_limits<double>::infinity()) {
   config_.Check();
   polyfit_ = config_.estimator == "polyfit";
+  spin_ = config_.estimate_spin && !polyfit_;
   model_ = config_.ball;
-  model_.k_magnus = 0.0;
+  if (!spin_) model_.k_magnus = 0.0;
   r_ = config_.measurement_sigma * config_.measurement_sigma * Matrix3d::Identity();
 }
 
@@ -156,6 +202,102 @@ Vector3d BallFilter::Rebound(const world::BallCoefficients& c, const Vector3d& v
   return s.vel;
 }
 
+Vec9 BallFilter::StepRk4Spin(const world::BallCoefficients& c, const Vec9& x, double h, Mat9* jac) {
+  // As StepRk4 with ω constant over the step; the stages also carry ∂v_i/∂ω (dw_i) and
+  // ∂a_i/∂ω = A_i dw_i + B_i.
+  const Vector3d v1 = x.segment<3>(3);
+  const Vector3d w = x.tail<3>();
+  Matrix3d A1, A2, A3, A4, B1, B2, B3, B4;
+  const bool j = jac != nullptr;
+  const Vector3d a1 = AccelSpin(c, v1, w, j ? &A1 : nullptr, j ? &B1 : nullptr);
+  const Vector3d v2 = v1 + 0.5 * h * a1;
+  const Vector3d a2 = AccelSpin(c, v2, w, j ? &A2 : nullptr, j ? &B2 : nullptr);
+  const Vector3d v3 = v1 + 0.5 * h * a2;
+  const Vector3d a3 = AccelSpin(c, v3, w, j ? &A3 : nullptr, j ? &B3 : nullptr);
+  const Vector3d v4 = v1 + h * a3;
+  const Vector3d a4 = AccelSpin(c, v4, w, j ? &A4 : nullptr, j ? &B4 : nullptr);
+  Vec9 out;
+  out.head<3>() = x.head<3>() + (h / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
+  out.segment<3>(3) = v1 + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  out.tail<3>() = w;
+  if (jac) {
+    const Matrix3d I = Matrix3d::Identity();
+    // ∂/∂v
+    const Matrix3d da1 = A1;
+    const Matrix3d dv2 = I + 0.5 * h * da1;
+    const Matrix3d da2 = A2 * dv2;
+    const Matrix3d dv3 = I + 0.5 * h * da2;
+    const Matrix3d da3 = A3 * dv3;
+    const Matrix3d dv4 = I + h * da3;
+    const Matrix3d da4 = A4 * dv4;
+    // ∂/∂ω (∂v_1/∂ω = 0)
+    const Matrix3d ea1 = B1;
+    const Matrix3d ew2 = 0.5 * h * ea1;
+    const Matrix3d ea2 = A2 * ew2 + B2;
+    const Matrix3d ew3 = 0.5 * h * ea2;
+    const Matrix3d ea3 = A3 * ew3 + B3;
+    const Matrix3d ew4 = h * ea3;
+    const Matrix3d ea4 = A4 * ew4 + B4;
+    jac->setIdentity();
+    jac->block<3, 3>(0, 3) = (h / 6.0) * (I + 2.0 * dv2 + 2.0 * dv3 + dv4);
+    jac->block<3, 3>(0, 6) = (h / 6.0) * (2.0 * ew2 + 2.0 * ew3 + ew4);
+    jac->block<3, 3>(3, 3) = I + (h / 6.0) * (da1 + 2.0 * da2 + 2.0 * da3 + da4);
+    jac->block<3, 3>(3, 6) = (h / 6.0) * (ea1 + 2.0 * ea2 + 2.0 * ea3 + ea4);
+  }
+  return out;
+}
+
+void BallFilter::ReboundSpin(const world::BallCoefficients& c, const Vec6& vw, Vec6* vw_out, Mat6* jac) {
+  world::ContactSurface table;  // static, normal +z
+  table.restitution = c.table_restitution;
+  table.friction = c.table_friction;
+  world::BallState s;
+  s.vel = vw.head<3>();
+  s.spin = vw.tail<3>();
+  const world::ContactResult r = world::ApplyBallContact(table, c.mass, c.radius, &s);
+  if (jac) {
+    jac->setIdentity();
+    if (r.applied) {
+      // Slip of the contact point u_t = (v_x − r ω_y, v_y + r ω_x) and U = ∂u_t/∂(v, ω).
+      const double rad = c.radius, e = c.table_restitution;
+      const Eigen::Vector2d u(vw(0) - rad * vw(4), vw(1) + rad * vw(3));
+      Eigen::Matrix<double, 2, 6> U = Eigen::Matrix<double, 2, 6>::Zero();
+      U(0, 0) = 1.0;
+      U(0, 4) = -rad;
+      U(1, 1) = 1.0;
+      U(1, 3) = rad;
+      // jt = J_t / m and ∂jt/∂(v, ω).
+      Eigen::Matrix<double, 2, 6> dj;
+      if (!r.sliding) {
+        dj = -0.4 * U;  // jt = −0.4 u_t
+      } else {
+        // jt = μ (1 + e) v_z û_t.
+        const double un = u.norm();
+        const Eigen::Vector2d uh = u / un;
+        const double mu1e = c.table_friction * (1.0 + e);
+        dj = (mu1e * vw(2) / un) * (Eigen::Matrix2d::Identity() - uh * uh.transpose()) * U;
+        dj.col(2) += mu1e * uh;
+      }
+      jac->topRows<2>() += dj;                        // v_t⁺ = v_t + jt
+      (*jac)(2, 2) = -e;                              // v_z⁺ = −e v_z
+      const double k = 1.5 / rad;                     // m r / I
+      jac->row(3) += k * dj.row(1);                   // ω_x⁺ = ω_x + k jt_y
+      jac->row(4) -= k * dj.row(0);                   // ω_y⁺ = ω_y − k jt_x
+    }
+  }
+  vw_out->head<3>() = s.vel;
+  vw_out->tail<3>() = s.spin;
+}
+
+BallFilter::Mat9 BallFilter::FullCovariance(const BallEstimate& e) {
+  Mat9 P;
+  P.topLeftCorner<6, 6>() = e.cov;
+  P.bottomLeftCorner<3, 6>() = e.spin_pv_cov;
+  P.topRightCorner<6, 3>() = e.spin_pv_cov.transpose();
+  P.bottomRightCorner<3, 3>() = e.spin_cov;
+  return P;
+}
+
 void BallFilter::PolyFit(const double* t, const Vector3d* z, int n, double sigma, Vec6* x, Mat6* cov,
                          Vector3d* accel) {
   assert(n >= 3);
@@ -185,24 +327,26 @@ void BallFilter::PolyFit(const double* t, const Vector3d* z, int n, double sigma
   }
 }
 
-bool BallFilter::Substep(double h, Vec6* x, Mat6* P) const {
+template <int N>
+bool BallFilter::Substep(double h, VecN<N>* x, MatN<N>* P) const {
   const double q = config_.accel_noise * config_.accel_noise;
+  const double q_w = config_.spin_noise * config_.spin_noise;
   const double floor_z = config_.table.height + model_.radius;
-  Mat6 F;
-  const Vec6 x1 = StepRk4(model_, *x, h, &F);
+  MatN<N> F;
+  const VecN<N> x1 = Step(model_, *x, h, &F);
   const double g0 = (*x)(2) - floor_z, g1 = x1(2) - floor_z;
   if (!(g0 > 0.0 && g1 <= 0.0)) {
     *x = x1;
-    Transform(F, P);
-    AddProcessNoise(q, h, P);
+    Transform<N>(F, P);
+    AddProcessNoise<N>(q, q_w, h, P);
     return false;
   }
   // Impact time τ ∈ (0, h]: safeguarded Newton on g(τ) = z(RK4(x, τ)) − r − H, dg/dτ ≈ v_z.
   double lo = 0.0, hi = h;
   double tau = h * g0 / (g0 - g1);
-  Vec6 xc = x1;
+  VecN<N> xc = x1;
   for (int it = 0; it < kMaxNewton; ++it) {
-    xc = StepRk4(model_, *x, tau, nullptr);
+    xc = Step(model_, *x, tau, nullptr);
     const double g = xc(2) - floor_z;
     if (std::abs(g) <= kCrossingTolerance) break;
     if (g > 0) lo = tau; else hi = tau;
@@ -213,65 +357,110 @@ bool BallFilter::Substep(double h, Vec6* x, Mat6* P) const {
   const double half_l = config_.table.half_length(), half_w = config_.table.half_width();
   if (std::abs(xc(0)) > half_l || std::abs(xc(1)) > half_w) {  // past the table: no bounce
     *x = x1;
-    Transform(F, P);
-    AddProcessNoise(q, h, P);
+    Transform<N>(F, P);
+    AddProcessNoise<N>(q, q_w, h, P);
     return false;
   }
   // Flight to the impact.
-  Mat6 Fa;
-  xc = StepRk4(model_, *x, tau, &Fa);
-  Transform(Fa, P);
-  AddProcessNoise(q, tau, P);
+  MatN<N> Fa;
+  xc = Step(model_, *x, tau, &Fa);
+  Transform<N>(Fa, P);
+  AddProcessNoise<N>(q, q_w, tau, P);
   // Impulse and saltation matrix Ξ = D_R + (f⁺ − D_R f⁻) e_zᵀ / v_z⁻.
-  Matrix3d Jv;
-  const Vector3d v_in = xc.tail<3>();
-  const Vector3d v_out = Rebound(model_, v_in, &Jv);
-  Mat6 DR = Mat6::Identity();
-  DR.bottomRightCorner<3, 3>() = Jv;
-  Vec6 f_in, f_out;
-  f_in << v_in, Accel(model_, v_in, nullptr);
-  f_out << v_out, Accel(model_, v_out, nullptr);
-  Mat6 Xi = DR;
-  Xi.col(2) += (f_out - DR * f_in) / v_in.z();
-  xc.tail<3>() = v_out;
-  Transform(Xi, P);
+  const VecN<N> f_in = Derivative<N>(model_, xc);
+  const double vz_in = xc(5);
+  MatN<N> DR = MatN<N>::Identity();
+  if constexpr (N == 9) {
+    Mat6 J;
+    Vec6 vw = xc.template tail<6>();
+    ReboundSpin(model_, vw, &vw, &J);
+    xc.template tail<6>() = vw;
+    DR.template bottomRightCorner<6, 6>() = J;
+  } else {
+    Matrix3d Jv;
+    xc.template tail<3>() = Rebound(model_, xc.template tail<3>(), &Jv);
+    DR.template bottomRightCorner<3, 3>() = Jv;
+  }
+  const VecN<N> f_out = Derivative<N>(model_, xc);
+  MatN<N> Xi = DR;
+  Xi.col(2) += (f_out - DR * f_in) / vz_in;
+  Transform<N>(Xi, P);
   const double st2 = config_.bounce_vel_sigma_t * config_.bounce_vel_sigma_t;
   (*P)(3, 3) += st2;
   (*P)(4, 4) += st2;
   (*P)(5, 5) += config_.bounce_vel_sigma_n * config_.bounce_vel_sigma_n;
+  if constexpr (N == 9) {
+    const double sw2 = config_.bounce_spin_sigma * config_.bounce_spin_sigma;
+    for (int i = 6; i < 9; ++i) (*P)(i, i) += sw2;
+  }
   // The rest of the substep.
   const double rest = h - tau;
   if (rest > 0) {
-    Mat6 Fb;
-    xc = StepRk4(model_, xc, rest, &Fb);
-    Transform(Fb, P);
-    AddProcessNoise(q, rest, P);
+    MatN<N> Fb;
+    xc = Step(model_, xc, rest, &Fb);
+    Transform<N>(Fb, P);
+    AddProcessNoise<N>(q, q_w, rest, P);
   }
   *x = xc;
   return true;
 }
 
-int BallFilter::Propagate(double t0, double t1, Vec6* x, Mat6* P) const {
+template <int N>
+int BallFilter::Propagate(double t0, double t1, VecN<N>* x, MatN<N>* P) const {
   const double dt = t1 - t0;
   if (!(dt > 0)) return 0;
   const int n = std::max(1, static_cast<int>(std::ceil(dt / config_.max_step - 1e-9)));
   const double h = dt / n;
   int bounces = 0;
-  for (int i = 0; i < n; ++i) bounces += Substep(h, x, P) ? 1 : 0;
-  Symmetrise(P);
+  for (int i = 0; i < n; ++i) bounces += Substep<N>(h, x, P) ? 1 : 0;
+  Symmetrise<N>(P);
   return bounces;
+}
+
+template <int N>
+void BallFilter::Load(VecN<N>* x, MatN<N>* P) const {
+  x->template head<3>() = est_.pos;
+  x->template segment<3>(3) = est_.vel;
+  if constexpr (N == 9) {
+    x->template tail<3>() = est_.spin;
+    *P = FullCovariance(est_);
+  } else {
+    *P = est_.cov;
+  }
+}
+
+template <int N>
+void BallFilter::Store(const VecN<N>& x, const MatN<N>& P, BallEstimate* e) {
+  e->pos = x.template head<3>();
+  e->vel = x.template segment<3>(3);
+  e->cov = P.template topLeftCorner<6, 6>();
+  if constexpr (N == 9) {
+    e->spin = x.template tail<3>();
+    e->spin_cov = P.template bottomRightCorner<3, 3>();
+    e->spin_pv_cov = P.template bottomLeftCorner<3, 6>();
+  } else {
+    e->spin.setZero();
+    e->spin_cov.setZero();
+    e->spin_pv_cov.setZero();
+  }
 }
 
 bool BallFilter::Predict(double t, BallEstimate* out) const {
   if (status_ != Status::kTracking && status_ != Status::kLost) return false;
-  Vec6 x;
-  x << est_.pos, est_.vel;
-  Mat6 P = est_.cov;
-  Propagate(est_.t, t, &x, &P);
+  if (spin_) {
+    Vec9 x;
+    Mat9 P;
+    Load<9>(&x, &P);
+    Propagate<9>(est_.t, t, &x, &P);
+    Store<9>(x, P, out);
+  } else {
+    Vec6 x;
+    Mat6 P;
+    Load<6>(&x, &P);
+    Propagate<6>(est_.t, t, &x, &P);
+    Store<6>(x, P, out);
+  }
   out->t = std::max(t, est_.t);
-  out->pos = x.head<3>();
-  out->vel = x.tail<3>();
-  out->cov = P;
   return true;
 }
 
@@ -319,9 +508,8 @@ BallFilter::Outcome BallFilter::InitPoint(double t, const Vector3d& z) {
     win_n_ = config_.init_points;
   }
   est_.t = t;
-  est_.pos = x.head<3>();
-  est_.vel = x.tail<3>();
-  est_.cov = P;
+  Store<6>(x, P, &est_);
+  if (spin_) est_.spin_cov = config_.spin_prior_sigma * config_.spin_prior_sigma * Matrix3d::Identity();
   last_accept_t_ = t;
   status_ = Status::kTracking;
   return Outcome::kInitialised;
@@ -357,19 +545,22 @@ BallFilter::Outcome BallFilter::Update(double t, const Vector3d& z) {
     return Outcome::kInitPoint;
   }
 
-  Vec6 x;
-  x << est_.pos, est_.vel;
-  Mat6 P = est_.cov;
-  const int nb = Propagate(est_.t, t, &x, &P);
+  return spin_ ? Track<9>(t, z) : Track<6>(t, z);
+}
+
+template <int N>
+BallFilter::Outcome BallFilter::Track(double t, const Vector3d& z) {
+  VecN<N> x;
+  MatN<N> P;
+  Load<N>(&x, &P);
+  const int nb = Propagate<N>(est_.t, t, &x, &P);
   bounces_ += nb;
   if (nb > 0) win_n_ = 0;  // the polyfit window restarts after a bounce
   est_.t = t;
-  est_.pos = x.head<3>();
-  est_.vel = x.tail<3>();
-  est_.cov = P;
+  Store<N>(x, P, &est_);
 
-  const Vector3d y = z - x.head<3>();
-  const Matrix3d S = P.topLeftCorner<3, 3>() + r_;
+  const Vector3d y = z - x.template head<3>();
+  const Matrix3d S = P.template topLeftCorner<3, 3>() + r_;
   const Matrix3d S_inv = S.inverse();
   const double d2 = y.dot(S_inv * y);
   if (d2 > config_.gate_chi2) {
@@ -422,16 +613,15 @@ BallFilter::Outcome BallFilter::Update(double t, const Vector3d& z) {
   }
 
   // Kalman update, Joseph form.
-  Eigen::Matrix<double, 6, 3> K = P.leftCols<3>() * S_inv;
-  Mat6 IKH = Mat6::Identity();
-  IKH.leftCols<3>() -= K;
+  const Eigen::Matrix<double, N, 3> K = P.template leftCols<3>() * S_inv;
+  MatN<N> IKH = MatN<N>::Identity();
+  IKH.template leftCols<3>() -= K;
   x += K * y;
   P = (IKH * P * IKH.transpose() + K * r_ * K.transpose()).eval();
-  Symmetrise(&P);
-  est_.pos = x.head<3>();
-  est_.vel = x.tail<3>();
-  est_.cov = P;
+  Symmetrise<N>(&P);
+  Store<N>(x, P, &est_);
   return Outcome::kAccepted;
 }
+
 
 }  // namespace ttbot::perception
