@@ -96,8 +96,11 @@ struct BallFilterConfig {
   double lost_timeout = 0.1;           ///< no accepted point for this long → kLost [s]
   bool estimate_spin = true;           ///< 9-state (p, v, ω) filter with the Magnus term
   double spin_noise = 5.0;             ///< spin random-walk density [rad/s/√s]
-  double spin_prior_sigma = 150.0;     ///< σ of each spin component at initialisation [rad/s]
-  double bounce_spin_sigma = 20.0;     ///< spin inflation at a bounce, per component [rad/s]
+  /// σ of each spin component at initialisation [rad/s]: the launcher's default 20–60 rad/s
+  /// within 1σ, its heavy end (~190 rad/s) within 3σ. 150 tracks heavy spin no better and lets
+  /// the noise move the weakly observable components early in the flight (worse predictions).
+  double spin_prior_sigma = 60.0;
+  double bounce_spin_sigma = 10.0;     ///< spin inflation at a bounce, per component [rad/s]
 
   /// Estimator name, buffer sizes ≤ kMaxPoints, gate_chi2 ≤ reinit_chi2, positive σ and step.
   /// Throws std::invalid_argument.

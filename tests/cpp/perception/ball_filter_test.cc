@@ -298,7 +298,8 @@ TEST(BallFilterModelTest, SpinJacobiansMatchFiniteDifferences) {
   for (const Case& k : {Case{{0.5, 0.2, -3.0}, {5.0, -10.0, 3.0}, false},
                         Case{{-6.0, 0.4, -2.0}, {0.0, -40.0, 0.0}, true},
                         Case{{-6.0, 0.4, -2.0}, {20.0, 60.0, -10.0}, true},
-                        Case{{-3.0, 1.0, -2.5}, {-30.0, 100.0, 0.0}, false},
+                        Case{{-3.0, 1.0, -2.5}, {-30.0, 100.0, 0.0}, true},
+                        Case{{-1.0, 0.2, -3.0}, {5.0, -40.0, 0.0}, false},
                         Case{{-1.0, 0.0, -3.0}, {0.0, 0.0, 0.0}, false}}) {
     BallFilter::Vec6 vw, out;
     vw << k.v, k.w;
@@ -338,6 +339,7 @@ constexpr double kPlaneX = -1.6;
 struct Serve {
   std::vector<Frame> frames;          // 200 Hz, from the serve until just past the plane
   std::vector<double> segment_start;  // per frame: serve or latest table bounce
+  std::vector<double> bounces;        // truth table contacts
   bool crossed = false;
   double cross_t = 0;
   Eigen::Vector3d cross_p;
@@ -360,6 +362,7 @@ Serve SimulateServe(const world::Serve& sv, uint64_t noise_seed) {
         for (int e = 0; e < n; ++e) {
           if (ev[e].kind != world::ContactEvent::kTable) return Serve{};  // net / floor: not a serve to use
           seg = (k - 1) * kFrame + i * kFrame / sub + ev[e].time_in_step;
+          s.bounces.push_back(seg);
         }
         const Eigen::Vector3d p1 = sim.state().pos;
         if (!s.crossed && p0.x() > kPlaneX && p1.x() <= kPlaneX) {
@@ -381,8 +384,19 @@ Serve SimulateServe(const world::Serve& sv, uint64_t noise_seed) {
   return s;
 }
 
+// A frame within kBounceAmbiguity before a true bounce: the filter, unbiased in z to ~1 mm
+// (0.4 ms at 2.5 m/s), may already have bounced (a ~5 m/s velocity "error" of timing alone).
+constexpr double kBounceAmbiguity = 0.002;
+bool NearBounce(const Serve& s, double t) {
+  for (double b : s.bounces)
+    if (t < b && t > b - kBounceAmbiguity) return true;
+  return false;
+}
+
 struct ServeFigures {
-  std::vector<double> dv;                       // |v err| ≥ 50 ms into a segment, before the plane
+  std::vector<double> dv;                       // |v err| ≥ 50 ms into a segment, before the plane,
+                                                // not within kBounceAmbiguity before a bounce
+  std::vector<double> dv_all;                   // the same with those frames
   std::vector<double> dw;                       // |ω err| of the same states (spin filter)
   std::array<std::vector<double>, 21> hit;      // hitting-point error [m] per 25 ms bin of time to hit
 };
@@ -411,8 +425,11 @@ void Evaluate(const std::vector<Serve>& serves, const BallFilterConfig* cfg, boo
       }
       if (fr.t >= s.cross_t) continue;
       if (fr.t - s.segment_start[k] >= 0.05 - 1e-9) {
-        out->dv.push_back((b.vel - fr.truth.vel).norm());
-        out->dw.push_back((b.spin - fr.truth.spin).norm());
+        out->dv_all.push_back((b.vel - fr.truth.vel).norm());
+        if (!NearBounce(s, fr.t)) {
+          out->dv.push_back((b.vel - fr.truth.vel).norm());
+          out->dw.push_back((b.spin - fr.truth.spin).norm());
+        }
       }
       const double tt = s.cross_t - fr.t;
       const int bin = static_cast<int>(std::lround(tt / 0.025));
@@ -450,9 +467,10 @@ void ReportServes(const char* title, const std::vector<Serve>& serves, ServeFigu
   Evaluate(serves, &without, false, nospin);
   Evaluate(serves, nullptr, false, &truth_v);
   Evaluate(serves, nullptr, true, &truth_vw);
-  std::printf("%s (%zu serves): |v err| RMS >= 50 ms into each segment: spin filter %.4f m/s, spin-free %.4f m/s; "
-              "|w err| RMS (spin filter) %.1f rad/s\n",
-              title, serves.size(), Rms(spin->dv), Rms(nospin->dv), Rms(spin->dw));
+  std::printf("%s (%zu serves): |v err| RMS >= 50 ms into each segment: spin filter %.4f m/s, spin-free %.4f m/s "
+              "(with the frames < %.0f ms before a bounce: %.4f, %.4f); |w err| RMS (spin filter) %.1f rad/s\n",
+              title, serves.size(), Rms(spin->dv), Rms(nospin->dv), 1e3 * kBounceAmbiguity, Rms(spin->dv_all),
+              Rms(nospin->dv_all), Rms(spin->dw));
   std::printf("  hitting-point error [cm] vs time to the hit (mean): spin filter | spin-free filter | truth (p, v) | truth (p, v, w)\n");
   for (size_t b = 0; b < spin->hit.size(); b += 2)
     std::printf("    %3zu ms  %6.2f | %6.2f | %6.2f | %6.2f\n", b * 25, 100 * Mean(spin->hit[b]), 100 * Mean(nospin->hit[b]),
