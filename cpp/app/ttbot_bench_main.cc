@@ -410,6 +410,8 @@ constexpr Bench kBenches[] = {
     {"plan_check", "CheckPlan of a 0.4 s hitting quintic (limits, table clearance)"},
     {"replan", "StrikePlanner::OnBallState: the whole replan (prediction .. checked quintic)"},
     {"triangulation", "Triangulator::Solve for one ball frame set (2-4 views, gating)"},
+    {"ball_filter", "BallFilter::Update, 9-state EKF with spin (default), one 200 Hz point of a served flight"},
+    {"ball_filter_nospin", "BallFilter::Update, 6-state EKF (estimate_spin false), same points"},
     {"racket_pose", "RacketPoseEstimator::Estimate for one 3-camera racket frame set (synthetic masks)"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
@@ -496,6 +498,8 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "replan") return BenchReplan(s);
   if (n == "opponent_update") return BenchOpponent(s);
   if (n == "triangulation") return BenchTriangulation(s);
+  if (n == "ball_filter") return BenchBallFilter(n, s, true);
+  if (n == "ball_filter_nospin") return BenchBallFilter(n, s, false);
   if (n == "racket_pose") return BenchRacketPose(s);
   if (n == "system_fast") return BenchSystemFast(o.sim_seconds, report);
   if (n == "timer_sleep") return BenchTimer(n, s, 0.0);

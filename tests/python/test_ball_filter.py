@@ -37,7 +37,7 @@ def simulate(seed, spin=(0.0, -40.0, 0.0), duration=0.55, outlier_frame=None):
             z[1] += 0.3
         ts.append(k * FRAME)
         zs.append(z)
-        truth.append(np.r_[s.pos, s.vel])
+        truth.append(np.r_[s.pos, s.vel, s.spin])
     return np.array(ts), np.array(zs), np.array(truth), bounce_t
 
 
@@ -296,10 +296,13 @@ def test_filter_matches_numpy_reference_through_bounce_and_outlier(spin):
         compared += 1
     assert compared == len(ts) - cfg["init_points"] + 1
     assert f.rejected == ref.rejected >= 1
+    assert ref.n == (9 if spin else 6)
     assert f.bounces == ref.bounces == 1
     assert f.status == "tracking"
     # The estimate follows the truth after the bounce too.
-    assert np.linalg.norm(f.estimate["vel"] - truth[-1][3:]) < 0.15
+    assert np.linalg.norm(f.estimate["vel"] - truth[-1][3:6]) < 0.15
+    if spin:  # the table turned the -40 rad/s topspin into ~-120 rad/s: the spin state was exercised
+        assert np.linalg.norm(np.asarray(f.estimate["spin"]) - truth[-1][6:]) < 20.0
 
 
 @pytest.mark.parametrize("spin", [False, True])
