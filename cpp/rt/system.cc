@@ -274,6 +274,7 @@ void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* hav
   e.utime = now;
   CopyVec3(r.state.pos, e.pos);
   CopyVec3(r.state.vel, e.vel);
+  CopyVec3(r.state.spin, e.spin);  // zeros without perception.ball.filter.estimate_spin
   for (int i = 0; i < 36; ++i) e.cov[i] = r.state.cov(i / 6, i % 6);
   e.status = ttbot_msgs::ball_state_t::STATUS_TRACKING;
   e.source = config_.perception.ball.filter.estimator == "polyfit" ? ttbot_msgs::ball_state_t::SOURCE_POLYNOMIAL
@@ -283,6 +284,7 @@ void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* hav
   est->t = t;
   est->pos = r.state.pos;
   est->vel = r.state.vel;
+  est->spin = r.state.spin;  // the predictor uses the Magnus term (and the spin-aware bounce) when non-zero
   *flight_id = r.flight_id;
   *have_state = true;
 }

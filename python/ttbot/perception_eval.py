@@ -14,7 +14,7 @@ directory), then, from the logs:
   abruptly, the filter needs its new points as after a serve): ``velocity_rms_mps_after_50ms``; the
   same without restarting at bounces is reported as ``velocity_rms_mps_after_50ms_through_bounces``.
 - **hitting point**: for every state of a ball coming to the robot, the nominal-model prediction
-  (``ttbot._core.FlightPredictor``, the planner's) of where it crosses the virtual hitting plane,
+  (``ttbot._core.FlightPredictor``, the planner's, with the state's estimated spin) of where it crosses the virtual hitting plane,
   against the true crossing (the truth samples interpolated at x = x_h): the mean error over states
   binned by time to the hit (``hit_point_curve``); ``hit_point_error_cm_at_150ms`` is the bin
   centred on 150 ms.
@@ -190,7 +190,8 @@ def hit_point_curve(log: Path, config: dict) -> dict:
         tt = t_hit - st["utime"][k] * 1e-6
         if not (0 <= tt <= CURVE_MAX_S + CURVE_BIN_S / 2):
             continue
-        r = predictor.predict(st["utime"][k] * 1e-6, st["pos"][k], st["vel"][k])
+        spin = st["spin"][k] if "spin" in st else np.zeros(3)  # zeros when the filter does not estimate it
+        r = predictor.predict(st["utime"][k] * 1e-6, st["pos"][k], st["vel"][k], spin)
         c = r["plane_crossing"]
         if c is None:
             continue
