@@ -411,6 +411,8 @@ constexpr Bench kBenches[] = {
     {"plan_check", "CheckPlan of a 0.4 s hitting quintic (limits, table clearance)"},
     {"replan", "StrikePlanner::OnBallState: the whole replan (prediction .. checked quintic)"},
     {"triangulation", "Triangulator::Solve for one ball frame set (2-4 views, gating)"},
+    {"ball_filter", "BallFilter::Update, 9-state EKF with spin (default), one 200 Hz point of a served flight"},
+    {"ball_filter_nospin", "BallFilter::Update, 6-state EKF (estimate_spin false), same points"},
     {"racket_pose", "RacketPoseEstimator::Estimate for one 3-camera racket frame set (synthetic masks)"},
     {"render_opponent_camera", "OpponentCameraRenderer::Render, one 640x480 frame of a stroke"},
     {"racket_crf_update", "RacketCrfTracker::Update + RacketMask, one opponent-camera frame"},
@@ -501,6 +503,8 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "render_opponent_camera") return BenchRenderOpponentCamera(s);
   if (n == "racket_crf_update") return BenchRacketCrfUpdate(s);
   if (n == "triangulation") return BenchTriangulation(s);
+  if (n == "ball_filter") return BenchBallFilter(n, s, true);
+  if (n == "ball_filter_nospin") return BenchBallFilter(n, s, false);
   if (n == "racket_pose") return BenchRacketPose(s);
   if (n == "system_fast") return BenchSystemFast(o.sim_seconds, report);
   if (n == "timer_sleep") return BenchTimer(n, s, 0.0);
