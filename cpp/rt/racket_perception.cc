@@ -8,8 +8,8 @@ namespace ttbot::rt {
 
 RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
                                    const std::vector<perception::CameraModel>& calibrated,
-                                   const RacketPerceptionConfig& config, const world::RacketGeometry& racket,
-                                   uint64_t seed)
+                                   const RacketPerceptionConfig& config, const world::TableConfig& table,
+                                   const world::RacketGeometry& racket, uint64_t seed)
     : config_(config), racket_(racket), rng_(seed) {
   if (rig.size() != calibrated.size() || rig.empty())
     throw std::invalid_argument("RacketPerception: one calibration per opponent camera is needed");
@@ -17,18 +17,32 @@ RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
   config_.pose.blade_radius = racket.radius;
   estimator_ = std::make_unique<perception::RacketPoseEstimator>(calibrated.data(), static_cast<int>(calibrated.size()),
                                                                  config_.pose, seed ^ 0x9e3779b97f4a7c15ull);
+  if (config_.source == "images") {
+    const perception::RacketTrackerModel model = perception::LoadRacketTrackerModel(
+        config_.tracker_model.empty() ? perception::DefaultRacketTrackerModelPath() : config_.tracker_model);
+    for (size_t c = 0; c < rig.size(); ++c) {
+      imaging::OpponentImageConfig ic = config_.images;
+      if (static_cast<int>(c) == config_.dead_camera) ic.dead_after_s = 0.0;
+      renderers_.push_back(std::make_unique<imaging::OpponentCameraRenderer>(true_cameras_[c], table, racket, ic,
+                                                                             seed * 31u + 7u * c + 1u));
+      trackers_.push_back(std::make_unique<perception::RacketCrfTracker>(model, rig[c].width, rig[c].height));
+    }
+  }
   masks_.resize(rig.size());
   views_.resize(rig.size());
   stage_ = std::make_unique<AsyncStage>("racket_cameras", [this] { Work(); });
 }
 
-bool RacketPerception::Submit(double t, const world::RacketState& racket) {
+bool RacketPerception::Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos,
+                              bool ball_present) {
   if (stage_->in_flight()) {
     ++dropped_;
     return false;
   }
   job_t_ = t;
   job_racket_ = racket;
+  job_ball_ = ball_pos;
+  job_ball_present_ = ball_present;
   return stage_->Submit();
 }
 
@@ -39,6 +53,43 @@ bool RacketPerception::Collect(bool wait, perception::RacketPoseEstimate* estima
 }
 
 void RacketPerception::Work() {
+  if (trackers_.empty()) ProjectedViews();
+  else ImageViews();
+  const int n = static_cast<int>(true_cameras_.size());
+  estimator_->Estimate(job_t_, views_.data(), n, &job_estimate_);
+  job_estimate_.t = job_t_;
+  if (trackers_.empty()) return;
+  if (job_estimate_.ok) job_estimate_.center -= racket_.half_thickness * job_estimate_.normal;
+  // Repair: a tracker whose window left the racket is re-centred where the 3-D estimate projects.
+  for (int c = 0; c < n; ++c) {
+    Eigen::Vector2d px;
+    if (views_[c].valid && estimator_->ViewAgreed(c)) continue;
+    if (estimator_->ReprojectCenter(c, &px) && true_cameras_[c].InImage(px)) trackers_[c]->Repair(px);
+  }
+}
+
+void RacketPerception::ImageViews() {
+  const imaging::OpponentFigure figure = imaging::PoseOpponentFigure(job_racket_, racket_, config_.figure);
+  const int n = static_cast<int>(true_cameras_.size());
+  for (int c = 0; c < n; ++c) {
+    perception::RacketView& v = views_[c];
+    v.camera = c;
+    v.valid = false;
+    v.mask = nullptr;
+    const cv::Mat* image = nullptr;
+    if (!renderers_[c]->Render(job_t_, job_racket_, figure, job_ball_present_ ? &job_ball_ : nullptr, &image)) {
+      trackers_[c]->Predict();  // no frame: the marginal diffuses
+      continue;
+    }
+    trackers_[c]->Update(*image);
+    const int pixels = trackers_[c]->RacketMask(&masks_[c]);
+    v.window = trackers_[c]->window();
+    v.mask = &masks_[c];
+    v.valid = pixels > 0 && trackers_[c]->confidence() >= config_.min_confidence;
+  }
+}
+
+void RacketPerception::ProjectedViews() {
   imaging::RacketDiscMaskOptions o;
   o.radius = racket_.radius;
   o.half_thickness = 0.0;  // racket pixels are the rubber's colour: the face, not the wooden edge
@@ -54,8 +105,6 @@ void RacketPerception::Work() {
                                                          &rng_, &masks_[c], &v.window);
     v.mask = v.valid ? &masks_[c] : nullptr;
   }
-  estimator_->Estimate(job_t_, views_.data(), n, &job_estimate_);
-  job_estimate_.t = job_t_;
 }
 
 }  // namespace ttbot::rt

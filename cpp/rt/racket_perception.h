@@ -4,6 +4,12 @@
 // then perception::RacketPoseEstimator (epipolar rim matching, RANSAC plane, circle centre,
 // velocity filter) on the cameras as calibrated.
 //
+// source "images" (default): each opponent camera renders its image (imaging/opponent_camera_renderer.h),
+// the camera's CRF tracker (perception/racket_crf_tracker.h, the model file the training job
+// writes) follows the racket's window and reports the racket-coloured pixels in it; after the
+// 3-D estimate, a camera whose window disagrees with it is re-centred on the estimate's
+// re-projection (the paper's repair). The pixels are the red rubber's, so the fitted plane is
+// that face's: the centre is moved back by the half thickness along the normal.
 // source "projected": the racket pixels are the true blade face (what a colour score picks: the
 // rubber, not the wooden edge) projected through the simulated camera with boundary noise, a few false pixels and
 // dropped frames (imaging/racket_disc_mask.h) — the racket's fast vision mode.
@@ -18,17 +24,26 @@
 
 #include "common/random.h"
 #include "common/serialize.h"
+#include "imaging/opponent_camera_renderer.h"
+#include "imaging/opponent_figure.h"
+#include "imaging/opponent_image_config.h"
 #include "perception/camera_model.h"
+#include "perception/racket_crf_tracker.h"
 #include "perception/racket_pose_estimator.h"
 #include "rt/async_stage.h"
 #include "world/camera_rig.h"
 #include "world/racket_geometry.h"
+#include "world/table.h"
 #include "world/world.h"
 
 namespace ttbot::rt {
 
 struct RacketPerceptionConfig {
-  std::string source = "projected";  ///< "projected" or "truth_plus_noise" (sensing.*)
+  std::string source = "images";     ///< "images", "projected" or "truth_plus_noise" (sensing.*)
+  std::string tracker_model;         ///< CRF model file ("": the shipped config/racket_tracker.yaml)
+  double min_confidence = 0.05;      ///< images: a tracker below this confidence gives no view [1]
+  imaging::OpponentImageConfig images;
+  imaging::OpponentFigureConfig figure;
   double vertex_noise_px = 0.3;      ///< projected: jitter of the silhouette's outline [pixel]
   double boundary_flip = 0.05;       ///< projected: probability an outline pixel flips [1]
   int false_pixels = 4;              ///< projected: isolated false racket pixels per window
@@ -38,7 +53,12 @@ struct RacketPerceptionConfig {
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
-    a->Visit("source", &source, "where TT_OPPONENT_RACKET comes from", Limits::OneOf({"projected", "truth_plus_noise"}));
+    a->Visit("source", &source, "where TT_OPPONENT_RACKET comes from",
+             Limits::OneOf({"images", "projected", "truth_plus_noise"}));
+    a->Visit("tracker_model", &tracker_model, "CRF tracker model file (\"\": the shipped one)");
+    a->Visit("min_confidence", &min_confidence, "images: least tracker confidence of a usable view [1]", Limits::Range(0, 1));
+    a->Visit("images", &images, "images: the opponent cameras' rendering");
+    a->Visit("figure", &figure, "images: the opponent's drawn body");
     a->Visit("vertex_noise_px", &vertex_noise_px, "projected: outline jitter [pixel]", Limits::Range(0, 10));
     a->Visit("boundary_flip", &boundary_flip, "projected: probability an outline pixel flips [1]", Limits::Range(0, 1));
     a->Visit("false_pixels", &false_pixels, "projected: false racket pixels per window", Limits::Range(0, 10000));
@@ -52,29 +72,36 @@ class RacketPerception {
  public:
   /// `rig`: the simulated cameras; `calibrated`: the same cameras as perception knows them.
   RacketPerception(const std::vector<world::CameraConfig>& rig, const std::vector<perception::CameraModel>& calibrated,
-                   const RacketPerceptionConfig& config, const world::RacketGeometry& racket, uint64_t seed);
+                   const RacketPerceptionConfig& config, const world::TableConfig& table,
+                   const world::RacketGeometry& racket, uint64_t seed);
 
   /// The frame set submitted last, once finished (wait: block until it is, for the fast clock).
   /// False when none is pending or (realtime) it is not finished yet. *estimate may be !ok.
   bool Collect(bool wait, perception::RacketPoseEstimate* estimate);
   /// Starts the frame set exposed at t with the racket at `racket`. False if the previous one
   /// was not collected yet (this frame set is dropped).
-  bool Submit(double t, const world::RacketState& racket);
+  bool Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos, bool ball_present);
 
   int64_t late() const { return stage_->late(); }
   int64_t dropped() const { return dropped_; }
 
  private:
   void Work();  // on the stage's thread
+  void ProjectedViews();
+  void ImageViews();
 
   RacketPerceptionConfig config_;
   world::RacketGeometry racket_;
   std::vector<perception::CameraModel> true_cameras_;
+  std::vector<std::unique_ptr<imaging::OpponentCameraRenderer>> renderers_;   // images
+  std::vector<std::unique_ptr<perception::RacketCrfTracker>> trackers_;       // images
   std::unique_ptr<perception::RacketPoseEstimator> estimator_;
   common::Rng rng_;
   // The job: input, output.
   double job_t_ = 0;
   world::RacketState job_racket_;
+  Eigen::Vector3d job_ball_ = Eigen::Vector3d::Zero();
+  bool job_ball_present_ = false;
   perception::RacketPoseEstimate job_estimate_;
   std::vector<cv::Mat> masks_;
   std::vector<perception::RacketView> views_;

@@ -128,7 +128,7 @@ void System::SetUpBallPerception() {
       calibrated.push_back(p.calibration_dir.empty() ? perception::CameraModel::FromConfig(c)
                                                      : perception::ReadCalibration(p.calibration_dir + "/" + c.name + ".yaml"));
     racket_perception_ = std::make_unique<RacketPerception>(config_.world.cameras.opponent_cameras, calibrated, p.racket,
-                                                            config_.world.racket,
+                                                            config_.world.table, config_.world.racket,
                                                             static_cast<uint64_t>(config_.executive.seed) * 104729u + 3u);
   }
   if (p.ball_source == "truth_plus_noise") return;
@@ -478,7 +478,7 @@ void System::RacketCameras(const Tick&) {
       v.camera_mask = static_cast<int16_t>(e.camera_mask);
       publisher_->Publish(wire::kOpponentRacket, v);
     }
-    racket_perception_->Submit(world_->time(), r);
+    racket_perception_->Submit(world_->time(), r, world_->ball().state.pos, world_->ball().in_play);
     return;
   }
   // Truth plus noise on the perception channel (perception.racket.source truth_plus_noise).
