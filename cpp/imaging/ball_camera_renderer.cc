@@ -1,0 +1,215 @@
+#include "imaging/ball_camera_renderer.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "imaging/static_scene.h"
+
+namespace ttbot::imaging {
+namespace {
+
+constexpr int kMaxCapsules = 12;
+constexpr int kMaxPolygons = 2;
+constexpr int kBladeVertices = 24;
+constexpr int kLogoVertices = 12;
+
+struct CapsuleItem {
+  Eigen::Vector2d a, b;
+  double ra, rb, za, zb;
+  const double* bgr;
+};
+struct PolygonItem {
+  Eigen::Vector2d v[kBladeVertices];
+  int n;
+  double z;
+  const double* bgr;
+};
+struct Item {
+  int kind;  // 0 capsule, 1 polygon, 2 ball
+  int index;
+  double depth;
+};
+
+cv::Mat SceneImage(const perception::CameraModel& camera, const world::TableConfig& table,
+                   const BallImageConfig& config, cv::Mat* depth) {
+  config.Check();
+  cv::Mat bgr;
+  RenderStaticScene(camera, table, config, static_cast<uint64_t>(config.scene_seed), &bgr, depth);
+  return bgr;
+}
+
+}  // namespace
+
+BallCameraRenderer::BallCameraRenderer(const perception::CameraModel& camera, const world::TableConfig& table,
+                                       double ball_radius, const BallImageConfig& config, uint64_t seed)
+    : camera_(camera),
+      table_(table),
+      ball_radius_(ball_radius),
+      config_(config),
+      scene_(SceneImage(camera, table, config, &depth_)),
+      exposed_(scene_.clone()),
+      frame_(scene_.clone()),
+      noise_(config.noise_sigma, config.gain_drift_per_sqrt_s, config.gain_limit, seed),
+      canvas_(&frame_, &depth_, &noise_),
+      sprite_(config.supersample) {
+  if (!(ball_radius > 0)) throw std::invalid_argument("BallCameraRenderer: ball_radius must be > 0");
+  if (3 * camera.width > SensorNoise::kMaxRun)
+    throw std::invalid_argument("BallCameraRenderer: camera.width exceeds the noise bank's longest run");
+  ExposeRows(0, scene_.rows);
+  exposed_.copyTo(frame_);
+}
+
+// exposed = gain · scene + fresh noise, and the same into the frame (objects are drawn after).
+void BallCameraRenderer::ExposeRows(int y0, int y1) {
+  const int g = static_cast<int>(std::lround(noise_.gain() * 256));
+  const int n = 3 * scene_.cols;
+  for (int y = y0; y < y1; ++y) {
+    const uchar* s = scene_.ptr<uchar>(y);
+    uchar* e = exposed_.ptr<uchar>(y);
+    const int8_t* nz = noise_.Samples(n);
+    for (int i = 0; i < n; ++i) e[i] = static_cast<uchar>(std::clamp(((s[i] * g + 128) >> 8) + nz[i], 0, 255));
+    std::memcpy(frame_.ptr<uchar>(y), e, n);
+  }
+}
+
+bool BallCameraRenderer::Render(double t, const Eigen::Vector3d& ball_pos, const Eigen::Vector3d& ball_vel,
+                                bool ball_present, const OpponentFigure* figure,
+                                const world::RacketState* opponent_racket, const cv::Mat** image) {
+  *image = nullptr;
+  ball_info_ = BallRenderInfo{};
+  if (config_.dead_after_s >= 0 && t >= config_.dead_after_s) return false;
+  canvas_.set_gain(noise_.AdvanceGain(first_ ? 0.0 : t - last_t_));
+  first_ = false;
+  last_t_ = t;
+  if (config_.frame_drop_probability > 0 && noise_.Uniform01() < config_.frame_drop_probability) {
+    ++dropped_;
+    return false;
+  }
+  // Undo last frame's moving parts.
+  for (int i = 0; i < n_dirty_; ++i) {
+    const PixelRect& r = dirty_[i];
+    for (int y = r.y0; y < r.y1; ++y)
+      std::memcpy(frame_.ptr<uchar>(y) + 3 * r.x0, exposed_.ptr<uchar>(y) + 3 * r.x0, 3 * (r.x1 - r.x0));
+  }
+  n_dirty_ = 0;
+  const int band_end = std::min(scene_.rows, band_row_ + config_.gain_band_rows);
+  ExposeRows(band_row_, band_end);
+  band_row_ = band_end >= scene_.rows ? 0 : band_end;
+  DrawMoving(ball_pos, ball_vel, ball_present, figure, opponent_racket);
+  *image = &frame_;
+  return true;
+}
+
+void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen::Vector3d& ball_vel,
+                                    bool ball_present, const OpponentFigure* figure,
+                                    const world::RacketState* racket) {
+  CapsuleItem caps[kMaxCapsules];
+  PolygonItem polys[kMaxPolygons];
+  Item items[kMaxCapsules + kMaxPolygons + 1];
+  int n_caps = 0, n_polys = 0, n_items = 0;
+  const Eigen::Vector3d C = camera_.Center();
+
+  // A capsule of world radius r from a to b, if both ends are in front of the camera.
+  auto capsule = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, const Bgr& bgr) {
+    CapsuleItem c;
+    c.za = Depth(a), c.zb = Depth(b);
+    if (n_caps >= kMaxCapsules || c.za < 0.05 || c.zb < 0.05) return;
+    if (!camera_.Project(a, &c.a) || !camera_.Project(b, &c.b)) return;
+    c.ra = camera_.fx * r / c.za, c.rb = camera_.fx * r / c.zb, c.bgr = bgr.data();
+    caps[n_caps] = c;
+    items[n_items++] = {0, n_caps++, 0.5 * (c.za + c.zb)};
+  };
+  // A flat disc of radius r around `centre` with unit axes e1, e2 spanning its plane.
+  auto disc = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, double r,
+                  int vertices, const Bgr& bgr) {
+    if (n_polys >= kMaxPolygons) return;
+    PolygonItem& p = polys[n_polys];
+    p.n = vertices, p.z = Depth(centre), p.bgr = bgr.data();
+    for (int i = 0; i < vertices; ++i) {
+      const double a = 2 * M_PI * i / vertices;
+      const Eigen::Vector3d q = centre + r * (std::cos(a) * e1 + std::sin(a) * e2);
+      if (Depth(q) < 0.05 || !camera_.Project(q, &p.v[i])) return;
+    }
+    items[n_items++] = {1, n_polys++, p.z};
+  };
+
+  if (config_.draw_opponent && figure) {
+    const OpponentFigure& f = *figure;
+    const Eigen::Vector3d side(0, 0.11, 0);
+    for (const double s : {-1.0, 1.0}) {
+      const Eigen::Vector3d hip = f.hip + s * side;
+      capsule(hip, Eigen::Vector3d(hip.x(), hip.y() + 0.02 * s, 0.06), 0.07, config_.trousers_bgr);
+    }
+    capsule(f.hip, f.neck, f.torso_radius, config_.shirt_bgr);
+    capsule(f.head, f.head, f.head_radius, config_.skin_bgr);
+    capsule(f.neck, f.shoulder, f.arm_radius, config_.shirt_bgr);
+    capsule(f.shoulder, f.elbow, f.arm_radius * 1.1, config_.shirt_bgr);
+    capsule(f.elbow, f.hand, f.arm_radius, config_.skin_bgr);
+    if (config_.moving_distractors) {
+      // An orange wristband a little up the forearm, and a logo on the chest facing −x.
+      const Eigen::Vector3d up_arm = (f.elbow - f.hand).normalized();
+      capsule(f.hand + 0.05 * up_arm, f.hand + 0.09 * up_arm, f.arm_radius * 1.15, config_.distractor_bgr);
+      const Eigen::Vector3d logo = f.hip + 0.65 * (f.neck - f.hip) - Eigen::Vector3d(f.torso_radius + 0.002, 0, 0);
+      if ((C - logo).x() < 0)
+        disc(logo, Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 0.025, kLogoVertices, config_.distractor_bgr);
+    }
+  }
+  if (config_.draw_opponent && racket) {
+    const Eigen::Matrix3d Rr = racket->orientation.toRotationMatrix();
+    const Eigen::Vector3d n = Rr.col(2);
+    const bool red_side = n.dot(C - racket->center) > 0;
+    disc(racket->center, Rr.col(0), Rr.col(1), world::RacketGeometry{}.radius, kBladeVertices,
+         red_side ? config_.blade_red_bgr : config_.blade_black_bgr);
+    if (figure) capsule(figure->handle_root, figure->hand, 0.014, config_.handle_bgr);
+  }
+
+  // The ball's sub-exposure positions p(t + s), s evenly over [−e/2, e/2].
+  BallSample samples[64];
+  int n_samples = 0;
+  if (ball_present && Depth(ball_pos) > 0.05) {
+    Eigen::Vector2d c0, c1;
+    const double half = 0.5 * config_.exposure_s;
+    int k = 1;
+    if (config_.motion_blur && half > 0 && camera_.Project(ball_pos - half * ball_vel, &c0) &&
+        camera_.Project(ball_pos + half * ball_vel, &c1))
+      k = std::clamp(static_cast<int>(std::ceil((c1 - c0).norm() / config_.blur_step_px)) + 1, 1,
+                     config_.max_blur_samples);
+    for (int i = 0; i < k; ++i) {
+      const double s = k == 1 ? 0.0 : config_.exposure_s * ((i + 0.5) / k - 0.5);
+      const Eigen::Vector3d p = ball_pos + s * ball_vel;
+      BallSample& b = samples[n_samples];
+      b.depth = Depth(p);
+      if (b.depth < 0.05 || !camera_.Project(p, &b.centre)) continue;
+      b.radius_px = camera_.fx * ball_radius_ / b.depth;
+      ++n_samples;
+    }
+    if (n_samples > 0 && camera_.Project(ball_pos, &ball_info_.centre_px)) {
+      ball_info_.radius_px = camera_.fx * ball_radius_ / Depth(ball_pos);
+      items[n_items++] = {2, 0, Depth(ball_pos)};
+    }
+  }
+
+  for (int i = 1; i < n_items; ++i)  // insertion sort, far to near
+    for (int j = i; j > 0 && items[j].depth > items[j - 1].depth; --j) std::swap(items[j], items[j - 1]);
+  const Eigen::Vector3d light_cam = camera_.R * Eigen::Vector3d::UnitZ();
+  for (int i = 0; i < n_items; ++i) {
+    PixelRect r;
+    const Item& it = items[i];
+    if (it.kind == 0) {
+      const CapsuleItem& c = caps[it.index];
+      r = canvas_.Capsule(c.a, c.ra, c.za, c.b, c.rb, c.zb, c.bgr);
+    } else if (it.kind == 1) {
+      const PolygonItem& p = polys[it.index];
+      r = canvas_.ConvexPolygon(p.v, p.n, p.z, p.bgr);
+    } else {
+      r = sprite_.Draw(samples, n_samples, light_cam, config_.ball_bgr.data(), config_.ambient, config_.diffuse,
+                       &canvas_, &ball_info_.visible_fraction);
+      ball_info_.drawn = !r.empty();
+    }
+    if (!r.empty() && n_dirty_ < kMaxDirty) dirty_[n_dirty_++] = r;
+  }
+}
+
+}  // namespace ttbot::imaging
