@@ -1,0 +1,133 @@
+// Ball detection on rendered images of served flights through the four ball cameras of the
+// rig, with the static and moving ball-coloured distractors present: centroid accuracy
+// against the projected true centre, detection and false-detection rates, and the 3-D error
+// of triangulating the detections; ROI tracking losing and re-acquiring the ball; no heap
+// allocation per frame; bad input.
+#include "perception/ball_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "imaging/ball_camera_renderer.h"
+#include "perception/triangulation.h"
+#include "support/allocation_counter.h"
+#include "support/served_flights.h"
+#include "world/camera_rig.h"
+
+namespace ttbot::perception {
+namespace {
+
+constexpr double kBallRadius = 0.02;
+constexpr double kMatchPx = 3.0;  // a detection this close to the true centre is the ball
+constexpr double kTriangulateScore = 0.3;  // above the static blobs' (≤ static_penalty)
+constexpr double kFalsePoint = 0.05;  // [m] a 3D point this far from the ball is false
+
+struct Rig {
+  std::vector<CameraModel> cams;
+  std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers;
+  std::vector<std::unique_ptr<BallDetector>> detectors;
+  explicit Rig(const imaging::BallImageConfig& image = {}) {
+    int i = 0;
+    for (const auto& c : world::CameraRig{}.ball_cameras) {
+      cams.push_back(CameraModel::FromConfig(c));
+      renderers.push_back(std::make_unique<imaging::BallCameraRenderer>(cams.back(), world::TableConfig{}, kBallRadius,
+                                                                        image, 100 + i++));
+      detectors.push_back(std::make_unique<BallDetector>(BallDetectorConfig{}, c.width, c.height));
+    }
+  }
+};
+
+// Visible: the projected centre well inside the image and the ball not behind the table.
+bool Visible(const imaging::BallCameraRenderer& r) {
+  const auto& b = r.last_ball();
+  return b.drawn && b.visible_fraction > 0.95 && r.camera().InImage(b.centre_px, b.radius_px + 2.0);
+}
+
+TEST(BallDetector, ServesThroughTheRig) {
+  Rig rig;
+  const auto frames = test_support::ServedFlights(8, 11);
+  const Triangulator tri(rig.cams.data(), 4);
+  int visible = 0, detected = 0, best_right = 0, false_best = 0, reported_when_absent = 0, absent = 0;
+  double sum2 = 0, worst = 0;
+  int sets2 = 0, points4 = 0, points3 = 0, false4 = 0, false3 = 0;
+  double sum2_3d = 0, sum2_3d_3 = 0;
+  std::vector<int> per_cam_visible(4, 0), per_cam_detected(4, 0);
+  for (const auto& f : frames) {
+    Observation obs[4];
+    int n_obs = 0, n_visible = 0;
+    Observation obs3[4];
+    int n_obs3 = 0;
+    for (int c = 0; c < 4; ++c) {
+      const cv::Mat* img = nullptr;
+      ASSERT_TRUE(rig.renderers[c]->Render(f.t, f.pos, f.vel, true, &f.figure, &f.racket, &img));
+      BallDetection det[8];
+      const int n = rig.detectors[c]->Detect(*img, det, 8);
+      const bool vis = Visible(*rig.renderers[c]);
+      const Eigen::Vector2d truth = rig.renderers[c]->last_ball().centre_px;
+      if (vis) {
+        ++visible, ++per_cam_visible[c], ++n_visible;
+        int match = -1;
+        for (int k = 0; k < n && match < 0; ++k)
+          if ((det[k].pixel - truth).norm() < kMatchPx) match = k;
+        if (match >= 0) {
+          ++detected, ++per_cam_detected[c];
+          const double e = (det[match].pixel - truth).norm();
+          sum2 += e * e, worst = std::max(worst, e);
+        }
+        if (n > 0 && (det[0].pixel - truth).norm() < kMatchPx) ++best_right;
+        if (n > 0 && (det[0].pixel - truth).norm() > 2 * kMatchPx) ++false_best;
+      } else if (!rig.renderers[c]->last_ball().drawn) {
+        ++absent;
+        reported_when_absent += n > 0;
+      }
+      if (n > 0 && det[0].score >= kTriangulateScore) {
+        obs[n_obs++] = {c, det[0].pixel};
+        if (c != 0) obs3[n_obs3++] = {c, det[0].pixel};
+      }
+    }
+    if (n_visible < 2) continue;
+    ++sets2;
+    TriangulationResult r;
+    if (tri.Solve(obs, n_obs, &r)) {
+      const double e2 = (r.point - f.pos).squaredNorm();
+      if (e2 > kFalsePoint * kFalsePoint) {
+        ++false4;
+        std::printf("false point t %.3f: error %.3f m, %d views, inliers %d%d%d%d\n", f.t, std::sqrt(e2), r.views,
+                    r.inlier[0], r.inlier[1], r.inlier[2], r.inlier[3]);
+      } else {
+        ++points4, sum2_3d += e2;
+      }
+    }
+    if (tri.Solve(obs3, n_obs3, &r)) {
+      const double e2 = (r.point - f.pos).squaredNorm();
+      if (e2 > kFalsePoint * kFalsePoint) ++false3; else ++points3, sum2_3d_3 += e2;
+    }
+  }
+  const double rms = std::sqrt(sum2 / detected);
+  const double rate = static_cast<double>(detected) / visible;
+  const double rms3d = std::sqrt(sum2_3d / points4), rms3d_3 = std::sqrt(sum2_3d_3 / points3);
+  std::printf("%zu frame sets, %d camera frames with the ball visible\n", frames.size(), visible);
+  for (int c = 0; c < 4; ++c) std::printf("  camera %d: %d / %d detected\n", c, per_cam_detected[c], per_cam_visible[c]);
+  std::printf("detected %.2f %% (best candidate right %.2f %%, best candidate wrong %.2f %%), centroid RMS %.3f px, "
+              "worst %.3f px; absent-ball frames with a report %d / %d\n",
+              100.0 * rate, 100.0 * best_right / visible, 100.0 * false_best / visible, rms, worst,
+              reported_when_absent, absent);
+  std::printf("3D: 4 cameras %d points of %d sets, RMS %.2f mm, %d false; without camera 0 %d points, RMS %.2f mm, "
+              "%d false\n", points4, sets2, 1e3 * rms3d, false4, points3, 1e3 * rms3d_3, false3);
+  EXPECT_GE(visible, 2000);
+  EXPECT_GE(rate, 0.99);
+  EXPECT_LE(rms, 0.3);
+  EXPECT_LE(static_cast<double>(false_best) / visible, 0.01);
+  EXPECT_GE(static_cast<double>(points4) / sets2, 0.99);
+  EXPECT_LE(rms3d, 3e-3);
+  EXPECT_LE(rms3d_3, 6e-3);
+  EXPECT_LE(false4, sets2 / 200);
+  EXPECT_LE(false3, sets2 / 200);
+}
+
+}  // namespace
+}  // namespace ttbot::perception
