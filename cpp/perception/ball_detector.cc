@@ -53,16 +53,16 @@ void BallDetector::Search(const cv::Mat& bgr, const ImageBox& seeds, int step, c
   }
 }
 
-// Full search: compares the blobs with the previous frame's full-search blobs and keeps them
-// for the next frame. Without a previous full search nothing is known to move.
+// Full search: a blob is seen moving if the previous frame's full search had a blob within
+// max_jump_px of it but none within static_px; one that appeared from nowhere is not known to
+// move yet. Keeps this frame's blobs for the next.
 void BallDetector::MarkStatic() {
   for (int i = 0; i < n_candidates_; ++i) {
     Candidate& c = candidates_[i];
-    bool near = false;
-    for (int j = 0; j < n_previous_full_ && !near; ++j)
-      near = (previous_full_[j] - c.detection.pixel).norm() < config_.static_px;
-    c.moving = previous_was_full_ && !near;
-    if (near) c.detection.score *= config_.static_penalty;
+    double nearest = 1e18;
+    for (int j = 0; j < n_previous_full_; ++j) nearest = std::min(nearest, (previous_full_[j] - c.detection.pixel).norm());
+    c.moving = previous_was_full_ && nearest >= config_.static_px && nearest <= config_.max_jump_px;
+    if (nearest < config_.static_px) c.detection.score *= config_.static_penalty;
   }
   n_previous_full_ = n_candidates_;
   for (int i = 0; i < n_candidates_; ++i) previous_full_[i] = candidates_[i].detection.pixel;
@@ -120,12 +120,15 @@ int BallDetector::Detect(const cv::Mat& bgr, BallDetection* out, int max_out) {
   }
   hinted_ = false;
 
+  // The background must not learn the ball, but must learn what stands still.
+  int n_skip = 0;
   for (int i = 0; i < n_candidates_; ++i) {
+    if (!candidates_[i].moving) continue;
     const int m = 2 + static_cast<int>(std::ceil(candidates_[i].detection.radius_px));
     const ImageBox& b = candidates_[i].box;
-    skip_[i] = {b.x0 - m, b.y0 - m, b.x1 + m, b.y1 + m};
+    skip_[n_skip++] = {b.x0 - m, b.y0 - m, b.x1 + m, b.y1 + m};
   }
-  background_.Update(bgr, skip_.data(), n_candidates_);
+  background_.Update(bgr, skip_.data(), n_skip);
 
   const int n = std::min(n_candidates_, max_out);
   for (int i = 0; i < n; ++i) out[i] = candidates_[i].detection;

@@ -14,14 +14,16 @@
 //     at full resolution. A blob within static_px of a blob of the previous frame's full
 //     search is static — a ball-coloured thing the background has not learned yet, or one
 //     that moves slowly (an orange logo on the opponent's shirt) — and its score is cut by
-//     static_penalty. The best moving blob starts tracking (so acquisition takes two frames:
-//     the first cannot tell what moves); a track that stays slower than static_px per frame
-//     for static_frames frames is dropped, as a flying ball always moves in the image;
+//     static_penalty; one with a blob of the previous frame between static_px and max_jump_px
+//     away is seen moving. The best moving blob starts tracking (so acquisition takes two
+//     frames: the first cannot tell what moves); a track that stays slower than static_px per
+//     frame for static_frames frames is dropped, as a flying ball always moves in the image;
 //   blobs: perception/ball_blob_extractor.h (colour + background rise, flood fill, coverage
 //     centroid, axes);
 //   score in [0, 1] = size (radius within [min, max]) · shape (fill of the fitted ellipse,
 //     elongation) · colour (G / R near the ball's) · proximity to the prediction;
-//   the background learns one band of rows, except around the candidates.
+//   the background learns one band of rows, except around the moving candidates (static ones
+//     are learned, so they fade out).
 // Best first. Allocation-free after construction.
 
 #include <Eigen/Core>

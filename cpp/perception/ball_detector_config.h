@@ -36,6 +36,7 @@ struct BallDetectorConfig {
   int acquire_step = 3;            ///< grid of the full-frame search [pixel]; ≤ 1.4 × smallest radius
   int max_seeds = 24;              ///< blobs grown per full search
   double static_px = 0.75;         ///< a blob that moved less than this since the last frame is static [pixel]
+  double max_jump_px = 60.0;       ///< farther than this from every blob of the last frame: new, not moving [pixel]
   double static_penalty = 0.25;    ///< score factor of a static blob in a full search
   int static_frames = 10;          ///< a track this many frames slower than static_px is dropped
   double min_score = 0.15;
@@ -79,6 +80,7 @@ struct BallDetectorConfig {
     a->Visit("acquire_step", &acquire_step, "grid of the full-frame search [pixel]", Limits::Range(1, 32));
     a->Visit("max_seeds", &max_seeds, "blobs grown per full search", Limits::Range(1, 1000));
     a->Visit("static_px", &static_px, "slower blobs (per frame) are static [pixel]", Limits::Range(0, 100));
+    a->Visit("max_jump_px", &max_jump_px, "largest image motion per frame of a blob seen moving [pixel]", Limits::Range(0, 10000));
     a->Visit("static_penalty", &static_penalty, "score factor of a static blob in a full search [1]", Limits::Range(0, 1));
     a->Visit("static_frames", &static_frames, "frames of a static track before it is dropped", Limits::Range(1, 100000));
     a->Visit("min_score", &min_score, "lowest score of a reported candidate [1]", Limits::Range(0, 1));

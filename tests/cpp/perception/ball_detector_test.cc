@@ -129,5 +129,100 @@ TEST(BallDetector, ServesThroughTheRig) {
   EXPECT_LE(false3, sets2 / 200);
 }
 
+TEST(BallDetector, RoiLosesTheBallWhenItLeavesAndReacquiresIt) {
+  // Camera 0 sees serves leave at the bottom of the image; the next serve enters again.
+  Rig rig;
+  const auto frames = test_support::ServedFlights(5, 21);
+  BallDetector& det = *rig.detectors[0];
+  imaging::BallCameraRenderer& ren = *rig.renderers[0];
+  int left = 0, lost_ok = 0, entered = 0, reacquired_ok = 0, frames_out = 0, frames_in = 0;
+  bool was_outside = true, was_visible = false;
+  for (const auto& f : frames) {
+    const cv::Mat* img = nullptr;
+    ASSERT_TRUE(ren.Render(f.t, f.pos, f.vel, true, &f.figure, &f.racket, &img));
+    BallDetection d[8];
+    const int n = det.Detect(*img, d, 8);
+    const auto& b = ren.last_ball();
+    const bool outside = !ren.camera().InImage(b.centre_px, -(b.radius_px + 1.0));
+    const bool visible = Visible(ren);
+    if (!was_outside && outside) ++left, frames_out = 0;
+    if (outside && ++frames_out == det.config().lost_after + 1) lost_ok += !det.tracking();
+    if (!was_visible && visible) ++entered, frames_in = 0;
+    if (visible && ++frames_in == 3)
+      reacquired_ok += det.tracking() && n > 0 && (d[0].pixel - b.centre_px).norm() < 1.0;
+    was_outside = outside, was_visible = visible;
+  }
+  std::printf("left the image %d times (lost by lost_after + 1 frames: %d), entered %d times (tracked by the "
+              "3rd frame: %d)\n", left, lost_ok, entered, reacquired_ok);
+  EXPECT_GE(left, 2);
+  EXPECT_EQ(lost_ok, left);
+  EXPECT_GE(entered, 2);  // the first serve, and each after one that left
+  EXPECT_EQ(reacquired_ok, entered);
+}
+
+TEST(BallDetector, LearnsAStaticBallIntoTheBackground) {
+  // A ball comes to rest on the table: reported at first (static, so it never starts a track),
+  // gone once the background has learned it.
+  const CameraModel cam = CameraModel::FromConfig(world::CameraRig{}.ball_cameras[1]);
+  imaging::BallImageConfig ic;
+  ic.draw_opponent = false;
+  imaging::BallCameraRenderer ren(cam, world::TableConfig{}, kBallRadius, ic, 3);
+  BallDetector det(BallDetectorConfig{}, cam.width, cam.height);
+  const Eigen::Vector3d rest(-0.6, 0.3, world::TableConfig{}.height + kBallRadius);
+  bool early = false, late = false, ever_tracked = false;
+  for (int i = 0; i < 400; ++i) {
+    const cv::Mat* img = nullptr;
+    ASSERT_TRUE(ren.Render(0.005 * i, rest, Eigen::Vector3d::Zero(), i >= 10, nullptr, nullptr, &img));
+    BallDetection d[8];
+    const int n = det.Detect(*img, d, 8);
+    bool near = false;
+    for (int k = 0; k < n; ++k) near |= (d[k].pixel - ren.last_ball().centre_px).norm() < 2.0;
+    if (i == 12) early = near;
+    if (i == 399) late = near;
+    ever_tracked |= det.tracking();
+  }
+  EXPECT_TRUE(early);
+  EXPECT_FALSE(late);
+  EXPECT_FALSE(ever_tracked);
+}
+
+TEST(BallDetector, NoAllocationPerFrame) {
+  Rig rig;
+  const auto frames = test_support::ServedFlights(2, 5);
+  long allocations = 0;
+  int calls = 0, full = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto& f = frames[i];
+    for (int c = 0; c < 4; ++c) {
+      const cv::Mat* img = nullptr;
+      ASSERT_TRUE(rig.renderers[c]->Render(f.t, f.pos, f.vel, true, &f.figure, &f.racket, &img));
+      BallDetection d[8];
+      if (i % 7 == 3) rig.detectors[c]->Hint(rig.renderers[c]->last_ball().centre_px, 3.0);
+      const long before = test_support::Allocations();
+      rig.detectors[c]->Detect(*img, d, 8);
+      if (i > 0) allocations += test_support::Allocations() - before, ++calls;
+      full += rig.detectors[c]->searched_full_frame();
+    }
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(full, 8);  // both modes ran
+  EXPECT_GT(calls - full, 1000);
+}
+
+TEST(BallDetector, RejectsBadInput) {
+  BallDetector det(BallDetectorConfig{}, 640, 480);
+  BallDetection d[4];
+  EXPECT_THROW(det.Detect(cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)), d, 4), std::invalid_argument);
+  EXPECT_THROW(det.Detect(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), d, 4), std::invalid_argument);
+  BallDetectorConfig bad;
+  bad.acquire_step = 0;
+  try {
+    BallDetector b(bad, 640, 480);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("acquire_step"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace ttbot::perception
