@@ -3,6 +3,12 @@
 #include <random>
 #include <vector>
 
+#include <memory>
+
+#include "imaging/ball_camera_renderer.h"
+#include "imaging/served_flights.h"
+#include "perception/ball_detector.h"
+#include "perception/ball_filter.h"
 #include "perception/triangulation.h"
 #include "world/camera_rig.h"
 
@@ -46,6 +52,139 @@ Result BenchTriangulation(double seconds) {
   });
   res.note = "one ball frame set, 2-4 views, 1 in 10 with a wrong view; " +
              Num(static_cast<double>(ok) / calls) + " gave a point";
+  return res;
+}
+
+namespace {
+
+// The four ball cameras of the rig, each with its renderer and detector, and served flights
+// (8 serves, ~1700 frame sets) played through them in a loop.
+struct BallRig {
+  std::vector<perception::CameraModel> cams;
+  std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers;
+  std::vector<std::unique_ptr<perception::BallDetector>> detectors;
+  std::vector<imaging::ServedFrame> frames;
+  std::size_t next = 0;
+  const cv::Mat* images[4] = {};
+  int rendered = 0;
+
+  BallRig() : frames(imaging::ServedFlights(8, 11)) {
+    int i = 0;
+    for (const auto& c : world::CameraRig{}.ball_cameras) {
+      cams.push_back(perception::CameraModel::FromConfig(c));
+      renderers.push_back(std::make_unique<imaging::BallCameraRenderer>(cams.back(), world::TableConfig{}, 0.02,
+                                                                        imaging::BallImageConfig{}, 100 + i++));
+      detectors.push_back(std::make_unique<perception::BallDetector>(perception::BallDetectorConfig{}, c.width, c.height));
+    }
+  }
+  const imaging::ServedFrame& Frame() const { return frames[next % frames.size()]; }
+  bool RenderCamera(int c) {
+    const imaging::ServedFrame& f = Frame();
+    return renderers[c]->Render(f.t + Lap(), f.pos, f.vel, true, &f.figure, &f.racket, &images[c]);
+  }
+  void RenderAll() {
+    for (int c = 0; c < 4; ++c) RenderCamera(c);
+    ++next;
+  }
+  // Time keeps increasing over laps of the flights (the renderer's gain drift reads it).
+  double Lap() const { return static_cast<double>(next / frames.size()) * (frames.back().t + 0.005); }
+};
+
+}  // namespace
+
+Result BenchRenderBallCamera(double seconds) {
+  BallRig rig;
+  int c = 0;
+  Result res = Measure("render_ball_camera", seconds, [&] {
+    rig.RenderCamera(c);
+    if (++c == 4) c = 0, ++rig.next;
+  });
+  res.note = "one 640x480 ball-camera frame of served flights with the opponent (4 cameras in turn)";
+  return res;
+}
+
+Result BenchDetectBallRoi(double seconds) {
+  BallRig rig;
+  int c = 3, n = 0;
+  perception::BallDetection det[8];
+  int64_t calls = 0, full = 0;
+  Result res = Measure(
+      "detect_ball_roi", seconds,
+      [&] {
+        n = rig.detectors[c]->Detect(*rig.images[c], det, 8);
+        full += rig.detectors[c]->searched_full_frame(), ++calls;
+      },
+      [&] {  // untimed: the next camera's frame, hinted with the true projected centre
+        if (++c == 4) c = 0, ++rig.next;
+        rig.RenderCamera(c);
+        rig.detectors[c]->Hint(rig.renderers[c]->last_ball().centre_px, rig.renderers[c]->last_ball().radius_px);
+      });
+  res.note = "BallDetector::Detect in ROI mode (hinted); " + Num(static_cast<double>(full) / calls) +
+             " of the frames fell back to a full search";
+  return res;
+}
+
+Result BenchDetectBallAcquire(double seconds) {
+  BallRig rig;
+  int c = 3;
+  perception::BallDetection det[8];
+  Result res = Measure(
+      "detect_ball_acquire", seconds, [&] { rig.detectors[c]->Detect(*rig.images[c], det, 8); },
+      [&] {  // untimed: the next camera's frame, and the track forgotten
+        if (++c == 4) c = 0, ++rig.next;
+        rig.RenderCamera(c);
+        rig.detectors[c]->Reset();
+      });
+  res.note = "BallDetector::Detect, full-frame search every frame (track reset)";
+  return res;
+}
+
+Result BenchDetectBall(double seconds) {
+  BallRig rig;
+  int c = 3;
+  perception::BallDetection det[8];
+  int64_t calls = 0, full = 0;
+  Result res = Measure(
+      "detect_ball", seconds,
+      [&] {
+        rig.detectors[c]->Detect(*rig.images[c], det, 8);
+        full += rig.detectors[c]->searched_full_frame(), ++calls;
+      },
+      [&] {
+        if (++c == 4) c = 0, ++rig.next;
+        rig.RenderCamera(c);
+      });
+  res.note = "BallDetector::Detect as in served flights, no hints; " + Num(static_cast<double>(full) / calls) +
+             " full searches";
+  return res;
+}
+
+Result BenchBallFrameset(double seconds) {
+  BallRig rig;
+  const perception::Triangulator tri(rig.cams.data(), 4);
+  perception::BallFilter filter{perception::BallFilterConfig{}};
+  int64_t sets = 0, points = 0;
+  Result res = Measure(
+      "ball_frameset", seconds,
+      [&] {
+        perception::Observation obs[4];
+        int n_obs = 0;
+        for (int c = 0; c < 4; ++c) {
+          if (!rig.images[c]) continue;
+          perception::BallDetection det[4];
+          if (rig.detectors[c]->Detect(*rig.images[c], det, 4) > 0 && det[0].score >= 0.3)
+            obs[n_obs++] = {c, det[0].pixel};
+        }
+        perception::TriangulationResult r;
+        if (tri.Solve(obs, n_obs, &r)) filter.Update(rig.Frame().t + rig.Lap(), r.point), ++points;
+        ++sets;
+      },
+      [&] {
+        ++rig.next;
+        for (int c = 0; c < 4; ++c) rig.RenderCamera(c);
+      });
+  res.note = "4 x Detect + Triangulator::Solve + BallFilter::Update, frames pre-rendered; " +
+             Num(static_cast<double>(points) / sets) + " of the sets gave a 3D point";
   return res;
 }
 

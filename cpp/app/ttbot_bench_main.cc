@@ -411,6 +411,11 @@ constexpr Bench kBenches[] = {
     {"replan", "StrikePlanner::OnBallState: the whole replan (prediction .. checked quintic)"},
     {"triangulation", "Triangulator::Solve for one ball frame set (2-4 views, gating)"},
     {"racket_pose", "RacketPoseEstimator::Estimate for one 3-camera racket frame set (synthetic masks)"},
+    {"render_ball_camera", "BallCameraRenderer::Render, one ball-camera frame of a served flight"},
+    {"detect_ball_roi", "BallDetector::Detect in ROI mode (hinted with the true centre)"},
+    {"detect_ball_acquire", "BallDetector::Detect, full-frame search (track reset every frame)"},
+    {"detect_ball", "BallDetector::Detect through served flights, no hints (ROI and acquisition)"},
+    {"ball_frameset", "4 x BallDetector::Detect + Triangulator::Solve + BallFilter::Update, one frame set"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
@@ -497,6 +502,11 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "opponent_update") return BenchOpponent(s);
   if (n == "triangulation") return BenchTriangulation(s);
   if (n == "racket_pose") return BenchRacketPose(s);
+  if (n == "render_ball_camera") return BenchRenderBallCamera(s);
+  if (n == "detect_ball_roi") return BenchDetectBallRoi(s);
+  if (n == "detect_ball_acquire") return BenchDetectBallAcquire(s);
+  if (n == "detect_ball") return BenchDetectBall(s);
+  if (n == "ball_frameset") return BenchBallFrameset(s);
   if (n == "system_fast") return BenchSystemFast(o.sim_seconds, report);
   if (n == "timer_sleep") return BenchTimer(n, s, 0.0);
   if (n == "timer_sleep_spin") return BenchTimer(n, s, o.spin_us);

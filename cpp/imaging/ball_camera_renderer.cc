@@ -14,6 +14,7 @@ constexpr int kMaxCapsules = 12;
 constexpr int kMaxPolygons = 2;
 constexpr int kBladeVertices = 24;
 constexpr int kLogoVertices = 12;
+static_assert(kMaxCapsules + kMaxPolygons <= BallCameraRenderer::kMaxDirty, "one rectangle per figure part");
 
 struct CapsuleItem {
   Eigen::Vector2d a, b;
@@ -57,12 +58,12 @@ BallCameraRenderer::BallCameraRenderer(const perception::CameraModel& camera, co
   if (!(ball_radius > 0)) throw std::invalid_argument("BallCameraRenderer: ball_radius must be > 0");
   if (3 * camera.width > SensorNoise::kMaxRun)
     throw std::invalid_argument("BallCameraRenderer: camera.width exceeds the noise bank's longest run");
-  ExposeRows(0, scene_.rows);
-  exposed_.copyTo(frame_);
+  ExposeRows(0, scene_.rows, nullptr, 0);
 }
 
-// exposed = gain · scene + fresh noise, and the same into the frame (objects are drawn after).
-void BallCameraRenderer::ExposeRows(int y0, int y1) {
+// exposed = gain · scene + fresh noise, copied into the frame except where `keep` rectangles
+// hold moving parts that stay in the frame (the figure when it is not redrawn).
+void BallCameraRenderer::ExposeRows(int y0, int y1, const PixelRect* keep, int n_keep) {
   const int g = static_cast<int>(std::lround(noise_.gain() * 256));
   const int n = 3 * scene_.cols;
   for (int y = y0; y < y1; ++y) {
@@ -70,7 +71,20 @@ void BallCameraRenderer::ExposeRows(int y0, int y1) {
     uchar* e = exposed_.ptr<uchar>(y);
     const int8_t* nz = noise_.Samples(n);
     for (int i = 0; i < n; ++i) e[i] = static_cast<uchar>(std::clamp(((s[i] * g + 128) >> 8) + nz[i], 0, 255));
-    std::memcpy(frame_.ptr<uchar>(y), e, n);
+    // The kept columns of this row, sorted; the gaps between them are copied.
+    int lo[kMaxDirty], hi[kMaxDirty], m = 0;
+    for (int k = 0; k < n_keep; ++k) {
+      if (y < keep[k].y0 || y >= keep[k].y1) continue;
+      int j = m++;
+      for (; j > 0 && lo[j - 1] > keep[k].x0; --j) lo[j] = lo[j - 1], hi[j] = hi[j - 1];
+      lo[j] = keep[k].x0, hi[j] = keep[k].x1;
+    }
+    int x = 0;
+    for (int k = 0; k <= m; ++k) {
+      const int gap_end = k < m ? lo[k] : scene_.cols;
+      if (gap_end > x) std::memcpy(frame_.ptr<uchar>(y) + 3 * x, e + 3 * x, 3 * (gap_end - x));
+      if (k < m) x = std::max(x, hi[k]);
+    }
   }
 }
 
@@ -87,16 +101,6 @@ bool BallCameraRenderer::Render(double t, const Eigen::Vector3d& ball_pos, const
     ++dropped_;
     return false;
   }
-  // Undo last frame's moving parts.
-  for (int i = 0; i < n_dirty_; ++i) {
-    const PixelRect& r = dirty_[i];
-    for (int y = r.y0; y < r.y1; ++y)
-      std::memcpy(frame_.ptr<uchar>(y) + 3 * r.x0, exposed_.ptr<uchar>(y) + 3 * r.x0, 3 * (r.x1 - r.x0));
-  }
-  n_dirty_ = 0;
-  const int band_end = std::min(scene_.rows, band_row_ + config_.gain_band_rows);
-  ExposeRows(band_row_, band_end);
-  band_row_ = band_end >= scene_.rows ? 0 : band_end;
   DrawMoving(ball_pos, ball_vel, ball_present, figure, opponent_racket);
   *image = &frame_;
   return true;
@@ -193,22 +197,75 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
 
   for (int i = 1; i < n_items; ++i)  // insertion sort, far to near
     for (int j = i; j > 0 && items[j].depth > items[j - 1].depth; --j) std::swap(items[j], items[j - 1]);
+
+  // The figure (everything but the ball) is redrawn only when some projected point or radius
+  // of it moved by figure_redraw_px, or when the ball's rectangle (last frame's or this one's)
+  // touches it — restoring or drawing the ball there needs the figure drawn again on top.
+  std::array<double, kFigureKey> key{};
+  int n_key = 0;
+  for (int i = 0; i < n_caps && n_key + 6 <= kFigureKey; ++i) {
+    const CapsuleItem& c = caps[i];
+    for (const double v : {c.a.x(), c.a.y(), c.b.x(), c.b.y(), c.ra, c.rb}) key[n_key++] = v;
+  }
+  for (int i = 0; i < n_polys; ++i)
+    for (int q = 0; q < 4 && n_key + 2 <= kFigureKey; ++q) {
+      const Eigen::Vector2d& v = polys[i].v[q * polys[i].n / 4];
+      key[n_key++] = v.x(), key[n_key++] = v.y();
+    }
+  bool redraw = n_key != n_figure_key_;
+  for (int i = 0; i < n_key && !redraw; ++i) redraw = std::abs(key[i] - figure_key_[i]) > config_.figure_redraw_px;
+  PixelRect ball_box;
+  if (n_samples > 0) {
+    double xlo = 1e9, ylo = 1e9, xhi = -1e9, yhi = -1e9;
+    for (int k = 0; k < n_samples; ++k) {
+      const double r = samples[k].radius_px;
+      xlo = std::min(xlo, samples[k].centre.x() - r), xhi = std::max(xhi, samples[k].centre.x() + r);
+      ylo = std::min(ylo, samples[k].centre.y() - r), yhi = std::max(yhi, samples[k].centre.y() + r);
+    }
+    ball_box = PixelRect::Around(xlo - 2, ylo - 2, xhi + 2, yhi + 2, scene_.cols, scene_.rows);
+  }
+  auto overlap = [](const PixelRect& a, const PixelRect& b) {
+    return !a.empty() && !b.empty() && a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+  };
+  for (int i = 0; i < n_figure_rects_ && !redraw; ++i)
+    redraw = overlap(figure_rects_[i], ball_box) || overlap(figure_rects_[i], ball_rect_);
+
+  auto restore = [&](const PixelRect& r) {
+    for (int y = r.y0; y < r.y1; ++y)
+      std::memcpy(frame_.ptr<uchar>(y) + 3 * r.x0, exposed_.ptr<uchar>(y) + 3 * r.x0, 3 * (r.x1 - r.x0));
+  };
+  restore(ball_rect_);
+  ball_rect_ = PixelRect{};
+  const int band_end = std::min(scene_.rows, band_row_ + config_.gain_band_rows);
+  ExposeRows(band_row_, band_end, figure_rects_.data(), redraw ? 0 : n_figure_rects_);
+  band_row_ = band_end >= scene_.rows ? 0 : band_end;
+  if (redraw) {
+    for (int i = 0; i < n_figure_rects_; ++i) restore(figure_rects_[i]);
+    n_figure_rects_ = 0;
+    n_figure_key_ = n_key;
+    figure_key_ = key;
+    ++figure_redraws_;
+  }
+
   const Eigen::Vector3d light_cam = camera_.R * Eigen::Vector3d::UnitZ();
   for (int i = 0; i < n_items; ++i) {
-    PixelRect r;
     const Item& it = items[i];
+    if (it.kind == 2) {
+      ball_rect_ = sprite_.Draw(samples, n_samples, light_cam, config_.ball_bgr.data(), config_.ambient,
+                                config_.diffuse, &canvas_, &ball_info_.visible_fraction);
+      ball_info_.drawn = !ball_rect_.empty();
+      continue;
+    }
+    if (!redraw) continue;
+    PixelRect r;
     if (it.kind == 0) {
       const CapsuleItem& c = caps[it.index];
       r = canvas_.Capsule(c.a, c.ra, c.za, c.b, c.rb, c.zb, c.bgr);
-    } else if (it.kind == 1) {
+    } else {
       const PolygonItem& p = polys[it.index];
       r = canvas_.ConvexPolygon(p.v, p.n, p.z, p.bgr);
-    } else {
-      r = sprite_.Draw(samples, n_samples, light_cam, config_.ball_bgr.data(), config_.ambient, config_.diffuse,
-                       &canvas_, &ball_info_.visible_fraction);
-      ball_info_.drawn = !r.empty();
     }
-    if (!r.empty() && n_dirty_ < kMaxDirty) dirty_[n_dirty_++] = r;
+    if (!r.empty() && n_figure_rects_ < kMaxDirty) figure_rects_[n_figure_rects_++] = r;
   }
 }
 

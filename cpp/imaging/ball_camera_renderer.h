@@ -11,7 +11,9 @@
 //      (SensorNoise's slow drift) and fresh noise — the gain reaches the whole image in
 //      height / gain_band_rows frames, and static pixels get temporal noise that way;
 //   4. the moving parts are drawn far to near (painter's order by camera depth), each only in
-//      its bounding box, hidden where the table or floor is in front: the opponent's figure
+//      its bounding box, hidden where the table or floor is in front. The figure is redrawn
+//      only when one of its projected points moved by figure_redraw_px or the ball touches
+//      its rectangles (else it stays in the frame, and step 3 leaves it alone): the opponent's figure
 //      (capsules: legs, torso, head, arm), the racket (blade polygon, red or black side
 //      facing, wooden handle), two moving ball-coloured distractors (a wristband on the
 //      forearm and a logo on the chest), and the ball (imaging/ball_sprite.h: supersampled
@@ -62,10 +64,12 @@ class BallCameraRenderer {
   const cv::Mat& static_scene() const { return scene_; }  ///< noise-free, gain 1
   const cv::Mat& static_depth() const { return depth_; }
   int64_t frames_dropped() const { return dropped_; }
+  int64_t figure_redraws() const { return figure_redraws_; }
   double gain() const { return noise_.gain(); }
 
  private:
-  void ExposeRows(int y0, int y1);
+  static constexpr int kFigureKey = 64;
+  void ExposeRows(int y0, int y1, const PixelRect* keep, int n_keep);
   void DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen::Vector3d& ball_vel, bool ball_present,
                   const OpponentFigure* figure, const world::RacketState* racket);
   double Depth(const Eigen::Vector3d& p) const { return (camera_.R * p + camera_.t).z(); }
@@ -78,8 +82,12 @@ class BallCameraRenderer {
   SensorNoise noise_;
   Canvas canvas_;
   BallSprite sprite_;
-  std::array<PixelRect, kMaxDirty> dirty_{};
-  int n_dirty_ = 0;
+  std::array<PixelRect, kMaxDirty> figure_rects_{};  // the figure's parts as last drawn
+  int n_figure_rects_ = 0;
+  std::array<double, kFigureKey> figure_key_{};       // their projected points and radii then
+  int n_figure_key_ = -1;
+  int64_t figure_redraws_ = 0;
+  PixelRect ball_rect_;
   int band_row_ = 0;
   double last_t_ = 0;
   bool first_ = true;

@@ -35,9 +35,11 @@ struct BallImageConfig {
   // Exposure and sampling.
   double exposure_s = 0.002;        ///< shutter open time, centred on the frame time
   bool motion_blur = true;          ///< average over sub-exposure positions (else one position)
-  double blur_step_px = 0.25;       ///< image distance between sub-exposure positions
+  double blur_step_px = 0.5;        ///< image distance between sub-exposure positions
   int max_blur_samples = 24;
   int supersample = 4;              ///< n×n coverage samples per pixel for the ball
+
+  double figure_redraw_px = 0.3;    ///< the figure is redrawn when a projected point of it moves this far
 
   // Sensor.
   double noise_sigma = 2.0;         ///< additive Gaussian read noise [DN]
@@ -92,6 +94,7 @@ struct BallImageConfig {
     a->Visit("blur_step_px", &blur_step_px, "image distance between sub-exposure samples [pixel]", Limits::Range(0.01, 10));
     a->Visit("max_blur_samples", &max_blur_samples, "most sub-exposure samples", Limits::Range(1, 64));
     a->Visit("supersample", &supersample, "n x n coverage samples per ball pixel", Limits::Range(1, 8));
+    a->Visit("figure_redraw_px", &figure_redraw_px, "redraw the opponent when it moved this far in the image [pixel]", Limits::Range(0, 100));
     a->Visit("noise_sigma", &noise_sigma, "sensor read noise sigma [DN]", Limits::Range(0, 40));
     a->Visit("gain_drift_per_sqrt_s", &gain_drift_per_sqrt_s, "random walk of the exposure gain [1/sqrt(s)]", Limits::Range(0, 1));
     a->Visit("gain_limit", &gain_limit, "largest |gain - 1| [1]", Limits::Range(0, 0.5));

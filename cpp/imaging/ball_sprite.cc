@@ -34,16 +34,27 @@ PixelRect BallSprite::Draw(const BallSample* s, int n, const Eigen::Vector3d& li
     for (int y = std::max(box.y0, roi.y0); y < std::min(box.y1, roi.y1); ++y)
       for (int x = std::max(box.x0, roi.x0); x < std::min(box.x1, roi.x1); ++x) {
         float covered = 0, lit = 0;
-        for (int j = 0; j < ss_; ++j) {
-          const double dy = y + first + j * step - s[k].centre.y();
-          for (int i = 0; i < ss_; ++i) {
-            const double dx = x + first + i * step - s[k].centre.x();
-            const double d2 = dx * dx + dy * dy;
-            if (d2 >= r2) continue;
-            const double nx = dx * inv_r, ny = dy * inv_r, nz = -std::sqrt(std::max(0.0, 1.0 - d2 / r2));
-            const double cos_light = nx * light_cam.x() + ny * light_cam.y() + nz * light_cam.z();
-            covered += 1;
-            lit += static_cast<float>(ambient + diffuse * std::max(0.0, cos_light));
+        const double cx = x - s[k].centre.x(), cy = y - s[k].centre.y(), c2 = cx * cx + cy * cy;
+        if (c2 >= (r + 0.71) * (r + 0.71)) continue;  // the whole pixel is outside the disc
+        if (r > 0.71 && c2 <= (r - 0.71) * (r - 0.71)) {
+          // Wholly inside: all samples covered; the shading varies slowly, so its value at the
+          // pixel centre stands for the samples' mean (the coverage, which the centroid reads, is exact).
+          const double nx = cx * inv_r, ny = cy * inv_r, nz = -std::sqrt(std::max(0.0, 1.0 - c2 / r2));
+          const double cos_light = nx * light_cam.x() + ny * light_cam.y() + nz * light_cam.z();
+          covered = static_cast<float>(ss_ * ss_);
+          lit = covered * static_cast<float>(ambient + diffuse * std::max(0.0, cos_light));
+        } else {
+          for (int j = 0; j < ss_; ++j) {
+            const double dy = cy + first + j * step;
+            for (int i = 0; i < ss_; ++i) {
+              const double dx = cx + first + i * step;
+              const double d2 = dx * dx + dy * dy;
+              if (d2 >= r2) continue;
+              const double nx = dx * inv_r, ny = dy * inv_r, nz = -std::sqrt(std::max(0.0, 1.0 - d2 / r2));
+              const double cos_light = nx * light_cam.x() + ny * light_cam.y() + nz * light_cam.z();
+              covered += 1;
+              lit += static_cast<float>(ambient + diffuse * std::max(0.0, cos_light));
+            }
           }
         }
         const int idx = (y - roi.y0) * w + (x - roi.x0);

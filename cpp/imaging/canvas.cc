@@ -29,20 +29,44 @@ PixelRect Canvas::Capsule(const Eigen::Vector2d& a, double ra, double za, const 
   if (box.empty()) return box;
   const Eigen::Vector2d ab = b - a;
   const double len2 = std::max(ab.squaredNorm(), 1e-12);
-  double shaded[3];
+  const double reach = rmax + 1.0;  // a pixel farther than this from the segment is not touched
   for (int y = box.y0; y < box.y1; ++y) {
-    const int8_t* nz = RowNoise(box.x1 - box.x0);
-    for (int x = box.x0; x < box.x1; ++x, nz += 3) {
-      const Eigen::Vector2d q(x - a.x(), y - a.y());
-      const double t = std::clamp(q.dot(ab) / len2, 0.0, 1.0);
-      const double r = ra + t * (rb - ra);
-      const double dist = (q - t * ab).norm();
-      const double c = std::clamp(0.5 - (dist - r), 0.0, 1.0);
-      if (c <= 0.0) continue;
-      const double rel = std::min(1.0, dist / std::max(r, 0.5));
-      const double light = 1.0 - 0.35 * rel * rel;
-      for (int k = 0; k < 3; ++k) shaded[k] = light * bgr[k];
-      Blend(x, y, c, za + t * (zb - za), shaded, nz);
+    // Columns of this row within `reach` of the segment: the segment's points whose y lies
+    // within reach of the row, widened by reach (a long diagonal limb is a thin band).
+    int x0 = box.x0, x1 = box.x1;
+    if (std::abs(ab.y()) > 1e-9) {
+      double t0 = (y - reach - a.y()) / ab.y(), t1 = (y + reach - a.y()) / ab.y();
+      if (t0 > t1) std::swap(t0, t1);
+      t0 = std::clamp(t0, 0.0, 1.0), t1 = std::clamp(t1, 0.0, 1.0);
+      const double xa = a.x() + t0 * ab.x(), xb = a.x() + t1 * ab.x();
+      x0 = std::max(box.x0, static_cast<int>(std::floor(std::min(xa, xb) - reach)));
+      x1 = std::min(box.x1, static_cast<int>(std::ceil(std::max(xa, xb) + reach)) + 1);
+    }
+    if (x1 <= x0) continue;
+    // The hot loop of the figure (thousands of pixels per frame): floats, no square root
+    // inside the capsule, the blend inlined.
+    const int8_t* nz = RowNoise(x1 - x0);
+    const float* zrow = depth_->ptr<float>(y);
+    uchar* prow = image_->ptr<uchar>(y);
+    const float qy = static_cast<float>(y - a.y()), abx = static_cast<float>(ab.x()), aby = static_cast<float>(ab.y());
+    const float inv_len2 = static_cast<float>(1.0 / len2), fra = static_cast<float>(ra), dr = static_cast<float>(rb - ra);
+    const float fza = static_cast<float>(za), dz = static_cast<float>(zb - za), g = static_cast<float>(gain_);
+    const float col[3] = {static_cast<float>(bgr[0]) * g, static_cast<float>(bgr[1]) * g, static_cast<float>(bgr[2]) * g};
+    for (int x = x0; x < x1; ++x, nz += 3) {
+      const float qx = static_cast<float>(x - a.x());
+      const float t = std::clamp((qx * abx + qy * aby) * inv_len2, 0.0f, 1.0f);
+      const float r = fra + t * dr;
+      const float ex = qx - t * abx, ey = qy - t * aby, d2 = ex * ex + ey * ey;
+      if (d2 >= (r + 0.5f) * (r + 0.5f)) continue;
+      if (fza + t * dz > zrow[x] + kDepthTolerance) continue;  // behind the table or floor
+      const float c = d2 <= (r - 0.5f) * (r - 0.5f) ? 1.0f : std::clamp(0.5f - (std::sqrt(d2) - r), 0.0f, 1.0f);
+      const float rel2 = std::min(1.0f, d2 / std::max(r * r, 0.25f));
+      const float light = 1.0f - 0.35f * rel2;  // a lit cylinder darkens towards its silhouette
+      uchar* p = prow + 3 * x;
+      for (int k = 0; k < 3; ++k) {
+        const float v = (1.0f - c) * p[k] + c * (light * col[k] + nz[k]);
+        p[k] = static_cast<uchar>(std::clamp(v + 0.5f, 0.0f, 255.0f));
+      }
     }
   }
   return box;

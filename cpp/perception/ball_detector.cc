@@ -19,6 +19,11 @@ void BallDetector::Hint(const Eigen::Vector2d& pixel, double radius_px) {
   hint_radius_ = radius_px;
 }
 
+void BallDetector::Reset() {
+  tracking_ = has_velocity_ = hinted_ = previous_was_full_ = false;
+  misses_ = slow_frames_ = n_previous_full_ = 0;
+}
+
 double BallDetector::Score(const BallBlob& b, const Eigen::Vector2d* predicted, double sigma) const {
   if (b.radius_px < config_.min_radius_px || b.radius_px > config_.max_radius_px) return 0.0;
   if (b.elongation > config_.max_elongation) return 0.0;

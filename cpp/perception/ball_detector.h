@@ -54,6 +54,8 @@ class BallDetector {
   int Detect(const cv::Mat& bgr, BallDetection* out, int max_out);
   /// A prediction for the next Detect only (e.g. the filter's, projected into this camera).
   void Hint(const Eigen::Vector2d& pixel, double radius_px);
+  /// Forgets the track (the background model stays): the next Detect searches the full frame.
+  void Reset();
   /// In ROI mode.
   bool tracking() const { return tracking_; }
   /// The last Detect ran the full-frame search.

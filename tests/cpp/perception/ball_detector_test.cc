@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "imaging/ball_camera_renderer.h"
+#include "imaging/served_flights.h"
 #include "perception/triangulation.h"
 #include "support/allocation_counter.h"
-#include "support/served_flights.h"
 #include "world/camera_rig.h"
 
 namespace ttbot::perception {
@@ -49,7 +49,7 @@ bool Visible(const imaging::BallCameraRenderer& r) {
 
 TEST(BallDetector, ServesThroughTheRig) {
   Rig rig;
-  const auto frames = test_support::ServedFlights(8, 11);
+  const auto frames = imaging::ServedFlights(8, 11);
   const Triangulator tri(rig.cams.data(), 4);
   int visible = 0, detected = 0, best_right = 0, false_best = 0, reported_when_absent = 0, absent = 0;
   double sum2 = 0, worst = 0;
@@ -132,7 +132,7 @@ TEST(BallDetector, ServesThroughTheRig) {
 TEST(BallDetector, RoiLosesTheBallWhenItLeavesAndReacquiresIt) {
   // Camera 0 sees serves leave at the bottom of the image; the next serve enters again.
   Rig rig;
-  const auto frames = test_support::ServedFlights(5, 21);
+  const auto frames = imaging::ServedFlights(5, 21);
   BallDetector& det = *rig.detectors[0];
   imaging::BallCameraRenderer& ren = *rig.renderers[0];
   int left = 0, lost_ok = 0, entered = 0, reacquired_ok = 0, frames_out = 0, frames_in = 0;
@@ -188,7 +188,7 @@ TEST(BallDetector, LearnsAStaticBallIntoTheBackground) {
 
 TEST(BallDetector, NoAllocationPerFrame) {
   Rig rig;
-  const auto frames = test_support::ServedFlights(2, 5);
+  const auto frames = imaging::ServedFlights(2, 5);
   long allocations = 0;
   int calls = 0, full = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {

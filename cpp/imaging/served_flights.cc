@@ -1,26 +1,10 @@
-#pragma once
-// Ball flights for the vision tests: launcher serves simulated by world::BallSimulator (drag,
-// Magnus, table bounce), sampled at the ball cameras' 200 fps, with an opponent whose racket
-// sways in front of its body so that the figure and its ball-coloured wristband and logo move.
+#include "imaging/served_flights.h"
 
 #include <cmath>
-#include <vector>
 
-#include "imaging/opponent_figure.h"
-#include "world/ball_simulator.h"
-#include "world/launcher.h"
-#include "world/world.h"
+namespace ttbot::imaging {
 
-namespace ttbot::test_support {
-
-struct VisionFrame {
-  double t = 0;
-  Eigen::Vector3d pos = Eigen::Vector3d::Zero(), vel = Eigen::Vector3d::Zero();
-  world::RacketState racket;
-  imaging::OpponentFigure figure;
-};
-
-inline world::RacketState SwayingRacket(double t) {
+world::RacketState SwayingRacket(double t) {
   world::RacketState r;
   r.center = Eigen::Vector3d(2.0 + 0.1 * std::sin(1.3 * t), -0.35 + 0.25 * std::sin(0.9 * t), 1.0 + 0.1 * std::cos(1.7 * t));
   r.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI + 0.3 * std::sin(t), Eigen::Vector3d::UnitY()));
@@ -28,13 +12,10 @@ inline world::RacketState SwayingRacket(double t) {
   return r;
 }
 
-/// `n_serves` serves, each followed until it leaves the robot's end or drops near the floor,
-/// one frame every `frame_dt`; the next serve starts in the frame after the last one (the ball
-/// jumps back to the launcher, as after a lost ball).
-inline std::vector<VisionFrame> ServedFlights(int n_serves, uint64_t seed, double frame_dt = 0.005) {
+std::vector<ServedFrame> ServedFlights(int n_serves, uint64_t seed, double frame_dt) {
   world::BallLauncher launcher(world::LauncherConfig{}, seed);
   world::BallSimulator sim(world::TableConfig{}, world::RacketGeometry{});
-  std::vector<VisionFrame> frames;
+  std::vector<ServedFrame> frames;
   double t = 0;
   world::ContactEvent events[4];
   for (int s = 0; s < n_serves; ++s) {
@@ -44,7 +25,7 @@ inline std::vector<VisionFrame> ServedFlights(int n_serves, uint64_t seed, doubl
     for (int k = 0; k < 400; ++k) {
       const world::BallState& b = sim.state();
       if (b.pos.x() < -2.6 || b.pos.z() < 0.15) break;
-      VisionFrame f;
+      ServedFrame f;
       f.t = t;
       f.pos = b.pos, f.vel = b.vel;
       f.racket = SwayingRacket(t);
@@ -57,4 +38,4 @@ inline std::vector<VisionFrame> ServedFlights(int n_serves, uint64_t seed, doubl
   return frames;
 }
 
-}  // namespace ttbot::test_support
+}  // namespace ttbot::imaging
