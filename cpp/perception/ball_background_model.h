@@ -7,8 +7,8 @@
 //
 // Updating every pixel of 640×480 each frame would cost more than the detection budget, so one
 // band of rows_per_frame rows is updated per frame, round robin (each pixel every
-// height / rows_per_frame frames; with the defaults 20 frames = 0.1 s at 200 fps and a time
-// constant of 8 visits ≈ 0.8 s). Rectangles where the ball was just found are skipped, so the
+// height / rows_per_frame frames; with the defaults 40 frames = 0.2 s at 200 fps and a time
+// constant of 8 visits ≈ 1.6 s). Rectangles where the ball was just found are skipped, so the
 // ball is not learned. The first frame initialises every pixel. Allocation-free after
 // construction.
 

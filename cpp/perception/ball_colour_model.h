@@ -23,7 +23,8 @@ struct BallColourModel {
   /// `p` points at B, G, R.
   bool BallColoured(const uint8_t* p) const {
     const int b = p[0], g = p[1], r = p[2];
-    return r >= min_red && r - g >= min_rg && g - b >= min_gb;
+    // Bitwise & rather than &&: one well-predicted branch per pixel in the full-frame scan.
+    return (r >= min_red) & (r - g >= min_rg) & (g - b >= min_gb);
   }
   static int OrangeLevel(const uint8_t* p) { return static_cast<int>(p[2]) - static_cast<int>(p[0]); }
 };

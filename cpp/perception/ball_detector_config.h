@@ -20,7 +20,7 @@ struct BallDetectorConfig {
   double green_ratio_tolerance = 0.12;
   // Background model (perception/ball_background_model.h).
   int background_shift = 3;        ///< running average weight 2^−shift per visit
-  int background_rows_per_frame = 24;
+  int background_rows_per_frame = 12;
   // Blobs (perception/ball_blob_extractor.h).
   int min_area = 3;                ///< [pixel]
   int max_area = 1200;             ///< [pixel]

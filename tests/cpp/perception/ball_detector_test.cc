@@ -170,7 +170,8 @@ TEST(BallDetector, LearnsAStaticBallIntoTheBackground) {
   BallDetector det(BallDetectorConfig{}, cam.width, cam.height);
   const Eigen::Vector3d rest(-0.6, 0.3, world::TableConfig{}.height + kBallRadius);
   bool early = false, late = false, ever_tracked = false;
-  for (int i = 0; i < 400; ++i) {
+  int last_seen = -1;
+  for (int i = 0; i < 800; ++i) {
     const cv::Mat* img = nullptr;
     ASSERT_TRUE(ren.Render(0.005 * i, rest, Eigen::Vector3d::Zero(), i >= 10, nullptr, nullptr, &img));
     BallDetection d[8];
@@ -178,9 +179,11 @@ TEST(BallDetector, LearnsAStaticBallIntoTheBackground) {
     bool near = false;
     for (int k = 0; k < n; ++k) near |= (d[k].pixel - ren.last_ball().centre_px).norm() < 2.0;
     if (i == 12) early = near;
-    if (i == 399) late = near;
+    if (i == 799) late = near;
+    if (near) last_seen = i;
     ever_tracked |= det.tracking();
   }
+  std::printf("resting ball last reported %.2f s after it appeared\n", 0.005 * (last_seen - 10));
   EXPECT_TRUE(early);
   EXPECT_FALSE(late);
   EXPECT_FALSE(ever_tracked);
