@@ -231,6 +231,7 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
     redraw = overlap(figure_rects_[i], ball_box) || overlap(figure_rects_[i], ball_rect_);
 
   auto restore = [&](const PixelRect& r) {
+    if (r.empty()) return;  // e.g. a ball beside the image
     for (int y = r.y0; y < r.y1; ++y)
       std::memcpy(frame_.ptr<uchar>(y) + 3 * r.x0, exposed_.ptr<uchar>(y) + 3 * r.x0, 3 * (r.x1 - r.x0));
   };
