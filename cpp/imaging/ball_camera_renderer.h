@@ -6,18 +6,23 @@
 // image, and the "exposed" background = gain · scene + noise. Per frame (Render):
 //   1. a dead camera (t ≥ dead_after_s ≥ 0) or a dropped frame (probability
 //      frame_drop_probability) delivers nothing;
-//   2. the rectangles drawn last frame are restored from the exposed background;
+//   2. last frame's ball rectangle is restored from the exposed background;
 //   3. gain_band_rows rows of the exposed background are re-exposed with the current gain
 //      (SensorNoise's slow drift) and fresh noise — the gain reaches the whole image in
 //      height / gain_band_rows frames, and static pixels get temporal noise that way;
-//   4. the moving parts are drawn far to near (painter's order by camera depth), each only in
-//      its bounding box, hidden where the table or floor is in front. The figure is redrawn
-//      only when one of its projected points moved by figure_redraw_px or the ball touches
-//      its rectangles (else it stays in the frame, and step 3 leaves it alone): the opponent's figure
-//      (capsules: legs, torso, head, arm), the racket (blade polygon, red or black side
-//      facing, wooden handle), two moving ball-coloured distractors (a wristband on the
-//      forearm and a logo on the chest), and the ball (imaging/ball_sprite.h: supersampled
-//      coverage, shading, motion blur over the exposure).
+//   4. the opponent (figure: capsules for legs, torso, head, arm; racket: blade polygon with
+//      the red or black side facing, wooden handle; two moving ball-coloured distractors, a
+//      wristband on the forearm and a logo on the chest) is redrawn only when one of its
+//      projected points or radii moved by figure_redraw_px, or the ball's rectangle touches
+//      it; otherwise it stays in the frame and step 3 leaves its rectangles alone. A redraw
+//      restores its old rectangles first;
+//   5. the parts are drawn far to near (painter's order by camera depth), each only in its
+//      bounding box, hidden where the table or floor is in front; the ball last or in depth
+//      order (imaging/ball_sprite.h: supersampled coverage, shading, motion blur over the
+//      exposure).
+// The ball touching the opponent's rectangles forces a redraw, so occlusion between them
+// follows depth order. Simplifications: the net is see-through for moving parts (a mesh);
+// table legs and the table's edge faces are not drawn.
 // Points go through CameraModel::Project, so lens distortion is respected; shapes are drawn in
 // the image around their projected points (radius f r / z). No allocation after construction.
 
