@@ -41,6 +41,23 @@ cv::Mat SceneImage(const perception::CameraModel& camera, const world::TableConf
   return bgr;
 }
 
+// A lens polynomial is only valid over the field it was calibrated on: beyond it, r (1 + k1 r²
+// + …) turns back and far off-axis points (the opponent beside camera 3) land inside the image.
+// The largest valid normalised radius: 1.2 × the image corners' (undistorted), and below the
+// first r where d/dr of the distorted radius drops under 0.1.
+double ValidRadius(const perception::CameraModel& cam) {
+  double corner = 0;
+  for (const double u : {0.0, cam.width - 1.0})
+    for (const double v : {0.0, cam.height - 1.0}) corner = std::max(corner, cam.Undistort(Eigen::Vector2d(u, v)).norm());
+  const double k1 = cam.distortion[0], k2 = cam.distortion[1], k3 = cam.distortion[4];
+  double r = 0;
+  for (; r < 1.2 * corner; r += 1e-3) {
+    const double r2 = r * r;
+    if (1 + 3 * k1 * r2 + 5 * k2 * r2 * r2 + 7 * k3 * r2 * r2 * r2 < 0.1) break;
+  }
+  return r;
+}
+
 }  // namespace
 
 BallCameraRenderer::BallCameraRenderer(const perception::CameraModel& camera, const world::TableConfig& table,
@@ -54,11 +71,25 @@ BallCameraRenderer::BallCameraRenderer(const perception::CameraModel& camera, co
       frame_(scene_.clone()),
       noise_(config.noise_sigma, config.gain_drift_per_sqrt_s, config.gain_limit, seed),
       canvas_(&frame_, &depth_, &noise_),
-      sprite_(config.supersample) {
+      sprite_(config.supersample),
+      valid_radius_(ValidRadius(camera)) {
   if (!(ball_radius > 0)) throw std::invalid_argument("BallCameraRenderer: ball_radius must be > 0");
   if (3 * camera.width > SensorNoise::kMaxRun)
     throw std::invalid_argument("BallCameraRenderer: camera.width exceeds the noise bank's longest run");
   ExposeRows(0, scene_.rows, nullptr, 0);
+}
+
+bool BallCameraRenderer::ProjectPoint(const Eigen::Vector3d& world, Eigen::Vector2d* pixel) const {
+  const Eigen::Vector3d c = camera_.R * world + camera_.t;
+  if (c.z() <= 1e-6) return false;
+  const Eigen::Vector2d n(c.x() / c.z(), c.y() / c.z());
+  const double r = n.norm();
+  if (r <= valid_radius_) return camera_.Project(world, pixel);
+  // Beyond: the image of the valid radius in the same direction, pushed out radially.
+  const Eigen::Vector2d d = camera_.Distort(n * (valid_radius_ / r));
+  const Eigen::Vector2d centre(camera_.cx, camera_.cy);
+  *pixel = centre + (r / valid_radius_) * (Eigen::Vector2d(camera_.fx * d.x() + camera_.cx, camera_.fy * d.y() + camera_.cy) - centre);
+  return true;
 }
 
 // exposed = gain · scene + fresh noise, copied into the frame except where `keep` rectangles
@@ -120,7 +151,7 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
     CapsuleItem c;
     c.za = Depth(a), c.zb = Depth(b);
     if (n_caps >= kMaxCapsules || c.za < 0.05 || c.zb < 0.05) return;
-    if (!camera_.Project(a, &c.a) || !camera_.Project(b, &c.b)) return;
+    if (!ProjectPoint(a, &c.a) || !ProjectPoint(b, &c.b)) return;
     c.ra = camera_.fx * r / c.za, c.rb = camera_.fx * r / c.zb, c.bgr = bgr.data();
     caps[n_caps] = c;
     items[n_items++] = {0, n_caps++, 0.5 * (c.za + c.zb)};
@@ -134,7 +165,7 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
     for (int i = 0; i < vertices; ++i) {
       const double a = 2 * M_PI * i / vertices;
       const Eigen::Vector3d q = centre + r * (std::cos(a) * e1 + std::sin(a) * e2);
-      if (Depth(q) < 0.05 || !camera_.Project(q, &p.v[i])) return;
+      if (Depth(q) < 0.05 || !ProjectPoint(q, &p.v[i])) return;
     }
     items[n_items++] = {1, n_polys++, p.z};
   };
@@ -176,8 +207,8 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
     Eigen::Vector2d c0, c1;
     const double half = 0.5 * config_.exposure_s;
     int k = 1;
-    if (config_.motion_blur && half > 0 && camera_.Project(ball_pos - half * ball_vel, &c0) &&
-        camera_.Project(ball_pos + half * ball_vel, &c1))
+    if (config_.motion_blur && half > 0 && ProjectPoint(ball_pos - half * ball_vel, &c0) &&
+        ProjectPoint(ball_pos + half * ball_vel, &c1))
       k = std::clamp(static_cast<int>(std::ceil((c1 - c0).norm() / config_.blur_step_px)) + 1, 1,
                      config_.max_blur_samples);
     for (int i = 0; i < k; ++i) {
@@ -185,11 +216,11 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
       const Eigen::Vector3d p = ball_pos + s * ball_vel;
       BallSample& b = samples[n_samples];
       b.depth = Depth(p);
-      if (b.depth < 0.05 || !camera_.Project(p, &b.centre)) continue;
+      if (b.depth < 0.05 || !ProjectPoint(p, &b.centre)) continue;
       b.radius_px = camera_.fx * ball_radius_ / b.depth;
       ++n_samples;
     }
-    if (n_samples > 0 && camera_.Project(ball_pos, &ball_info_.centre_px)) {
+    if (n_samples > 0 && ProjectPoint(ball_pos, &ball_info_.centre_px)) {
       ball_info_.radius_px = camera_.fx * ball_radius_ / Depth(ball_pos);
       items[n_items++] = {2, 0, Depth(ball_pos)};
     }

@@ -23,8 +23,9 @@
 // The ball touching the opponent's rectangles forces a redraw, so occlusion between them
 // follows depth order. Simplifications: the net is see-through for moving parts (a mesh);
 // table legs and the table's edge faces are not drawn.
-// Points go through CameraModel::Project, so lens distortion is respected; shapes are drawn in
-// the image around their projected points (radius f r / z). No allocation after construction.
+// Points go through CameraModel::Project, so lens distortion is respected (far outside the
+// field of view, where the lens polynomial folds back, a radial extension of it); shapes are
+// drawn in the image around their projected points (radius f r / z). No allocation after construction.
 
 #include <Eigen/Core>
 #include <array>
@@ -77,6 +78,8 @@ class BallCameraRenderer {
   void ExposeRows(int y0, int y1, const PixelRect* keep, int n_keep);
   void DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen::Vector3d& ball_vel, bool ball_present,
                   const OpponentFigure* figure, const world::RacketState* racket);
+  /// CameraModel::Project inside the lens model's valid field, a radial extension beyond it.
+  bool ProjectPoint(const Eigen::Vector3d& world, Eigen::Vector2d* pixel) const;
   double Depth(const Eigen::Vector3d& p) const { return (camera_.R * p + camera_.t).z(); }
 
   perception::CameraModel camera_;
@@ -87,6 +90,7 @@ class BallCameraRenderer {
   SensorNoise noise_;
   Canvas canvas_;
   BallSprite sprite_;
+  double valid_radius_;  // normalised radius up to which the lens polynomial is trusted
   std::array<PixelRect, kMaxDirty> figure_rects_{};  // the figure's parts as last drawn
   int n_figure_rects_ = 0;
   std::array<double, kFigureKey> figure_key_{};       // their projected points and radii then

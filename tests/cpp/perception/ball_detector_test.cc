@@ -30,10 +30,10 @@ struct Rig {
   std::vector<CameraModel> cams;
   std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers;
   std::vector<std::unique_ptr<BallDetector>> detectors;
-  explicit Rig(const imaging::BallImageConfig& image = {}) {
+  explicit Rig(const std::array<double, 5>& lens = {0, 0, 0, 0, 0}, const imaging::BallImageConfig& image = {}) {
     int i = 0;
     for (const auto& c : world::CameraRig{}.ball_cameras) {
-      cams.push_back(CameraModel::FromConfig(c));
+      cams.push_back(CameraModel::FromConfig(c, lens));
       renderers.push_back(std::make_unique<imaging::BallCameraRenderer>(cams.back(), world::TableConfig{}, kBallRadius,
                                                                         image, 100 + i++));
       detectors.push_back(std::make_unique<BallDetector>(BallDetectorConfig{}, c.width, c.height));
@@ -47,9 +47,11 @@ bool Visible(const imaging::BallCameraRenderer& r) {
   return b.drawn && b.visible_fraction > 0.95 && r.camera().InImage(b.centre_px, b.radius_px + 2.0);
 }
 
-TEST(BallDetector, ServesThroughTheRig) {
-  Rig rig;
-  const auto frames = imaging::ServedFlights(8, 11);
+// The whole chain on served flights; `lens` distorts every camera (the renderer projects
+// through it, the detector works on distorted pixels, the triangulator undistorts).
+void ServesThroughTheRig(const std::array<double, 5>& lens, int n_serves) {
+  Rig rig(lens);
+  const auto frames = imaging::ServedFlights(n_serves, 11);
   const Triangulator tri(rig.cams.data(), 4);
   int visible = 0, detected = 0, best_right = 0, false_best = 0, reported_when_absent = 0, absent = 0;
   double sum2 = 0, worst = 0;
@@ -118,7 +120,7 @@ TEST(BallDetector, ServesThroughTheRig) {
               reported_when_absent, absent);
   std::printf("3D: 4 cameras %d points of %d sets, RMS %.2f mm, %d false; without camera 0 %d points, RMS %.2f mm, "
               "%d false\n", points4, sets2, 1e3 * rms3d, false4, points3, 1e3 * rms3d_3, false3);
-  EXPECT_GE(visible, 2000);
+  EXPECT_GE(visible, 250 * n_serves);
   EXPECT_GE(rate, 0.99);
   EXPECT_LE(rms, 0.3);
   EXPECT_LE(static_cast<double>(false_best) / visible, 0.01);
@@ -127,6 +129,12 @@ TEST(BallDetector, ServesThroughTheRig) {
   EXPECT_LE(rms3d_3, 6e-3);
   EXPECT_LE(false4, sets2 / 200);
   EXPECT_LE(false3, sets2 / 200);
+}
+
+TEST(BallDetector, ServesThroughTheRig) { ServesThroughTheRig({0, 0, 0, 0, 0}, 8); }
+
+TEST(BallDetector, ServesThroughTheRigWithLensDistortion) {
+  ServesThroughTheRig({-0.21, 0.06, 8e-4, -5e-4, -0.01}, 4);
 }
 
 TEST(BallDetector, RoiLosesTheBallWhenItLeavesAndReacquiresIt) {
