@@ -55,6 +55,7 @@ void ServesThroughTheRig(const std::array<double, 5>& lens, int n_serves) {
   const Triangulator tri(rig.cams.data(), 4);
   int visible = 0, detected = 0, best_right = 0, false_best = 0, reported_when_absent = 0, absent = 0;
   double sum2 = 0, worst = 0;
+  Eigen::Vector2d bias = Eigen::Vector2d::Zero();
   int sets2 = 0, points4 = 0, points3 = 0, false4 = 0, false3 = 0;
   double sum2_3d = 0, sum2_3d_3 = 0;
   std::vector<int> per_cam_visible(4, 0), per_cam_detected(4, 0);
@@ -79,6 +80,7 @@ void ServesThroughTheRig(const std::array<double, 5>& lens, int n_serves) {
           ++detected, ++per_cam_detected[c];
           const double e = (det[match].pixel - truth).norm();
           sum2 += e * e, worst = std::max(worst, e);
+          bias += det[match].pixel - truth;
         }
         if (n > 0 && (det[0].pixel - truth).norm() < kMatchPx) ++best_right;
         if (n > 0 && (det[0].pixel - truth).norm() > 2 * kMatchPx) ++false_best;
@@ -114,9 +116,10 @@ void ServesThroughTheRig(const std::array<double, 5>& lens, int n_serves) {
   const double rms3d = std::sqrt(sum2_3d / points4), rms3d_3 = std::sqrt(sum2_3d_3 / points3);
   std::printf("%zu frame sets, %d camera frames with the ball visible\n", frames.size(), visible);
   for (int c = 0; c < 4; ++c) std::printf("  camera %d: %d / %d detected\n", c, per_cam_detected[c], per_cam_visible[c]);
-  std::printf("detected %.2f %% (best candidate right %.2f %%, best candidate wrong %.2f %%), centroid RMS %.3f px, "
-              "worst %.3f px; absent-ball frames with a report %d / %d\n",
-              100.0 * rate, 100.0 * best_right / visible, 100.0 * false_best / visible, rms, worst,
+  bias /= detected;
+  std::printf("detected %.2f %% (best candidate right %.2f %%, best candidate wrong %.2f %%), centroid RMS %.3f px "
+              "(mean %+.3f %+.3f px), worst %.3f px; absent-ball frames with a report %d / %d\n",
+              100.0 * rate, 100.0 * best_right / visible, 100.0 * false_best / visible, rms, bias.x(), bias.y(), worst,
               reported_when_absent, absent);
   std::printf("3D: 4 cameras %d points of %d sets, RMS %.2f mm, %d false; without camera 0 %d points, RMS %.2f mm, "
               "%d false\n", points4, sets2, 1e3 * rms3d, false4, points3, 1e3 * rms3d_3, false3);
