@@ -95,11 +95,16 @@ struct BallRig {
 Result BenchRenderBallCamera(double seconds) {
   BallRig rig;
   int c = 0;
+  int64_t calls = 0;
   Result res = Measure("render_ball_camera", seconds, [&] {
     rig.RenderCamera(c);
     if (++c == 4) c = 0, ++rig.next;
+    ++calls;
   });
-  res.note = "one 640x480 ball-camera frame of served flights with the opponent (4 cameras in turn)";
+  int64_t redraws = 0;
+  for (const auto& r : rig.renderers) redraws += r->figure_redraws();
+  res.note = "one 640x480 ball-camera frame of served flights with the opponent (4 cameras in turn); the figure "
+             "redrawn in " + Num(static_cast<double>(redraws) / calls) + " of the frames";
   return res;
 }
 

@@ -6,7 +6,8 @@
 //   out = (1 − c) out + c (g · colour + noise),
 // with g the sensor gain and fresh noise from SensorNoise. A pixel is skipped where the static
 // scene (its depth image) lies in front of the primitive, so the table hides what is below it.
-// Each primitive returns the rectangle it touched, which the renderer restores next frame.
+// Each primitive returns the rectangle it touched, which the renderer restores before it
+// draws that part again.
 
 #include <Eigen/Core>
 #include <algorithm>
