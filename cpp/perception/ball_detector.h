@@ -33,15 +33,10 @@
 
 #include "perception/ball_background_model.h"
 #include "perception/ball_blob_extractor.h"
+#include "perception/ball_detection.h"
 #include "perception/ball_detector_config.h"
 
 namespace ttbot::perception {
-
-struct BallDetection {
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  ///< sub-pixel centre, distorted image [pixel]
-  double radius_px = 0;                             ///< [pixel]
-  double score = 0;                                 ///< in [0, 1]
-};
 
 class BallDetector {
  public:
