@@ -9,6 +9,7 @@
 #include "imaging/served_flights.h"
 #include "perception/ball_detector.h"
 #include "perception/ball_filter.h"
+#include "perception/ball_pipeline.h"
 #include "perception/triangulation.h"
 #include "world/camera_rig.h"
 
@@ -166,30 +167,34 @@ Result BenchDetectBall(double seconds) {
 
 Result BenchBallFrameset(double seconds) {
   BallRig rig;
-  const perception::Triangulator tri(rig.cams.data(), 4);
-  perception::BallFilter filter{perception::BallFilterConfig{}};
-  int64_t sets = 0, points = 0;
+  // The robot's path: perception::BallPipeline (association, triangulation, filter), whose
+  // prediction hints every detector's ROI.
+  perception::BallPipeline pipeline(rig.cams.data(), 4, perception::BallPipelineConfig{});
+  perception::BallDetection det[4][4];
+  perception::CameraCandidates cand[4];
+  int64_t sets = 0, points = 0, hints = 0;
   Result res = Measure(
       "ball_frameset", seconds,
       [&] {
-        perception::Observation obs[4];
-        int n_obs = 0;
+        const double t = rig.Frame().t + rig.Lap();
         for (int c = 0; c < 4; ++c) {
+          cand[c] = {det[c], -1};
           if (!rig.images[c]) continue;
-          perception::BallDetection det[4];
-          if (rig.detectors[c]->Detect(*rig.images[c], det, 4) > 0 && det[0].score >= 0.3)
-            obs[n_obs++] = {c, det[0].pixel};
+          Eigen::Vector2d hint;
+          if (pipeline.PredictPixel(c, t, &hint)) rig.detectors[c]->Hint(hint, 3.0), ++hints;
+          cand[c].n = rig.detectors[c]->Detect(*rig.images[c], det[c], 4);
         }
-        perception::TriangulationResult r;
-        if (tri.Solve(obs, n_obs, &r)) filter.Update(rig.Frame().t + rig.Lap(), r.point), ++points;
+        points += pipeline.Process(t, cand).have_point;
         ++sets;
       },
       [&] {
         ++rig.next;
         for (int c = 0; c < 4; ++c) rig.RenderCamera(c);
       });
-  res.note = "4 x Detect + Triangulator::Solve + BallFilter::Update, frames pre-rendered; " +
-             Num(static_cast<double>(points) / sets) + " of the sets gave a 3D point";
+  res.note = "4 x (BallPipeline::PredictPixel hint + BallDetector::Detect) + BallPipeline::Process (association, "
+             "Triangulator::Solve, BallFilter::Update), frames pre-rendered; " +
+             Num(static_cast<double>(points) / sets) + " of the sets gave a 3D point, " +
+             Num(static_cast<double>(hints) / (4.0 * sets)) + " of the detections hinted";
   return res;
 }
 

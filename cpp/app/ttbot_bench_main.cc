@@ -415,7 +415,7 @@ constexpr Bench kBenches[] = {
     {"detect_ball_roi", "BallDetector::Detect in ROI mode (hinted with the true centre)"},
     {"detect_ball_acquire", "BallDetector::Detect, full-frame search (track reset every frame)"},
     {"detect_ball", "BallDetector::Detect through served flights, no hints (ROI and acquisition)"},
-    {"ball_frameset", "4 x BallDetector::Detect + Triangulator::Solve + BallFilter::Update, one frame set"},
+    {"ball_frameset", "4 x BallDetector::Detect (hinted) + BallPipeline::Process, one 4-camera frame set"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
