@@ -146,6 +146,29 @@ int RacketCrfTracker::RacketMask(cv::Mat* mask) const {
   return count;
 }
 
+int RacketCrfTracker::RacketMaskAround(const cv::Mat& bgr, int margin, cv::Mat* mask, cv::Rect* rect) const {
+  const int size = std::min({model_.window_px + 2 * margin, bgr.cols, bgr.rows});
+  mask->create(size, size, CV_8U);  // no-op once it has this size
+  if (!has_prior_) {
+    mask->setTo(0);
+    *rect = {};
+    return 0;
+  }
+  const cv::Rect w = window();
+  const int x0 = std::clamp(w.x - margin, 0, bgr.cols - size), y0 = std::clamp(w.y - margin, 0, bgr.rows - size);
+  *rect = {x0, y0, size, size};
+  int count = 0;
+  for (int y = 0; y < size; ++y) {
+    const uint8_t* p = bgr.ptr<uint8_t>(y0 + y) + 3 * x0;
+    uint8_t* o = mask->ptr<uint8_t>(y);
+    for (int x = 0; x < size; ++x, p += 3) {
+      o[x] = racket_of_index_[ColorPalette::ColourIndex(p[0], p[1], p[2])];
+      count += o[x] != 0;
+    }
+  }
+  return count;
+}
+
 void RacketCrfTracker::Repair(const Eigen::Vector2d& centre_px) {
   const double half = 0.5 * (model_.window_px - 1);
   const int ci = std::clamp(static_cast<int>(std::lround((centre_px.x() - half) / grid_.step)), 0, grid_.nx - 1);

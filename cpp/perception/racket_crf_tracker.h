@@ -46,6 +46,11 @@ class RacketCrfTracker {
   /// `mask` gets the window's size once (fixed), so this does not allocate after the first call.
   /// Returns the number of racket pixels.
   int RacketMask(cv::Mat* mask) const;
+  /// The same over window() grown by `margin` pixels on every side (a fixed size, shifted to lie in
+  /// the image), from the frame `bgr` given to the last Update: a window lagging a fast racket by
+  /// a few pixels still holds the whole blade. `rect` receives the region. Allocation-free once
+  /// `mask` has that size.
+  int RacketMaskAround(const cv::Mat& bgr, int margin, cv::Mat* mask, cv::Rect* rect) const;
   /// Re-centres the marginal at a re-projected 3-D estimate: the pairwise kernel placed on the
   /// configuration whose window centre is nearest `centre_px` (the 3-D part's repair of a camera
   /// whose configuration went wrong).

@@ -2,6 +2,9 @@
 // How ttbot-rt perceives the ball and the opponent's racket (the perception issue).
 //
 // ball_source:
+//   "images"            (default) each ball camera renders its image and a detector finds the ball
+//                       in it (rt/ball_camera_frames.h, on its own thread; one frame of latency),
+//                       then the ball pipeline below
 //   "projected"         the fast vision mode: each ball camera reports the true ball projected to
 //                       pixels with noise, misses, drops and false blobs (imaging/projected_ball_camera.h),
 //                       then the real pipeline: association, triangulation, Kalman filter
@@ -14,17 +17,21 @@
 #include <string>
 
 #include "common/serialize.h"
+#include "imaging/ball_image_config.h"
 #include "imaging/projected_ball_camera.h"
+#include "perception/ball_detector_config.h"
 #include "perception/ball_pipeline.h"
 #include "rt/racket_perception.h"
 
 namespace ttbot::rt {
 
 struct PerceptionConfig {
-  std::string ball_source = "projected";
+  std::string ball_source = "images";
   std::string calibration_dir;
   int dead_ball_camera = -1;     ///< this ball camera dies (−1: none)
   double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
+  imaging::BallImageConfig images;
+  perception::BallDetectorConfig detector;
   imaging::ProjectedBallConfig projected;
   perception::BallPipelineConfig ball;
   RacketPerceptionConfig racket;
@@ -32,10 +39,12 @@ struct PerceptionConfig {
   template <class A> void Serialize(A* a) {
     using common::Limits;
     a->Visit("ball_source", &ball_source, "where the planner's ball state comes from",
-             Limits::OneOf({"projected", "truth_plus_noise"}));
+             Limits::OneOf({"images", "projected", "truth_plus_noise"}));
     a->Visit("calibration_dir", &calibration_dir, "directory of <camera>.yaml calibrations (\"\": from the rig)");
     a->Visit("dead_ball_camera", &dead_ball_camera, "index of a ball camera that dies (-1: none)", Limits::Range(-1, 7));
     a->Visit("camera_dies_at_s", &camera_dies_at_s, "sim time at which it dies [s]", Limits::Range(0, 1e9));
+    a->Visit("images", &images, "images: the ball cameras' rendering");
+    a->Visit("detector", &detector, "images: the per-camera ball detector");
     a->Visit("projected", &projected, "fast vision mode: truth projected to pixels with noise and dropouts");
     a->Visit("ball", &ball, "ball pipeline: association, triangulation, filter");
     a->Visit("racket", &racket, "the opponent's racket: racket pixels per camera, 3-D pose");

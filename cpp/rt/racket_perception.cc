@@ -1,5 +1,7 @@
 #include "rt/racket_perception.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "imaging/racket_disc_mask.h"
@@ -9,11 +11,12 @@ namespace ttbot::rt {
 RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
                                    const std::vector<perception::CameraModel>& calibrated,
                                    const RacketPerceptionConfig& config, const world::TableConfig& table,
-                                   const world::RacketGeometry& racket, uint64_t seed)
-    : config_(config), racket_(racket), rng_(seed) {
+                                   const world::RacketGeometry& racket, double ball_radius, uint64_t seed)
+    : config_(config), racket_(racket), ball_radius_(ball_radius), rng_(seed) {
   if (rig.size() != calibrated.size() || rig.empty())
     throw std::invalid_argument("RacketPerception: one calibration per opponent camera is needed");
   for (const auto& c : rig) true_cameras_.push_back(perception::CameraModel::FromConfig(c));
+  calibrated_ = calibrated;
   config_.pose.blade_radius = racket.radius;
   estimator_ = std::make_unique<perception::RacketPoseEstimator>(calibrated.data(), static_cast<int>(calibrated.size()),
                                                                  config_.pose, seed ^ 0x9e3779b97f4a7c15ull);
@@ -34,7 +37,7 @@ RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
 }
 
 bool RacketPerception::Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos,
-                              bool ball_present) {
+                              bool ball_present, const Eigen::Vector3d* perceived_ball) {
   if (stage_->in_flight()) {
     ++dropped_;
     return false;
@@ -43,6 +46,8 @@ bool RacketPerception::Submit(double t, const world::RacketState& racket, const 
   job_racket_ = racket;
   job_ball_ = ball_pos;
   job_ball_present_ = ball_present;
+  job_have_perceived_ball_ = perceived_ball != nullptr;
+  if (perceived_ball) job_perceived_ball_ = *perceived_ball;
   return stage_->Submit();
 }
 
@@ -68,6 +73,26 @@ void RacketPerception::Work() {
   }
 }
 
+int RacketPerception::MaskOutBall(int c, const cv::Rect& window, cv::Mat* mask) const {
+  const perception::CameraModel& cam = calibrated_[c];
+  Eigen::Vector2d px;
+  if (!cam.Project(job_perceived_ball_, &px)) return 0;
+  const double z = (cam.R * job_perceived_ball_ + cam.t).z();
+  const double r = cam.fx * ball_radius_ / z + config_.ball_mask_margin_px;
+  const int x0 = std::max(0, static_cast<int>(std::floor(px.x() - r)) - window.x);
+  const int x1 = std::min(window.width - 1, static_cast<int>(std::ceil(px.x() + r)) - window.x);
+  const int y0 = std::max(0, static_cast<int>(std::floor(px.y() - r)) - window.y);
+  const int y1 = std::min(window.height - 1, static_cast<int>(std::ceil(px.y() + r)) - window.y);
+  int removed = 0;
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double dx = x + window.x - px.x(), dy = y + window.y - px.y();
+      uint8_t& m = mask->at<uint8_t>(y, x);
+      if (m && dx * dx + dy * dy <= r * r) m = 0, ++removed;
+    }
+  return removed;
+}
+
 void RacketPerception::ImageViews() {
   const imaging::OpponentFigure figure = imaging::PoseOpponentFigure(job_racket_, racket_, config_.figure);
   const int n = static_cast<int>(true_cameras_.size());
@@ -82,8 +107,8 @@ void RacketPerception::ImageViews() {
       continue;
     }
     trackers_[c]->Update(*image);
-    const int pixels = trackers_[c]->RacketMask(&masks_[c]);
-    v.window = trackers_[c]->window();
+    int pixels = trackers_[c]->RacketMaskAround(*image, config_.mask_margin_px, &masks_[c], &v.window);
+    if (job_have_perceived_ball_ && pixels > 0) pixels -= MaskOutBall(c, v.window, &masks_[c]);
     v.mask = &masks_[c];
     v.valid = pixels > 0 && trackers_[c]->confidence() >= config_.min_confidence;
   }

@@ -42,6 +42,8 @@ struct RacketPerceptionConfig {
   std::string source = "images";     ///< "images", "projected" or "truth_plus_noise" (sensing.*)
   std::string tracker_model;         ///< CRF model file ("": the shipped config/racket_tracker.yaml)
   double min_confidence = 0.05;      ///< images: a tracker below this confidence gives no view [1]
+  int mask_margin_px = 12;           ///< images: racket pixels are looked for this far around the tracker's window [pixel]
+  double ball_mask_margin_px = 3.0;  ///< images: racket pixels this close to the perceived ball's disc are dropped [pixel]
   imaging::OpponentImageConfig images;
   imaging::OpponentFigureConfig figure;
   double vertex_noise_px = 0.3;      ///< projected: jitter of the silhouette's outline [pixel]
@@ -57,6 +59,10 @@ struct RacketPerceptionConfig {
              Limits::OneOf({"images", "projected", "truth_plus_noise"}));
     a->Visit("tracker_model", &tracker_model, "CRF tracker model file (\"\": the shipped one)");
     a->Visit("min_confidence", &min_confidence, "images: least tracker confidence of a usable view [1]", Limits::Range(0, 1));
+    a->Visit("mask_margin_px", &mask_margin_px, "images: racket pixels searched this far around the window [pixel]",
+             Limits::Range(0, 200));
+    a->Visit("ball_mask_margin_px", &ball_mask_margin_px, "images: drop racket pixels this close to the perceived ball [pixel]",
+             Limits::Range(0, 100));
     a->Visit("images", &images, "images: the opponent cameras' rendering");
     a->Visit("figure", &figure, "images: the opponent's drawn body");
     a->Visit("vertex_noise_px", &vertex_noise_px, "projected: outline jitter [pixel]", Limits::Range(0, 10));
@@ -73,14 +79,18 @@ class RacketPerception {
   /// `rig`: the simulated cameras; `calibrated`: the same cameras as perception knows them.
   RacketPerception(const std::vector<world::CameraConfig>& rig, const std::vector<perception::CameraModel>& calibrated,
                    const RacketPerceptionConfig& config, const world::TableConfig& table,
-                   const world::RacketGeometry& racket, uint64_t seed);
+                   const world::RacketGeometry& racket, double ball_radius, uint64_t seed);
 
   /// The frame set submitted last, once finished (wait: block until it is, for the fast clock).
   /// False when none is pending or (realtime) it is not finished yet. *estimate may be !ok.
   bool Collect(bool wait, perception::RacketPoseEstimate* estimate);
   /// Starts the frame set exposed at t with the racket at `racket`. False if the previous one
   /// was not collected yet (this frame set is dropped).
-  bool Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos, bool ball_present);
+  /// `ball_pos`/`ball_present`: the simulated ball (drawn in the images); `perceived_ball`: where
+  /// the ball pipeline puts it at t (null: unknown) — its pixels are taken out of the racket masks,
+  /// since the orange ball next to the red rubber at contact would pass the colour score.
+  bool Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos, bool ball_present,
+              const Eigen::Vector3d* perceived_ball);
 
   int64_t late() const { return stage_->late(); }
   int64_t dropped() const { return dropped_; }
@@ -89,10 +99,13 @@ class RacketPerception {
   void Work();  // on the stage's thread
   void ProjectedViews();
   void ImageViews();
+  int MaskOutBall(int camera, const cv::Rect& window, cv::Mat* mask) const;  // returns the pixels removed
 
   RacketPerceptionConfig config_;
   world::RacketGeometry racket_;
+  double ball_radius_ = 0.02;
   std::vector<perception::CameraModel> true_cameras_;
+  std::vector<perception::CameraModel> calibrated_;
   std::vector<std::unique_ptr<imaging::OpponentCameraRenderer>> renderers_;   // images
   std::vector<std::unique_ptr<perception::RacketCrfTracker>> trackers_;       // images
   std::unique_ptr<perception::RacketPoseEstimator> estimator_;
@@ -102,6 +115,8 @@ class RacketPerception {
   world::RacketState job_racket_;
   Eigen::Vector3d job_ball_ = Eigen::Vector3d::Zero();
   bool job_ball_present_ = false;
+  bool job_have_perceived_ball_ = false;
+  Eigen::Vector3d job_perceived_ball_ = Eigen::Vector3d::Zero();
   perception::RacketPoseEstimate job_estimate_;
   std::vector<cv::Mat> masks_;
   std::vector<perception::RacketView> views_;

@@ -129,9 +129,14 @@ void System::SetUpBallPerception() {
                                                      : perception::ReadCalibration(p.calibration_dir + "/" + c.name + ".yaml"));
     racket_perception_ = std::make_unique<RacketPerception>(config_.world.cameras.opponent_cameras, calibrated, p.racket,
                                                             config_.world.table, config_.world.racket,
+                                                            config_.world.ball.nominal.radius,
                                                             static_cast<uint64_t>(config_.executive.seed) * 104729u + 3u);
   }
   if (p.ball_source == "truth_plus_noise") return;
+  if (p.ball_source == "images")
+    ball_frames_ = std::make_unique<BallCameraFrames>(
+        rig, config_.world.table, config_.world.ball.nominal.radius, p.images, p.detector, config_.world.racket,
+        p.racket.figure, p.dead_ball_camera, p.camera_dies_at_s, static_cast<uint64_t>(config_.executive.seed) * 7u + 1u);
   ball_pipeline_ = std::make_unique<perception::BallPipeline>(ball_cameras_.data(), static_cast<int>(rig.size()), p.ball);
   candidates_.resize(rig.size());
   camera_candidates_.resize(rig.size());
@@ -240,15 +245,9 @@ void System::BallCameras(const Tick&) {
   }
 }
 
-void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state) {
-  const world::BallTruth& b = world_->ball();
-  const double t = world_->time();
-  const int64_t now = utime();
-  const int nc = static_cast<int>(ball_cameras_.size());
-  for (int c = 0; c < nc; ++c) {
-    // Balls out of play are taken away (a lab's ball rolls off); the cameras see only live ones.
-    const int n = projected_cameras_[c]->Detect(t, b.state.pos, b.in_play, candidates_[c].data(), kMaxCandidates);
-    camera_candidates_[c] = {candidates_[c].data(), n};
+void System::PublishDetections(int64_t now, const perception::CameraCandidates* candidates) {
+  for (int c = 0; c < static_cast<int>(ball_cameras_.size()); ++c) {
+    const int n = candidates[c].n;
     if (n < 0) continue;
     ttbot_msgs::ball_detections_t& m = detections_msg_;
     m.utime = now;
@@ -260,14 +259,45 @@ void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* hav
     m.radius_px.resize(n);
     m.score.resize(n);
     for (int k = 0; k < n; ++k) {
-      m.u[k] = candidates_[c][k].pixel.x();
-      m.v[k] = candidates_[c][k].pixel.y();
-      m.radius_px[k] = candidates_[c][k].radius_px;
-      m.score[k] = candidates_[c][k].score;
+      const perception::BallDetection& d = candidates[c].detections[k];
+      m.u[k] = d.pixel.x();
+      m.v[k] = d.pixel.y();
+      m.radius_px[k] = d.radius_px;
+      m.score[k] = d.score;
     }
     publisher_->Publish(wire::kBallDetections, m);
   }
-  const perception::FrameSetResult& r = ball_pipeline_->Process(t, camera_candidates_.data());
+}
+
+void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state) {
+  const world::BallTruth& b = world_->ball();
+  const int nc = static_cast<int>(ball_cameras_.size());
+  double t = world_->time();
+  const perception::CameraCandidates* candidates = camera_candidates_.data();
+  if (ball_frames_) {
+    // The frame set exposed at the previous ball tick, then the one exposed now.
+    const bool got = ball_frames_->Collect(executive_.mode() == ClockMode::kFast);
+    if (got) {
+      t = ball_frames_->t();
+      candidates = ball_frames_->candidates();
+      PublishDetections(ToUtime(t), candidates);
+    }
+    std::array<Eigen::Vector2d, BallCameraFrames::kMaxCameras> hints;
+    std::array<bool, BallCameraFrames::kMaxCameras> hinted{};
+    if (got) ball_pipeline_->Process(t, candidates);
+    for (int c = 0; c < nc; ++c) hinted[c] = ball_pipeline_->PredictPixel(c, world_->time(), &hints[c]);
+    ball_frames_->Submit(world_->time(), b, world_->opponent_racket(), hints.data(), hinted.data());
+    if (!got) return;
+  } else {
+    for (int c = 0; c < nc; ++c) {
+      const int n = projected_cameras_[c]->Detect(t, b.state.pos, b.in_play, candidates_[c].data(), kMaxCandidates);
+      camera_candidates_[c] = {candidates_[c].data(), n};
+    }
+    PublishDetections(ToUtime(t), candidates);
+    ball_pipeline_->Process(t, candidates);
+  }
+  const int64_t now = ToUtime(t);
+  const perception::FrameSetResult& r = ball_pipeline_->last();
   if (r.have_point) {
     ttbot_msgs::ball_position_t& m = position_msg_;
     m.utime = now;
@@ -478,7 +508,13 @@ void System::RacketCameras(const Tick&) {
       v.camera_mask = static_cast<int16_t>(e.camera_mask);
       publisher_->Publish(wire::kOpponentRacket, v);
     }
-    racket_perception_->Submit(world_->time(), r, world_->ball().state.pos, world_->ball().in_play);
+    // The ball as perception has it at this frame (the filter's prediction), to keep it out of the racket.
+    perception::BallEstimate ball;
+    const bool have_ball = ball_pipeline_ && ball_pipeline_->filter().status() == perception::BallFilter::Status::kTracking &&
+                           world_->time() >= ball_pipeline_->filter().time() &&
+                           ball_pipeline_->filter().Predict(world_->time(), &ball);
+    racket_perception_->Submit(world_->time(), r, world_->ball().state.pos, world_->ball().in_play,
+                               have_ball ? &ball.pos : nullptr);
     return;
   }
   // Truth plus noise on the perception channel (perception.racket.source truth_plus_noise).

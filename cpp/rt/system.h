@@ -40,6 +40,7 @@
 #include "control/inverse_dynamics_controller.h"
 #include "imaging/projected_ball_camera.h"
 #include "perception/ball_pipeline.h"
+#include "rt/ball_camera_frames.h"
 #include "rt/racket_perception.h"
 #include "rt/executive.h"
 #include "rt/system_config.h"
@@ -107,6 +108,7 @@ class System {
   void PublishPlan(const planning::StrikePlan& plan);
   void SetUpBallPerception();
   void PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state);
+  void PublishDetections(int64_t utime, const perception::CameraCandidates* candidates);
   void SenseBallTruthPlusNoise(prediction::BallSample* est, bool* have_state);
   void FinishStroke();
   void PublishOpponent();
@@ -139,6 +141,7 @@ class System {
   ttbot_msgs::ball_position_t position_msg_{};
   ttbot_msgs::ball_state_t state_msg_{};
   std::unique_ptr<RacketPerception> racket_perception_;  // null: truth plus noise
+  std::unique_ptr<BallCameraFrames> ball_frames_;        // ball_source "images"
   ttbot_msgs::strike_plan_t plan_msg_;
   ttbot_msgs::stroke_result_t result_msg_;
   StrokeTotals strokes_;

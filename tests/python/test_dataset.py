@@ -10,7 +10,7 @@ import lcm
 import numpy as np
 import pytest
 
-from ttbot import cli, logs
+from ttbot import cli, logs, paths
 from ttbot.dataset import build, extract, loader, manifest, record, sets, stats
 from ttbot.dataset import table as tbl
 from ttbot.msgs import ball_state_t, opponent_stroke_t, racket_pose_t, rally_t
@@ -409,7 +409,7 @@ def _opponent_or_skip():
     from ttbot import _core
 
     try:
-        _core.config_yaml("", record.SimRecorder.BASE_OVERRIDES)
+        _core.config_yaml("", record.SimRecorder().base_overrides())
     except _core.ConfigError as e:
         if "unknown key" in str(e):
             pytest.skip(f"the simulator has no opponent yet ({e})")
@@ -444,7 +444,9 @@ def test_cues_reveal_the_target_progressively(tmp_path):
 
     specs = [sets.SetSpec("knowledge_base", sets.STROKES, (sets.Part("A", 150, 0),), 60.0, 15.0),
              sets.SetSpec("test", sets.RALLIES, (sets.Part("A", 40, 2),), 60.0, 10.0)]
-    build.build(tmp_path / "d", seed=5, workers=2, specs=specs, progress=None)
+    # The racket's fast vision mode (the 3-D pose from projected face pixels) keeps this test short.
+    recorder = record.SimRecorder(str(paths.find_default_config() or ""), racket_source="projected")
+    build.build(tmp_path / "d", seed=5, workers=2, specs=specs, progress=None, recorder=recorder)
     rows = {r["t_before_hit_s"]: r for r in cues.curve(tmp_path / "d", times=(0.16, 0.08, 0.0))}
     print("\n" + cues.format_curve(list(rows.values()), forward_s=0.16))
     forward, mid, contact = rows[0.16]["x_error_mean_m"], rows[0.08]["x_error_mean_m"], rows[0.0]["x_error_mean_m"]

@@ -54,12 +54,22 @@ class SimRecorder:
     robot's fixed middle preparation pose, on the fast clock."""
 
     config: str = ""  # config file; "" = the built-in defaults
+    # The racket features come from the racket vision (rendered images, CRF tracker, 3-D pose);
+    # the robot's ball state from the ball's fast vision mode (the same pipeline on projected
+    # detections), which keeps a build within minutes. "projected" racket: sweeps and tests.
+    ball_source: str = "projected"
+    racket_source: str = "images"
 
-    BASE_OVERRIDES = "executive:\n  clock: fast\nworld:\n  opponent:\n    enabled: true\n"
+    def _perception(self) -> str:
+        return (f"perception:\n  ball_source: {self.ball_source}\n  racket:\n    source: {self.racket_source}\n")
+
+    def base_overrides(self) -> str:
+        """What every job shares (its merged config's hash goes into the manifest)."""
+        return "executive:\n  clock: fast\nworld:\n  opponent:\n    enabled: true\n" + self._perception()
 
     def overrides(self, job: Job) -> str:
         return (f"executive:\n  clock: fast\n  duration_s: {job.duration_s}\n  seed: {job.seed}\n"
-                f"world:\n  opponent:\n    enabled: true\n    player: {job.player}\n")
+                f"world:\n  opponent:\n    enabled: true\n    player: {job.player}\n" + self._perception())
 
     def config_text(self) -> str:
         """The merged configuration every job shares (its hash goes into the manifest); raises
@@ -67,7 +77,7 @@ class SimRecorder:
         from ttbot import _core
 
         try:
-            return _core.config_yaml(self.config, self.BASE_OVERRIDES)
+            return _core.config_yaml(self.config, self.base_overrides())
         except _core.ConfigError as e:
             if "world.opponent" in str(e):
                 raise DatasetError(f"the simulator of this build has no opponent to record ({e}); "

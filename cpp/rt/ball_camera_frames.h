@@ -1,0 +1,72 @@
+#pragma once
+// The ball cameras' images and their per-camera detection, one 200 Hz frame set at a time on its
+// own thread (rt/async_stage.h): each simulated camera renders its frame of the world
+// (imaging/ball_camera_renderer.h: the ball with blur, table, net, clutter, distractors, the
+// opponent, noise, drops, a camera that can die) and its BallDetector finds the ball candidates in
+// it, hinted by the filter's prediction projected into that camera. The loop then associates,
+// triangulates and filters them (perception/ball_pipeline.h).
+//
+// The tick: Collect the frame set submitted at the previous ball tick (its candidates, stamped
+// with its exposure time), then Submit the current one.
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "imaging/ball_camera_renderer.h"
+#include "imaging/ball_image_config.h"
+#include "imaging/opponent_figure.h"
+#include "perception/ball_detection.h"
+#include "perception/ball_detector.h"
+#include "perception/ball_pipeline.h"
+#include "rt/async_stage.h"
+#include "world/camera_rig.h"
+#include "world/table.h"
+#include "world/world.h"
+
+namespace ttbot::rt {
+
+class BallCameraFrames {
+ public:
+  static constexpr int kMaxCandidates = 8;
+  static constexpr int kMaxCameras = perception::BallPipeline::kMaxCameras;
+
+  /// `dead_camera` (−1: none) delivers nothing from `dies_at_s` on.
+  BallCameraFrames(const std::vector<world::CameraConfig>& rig, const world::TableConfig& table, double ball_radius,
+                   const imaging::BallImageConfig& images, const perception::BallDetectorConfig& detector,
+                   const world::RacketGeometry& racket, const imaging::OpponentFigureConfig& figure, int dead_camera,
+                   double dies_at_s, uint64_t seed);
+
+  /// Starts the frame set exposed at t. `hints[c]`/`hinted[c]`: where the ball should be in camera
+  /// c (the filter's prediction), or not hinted. False if the previous set was not collected.
+  bool Submit(double t, const world::BallTruth& ball, const world::RacketState& opponent_racket,
+              const Eigen::Vector2d* hints, const bool* hinted);
+  /// The set submitted last, once finished (wait: block until it is, for the fast clock).
+  bool Collect(bool wait);
+
+  /// Of the collected set: its exposure time and camera c's candidates (n < 0: no frame).
+  double t() const { return job_t_; }
+  const perception::CameraCandidates* candidates() const { return out_.data(); }
+  int n_cameras() const { return n_; }
+  int64_t late() const { return stage_->late(); }
+
+ private:
+  void Work();
+
+  int n_;
+  world::RacketGeometry racket_;
+  imaging::OpponentFigureConfig figure_;
+  std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers_;
+  std::vector<std::unique_ptr<perception::BallDetector>> detectors_;
+  // The job.
+  double job_t_ = 0;
+  world::BallTruth job_ball_;
+  world::RacketState job_racket_;
+  std::array<Eigen::Vector2d, kMaxCameras> job_hints_{};
+  std::array<bool, kMaxCameras> job_hinted_{};
+  std::array<std::array<perception::BallDetection, kMaxCandidates>, kMaxCameras> detections_{};
+  std::array<perception::CameraCandidates, kMaxCameras> out_{};
+  std::unique_ptr<AsyncStage> stage_;  // last: its thread starts once everything else exists
+};
+
+}  // namespace ttbot::rt
