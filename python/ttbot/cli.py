@@ -118,6 +118,17 @@ def _cmd_eval_reaction(args) -> int:
     return 0
 
 
+def _cmd_eval_perception(args) -> int:
+    from ttbot import perception_eval
+
+    res = perception_eval.evaluate_perception(serves=args.serves, loop_serves=args.loop_serves,
+                                              rally_seconds=args.rally_seconds, seed=args.seed,
+                                              bench=not args.no_bench)
+    print(perception_eval.format_figures(res))
+    _write_json(args.json, json.dumps(res, indent=2) + "\n")
+    return 0
+
+
 def _cmd_rallies(args) -> int:
     from ttbot import rallies
 
@@ -270,6 +281,14 @@ def _parser() -> argparse.ArgumentParser:
     er.add_argument("--workers", type=int)
     er.add_argument("--scheduler")
     er.set_defaults(func=_cmd_eval_reaction)
+    ep = ev.add_parser("perception", help="perception against the truth: ball, filter, hitting point, racket, loop, latency")
+    ep.add_argument("--serves", type=int, default=40, help="launcher serves over the whole table (ball figures)")
+    ep.add_argument("--loop-serves", type=int, default=100, help="forehand serves for the closed-loop return rates")
+    ep.add_argument("--rally-seconds", type=float, default=30.0, help="rallies against player A (racket figures)")
+    ep.add_argument("--seed", type=int, default=1)
+    ep.add_argument("--no-bench", action="store_true", help="skip the ttbot-bench latency stages")
+    ep.add_argument("--json", type=Path, metavar="PATH")
+    ep.set_defaults(func=_cmd_eval_perception)
 
     ca = sub.add_parser("calib", help="camera calibrations (OpenCV FileStorage YAML)").add_subparsers(
         dest="calib_command", required=True, metavar="CALIBCOMMAND")

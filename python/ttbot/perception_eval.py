@@ -5,11 +5,12 @@ directory), then, from the logs:
 
 - **ball** (launcher serves over the whole table): every TT_BALL_POSITION against TT_BALL_TRUTH at
   the same frame time. A point within ``FALSE_POINT_M`` of the true ball is a true point (its error
-  goes into ``ball_rms_mm``); any other point — far from the ball, or while no ball is in play — is
+  goes into ``ball_rms_mm`` inside the play volume ``PLAY_X``/``PLAY_Z_MIN``, and into
+  ``ball_rms_mm_everywhere``); any other point — far from the ball, or while no ball is in play — is
   a false point (``false_point_rate`` = false points / frame sets). ``ball_detection_rate`` = frame
   sets with a true point / frame sets in which the live ball projects into at least two cameras that
   delivered a frame. The same with one ball camera dead from the start: ``ball_rms_mm_one_camera_dead``.
-- **filter**: TT_BALL_STATE velocity against the truth, over states at least 50 ms after the start
+- **filter**: TT_BALL_STATE velocity against the truth, in the play volume, over states at least 50 ms after the start
   of their flight segment (serve, racket contact or table bounce: a bounce changes the velocity
   abruptly, the filter needs its new points as after a serve): ``velocity_rms_mps_after_50ms``; the
   same without restarting at bounces is reported as ``velocity_rms_mps_after_50ms_through_bounces``.
@@ -39,6 +40,11 @@ import numpy as np
 from . import evaluate, logs, paths
 
 FALSE_POINT_M = 0.02
+#: The play volume over which the ball's 3-D accuracy counts: from behind the robot's hitting plane to
+#: beyond the opponent's end line, above the table (returned balls falling behind the opponent,
+#: seen by the two far cameras only, are not the ball the system has to get right).
+PLAY_X = (-1.9, 1.9)
+PLAY_Z_MIN = 0.76
 SEGMENT_SETTLE_S = 0.05
 CURVE_BIN_S = 0.025
 CURVE_MAX_S = 0.5
@@ -104,6 +110,8 @@ def ball_figures(log: Path, config: dict) -> dict:
     live = truth["in_play"][idx].astype(bool)
     err = np.linalg.norm(pts["pos"] - truth["pos"][idx], axis=1)
     true_pt = live & (err <= FALSE_POINT_M)
+    p = truth["pos"][idx]
+    in_volume = (p[:, 0] >= PLAY_X[0]) & (p[:, 0] <= PLAY_X[1]) & (p[:, 2] >= PLAY_Z_MIN)
     views = _visible_views(truth, config, frames)
     eligible = truth["in_play"].astype(bool) & (views >= 2)
     found = np.zeros(len(truth["utime"]), dtype=bool)
@@ -111,7 +119,8 @@ def ball_figures(log: Path, config: dict) -> dict:
     return {
         "frame_sets": int(len(truth["utime"])),
         "points": int(len(idx)),
-        "ball_rms_mm": float(1e3 * np.sqrt(np.mean(err[true_pt] ** 2))) if true_pt.any() else float("nan"),
+        "ball_rms_mm": float(1e3 * np.sqrt(np.mean(err[true_pt & in_volume] ** 2))) if (true_pt & in_volume).any() else float("nan"),
+        "ball_rms_mm_everywhere": float(1e3 * np.sqrt(np.mean(err[true_pt] ** 2))) if true_pt.any() else float("nan"),
         "ball_detection_rate": float(found[eligible].mean()) if eligible.any() else float("nan"),
         "false_point_rate": float((~true_pt).sum() / len(truth["utime"])),
         "false_points": int((~true_pt).sum()),
@@ -143,7 +152,8 @@ def filter_figures(log: Path) -> dict:
     st = logs.read_channel(log, "TT_BALL_STATE")
     by_time = {int(u): i for i, u in enumerate(truth["utime"])}
     idx = np.array([by_time[int(u)] for u in st["utime"]], dtype=int)
-    live = truth["in_play"][idx].astype(bool)
+    p = truth["pos"][idx]
+    live = truth["in_play"][idx].astype(bool) & (p[:, 0] >= PLAY_X[0]) & (p[:, 0] <= PLAY_X[1]) & (p[:, 2] >= PLAY_Z_MIN)
     t = st["utime"] * 1e-6
     out = {}
     for key, split in (("velocity_rms_mps_after_50ms", True), ("velocity_rms_mps_after_50ms_through_bounces", False)):
