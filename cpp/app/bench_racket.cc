@@ -2,8 +2,14 @@
 
 #include <vector>
 
+#include <array>
+#include <map>
+#include <memory>
+
 #include "imaging/racket_stroke_recorder.h"
 #include "perception/racket_crf_tracker.h"
+#include "perception/racket_pose_estimator.h"
+#include "rt/racket_perception.h"
 
 namespace ttbot::bench {
 
@@ -64,6 +70,52 @@ Result BenchRacketCrfUpdate(double seconds) {
   });
   res.note = "one camera: forward step over " + std::to_string(tracker.grid().size()) +
              " configurations + racket mask";
+  return res;
+}
+
+Result BenchRacketFrameset(double seconds) {
+  // Frame sets of the 3 opponent cameras over recorded strokes; one call = what the racket thread
+  // does for a frame set after the cameras delivered: 3 × (CRF update + racket pixels around the
+  // window) + RacketPoseEstimator::Estimate.
+  imaging::RacketRecordingOptions o;
+  o.strokes = 2;
+  o.seed = 5;
+  o.image.drop_probability = 0;
+  std::map<double, std::array<cv::Mat, 3>> sets;
+  imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+    if (f.camera < 3) sets[f.t][f.camera] = f.image->clone();
+  });
+  std::vector<std::array<cv::Mat, 3>> frames;
+  for (auto& [t, s] : sets)
+    if (!s[0].empty() && !s[1].empty() && !s[2].empty()) frames.push_back(s);
+  const world::WorldConfig wc;
+  const rt::RacketPerceptionConfig rc;
+  std::vector<perception::CameraModel> cams;
+  for (const auto& c : wc.cameras.opponent_cameras) cams.push_back(perception::CameraModel::FromConfig(c));
+  const auto model = perception::LoadRacketTrackerModel(perception::DefaultRacketTrackerModelPath());
+  std::vector<std::unique_ptr<perception::RacketCrfTracker>> trackers;
+  for (int c = 0; c < 3; ++c) trackers.push_back(std::make_unique<perception::RacketCrfTracker>(model, 640, 480));
+  perception::RacketPoseConfig pc = rc.pose;
+  perception::RacketPoseEstimator estimator(cams.data(), 3, pc, 9);
+  std::array<cv::Mat, 3> masks;
+  std::array<perception::RacketView, 3> views;
+  perception::RacketPoseEstimate est;
+  std::size_t k = 0;
+  int64_t calls = 0, ok = 0;
+  Result res = Measure("racket_frameset", seconds, [&] {
+    const auto& f = frames[k++ % frames.size()];
+    for (int c = 0; c < 3; ++c) {
+      trackers[c]->Update(f[c]);
+      const int n = trackers[c]->RacketMaskAround(f[c], rc.mask_margin_px, &masks[c], &views[c].window);
+      views[c].camera = c;
+      views[c].mask = &masks[c];
+      views[c].valid = n > 0 && trackers[c]->confidence() >= rc.min_confidence;
+    }
+    ok += estimator.Estimate(0.0, views.data(), 3, &est);
+    ++calls;
+  });
+  res.note = "3 x (CRF update + racket pixels) + 3-D pose, " + std::to_string(frames.size()) + " recorded frame sets; " +
+             std::to_string(calls ? 100 * ok / calls : 0) + " % gave a pose";
   return res;
 }
 

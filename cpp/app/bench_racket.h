@@ -8,5 +8,6 @@ namespace ttbot::bench {
 
 Result BenchRenderOpponentCamera(double seconds);
 Result BenchRacketCrfUpdate(double seconds);
+Result BenchRacketFrameset(double seconds);
 
 }  // namespace ttbot::bench

@@ -416,6 +416,7 @@ constexpr Bench kBenches[] = {
     {"racket_pose", "RacketPoseEstimator::Estimate for one 3-camera racket frame set (synthetic masks)"},
     {"render_opponent_camera", "OpponentCameraRenderer::Render, one 640x480 frame of a stroke"},
     {"racket_crf_update", "RacketCrfTracker::Update + RacketMask, one opponent-camera frame"},
+    {"racket_frameset", "3 x (CRF update + racket pixels) + RacketPoseEstimator, one 3-camera racket frame set"},
     {"render_ball_camera", "BallCameraRenderer::Render, one ball-camera frame of a served flight"},
     {"detect_ball_roi", "BallDetector::Detect in ROI mode (hinted with the true centre)"},
     {"detect_ball_acquire", "BallDetector::Detect, full-frame search (track reset every frame)"},
@@ -507,6 +508,7 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "opponent_update") return BenchOpponent(s);
   if (n == "render_opponent_camera") return BenchRenderOpponentCamera(s);
   if (n == "racket_crf_update") return BenchRacketCrfUpdate(s);
+  if (n == "racket_frameset") return BenchRacketFrameset(s);
   if (n == "triangulation") return BenchTriangulation(s);
   if (n == "ball_filter") return BenchBallFilter(n, s, true);
   if (n == "ball_filter_nospin") return BenchBallFilter(n, s, false);

@@ -73,7 +73,9 @@ def overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional
         "world:", "  launcher:", f"    azimuth_mean_deg: {az}", f"    azimuth_spread_deg: {spread}",
         f"    serve_interval: {SERVE_INTERVAL_S}", "    serve_interval_spread: 0.0",
         f"    first_serve_time: {FIRST_SERVE_S}",
-        "strike:", *strike, ""])
+        "strike:", *strike,
+        # Sweeps see through the fast vision modes (the pipelines on projected detections).
+        "perception:", "  ball_source: projected", "  racket:", "    source: projected", ""])
 
 
 def _run_chunk(job: dict) -> dict:

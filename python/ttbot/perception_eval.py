@@ -250,9 +250,10 @@ def latency_figures(seconds: float = 2.0) -> dict:
         subprocess.run([bench, "--only", ",".join(stages), "--seconds", str(seconds), "--json", str(j)],
                        check=True, capture_output=True, text=True)
         data = json.loads(j.read_text())
-    for r in data.get("results", data if isinstance(data, list) else []):
+    scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+    for r in data["benchmarks"]:
         if r.get("name") in stages:
-            out[f"{r['name']}_latency_p99_ms"] = float(r["p99_us"]) * 1e-3
+            out[f"{r['name']}_latency_p99_ms"] = float(r["p99"]) * scale.get(r.get("unit", "us"), 1e-3)
     return out
 
 

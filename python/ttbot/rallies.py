@@ -73,7 +73,9 @@ def format_rally_figures(f: dict, title: str = "rallies") -> str:
 def overrides(player: str, duration: float, seed: int, pose: str = "middle") -> str:
     return "\n".join(["executive:", "  clock: fast", f"  duration_s: {duration}", f"  seed: {seed}",
                       "world:", "  opponent:", "    enabled: true", f"    player: {player}",
-                      "strike:", "  policy: fixed", f"  pose: {pose}", ""])
+                      "strike:", "  policy: fixed", f"  pose: {pose}",
+                      # a survey is a sweep: the fast vision modes
+                      "perception:", "  ball_source: projected", "  racket:", "    source: projected", ""])
 
 
 def _record(job: dict) -> dict:
