@@ -21,20 +21,30 @@ CrfGrid CrfGrid::For(int width, int height, int step, int window_cells) {
   return g;
 }
 
-void WindowMeans(const CrfGrid& g, const double* cell_sums, double* integral, double* out) {
-  const int W = g.cells_x + 1;
+namespace {
+
+// Summed-area table of a rows × cols array into (rows + 1) × (cols + 1), first row and column 0.
+void IntegralImage(const double* values, int rows, int cols, double* integral) {
+  const int W = cols + 1;
   std::fill(integral, integral + W, 0.0);
-  for (int y = 0; y < g.cells_y; ++y) {
+  for (int y = 0; y < rows; ++y) {
     double row = 0.0;
     double* I = integral + (y + 1) * W;
     const double* above = integral + y * W;
-    const double* c = cell_sums + y * g.cells_x;
+    const double* v = values + y * cols;
     I[0] = 0.0;
-    for (int x = 0; x < g.cells_x; ++x) {
-      row += c[x];
+    for (int x = 0; x < cols; ++x) {
+      row += v[x];
       I[x + 1] = above[x + 1] + row;
     }
   }
+}
+
+}  // namespace
+
+void WindowMeans(const CrfGrid& g, const double* cell_sums, double* integral, double* out) {
+  const int W = g.cells_x + 1;
+  IntegralImage(cell_sums, g.cells_y, g.cells_x, integral);
   const double inv_area = 1.0 / g.window_area_px();
   const int m = g.window_cells;
   for (int j = 0; j < g.ny; ++j) {
@@ -47,18 +57,7 @@ void WindowMeans(const CrfGrid& g, const double* cell_sums, double* integral, do
 
 void BackProjectWindows(const CrfGrid& g, const double* weight, double* integral, double* cells) {
   const int W = g.nx + 1;
-  std::fill(integral, integral + W, 0.0);
-  for (int y = 0; y < g.ny; ++y) {
-    double row = 0.0;
-    double* I = integral + (y + 1) * W;
-    const double* above = integral + y * W;
-    const double* w = weight + y * g.nx;
-    I[0] = 0.0;
-    for (int x = 0; x < g.nx; ++x) {
-      row += w[x];
-      I[x + 1] = above[x + 1] + row;
-    }
-  }
+  IntegralImage(weight, g.ny, g.nx, integral);
   // Cell (cx, cy) is covered by θ with θx in [cx − m + 1, cx] and θy in [cy − m + 1, cy].
   const int m = g.window_cells;
   for (int cy = 0; cy < g.cells_y; ++cy) {
