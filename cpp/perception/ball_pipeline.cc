@@ -120,8 +120,31 @@ const FrameSetResult& BallPipeline::Process(double t, const CameraCandidates* ca
   result_.frames = 0;
   for (int c = 0; c < triangulator_.n_cameras(); ++c) result_.frames += candidates[c].n >= 0;
   result_.have_point = Choose(t, candidates);
+  // A point where a slow object was (clutter), while no ball is tracked, is that object again.
+  const bool tracking = filter_.status() == BallFilter::Status::kTracking;
+  result_.clutter = false;
+  if (result_.have_point && !tracking && t - clutter_t_ <= config_.clutter_memory_s &&
+      (result_.point.point - clutter_p_).norm() <= config_.clutter_radius_m) {
+    clutter_p_ = result_.point.point;  // it moves slowly: follow it
+    clutter_t_ = t;
+    result_.have_point = false;
+    result_.clutter = true;
+    ++clutter_points_;
+  }
   if (!result_.have_point) result_.camera_mask = 0;
   result_.outcome = result_.have_point ? filter_.Update(t, result_.point.point) : BallFilter::Outcome::kIgnored;
+  // A new track slower than any ball in play is a ball-coloured object (a logo on a shirt):
+  // dropped, and remembered as clutter.
+  if (result_.outcome == BallFilter::Outcome::kInitialised &&
+      filter_.estimate().vel.norm() < config_.min_flight_speed) {
+    clutter_p_ = filter_.estimate().pos;
+    clutter_t_ = t;
+    filter_.Reset(t);
+    result_.outcome = BallFilter::Outcome::kRejected;
+    result_.have_point = false;
+    result_.camera_mask = 0;
+    ++slow_tracks_;
+  }
   UpdateFlight(t);
   // The filter notices a lost track only at its next point; a state older than lost_timeout is none.
   result_.have_state = filter_.status() == BallFilter::Status::kTracking && t - filter_.time() <= config_.filter.lost_timeout;

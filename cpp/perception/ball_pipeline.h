@@ -17,6 +17,11 @@
 // still seen), or when no point was accepted for new_flight_gap_s before it; a restart of the same ball the same way (a poor
 // initial fit recovering, a short occlusion) keeps the flight, so the planner keeps its decision.
 //
+// Clutter: a new track slower than min_flight_speed (a ball-coloured object that moves, such as a
+// logo on the opponent's shirt, triangulates to a real 3-D point) is dropped, and points within
+// clutter_radius_m of where it went are taken for it — not published, not filtered — until it has
+// not been seen for clutter_memory_s; a tracked ball is never suppressed.
+//
 // Allocation-free after construction.
 
 #include <array>
@@ -35,6 +40,9 @@ struct BallPipelineConfig {
   int max_candidates = 3;        ///< per camera, for the combination search
   double min_score = 0.1;        ///< candidates below this score are ignored [1]
   double new_flight_gap_s = 0.3; ///< a track restarted after this long without points is a new flight [s]
+  double min_flight_speed = 1.5;      ///< slower new tracks are clutter, not a ball in play [m/s]
+  double clutter_radius_m = 0.12;     ///< points this close to known clutter are clutter [m]
+  double clutter_memory_s = 3.0;      ///< clutter is forgotten after this long unseen [s]
   double new_flight_jump_m = 0.25;  ///< a track restarted this far from the old one's course is a new flight [m]
 
   template <class A> void Serialize(A* a) {
@@ -46,6 +54,9 @@ struct BallPipelineConfig {
     a->Visit("min_score", &min_score, "lowest candidate score used [1]", Limits::Range(0, 1));
     a->Visit("new_flight_gap_s", &new_flight_gap_s, "gap without points after which a track is a new flight [s]",
              Limits::Range(0.01, 10));
+    a->Visit("min_flight_speed", &min_flight_speed, "new tracks slower than this are clutter [m/s]", Limits::Range(0, 50));
+    a->Visit("clutter_radius_m", &clutter_radius_m, "points this close to known clutter are clutter [m]", Limits::Range(0, 2));
+    a->Visit("clutter_memory_s", &clutter_memory_s, "clutter forgotten after this long unseen [s]", Limits::Range(0, 60));
     a->Visit("new_flight_jump_m", &new_flight_jump_m, "distance from the old track's course that makes a new flight [m]",
              Limits::Range(0.01, 10));
   }
@@ -68,6 +79,7 @@ struct FrameSetResult {
   BallEstimate state;
   int flight_id = 0;             ///< perceived flight (0: none yet)
   bool new_flight = false;       ///< this frame set started flight_id
+  bool clutter = false;          ///< the point was taken for known clutter and dropped
 };
 
 class BallPipeline {
@@ -86,6 +98,8 @@ class BallPipeline {
   const BallFilter& filter() const { return filter_; }
   const FrameSetResult& last() const { return result_; }
   int n_cameras() const { return triangulator_.n_cameras(); }
+  int64_t clutter_points() const { return clutter_points_; }  ///< points dropped as clutter
+  int64_t slow_tracks() const { return slow_tracks_; }        ///< tracks dropped as too slow
 
  private:
   bool Choose(double t, const CameraCandidates* candidates);
@@ -100,6 +114,9 @@ class BallPipeline {
   std::array<int, kMaxCameras> obs_camera_{};
   int flight_id_ = 0;
   int last_direction_ = 0;  // sign of v_x of the current flight (0: none)
+  Eigen::Vector3d clutter_p_ = Eigen::Vector3d::Zero();
+  double clutter_t_ = -1e9;
+  int64_t clutter_points_ = 0, slow_tracks_ = 0;
   double last_track_t_ = -1e9;  // last accepted point: time, filtered position and velocity
   Eigen::Vector3d last_track_p_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_track_v_ = Eigen::Vector3d::Zero();
