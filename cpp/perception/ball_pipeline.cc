@@ -1,5 +1,6 @@
 #include "perception/ball_pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -95,6 +96,34 @@ bool BallPipeline::SearchCombinations(const CameraCandidates* candidates) {
   return true;
 }
 
+void BallPipeline::ReleasePoints(double t) {
+  using Outcome = BallFilter::Outcome;
+  result_.point_ok = result_.have_point && result_.outcome == Outcome::kAccepted;
+  result_.released = pending_.data();
+  result_.released_n = 0;
+  if (!result_.have_point) return;
+  const FrameSetResult::Released p{t, result_.point.point, result_.camera_mask, result_.point.rms_reprojection_px};
+  const Outcome o = result_.outcome;
+  if (o == Outcome::kAccepted) {
+    pending_n_ = 0;
+    return;
+  }
+  if (o == Outcome::kInitPoint || o == Outcome::kNewFlight || o == Outcome::kInitialised || o == Outcome::kRejected) {
+    if (pending_n_ == static_cast<int>(pending_.size())) {  // keep the newest
+      for (int i = 1; i < pending_n_; ++i) pending_[i - 1] = pending_[i];
+      --pending_n_;
+    }
+    pending_[pending_n_++] = p;
+  }
+  if (o == Outcome::kInitialised) {
+    // The filter's initial fit used the last init_points points.
+    const int n = std::min(pending_n_, config_.filter.init_points);
+    for (int i = 0; i < n; ++i) pending_[i] = pending_[pending_n_ - n + i];
+    result_.released_n = n;
+    pending_n_ = 0;
+  }
+}
+
 void BallPipeline::UpdateFlight(double t) {
   result_.new_flight = false;
   const BallEstimate& e = filter_.estimate();
@@ -140,12 +169,14 @@ const FrameSetResult& BallPipeline::Process(double t, const CameraCandidates* ca
     clutter_p_ = filter_.estimate().pos;
     clutter_t_ = t;
     filter_.Reset(t);
+    pending_n_ = 0;  // its points were not the ball's
     result_.outcome = BallFilter::Outcome::kRejected;
     result_.have_point = false;
     result_.camera_mask = 0;
     ++slow_tracks_;
   }
   UpdateFlight(t);
+  ReleasePoints(t);
   // The filter notices a lost track only at its next point; a state older than lost_timeout is none.
   result_.have_state = filter_.status() == BallFilter::Status::kTracking && t - filter_.time() <= config_.filter.lost_timeout;
   if (result_.have_state) {

@@ -17,6 +17,10 @@
 // still seen), or when no point was accepted for new_flight_gap_s before it; a restart of the same ball the same way (a poor
 // initial fit recovering, a short occlusion) keeps the flight, so the planner keeps its decision.
 //
+// Reported points: a point is the ball's once the filter takes it — accepted by the track, or one
+// of the points a new track (one fast enough for a ball) was initialised from, released then;
+// gated points and the points of dropped tracks are not reported (released/released_n, point_ok).
+//
 // Clutter: a new track slower than min_flight_speed (a ball-coloured object that moves, such as a
 // logo on the opponent's shirt, triangulates to a real 3-D point) is dropped, and points within
 // clutter_radius_m of where it went are taken for it — not published, not filtered — until it has
@@ -80,6 +84,17 @@ struct FrameSetResult {
   int flight_id = 0;             ///< perceived flight (0: none yet)
   bool new_flight = false;       ///< this frame set started flight_id
   bool clutter = false;          ///< the point was taken for known clutter and dropped
+  bool point_ok = false;         ///< this frame set's point is the ball's (accepted by the track)
+  struct Released {
+    double t;
+    Eigen::Vector3d point;
+    int camera_mask;
+    double rms_px;
+  };
+  /// Points of earlier frame sets that became the ball's now (a new track's initial points,
+  /// this frame set's included), oldest first; valid until the next Process.
+  const Released* released = nullptr;
+  int released_n = 0;
 };
 
 class BallPipeline {
@@ -105,6 +120,7 @@ class BallPipeline {
   bool Choose(double t, const CameraCandidates* candidates);
   bool SearchCombinations(const CameraCandidates* candidates);
   void UpdateFlight(double t);
+  void ReleasePoints(double t);
 
   BallPipelineConfig config_;
   Triangulator triangulator_;
@@ -114,6 +130,8 @@ class BallPipeline {
   std::array<int, kMaxCameras> obs_camera_{};
   int flight_id_ = 0;
   int last_direction_ = 0;  // sign of v_x of the current flight (0: none)
+  std::array<FrameSetResult::Released, BallFilterConfig::kMaxPoints> pending_{};  // points not yet the ball's
+  int pending_n_ = 0;
   Eigen::Vector3d clutter_p_ = Eigen::Vector3d::Zero();
   double clutter_t_ = -1e9;
   int64_t clutter_points_ = 0, slow_tracks_ = 0;

@@ -298,16 +298,20 @@ void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* hav
   }
   const int64_t now = ToUtime(t);
   const perception::FrameSetResult& r = ball_pipeline_->last();
-  if (r.have_point) {
+  // TT_BALL_POSITION: the points that are the ball's (a new track's first points once it is one).
+  const double s2 = config_.perception.ball.filter.measurement_sigma * config_.perception.ball.filter.measurement_sigma;
+  const auto publish_point = [&](int64_t utime, const Eigen::Vector3d& p, int mask, double rms) {
     ttbot_msgs::ball_position_t& m = position_msg_;
-    m.utime = now;
-    CopyVec3(r.point.point, m.pos);
-    const double s2 = config_.perception.ball.filter.measurement_sigma * config_.perception.ball.filter.measurement_sigma;
+    m.utime = utime;
+    CopyVec3(p, m.pos);
     for (int i = 0; i < 9; ++i) m.cov[i] = i % 4 == 0 ? s2 : 0.0;
-    m.camera_mask = static_cast<int16_t>(r.camera_mask);
-    m.reprojection_error_px = r.point.rms_reprojection_px;
+    m.camera_mask = static_cast<int16_t>(mask);
+    m.reprojection_error_px = rms;
     publisher_->Publish(wire::kBallPosition, m);
-  }
+  };
+  for (int i = 0; i < r.released_n; ++i)
+    publish_point(ToUtime(r.released[i].t), r.released[i].point, r.released[i].camera_mask, r.released[i].rms_px);
+  if (r.point_ok) publish_point(now, r.point.point, r.camera_mask, r.point.rms_reprojection_px);
   if (!r.have_state) return;
   ttbot_msgs::ball_state_t& e = state_msg_;
   e.utime = now;
