@@ -20,7 +20,8 @@ directory), then, from the logs:
   binned by time to the hit (``hit_point_curve``); ``hit_point_error_cm_at_150ms`` is the bin
   centred on 150 ms.
 - **racket** (rallies against player A): TT_OPPONENT_RACKET against TT_OPPONENT_RACKET_TRUTH at the
-  same frame: median centre distance and median angle between the normals.
+  same frame: median centre distance and median angle between the normals; the same over the frames
+  in which some opponent camera sees the blade within ``EDGE_ON_DEG`` of edge-on (``*_edge_on``).
 - **closed loop**: the launcher return rate (forehand serves, forehand pose) with perception and with
   the truth-plus-noise feed, on the same serves.
 - **latency**: ``ttbot-bench`` stages ``ball_frameset`` and ``racket_frameset`` (p99), when present.
@@ -50,6 +51,7 @@ CURVE_BIN_S = 0.025
 CURVE_MAX_S = 0.5
 CONTACT_RACKETS = (2, 3)  # ball_truth_t.last_contact: robot racket, opponent racket
 CONTACT_TABLE = 1
+EDGE_ON_DEG = 10.0  # a camera sees the blade "edge-on" when its ray lies within this of the blade plane
 
 
 def _merge(a: dict, b: dict) -> dict:
@@ -226,7 +228,18 @@ def racket_figures(log: Path) -> dict:
     cosang = np.clip(np.sum(est["normal"][keep] * truth["normal"][idx], axis=1), -1, 1)
     ang = np.degrees(np.arccos(cosang))
     source = int(np.bincount(est["source"]).argmax()) if len(est["source"]) else -1
-    return {"racket_frames": int(keep.sum()), "racket_estimates_per_frame": float(keep.sum() / max(len(truth["utime"]), 1)),
+    # Frames in which some opponent camera sees the blade within EDGE_ON_DEG of edge-on.
+    from ttbot import _core
+
+    cams = np.array([c["position"] for c in _core.load_config("", "{}")["world"]["cameras"]["opponent_cameras"]])
+    c, n = truth["center"][idx], truth["normal"][idx]
+    rays = cams[None, :, :] - c[:, None, :]
+    view = np.degrees(np.arcsin(np.abs(np.sum(rays * n[:, None, :], axis=2)) / np.linalg.norm(rays, axis=2)))
+    edge = view.min(axis=1) < EDGE_ON_DEG
+    out_edge = {"racket_edge_on_frames": int(edge.sum()),
+                "racket_center_error_cm_median_edge_on": float(100 * np.median(dc[edge])) if edge.any() else float("nan"),
+                "racket_normal_error_deg_median_edge_on": float(np.median(ang[edge])) if edge.any() else float("nan")}
+    return {**out_edge, "racket_frames": int(keep.sum()), "racket_estimates_per_frame": float(keep.sum() / max(len(truth["utime"]), 1)),
             "racket_center_error_cm_median": float(100 * np.median(dc)) if len(dc) else float("nan"),
             "racket_normal_error_deg_median": float(np.median(ang)) if len(ang) else float("nan"),
             "racket_center_error_cm_p90": float(100 * np.percentile(dc, 90)) if len(dc) else float("nan"),
@@ -322,6 +335,8 @@ def format_figures(r: dict) -> str:
         verdict = "n/a" if v != v else ("met" if ok else "NOT met")
         lines.append(f"  {key:<34} {v:10.4f}   goal {op} {goal:<6} {verdict}")
     lines.append(f"  {'velocity_rms (through bounces)':<34} {r['velocity_rms_mps_after_50ms_through_bounces']:10.4f}")
+    lines.append(f"  racket with a camera edge-on ({r['racket_edge_on_frames']} frames): centre median "
+                 f"{r['racket_center_error_cm_median_edge_on']:.2f} cm, normal median {r['racket_normal_error_deg_median_edge_on']:.2f} deg")
     lines.append(f"  return rate with perception {100 * r['return_rate_perception']:.1f} %, truth+noise "
                  f"{100 * r['return_rate_truth_plus_noise']:.1f} % ({r['return_rate_difference_points']:+.1f} points; "
                  f"goal within 3)")
