@@ -30,7 +30,11 @@ struct PerceptionConfig {
   std::string calibration_dir;
   int dead_ball_camera = -1;     ///< this ball camera dies (−1: none)
   double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
-  imaging::BallImageConfig images;
+  imaging::BallImageConfig images = [] {
+    imaging::BallImageConfig c;
+    c.frame_drop_probability = 0.002;  // in the loop a frame is lost now and then (USB, driver)
+    return c;
+  }();
   perception::BallDetectorConfig detector;
   imaging::ProjectedBallConfig projected;
   perception::BallPipelineConfig ball;

@@ -143,11 +143,14 @@ def _cmd_rallies(args) -> int:
 def _cmd_dataset_build(args) -> int:
     import time
 
-    from ttbot.dataset import build
+    from ttbot import paths
+    from ttbot.dataset import build, record
 
     t0 = time.monotonic()
+    cfg = paths.find_default_config()
+    recorder = record.SimRecorder(str(cfg) if cfg else "", racket_source=args.racket_source)
     m = build.build(args.out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
-                    keep_logs=args.keep_logs)
+                    keep_logs=args.keep_logs, recorder=recorder)
     counts = ", ".join(f"{k} {v}" for k, v in m["counts"].items())
     print(f"{args.out}/manifest.json: {counts}; {time.monotonic() - t0:.1f} s")
     return 0
@@ -330,6 +333,8 @@ def _parser() -> argparse.ArgumentParser:
     db.add_argument("--workers", type=int, help="parallel recordings (default: CPU count)")
     db.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     db.add_argument("--keep-logs", action="store_true", help="keep the LCM logs under DIR/logs")
+    db.add_argument("--racket-source", choices=["projected", "images"], default="projected",
+                    help="the opponent racket's perception: its fast vision mode (default) or rendered images (~15x slower)")
     db.set_defaults(func=_cmd_dataset_build)
     ds = d.add_parser("stats", help="target distribution per region and per player")
     ds.add_argument("dir", type=Path, metavar="DIR")

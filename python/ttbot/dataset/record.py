@@ -54,11 +54,12 @@ class SimRecorder:
     robot's fixed middle preparation pose, on the fast clock."""
 
     config: str = ""  # config file; "" = the built-in defaults
-    # The racket features come from the racket vision (rendered images, CRF tracker, 3-D pose);
-    # the robot's ball state from the ball's fast vision mode (the same pipeline on projected
-    # detections), which keeps a build within minutes. "projected" racket: sweeps and tests.
+    # A build is a sweep: the racket features come from the racket pose estimator on projected
+    # blade pixels and the robot's ball state from the ball pipeline on projected detections (the
+    # fast vision modes: the same estimators as on images, ~15x faster); racket_source "images"
+    # records the racket through rendered images and the CRF trackers.
     ball_source: str = "projected"
-    racket_source: str = "images"
+    racket_source: str = "projected"
 
     def _perception(self) -> str:
         return (f"perception:\n  ball_source: {self.ball_source}\n  racket:\n    source: {self.racket_source}\n")
