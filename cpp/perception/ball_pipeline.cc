@@ -24,6 +24,8 @@ bool BallPipeline::Choose(double t, const CameraCandidates* candidates) {
     have_prediction = filter_.Predict(t, &e);
     predicted = e.pos;
   }
+  have_prediction_ = have_prediction;
+  prediction_ = predicted;
   int n = 0;
   for (int c = 0; c < nc; ++c) {
     const CameraCandidates& cc = candidates[c];
@@ -96,25 +98,22 @@ bool BallPipeline::SearchCombinations(const CameraCandidates* candidates) {
   return true;
 }
 
-void BallPipeline::ReleasePoints(double t) {
+void BallPipeline::ReleasePoints(double t, bool was_tracking) {
   using Outcome = BallFilter::Outcome;
-  result_.point_ok = result_.have_point && result_.outcome == Outcome::kAccepted;
+  const Outcome o = result_.outcome;
+  // A tracked ball's points are reported at once, also those its gate rejects (the ball beside
+  // the model, e.g. at a bounce with unexpected spin); the points that start a track wait for it.
+  const bool near_track = have_prediction_ && (result_.point.point - prediction_).norm() <= config_.gated_report_m;
+  result_.point_ok =
+      result_.have_point && (o == Outcome::kAccepted || (o == Outcome::kRejected && was_tracking && near_track));
   result_.released = pending_.data();
   result_.released_n = 0;
-  if (!result_.have_point) return;
-  const FrameSetResult::Released p{t, result_.point.point, result_.camera_mask, result_.point.rms_reprojection_px};
-  const Outcome o = result_.outcome;
-  if (o == Outcome::kAccepted) {
-    pending_n_ = 0;
-    return;
+  if (!result_.have_point || result_.point_ok) return;
+  if (pending_n_ == static_cast<int>(pending_.size())) {  // keep the newest
+    for (int i = 1; i < pending_n_; ++i) pending_[i - 1] = pending_[i];
+    --pending_n_;
   }
-  if (o == Outcome::kInitPoint || o == Outcome::kNewFlight || o == Outcome::kInitialised || o == Outcome::kRejected) {
-    if (pending_n_ == static_cast<int>(pending_.size())) {  // keep the newest
-      for (int i = 1; i < pending_n_; ++i) pending_[i - 1] = pending_[i];
-      --pending_n_;
-    }
-    pending_[pending_n_++] = p;
-  }
+  pending_[pending_n_++] = {t, result_.point.point, result_.camera_mask, result_.point.rms_reprojection_px};
   if (o == Outcome::kInitialised) {
     // The filter's initial fit used the last init_points points.
     const int n = std::min(pending_n_, config_.filter.init_points);
@@ -162,10 +161,14 @@ const FrameSetResult& BallPipeline::Process(double t, const CameraCandidates* ca
   }
   if (!result_.have_point) result_.camera_mask = 0;
   result_.outcome = result_.have_point ? filter_.Update(t, result_.point.point) : BallFilter::Outcome::kIgnored;
-  // A new track slower than any ball in play is a ball-coloured object (a logo on a shirt):
-  // dropped, and remembered as clutter.
-  if (result_.outcome == BallFilter::Outcome::kInitialised &&
-      filter_.estimate().vel.norm() < config_.min_flight_speed) {
+  // A track slower than any ball in play at its start, or hovering (slower than hover_speed) for
+  // slow_track_s while tracked (a ball in play falls), is a
+  // ball-coloured object (a logo on a shirt): dropped, and remembered as clutter.
+  const bool tracked = filter_.status() == BallFilter::Status::kTracking;
+  const double speed = filter_.estimate().vel.norm();
+  const bool init = result_.outcome == BallFilter::Outcome::kInitialised;
+  if (!tracked || init || speed >= config_.hover_speed) slow_since_ = t;
+  if (tracked && ((init && speed < config_.min_flight_speed) || t - slow_since_ >= config_.slow_track_s)) {
     clutter_p_ = filter_.estimate().pos;
     clutter_t_ = t;
     filter_.Reset(t);
@@ -176,7 +179,7 @@ const FrameSetResult& BallPipeline::Process(double t, const CameraCandidates* ca
     ++slow_tracks_;
   }
   UpdateFlight(t);
-  ReleasePoints(t);
+  ReleasePoints(t, tracking);
   // The filter notices a lost track only at its next point; a state older than lost_timeout is none.
   result_.have_state = filter_.status() == BallFilter::Status::kTracking && t - filter_.time() <= config_.filter.lost_timeout;
   if (result_.have_state) {

@@ -17,9 +17,9 @@
 // still seen), or when no point was accepted for new_flight_gap_s before it; a restart of the same ball the same way (a poor
 // initial fit recovering, a short occlusion) keeps the flight, so the planner keeps its decision.
 //
-// Reported points: a point is the ball's once the filter takes it — accepted by the track, or one
-// of the points a new track (one fast enough for a ball) was initialised from, released then;
-// gated points and the points of dropped tracks are not reported (released/released_n, point_ok).
+// Reported points: a tracked ball's points are reported at once (point_ok: accepted, or gated by
+// the filter but within gated_report_m of its prediction); the points that start a track wait until it is one (fast enough for a ball) and
+// are released then (released/released_n); those of dropped (slow) tracks are never reported.
 //
 // Clutter: a new track slower than min_flight_speed (a ball-coloured object that moves, such as a
 // logo on the opponent's shirt, triangulates to a real 3-D point) is dropped, and points within
@@ -44,7 +44,10 @@ struct BallPipelineConfig {
   int max_candidates = 3;        ///< per camera, for the combination search
   double min_score = 0.1;        ///< candidates below this score are ignored [1]
   double new_flight_gap_s = 0.3; ///< a track restarted after this long without points is a new flight [s]
-  double min_flight_speed = 1.5;      ///< slower new tracks are clutter, not a ball in play [m/s]
+  double gated_report_m = 0.1;        ///< a gated point this close to the prediction is still reported [m]
+  double min_flight_speed = 1.5;      ///< slower tracks are clutter, not a ball in play [m/s]
+  double hover_speed = 0.5;           ///< a tracked object slower than this ...
+  double slow_track_s = 0.05;         ///< ... for this long is clutter (a real ball falls) [s]
   double clutter_radius_m = 0.12;     ///< points this close to known clutter are clutter [m]
   double clutter_memory_s = 3.0;      ///< clutter is forgotten after this long unseen [s]
   double new_flight_jump_m = 0.25;  ///< a track restarted this far from the old one's course is a new flight [m]
@@ -58,7 +61,13 @@ struct BallPipelineConfig {
     a->Visit("min_score", &min_score, "lowest candidate score used [1]", Limits::Range(0, 1));
     a->Visit("new_flight_gap_s", &new_flight_gap_s, "gap without points after which a track is a new flight [s]",
              Limits::Range(0.01, 10));
+    a->Visit("gated_report_m", &gated_report_m, "gated points this close to the prediction are reported [m]",
+             Limits::Range(0, 10));
     a->Visit("min_flight_speed", &min_flight_speed, "new tracks slower than this are clutter [m/s]", Limits::Range(0, 50));
+    a->Visit("hover_speed", &hover_speed, "a tracked object slower than this for slow_track_s is clutter [m/s]",
+             Limits::Range(0, 50));
+    a->Visit("slow_track_s", &slow_track_s, "a track slower than hover_speed for this long is clutter [s]",
+             Limits::Range(0, 10));
     a->Visit("clutter_radius_m", &clutter_radius_m, "points this close to known clutter are clutter [m]", Limits::Range(0, 2));
     a->Visit("clutter_memory_s", &clutter_memory_s, "clutter forgotten after this long unseen [s]", Limits::Range(0, 60));
     a->Visit("new_flight_jump_m", &new_flight_jump_m, "distance from the old track's course that makes a new flight [m]",
@@ -120,7 +129,7 @@ class BallPipeline {
   bool Choose(double t, const CameraCandidates* candidates);
   bool SearchCombinations(const CameraCandidates* candidates);
   void UpdateFlight(double t);
-  void ReleasePoints(double t);
+  void ReleasePoints(double t, bool was_tracking);
 
   BallPipelineConfig config_;
   Triangulator triangulator_;
@@ -132,8 +141,11 @@ class BallPipeline {
   int last_direction_ = 0;  // sign of v_x of the current flight (0: none)
   std::array<FrameSetResult::Released, BallFilterConfig::kMaxPoints> pending_{};  // points not yet the ball's
   int pending_n_ = 0;
+  bool have_prediction_ = false;  // of this frame set, by Choose
+  Eigen::Vector3d prediction_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d clutter_p_ = Eigen::Vector3d::Zero();
   double clutter_t_ = -1e9;
+  double slow_since_ = 0;  // start of the current track's slow stretch
   int64_t clutter_points_ = 0, slow_tracks_ = 0;
   double last_track_t_ = -1e9;  // last accepted point: time, filtered position and velocity
   Eigen::Vector3d last_track_p_ = Eigen::Vector3d::Zero();
