@@ -8,8 +8,8 @@ directory), then, from the logs:
   goes into ``ball_rms_mm`` inside the play volume ``PLAY_X``/``PLAY_Z_MIN``, and into
   ``ball_rms_mm_everywhere``); any other point — far from the ball, or while no ball is in play — is
   a false point (``false_point_rate`` = false points / frame sets). ``ball_detection_rate`` = frame
-  sets with a true point / frame sets in which the live ball projects into at least two cameras that
-  delivered a frame. The same with one ball camera dead from the start: ``ball_rms_mm_one_camera_dead``.
+  sets with a true point / frame sets in which the live ball, inside the play volume, projects into
+  at least two cameras that delivered a frame (``*_everywhere``: also outside it). The same with one ball camera dead from the start: ``ball_rms_mm_one_camera_dead``.
 - **filter**: TT_BALL_STATE velocity against the truth, in the play volume, over states at least 50 ms after the start
   of their flight segment (serve, racket contact or table bounce: a bounce changes the velocity
   abruptly, the filter needs its new points as after a serve): ``velocity_rms_mps_after_50ms``; the
@@ -115,7 +115,10 @@ def ball_figures(log: Path, config: dict) -> dict:
     p = truth["pos"][idx]
     in_volume = (p[:, 0] >= PLAY_X[0]) & (p[:, 0] <= PLAY_X[1]) & (p[:, 2] >= PLAY_Z_MIN)
     views = _visible_views(truth, config, frames)
-    eligible = truth["in_play"].astype(bool) & (views >= 2)
+    tp = truth["pos"]
+    truth_in_volume = (tp[:, 0] >= PLAY_X[0]) & (tp[:, 0] <= PLAY_X[1]) & (tp[:, 2] >= PLAY_Z_MIN)
+    eligible = truth["in_play"].astype(bool) & (views >= 2) & truth_in_volume
+    eligible_all = truth["in_play"].astype(bool) & (views >= 2)
     found = np.zeros(len(truth["utime"]), dtype=bool)
     found[idx[true_pt]] = True
     return {
@@ -124,6 +127,7 @@ def ball_figures(log: Path, config: dict) -> dict:
         "ball_rms_mm": float(1e3 * np.sqrt(np.mean(err[true_pt & in_volume] ** 2))) if (true_pt & in_volume).any() else float("nan"),
         "ball_rms_mm_everywhere": float(1e3 * np.sqrt(np.mean(err[true_pt] ** 2))) if true_pt.any() else float("nan"),
         "ball_detection_rate": float(found[eligible].mean()) if eligible.any() else float("nan"),
+        "ball_detection_rate_everywhere": float(found[eligible_all].mean()) if eligible_all.any() else float("nan"),
         "false_point_rate": float((~true_pt).sum() / len(truth["utime"])),
         "false_points": int((~true_pt).sum()),
     }
