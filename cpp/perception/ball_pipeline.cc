@@ -98,6 +98,35 @@ bool BallPipeline::SearchCombinations(const CameraCandidates* candidates) {
   return true;
 }
 
+bool BallPipeline::IsKnownClutter(double t) {
+  // A point where a slow object was, while no ball is tracked, is that object again.
+  if (t - clutter_t_ > config_.clutter_memory_s || (result_.point.point - clutter_p_).norm() > config_.clutter_radius_m)
+    return false;
+  clutter_p_ = result_.point.point;  // it moves slowly: follow it
+  clutter_t_ = t;
+  ++clutter_points_;
+  return true;
+}
+
+void BallPipeline::DropSlowTrack(double t) {
+  // A track slower than any ball in play at its start, or hovering (slower than hover_speed) for
+  // slow_track_s (a ball in play falls), is a ball-coloured object, such as a logo on a shirt:
+  // dropped, and remembered as clutter.
+  const bool tracked = filter_.status() == BallFilter::Status::kTracking;
+  const double speed = filter_.estimate().vel.norm();
+  const bool init = result_.outcome == BallFilter::Outcome::kInitialised;
+  if (!tracked || init || speed >= config_.hover_speed) slow_since_ = t;
+  if (!tracked || !((init && speed < config_.min_flight_speed) || t - slow_since_ >= config_.slow_track_s)) return;
+  clutter_p_ = filter_.estimate().pos;
+  clutter_t_ = t;
+  filter_.Reset(t);
+  pending_n_ = 0;  // its points were not the ball's
+  result_.outcome = BallFilter::Outcome::kRejected;
+  result_.have_point = false;
+  result_.camera_mask = 0;
+  ++slow_tracks_;
+}
+
 void BallPipeline::ReleasePoints(double t, bool was_tracking) {
   using Outcome = BallFilter::Outcome;
   const Outcome o = result_.outcome;
@@ -148,36 +177,11 @@ const FrameSetResult& BallPipeline::Process(double t, const CameraCandidates* ca
   result_.frames = 0;
   for (int c = 0; c < triangulator_.n_cameras(); ++c) result_.frames += candidates[c].n >= 0;
   result_.have_point = Choose(t, candidates);
-  // A point where a slow object was (clutter), while no ball is tracked, is that object again.
   const bool tracking = filter_.status() == BallFilter::Status::kTracking;
-  result_.clutter = false;
-  if (result_.have_point && !tracking && t - clutter_t_ <= config_.clutter_memory_s &&
-      (result_.point.point - clutter_p_).norm() <= config_.clutter_radius_m) {
-    clutter_p_ = result_.point.point;  // it moves slowly: follow it
-    clutter_t_ = t;
-    result_.have_point = false;
-    result_.clutter = true;
-    ++clutter_points_;
-  }
+  if (result_.have_point && !tracking && IsKnownClutter(t)) result_.have_point = false;
   if (!result_.have_point) result_.camera_mask = 0;
   result_.outcome = result_.have_point ? filter_.Update(t, result_.point.point) : BallFilter::Outcome::kIgnored;
-  // A track slower than any ball in play at its start, or hovering (slower than hover_speed) for
-  // slow_track_s while tracked (a ball in play falls), is a
-  // ball-coloured object (a logo on a shirt): dropped, and remembered as clutter.
-  const bool tracked = filter_.status() == BallFilter::Status::kTracking;
-  const double speed = filter_.estimate().vel.norm();
-  const bool init = result_.outcome == BallFilter::Outcome::kInitialised;
-  if (!tracked || init || speed >= config_.hover_speed) slow_since_ = t;
-  if (tracked && ((init && speed < config_.min_flight_speed) || t - slow_since_ >= config_.slow_track_s)) {
-    clutter_p_ = filter_.estimate().pos;
-    clutter_t_ = t;
-    filter_.Reset(t);
-    pending_n_ = 0;  // its points were not the ball's
-    result_.outcome = BallFilter::Outcome::kRejected;
-    result_.have_point = false;
-    result_.camera_mask = 0;
-    ++slow_tracks_;
-  }
+  DropSlowTrack(t);
   UpdateFlight(t);
   ReleasePoints(t, tracking);
   // The filter notices a lost track only at its next point; a state older than lost_timeout is none.

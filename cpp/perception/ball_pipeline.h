@@ -92,7 +92,6 @@ struct FrameSetResult {
   BallEstimate state;
   int flight_id = 0;             ///< perceived flight (0: none yet)
   bool new_flight = false;       ///< this frame set started flight_id
-  bool clutter = false;          ///< the point was taken for known clutter and dropped
   bool point_ok = false;         ///< this frame set's point is the ball's (accepted by the track)
   struct Released {
     double t;
@@ -130,6 +129,8 @@ class BallPipeline {
   bool SearchCombinations(const CameraCandidates* candidates);
   void UpdateFlight(double t);
   void ReleasePoints(double t, bool was_tracking);
+  bool IsKnownClutter(double t);  // this frame set's point is known clutter (and follows it)
+  void DropSlowTrack(double t);   // a slow or hovering track is clutter
 
   BallPipelineConfig config_;
   Triangulator triangulator_;

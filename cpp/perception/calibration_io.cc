@@ -94,15 +94,30 @@ CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
   return c;
 }
 
+namespace {
+
+std::string RigCalibrationPath(const std::string& dir, const world::CameraConfig& camera) {
+  return (std::filesystem::path(dir) / (camera.name + ".yaml")).string();
+}
+
+}  // namespace
+
 std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> paths;
   for (const auto& cam : cameras) {
-    const std::string path = (std::filesystem::path(dir) / (cam.name + ".yaml")).string();
+    const std::string path = RigCalibrationPath(dir, cam);
     WriteCalibration(path, cam.name, CameraModel::FromConfig(cam));
     paths.push_back(path);
   }
   return paths;
+}
+
+std::vector<CameraModel> ReadRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras) {
+  std::vector<CameraModel> models;
+  for (const auto& cam : cameras)
+    models.push_back(dir.empty() ? CameraModel::FromConfig(cam) : ReadCalibration(RigCalibrationPath(dir, cam)));
+  return models;
 }
 
 }  // namespace ttbot::perception

@@ -75,7 +75,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
                                                        config_.world.racket);
   judge_ = std::make_unique<world::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
-  SetUpBallPerception();
+  SetUpPerception();
   if (config_.world.opponent.enabled) {
     referee_ = std::make_unique<opponent::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
                                                         static_cast<uint64_t>(config_.executive.seed));
@@ -107,31 +107,25 @@ System::System(const SystemConfig& config, const RunOptions& options)
   loop_stats_.missed.resize(n);
 }
 
-void System::SetUpBallPerception() {
+void System::SetUpPerception() {
   const auto& p = config_.perception;
   const auto& rig = config_.world.cameras.ball_cameras;
-  for (size_t c = 0; c < rig.size(); ++c) {
-    // Perception sees the cameras through their calibrations; the simulated cameras are the rig.
-    const perception::CameraModel truth = perception::CameraModel::FromConfig(rig[c]);
-    ball_cameras_.push_back(p.calibration_dir.empty()
-                                ? truth
-                                : perception::ReadCalibration(p.calibration_dir + "/" + rig[c].name + ".yaml"));
-    imaging::ProjectedBallConfig projected = p.projected;
-    projected.dead_after_s = static_cast<int>(c) == p.dead_ball_camera ? p.camera_dies_at_s : -1.0;
-    projected_cameras_.push_back(std::make_unique<imaging::ProjectedBallCamera>(
-        truth, config_.world.ball.nominal.radius, projected,
-        static_cast<uint64_t>(config_.executive.seed) * 7919u + 101u * c + 17u));
-  }
-  if (p.racket.source != "truth_plus_noise") {
-    std::vector<perception::CameraModel> calibrated;
-    for (const auto& c : config_.world.cameras.opponent_cameras)
-      calibrated.push_back(p.calibration_dir.empty() ? perception::CameraModel::FromConfig(c)
-                                                     : perception::ReadCalibration(p.calibration_dir + "/" + c.name + ".yaml"));
-    racket_perception_ = std::make_unique<RacketPerception>(config_.world.cameras.opponent_cameras, calibrated, p.racket,
-                                                            config_.world.table, config_.world.racket,
-                                                            config_.world.ball.nominal.radius,
-                                                            static_cast<uint64_t>(config_.executive.seed) * 104729u + 3u);
-  }
+  // Perception sees the cameras through their calibrations; the simulated cameras are the rig.
+  ball_cameras_ = perception::ReadRigCalibrations(p.calibration_dir, rig);
+  if (p.racket.source != "truth_plus_noise")
+    racket_perception_ = std::make_unique<RacketPerception>(
+        config_.world.cameras.opponent_cameras,
+        perception::ReadRigCalibrations(p.calibration_dir, config_.world.cameras.opponent_cameras), p.racket,
+        config_.world.table, config_.world.racket, config_.world.ball.nominal.radius,
+        static_cast<uint64_t>(config_.executive.seed) * 104729u + 3u);
+  if (p.ball_source == "projected")
+    for (size_t c = 0; c < rig.size(); ++c) {
+      imaging::ProjectedBallConfig projected = p.projected;
+      projected.dead_after_s = static_cast<int>(c) == p.dead_ball_camera ? p.camera_dies_at_s : -1.0;
+      projected_cameras_.push_back(std::make_unique<imaging::ProjectedBallCamera>(
+          perception::CameraModel::FromConfig(rig[c]), config_.world.ball.nominal.radius, projected,
+          static_cast<uint64_t>(config_.executive.seed) * 7919u + 101u * c + 17u));
+    }
   if (p.ball_source == "truth_plus_noise") return;
   if (p.ball_source == "images")
     ball_frames_ = std::make_unique<BallCameraFrames>(

@@ -106,7 +106,7 @@ class System {
   void Stats(const Tick& tick);
   void Physics(const Tick& tick);
   void PublishPlan(const planning::StrikePlan& plan);
-  void SetUpBallPerception();
+  void SetUpPerception();
   void PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state);
   void PublishDetections(int64_t utime, const perception::CameraCandidates* candidates);
   void SenseBallTruthPlusNoise(prediction::BallSample* est, bool* have_state);
