@@ -1,29 +1,56 @@
-# Every folder of cpp/ is a sub-namespace of ttbot (ttbot::world, ttbot::rt, ...). All sources
-# except the binary's main and the Python bindings go into one static library.
-file(GLOB TTBOT_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/wire/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/world/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/kinematics/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/perception/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/prediction/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/planning/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/decision/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/opponent/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/imaging/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cc)
+# Every folder of cpp/ is a sub-namespace of ttbot (ttbot::perception, ttbot::sim, ...) and one
+# layer: a static, position-independent library ttbot_<layer> linked to exactly the layers that
+# cmake/layers.cmake allows, whose includes every build checks against that table. ttbot_core is
+# all of them, for the binaries, the Python extension and the tests.
+include(${PROJECT_SOURCE_DIR}/cmake/layers.cmake)
+set(TTBOT_LAYER_CHECK ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake)
 
-add_library(ttbot_core STATIC ${TTBOT_CORE_SOURCES})
-target_include_directories(ttbot_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
-target_link_libraries(ttbot_core PUBLIC
-  Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core opencv_imgproc)
-target_compile_options(ttbot_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
-target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
+# The include check of one layer, re-run whenever one of its files or the table changes.
+function(ttbot_layer_check layer)
+  file(GLOB_RECURSE files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.h
+       ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.c)
+  set(stamp ${CMAKE_CURRENT_BINARY_DIR}/layer_checks/${layer}.ok)
+  add_custom_command(OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR} -DLAYER=${layer} -DSTAMP=${stamp} -P ${TTBOT_LAYER_CHECK}
+    DEPENDS ${files} ${PROJECT_SOURCE_DIR}/cmake/layers.cmake ${TTBOT_LAYER_CHECK}
+    COMMENT "Checking the includes of layer ${layer}" VERBATIM)
+  add_custom_target(ttbot_${layer}_includes DEPENDS ${stamp})
+endfunction()
+
+set(TTBOT_LAYER_EXTERNALS_common Eigen3::Eigen yaml-cpp)
+set(TTBOT_LAYER_EXTERNALS_models Eigen3::Eigen mujoco::mujoco)
+set(TTBOT_LAYER_EXTERNALS_perception opencv_core opencv_imgproc)
+set(TTBOT_LAYER_EXTERNALS_wire PkgConfig::LCM Threads::Threads)
+set(TTBOT_LAYER_EXTERNALS_sim mujoco::mujoco opencv_core opencv_imgproc)
+set(TTBOT_LAYER_EXTERNALS_rt Threads::Threads)
+
+add_library(ttbot_core INTERFACE)
+foreach(layer ${TTBOT_LAYERS})
+  ttbot_layer_check(${layer})
+  if(layer STREQUAL "app" OR layer STREQUAL "bindings")
+    continue()  # executables and the extension, below
+  endif()
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cc)
+  add_library(ttbot_${layer} STATIC ${sources})
+  add_dependencies(ttbot_${layer} ttbot_${layer}_includes)
+  target_include_directories(ttbot_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
+  target_compile_options(ttbot_${layer} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_compile_definitions(ttbot_${layer} PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(ttbot_${layer} PUBLIC Eigen3::Eigen ${TTBOT_LAYER_EXTERNALS_${layer}})
+  foreach(dep ${TTBOT_LAYER_DEPS_${layer}})
+    if(dep STREQUAL "ttbot_msgs")
+      target_link_libraries(ttbot_${layer} PUBLIC ttbot_msgs)  # the generated LCM types
+    else()
+      target_link_libraries(ttbot_${layer} PUBLIC ttbot_${dep})
+    endif()
+  endforeach()
+  target_link_libraries(ttbot_core INTERFACE ttbot_${layer})
+endforeach()
 # Where the shipped data files (config/racket_tracker.yaml) of this source tree are.
-target_compile_definitions(ttbot_core PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(ttbot_perception PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(ttbot-rt app/ttbot_rt_main.cc)
+add_dependencies(ttbot-rt ttbot_app_includes)
 target_link_libraries(ttbot-rt PRIVATE ttbot_core)
 # The default configuration shipped in the package is the C++ defaults, printed with their
 # descriptions: the field list in the structs stays the only list.
@@ -42,6 +69,7 @@ endif()
 # Latency and throughput of every stage of the realtime core (`ttbot bench` runs it).
 add_executable(ttbot-bench app/ttbot_bench_main.cc app/bench_planning.cc app/bench_perception.cc
   app/bench_racket.cc app/bench_racket3d.cc)
+add_dependencies(ttbot-bench ttbot_app_includes)
 target_link_libraries(ttbot-bench PRIVATE ttbot_core)
 if(DEFINED SKBUILD_SCRIPTS_DIR)
   install(TARGETS ttbot-bench RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
@@ -56,6 +84,7 @@ if(TTBOT_BUILD_PYTHON)
   # No LTO: the extension must compute what ttbot-rt computes, bit for bit (tests compare logs).
   pybind11_add_module(_core NO_EXTRAS ${TTBOT_BINDING_SOURCES})
   target_link_libraries(_core PRIVATE ttbot_core)
+  add_dependencies(_core ttbot_bindings_includes)
   # The development tree keeps the extension and the generated messages under build/py/ttbot,
   # which python/ttbot/__init__.py adds to the package path.
   set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/py/ttbot)

@@ -5,21 +5,21 @@
 
 #include <memory>
 
-#include "imaging/ball_camera_renderer.h"
-#include "imaging/served_flights.h"
 #include "perception/ball_detector.h"
 #include "perception/ball_filter.h"
 #include "perception/ball_pipeline.h"
 #include "perception/triangulation.h"
-#include "world/ball_simulator.h"
-#include "world/camera_rig.h"
-#include "world/launcher.h"
+#include "sim/imaging/ball_camera_renderer.h"
+#include "sim/imaging/served_flights.h"
+#include "sim/world/ball_simulator.h"
+#include "sim/world/camera_rig.h"
+#include "sim/world/launcher.h"
 
 namespace ttbot::bench {
 
 Result BenchTriangulation(double seconds) {
   std::vector<perception::CameraModel> cams;
-  for (const auto& c : world::CameraRig{}.ball_cameras)
+  for (const auto& c : sim::CameraRig{}.ball_cameras)
     cams.push_back(perception::CameraModel::FromConfig(c, {-0.21, 0.06, 8e-4, -5e-4, -0.01}));
   const perception::Triangulator tri(cams.data(), static_cast<int>(cams.size()));
   // 256 frame sets of points over the table, 0.3 px noise, every 10th with one wrong view.
@@ -64,25 +64,25 @@ namespace {
 // (8 serves, ~1700 frame sets) played through them in a loop.
 struct BallRig {
   std::vector<perception::CameraModel> cams;
-  std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers;
+  std::vector<std::unique_ptr<sim::BallCameraRenderer>> renderers;
   std::vector<std::unique_ptr<perception::BallDetector>> detectors;
-  std::vector<imaging::ServedFrame> frames;
+  std::vector<sim::ServedFrame> frames;
   std::size_t next = 0;
   const cv::Mat* images[4] = {};
   int rendered = 0;
 
-  BallRig() : frames(imaging::ServedFlights(8, 11)) {
+  BallRig() : frames(sim::ServedFlights(8, 11)) {
     int i = 0;
-    for (const auto& c : world::CameraRig{}.ball_cameras) {
+    for (const auto& c : sim::CameraRig{}.ball_cameras) {
       cams.push_back(perception::CameraModel::FromConfig(c));
-      renderers.push_back(std::make_unique<imaging::BallCameraRenderer>(cams.back(), world::TableConfig{}, 0.02,
-                                                                        imaging::BallImageConfig{}, 100 + i++));
+      renderers.push_back(std::make_unique<sim::BallCameraRenderer>(cams.back(), models::TableConfig{}, 0.02,
+                                                                        sim::BallImageConfig{}, 100 + i++));
       detectors.push_back(std::make_unique<perception::BallDetector>(perception::BallDetectorConfig{}, c.width, c.height));
     }
   }
-  const imaging::ServedFrame& Frame() const { return frames[next % frames.size()]; }
+  const sim::ServedFrame& Frame() const { return frames[next % frames.size()]; }
   bool RenderCamera(int c) {
-    const imaging::ServedFrame& f = Frame();
+    const sim::ServedFrame& f = Frame();
     return renderers[c]->Render(f.t + Lap(), f.pos, f.vel, true, &f.figure, &f.racket, &images[c]);
   }
   void RenderAll() {
@@ -208,13 +208,13 @@ Result BenchBallFilter(const std::string& name, double seconds, bool spin) {
     Eigen::Vector3d z;
   };
   std::vector<Point> pts;
-  world::BallLauncher launcher(world::LauncherConfig{}, 3);
+  sim::BallLauncher launcher(sim::LauncherConfig{}, 3);
   std::mt19937 rng(2);
   std::normal_distribution<double> noise(0.0, 0.002);
   double t0 = 0;
   for (int i = 0; i < 32; ++i) {
-    const world::Serve sv = launcher.NextServe();
-    world::BallSimulator sim(world::TableConfig{}, world::RacketGeometry{});
+    const sim::Serve sv = launcher.NextServe();
+    sim::BallSimulator sim(models::TableConfig{}, models::RacketGeometry{});
     sim.SetCoefficients(sv.coefficients);
     sim.Reset(sv.state);
     for (int k = 0; k <= 160; ++k) {

@@ -3,10 +3,10 @@
 #include <memory>
 #include <vector>
 
-#include "opponent/opponent.h"
 #include "planning/strike_planner.h"
 #include "rt/system_config.h"
-#include "world/world.h"
+#include "sim/opponent/opponent.h"
+#include "sim/world/world.h"
 
 namespace ttbot::bench {
 namespace {
@@ -17,7 +17,7 @@ using prediction::BallSample;
 /// passes the robot; the arm stands still, so nothing hits them.
 std::vector<std::vector<BallSample>> ServedFlights(int flights) {
   const rt::SystemConfig c;
-  world::World w(c.world, 1e-3, 7);
+  sim::World w(c.world, 1e-3, 7);
   w.set_serving(false);
   std::vector<std::vector<BallSample>> out;
   for (int f = 0; f < flights; ++f) {
@@ -197,13 +197,13 @@ Result BenchReplan(double seconds) {
 
 Result BenchOpponent(double seconds) {
   const rt::SystemConfig sc;
-  world::World w(sc.world, 1e-3, 3);
+  sim::World w(sc.world, 1e-3, 3);
   w.set_serving(false);
-  opponent::Opponent op(sc.world.opponent, sc.strike.prediction, sc.strike.hitting, sc.world.table, sc.world.racket, 3);
-  const world::OpponentConfig& oc = sc.world.opponent;
+  sim::Opponent op(sc.world.opponent, sc.strike.prediction, sc.strike.hitting, sc.world.table, sc.world.racket, 3);
+  const sim::OpponentConfig& oc = sc.world.opponent;
   int64_t contacts = 0, strokes = 0;
   auto feed = [&] {
-    world::BallState b;
+    models::BallState b;
     b.pos = Eigen::Vector3d(oc.feed_position.data());
     b.vel = Eigen::Vector3d(oc.feed_velocity.data());
     w.SetBall(b, sc.world.ball.nominal);
@@ -222,11 +222,11 @@ Result BenchOpponent(double seconds) {
     ns.push_back(static_cast<double>(MonotonicNowNs() - t0));
     w.SetOpponentRacketTarget(c, q);
     w.Step();
-    if (w.contacts(world::Contact::kOpponentRacket) > contacts) {
-      contacts = w.contacts(world::Contact::kOpponentRacket);
+    if (w.contacts(sim::Contact::kOpponentRacket) > contacts) {
+      contacts = w.contacts(sim::Contact::kOpponentRacket);
       op.OnContact(w.time());
     }
-    opponent::OpponentStroke s;
+    sim::OpponentStroke s;
     strokes += op.TakeStroke(&s);
     if (!w.ball().in_play || w.ball().state.pos.x() < -1.8) feed();
   }

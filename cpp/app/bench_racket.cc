@@ -6,10 +6,10 @@
 #include <map>
 #include <memory>
 
-#include "imaging/racket_stroke_recorder.h"
 #include "perception/racket_crf_tracker.h"
 #include "perception/racket_pose_estimator.h"
 #include "rt/racket_perception.h"
+#include "rt/racket_stroke_recorder.h"
 
 namespace ttbot::bench {
 
@@ -17,17 +17,17 @@ namespace {
 
 // Racket states and figures of two recorded strokes, seen by opponent camera 0.
 struct StrokeScenes {
-  std::vector<world::RacketState> rackets;
+  std::vector<sim::RacketState> rackets;
   std::vector<cv::Mat> frames;
 };
 
 StrokeScenes RecordScenes() {
   StrokeScenes s;
-  imaging::RacketRecordingOptions o;
+  rt::RacketRecordingOptions o;
   o.strokes = 2;
   o.seed = 3;
   o.image.drop_probability = 0;
-  imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+  rt::RecordRacketStrokes(o, [&](const rt::RecordedFrame& f) {
     if (f.camera != 0) return;
     s.rackets.push_back(f.racket);
     s.frames.push_back(f.image->clone());
@@ -39,17 +39,17 @@ StrokeScenes RecordScenes() {
 
 Result BenchRenderOpponentCamera(double seconds) {
   const StrokeScenes scenes = RecordScenes();
-  const world::WorldConfig wc;
-  imaging::OpponentImageConfig ic;
+  const sim::WorldConfig wc;
+  sim::OpponentImageConfig ic;
   ic.drop_probability = 0;
-  imaging::OpponentCameraRenderer r(perception::CameraModel::FromConfig(wc.cameras.opponent_cameras[0]), wc.table,
+  sim::OpponentCameraRenderer r(perception::CameraModel::FromConfig(wc.cameras.opponent_cameras[0]), wc.table,
                                     wc.racket, ic, 1);
   std::size_t k = 0;
   const cv::Mat* img = nullptr;
   const Eigen::Vector3d ball(1.2, 0.1, 1.0);
   Result res = Measure("render_opponent_camera", seconds, [&] {
-    const world::RacketState& rs = scenes.rackets[k++ % scenes.rackets.size()];
-    r.Render(0.0, rs, imaging::PoseOpponentFigure(rs, wc.racket), &ball, &img);
+    const sim::RacketState& rs = scenes.rackets[k++ % scenes.rackets.size()];
+    r.Render(0.0, rs, sim::PoseOpponentFigure(rs, wc.racket), &ball, &img);
     DoNotOptimize(img);
   });
   res.note = "640x480, figure + racket + ball over the cached hall, " + std::to_string(scenes.rackets.size()) +
@@ -77,18 +77,18 @@ Result BenchRacketFrameset(double seconds) {
   // Frame sets of the 3 opponent cameras over recorded strokes; one call = what the racket thread
   // does for a frame set after the cameras delivered: 3 × (CRF update + racket pixels around the
   // window) + RacketPoseEstimator::Estimate.
-  imaging::RacketRecordingOptions o;
+  rt::RacketRecordingOptions o;
   o.strokes = 2;
   o.seed = 5;
   o.image.drop_probability = 0;
   std::map<double, std::array<cv::Mat, 3>> sets;
-  imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+  rt::RecordRacketStrokes(o, [&](const rt::RecordedFrame& f) {
     if (f.camera < 3) sets[f.t][f.camera] = f.image->clone();
   });
   std::vector<std::array<cv::Mat, 3>> frames;
   for (auto& [t, s] : sets)
     if (!s[0].empty() && !s[1].empty() && !s[2].empty()) frames.push_back(s);
-  const world::WorldConfig wc;
+  const sim::WorldConfig wc;
   const rt::RacketPerceptionConfig rc;
   std::vector<perception::CameraModel> cams;
   for (const auto& c : wc.cameras.opponent_cameras) cams.push_back(perception::CameraModel::FromConfig(c));

@@ -4,21 +4,21 @@
 #include <array>
 #include <vector>
 
-#include "imaging/racket_disc_mask.h"
 #include "perception/racket_pose_estimator.h"
-#include "world/camera_rig.h"
+#include "sim/imaging/racket_disc_mask.h"
+#include "sim/world/camera_rig.h"
 
 namespace ttbot::bench {
 
 Result BenchRacketPose(double seconds) {
   std::vector<perception::CameraModel> cams;
-  for (const auto& c : world::CameraRig{}.opponent_cameras)
+  for (const auto& c : sim::CameraRig{}.opponent_cameras)
     cams.push_back(perception::CameraModel::FromConfig(c, {-0.21, 0.06, 8e-4, -5e-4, -0.01}));
   perception::RacketPoseEstimator est(cams.data(), static_cast<int>(cams.size()), {}, 1);
   // 64 frame sets of random stroke poses (centre x 1.4-2.4, |y| ≤ 0.9, z 0.6-1.6, normal within
   // 40° of −x), masks with boundary noise and false pixels, rendered before timing.
   common::Rng rng(1);
-  imaging::RacketDiscMaskOptions o;
+  sim::RacketDiscMaskOptions o;
   o.vertex_noise_px = 0.3;
   o.boundary_flip = 0.05;
   o.false_pixels = 4;
@@ -34,7 +34,7 @@ Result BenchRacketPose(double seconds) {
                               -Eigen::Vector3d::UnitX();
     for (int i = 0; i < 3; ++i) {
       s.views[i].camera = i;
-      s.views[i].valid = imaging::RenderRacketDiscMask(cams[i], c, n, o, &rng, &s.masks[i], &s.views[i].window);
+      s.views[i].valid = sim::RenderRacketDiscMask(cams[i], c, n, o, &rng, &s.masks[i], &s.views[i].window);
       s.views[i].mask = &s.masks[i];
     }
   }

@@ -41,23 +41,24 @@
 #include "app/bench_measure.h"
 #include "app/bench_perception.h"
 #include "app/bench_planning.h"
-#include "app/bench_racket3d.h"
 #include "app/bench_racket.h"
+#include "app/bench_racket3d.h"
 #include "control/inverse_dynamics_controller.h"
 #include "kinematics/wam_dh.h"
 #include "rt/clock.h"
 #include "rt/system.h"
+#include "sim/world/ball_simulator.h"
+#include "sim/world/scene_mjcf.h"
+#include "sim/world/world.h"
 #include "wire/publisher.h"
-#include "world/ball_simulator.h"
-#include "world/scene_mjcf.h"
-#include "world/world.h"
 
 namespace {
 
 using ttbot::rt::MonotonicNowNs;
 using namespace ttbot::bench;
 namespace kin = ttbot::kinematics;
-namespace world = ttbot::world;
+namespace models = ttbot::models;
+namespace sim = ttbot::sim;
 
 // --- the stages -------------------------------------------------------------------------------
 
@@ -67,9 +68,9 @@ Result BenchClockRead(double s) {
 
 /// The two rackets World passes to every ball step, both standing still.
 struct IdleRackets {
-  world::RacketMotion m[2];
+  sim::RacketMotion m[2];
   IdleRackets() {
-    const world::WorldConfig c;
+    const sim::WorldConfig c;
     const Eigen::Vector3d robot(-1.6, -0.3, 1.0), opponent(c.opponent_racket.idle_position.data());
     m[0].center0 = m[0].center1 = robot;
     m[0].orient0 = m[0].orient1 = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
@@ -89,14 +90,14 @@ void SetContactsPerCall(int64_t contacts, int64_t calls, Result* r) {
 
 /// Mid-court, 1 ms steps that touch nothing (the ball is reset to the same spot before each unit).
 Result BenchBallFreeFlight(double s) {
-  world::BallSimulator sim(world::TableConfig{}, world::RacketGeometry{});
+  sim::BallSimulator sim(models::TableConfig{}, models::RacketGeometry{});
   IdleRackets rackets;
-  world::BallState s0;
+  models::BallState s0;
   s0.pos = {0.6, -0.1, 1.1};
   s0.vel = {-5.5, -0.3, 0.5};
   s0.spin = {0.0, -40.0, 0.0};
   int64_t contacts = 0, calls = 0;
-  world::ContactEvent ev[8];
+  sim::ContactEvent ev[8];
   Result r = Measure(
       "ball_free_flight", s,
       [&] {
@@ -110,15 +111,15 @@ Result BenchBallFreeFlight(double s) {
 
 /// A 1 ms step in which the ball hits the table (the call includes a 72-byte state reset).
 Result BenchBallTableBounce(double s) {
-  const world::TableConfig table;
-  world::BallSimulator sim(table, world::RacketGeometry{});
+  const models::TableConfig table;
+  sim::BallSimulator sim(table, models::RacketGeometry{});
   IdleRackets rackets;
-  world::BallState s0;
+  models::BallState s0;
   s0.pos = {-0.5, 0.1, table.height + 0.020 + 0.002};  // 2 mm above: impact mid-step
   s0.vel = {-5.0, -0.2, -4.0};
   s0.spin = {0.0, -40.0, 5.0};
   int64_t contacts = 0, calls = 0;
-  world::ContactEvent ev[8];
+  sim::ContactEvent ev[8];
   Result r = Measure("ball_table_bounce", s, [&] {
     sim.Reset(s0);
     contacts += sim.Step(1e-3, rackets.m, 2, ev, 8);
@@ -130,14 +131,14 @@ Result BenchBallTableBounce(double s) {
 
 /// A 1 ms step in which a swinging racket (translating and turning) hits the ball.
 Result BenchBallRacketHit(double s) {
-  const world::RacketGeometry geometry;
-  world::BallSimulator sim(world::TableConfig{}, geometry);
+  const models::RacketGeometry geometry;
+  sim::BallSimulator sim(models::TableConfig{}, geometry);
   IdleRackets rackets;
-  world::BallState s0;
+  models::BallState s0;
   s0.pos = {-1.6, -0.3, 1.0};
   s0.vel = {-6.0, 0.2, -0.5};
   s0.spin = {0.0, -40.0, 0.0};
-  world::RacketMotion& m = rackets.m[0];
+  sim::RacketMotion& m = rackets.m[0];
   const double dt = 1e-3, gap = 0.004;  // blade face to ball surface at t = 0: impact mid-step
   m.velocity = {5.0, 0.0, 1.0};
   m.angular_velocity = {0.0, 0.0, 10.0};
@@ -145,7 +146,7 @@ Result BenchBallRacketHit(double s) {
   m.center1 = m.center0 + dt * m.velocity;
   m.orient1 = Eigen::Quaterniond(Eigen::AngleAxisd(dt * m.angular_velocity.z(), Eigen::Vector3d::UnitZ())) * m.orient0;
   int64_t contacts = 0, calls = 0;
-  world::ContactEvent ev[8];
+  sim::ContactEvent ev[8];
   Result r = Measure("ball_racket_hit", s, [&] {
     sim.Reset(s0);
     contacts += sim.Step(dt, rackets.m, 2, ev, 8);
@@ -167,7 +168,7 @@ std::vector<kin::JointVector> JointStates(const kin::JointVector& centre, double
 }
 
 Result BenchWamFk(double s) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const Eigen::Isometry3d base = wam.base(), tool = wam.tool();
   const auto qs = JointStates(wam.awaiting(), 0.2, 16);
   kin::WamFrames frames;
@@ -180,7 +181,7 @@ Result BenchWamFk(double s) {
 
 /// The Jacobian alone, from frames computed beforehand (q -> J costs wam_fk + this).
 Result BenchWamJacobian(double s) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   std::vector<kin::WamFrames> frames;
   for (const auto& q : JointStates(wam.awaiting(), 0.2, 16)) frames.push_back(kin::WamForwardKinematics(q, wam.base(), wam.tool()));
   unsigned i = 0;
@@ -192,8 +193,8 @@ Result BenchWamJacobian(double s) {
 
 /// On the controller's own arm-only model, as rt::System builds it.
 Result BenchController(double s) {
-  const world::WorldConfig c;
-  const world::MujocoModel arm(world::BuildArmDynamicsMjcf(c.racket, c.wam, 1e-3), "wam_dynamics.xml");
+  const sim::WorldConfig c;
+  const models::MujocoModel arm(models::BuildArmDynamicsMjcf(c.racket, c.wam, 1e-3), "wam_dynamics.xml");
   ttbot::control::InverseDynamicsController controller(arm.model(), ttbot::control::ControllerConfig{});
   const auto qs = JointStates(c.wam.awaiting(), 0.05, 16), qds = JointStates(kin::JointVector::Zero(), 0.5, 16);
   const kin::JointVector q_des = c.wam.awaiting(), zero = kin::JointVector::Zero();
@@ -207,9 +208,9 @@ Result BenchController(double s) {
 /// mj_step on the controller's arm-only model, held like the world's arm: the floor under
 /// world_step_idle (same bodies and joints, none of the scene's geoms, cameras or mocap bodies).
 Result BenchArmModelStep(double s) {
-  const world::WorldConfig c;
-  const world::MujocoModel arm(world::BuildArmDynamicsMjcf(c.racket, c.wam, 1e-3), "wam_dynamics.xml");
-  world::MujocoData d = arm.MakeData();
+  const sim::WorldConfig c;
+  const models::MujocoModel arm(models::BuildArmDynamicsMjcf(c.racket, c.wam, 1e-3), "wam_dynamics.xml");
+  models::MujocoData d = arm.MakeData();
   ttbot::control::InverseDynamicsController controller(arm.model(), ttbot::control::ControllerConfig{});
   const kin::JointVector q_des = c.wam.awaiting(), zero = kin::JointVector::Zero();
   for (int j = 0; j < kin::kWamDof; ++j) d->qpos[j] = q_des[j];
@@ -228,9 +229,9 @@ Result BenchArmModelStep(double s) {
 /// rt::System. serve: 0 launcher off (arm only), 1 default launcher, 2 a new serve whenever the
 /// ball is out of play (always a ball in flight).
 Result BenchWorldStep(const std::string& name, double s, int serve) {
-  const world::WorldConfig c;
-  world::World w(c, 1e-3, 1);
-  const world::MujocoModel arm(world::BuildArmDynamicsMjcf(c.racket, c.wam, 1e-3), "wam_dynamics.xml");
+  const sim::WorldConfig c;
+  sim::World w(c, 1e-3, 1);
+  const models::MujocoModel arm(models::BuildArmDynamicsMjcf(c.racket, c.wam, 1e-3), "wam_dynamics.xml");
   ttbot::control::InverseDynamicsController controller(arm.model(), ttbot::control::ControllerConfig{});
   const kin::JointVector q_des = c.wam.awaiting(), zero = kin::JointVector::Zero();
   w.set_serving(serve > 0);
@@ -244,7 +245,7 @@ Result BenchWorldStep(const std::string& name, double s, int serve) {
         if (w.steps() % 2 == 0) w.SetArmTorque(controller.Compute(w.arm().q, w.arm().qd, q_des, zero, zero).torque);
       });
   int64_t contacts = 0;
-  for (int k = 1; k <= 5; ++k) contacts += w.contacts(static_cast<world::Contact>(k));
+  for (int k = 1; k <= 5; ++k) contacts += w.contacts(static_cast<sim::Contact>(k));
   const std::string fraction = Num(static_cast<double>(in_play) / std::max<int64_t>(w.steps(), 1));
   r.extra_json = "\"ball_in_play_fraction\": " + fraction + ", \"flights\": " + std::to_string(w.flight_id());
   r.note = "ball in play " + fraction + " of steps";

@@ -12,18 +12,18 @@
 #include "bindings/py_archive.h"
 #include "common/random.h"
 #include "common/yaml_archive.h"
-#include "world/ball_contact.h"
-#include "world/ball_flight.h"
-#include "world/ball_model.h"
-#include "world/ball_simulator.h"
-#include "world/launcher.h"
+#include "models/ball_contact.h"
+#include "models/ball_flight.h"
+#include "models/ball_model.h"
+#include "sim/world/ball_simulator.h"
+#include "sim/world/launcher.h"
 
 namespace py = pybind11;
 
 namespace ttbot::bindings {
 namespace {
 
-using world::BallState;
+using models::BallState;
 
 // Defines one Python property per field of a Serialize struct, by the field's offset in a
 // default instance. Setters check the field's Limits like the YAML loader does.
@@ -148,23 +148,23 @@ void BindStateAndFlight(py::module_& m) {
       .def("uniform", &common::Rng::Uniform, py::arg("lo"), py::arg("hi"))
       .def("normal", &common::Rng::Normal, py::arg("mean") = 0.0, py::arg("stddev") = 1.0);
 
-  BindConfig<world::BallCoefficients>(m, "BallCoefficients", "Ball flight and contact coefficients");
-  BindConfig<world::BallModelConfig>(m, "BallModelConfig", "Nominal coefficients and per-serve spreads")
-      .def("draw", &world::BallModelConfig::Draw, py::arg("rng"));
+  BindConfig<models::BallCoefficients>(m, "BallCoefficients", "Ball flight and contact coefficients");
+  BindConfig<sim::BallModelConfig>(m, "BallModelConfig", "Nominal coefficients and per-serve spreads")
+      .def("draw", &sim::BallModelConfig::Draw, py::arg("rng"));
 
-  m.def("ball_acceleration", &world::BallAcceleration, py::arg("vel"), py::arg("spin"), py::arg("coefficients"));
-  m.def("flight_step_rk4", [](const world::BallCoefficients& c, double dt, const BallState& s) {
+  m.def("ball_acceleration", &models::BallAcceleration, py::arg("vel"), py::arg("spin"), py::arg("coefficients"));
+  m.def("flight_step_rk4", [](const models::BallCoefficients& c, double dt, const BallState& s) {
     BallState out = s;
-    world::FlightStepRk4(c, dt, &out);
+    models::FlightStepRk4(c, dt, &out);
     return out;
   }, py::arg("coefficients"), py::arg("dt"), py::arg("state"), "One RK4 step; returns the new state.");
-  m.def("integrate_flight", [](const world::BallCoefficients& c, double dt, int n_steps, const BallState& s) {
+  m.def("integrate_flight", [](const models::BallCoefficients& c, double dt, int n_steps, const BallState& s) {
     if (n_steps < 0) throw py::value_error("n_steps must be >= 0");
     std::vector<BallState> traj(n_steps + 1);
     BallState state = s;
     {
       py::gil_scoped_release release;
-      world::IntegrateFlight(c, dt, n_steps, &state, traj.data());
+      models::IntegrateFlight(c, dt, n_steps, &state, traj.data());
     }
     return StatesToArray(traj);
   }, py::arg("coefficients"), py::arg("dt"), py::arg("n_steps"), py::arg("state"),
@@ -172,32 +172,32 @@ void BindStateAndFlight(py::module_& m) {
 }
 
 void BindContact(py::module_& m) {
-  py::class_<world::ContactSurface>(m, "ContactSurface")
+  py::class_<models::ContactSurface>(m, "ContactSurface")
       .def(py::init([](const Eigen::Vector3d& n, const Eigen::Vector3d& v, double e, double mu) {
-             return world::ContactSurface{n.normalized(), v, e, mu};
+             return models::ContactSurface{n.normalized(), v, e, mu};
            }),
            py::arg("normal") = Eigen::Vector3d::UnitZ(), py::arg("point_velocity") = Eigen::Vector3d::Zero(),
            py::arg("restitution") = 0.93, py::arg("friction") = 0.25)
-      .def_readwrite("normal", &world::ContactSurface::normal)
-      .def_readwrite("point_velocity", &world::ContactSurface::point_velocity)
-      .def_readwrite("restitution", &world::ContactSurface::restitution)
-      .def_readwrite("friction", &world::ContactSurface::friction);
-  py::class_<world::ContactResult>(m, "ContactResult")
-      .def_readonly("applied", &world::ContactResult::applied)
-      .def_readonly("sliding", &world::ContactResult::sliding)
-      .def_readonly("normal_speed_in", &world::ContactResult::normal_speed_in)
-      .def_readonly("normal_impulse", &world::ContactResult::normal_impulse)
-      .def_readonly("tangential_impulse", &world::ContactResult::tangential_impulse);
-  m.def("apply_ball_contact", [](const world::ContactSurface& surf, double mass, double radius, BallState& s) {
-    return world::ApplyBallContact(surf, mass, radius, &s);
+      .def_readwrite("normal", &models::ContactSurface::normal)
+      .def_readwrite("point_velocity", &models::ContactSurface::point_velocity)
+      .def_readwrite("restitution", &models::ContactSurface::restitution)
+      .def_readwrite("friction", &models::ContactSurface::friction);
+  py::class_<models::ContactResult>(m, "ContactResult")
+      .def_readonly("applied", &models::ContactResult::applied)
+      .def_readonly("sliding", &models::ContactResult::sliding)
+      .def_readonly("normal_speed_in", &models::ContactResult::normal_speed_in)
+      .def_readonly("normal_impulse", &models::ContactResult::normal_impulse)
+      .def_readonly("tangential_impulse", &models::ContactResult::tangential_impulse);
+  m.def("apply_ball_contact", [](const models::ContactSurface& surf, double mass, double radius, BallState& s) {
+    return models::ApplyBallContact(surf, mass, radius, &s);
   }, py::arg("surface"), py::arg("mass"), py::arg("radius"), py::arg("state"),
      "Applies the contact impulse to `state` in place; returns the ContactResult.");
-  m.def("rigid_point_velocity", &world::RigidPointVelocity, py::arg("velocity"),
+  m.def("rigid_point_velocity", &models::RigidPointVelocity, py::arg("velocity"),
         py::arg("angular_velocity"), py::arg("center"), py::arg("point"));
 }
 
 void BindSimulator(py::module_& m) {
-  using world::RacketMotion;
+  using sim::RacketMotion;
   py::class_<RacketMotion>(m, "RacketMotion", "A racket's motion over one step; orientations as (w, x, y, z)")
       .def(py::init([](const Eigen::Vector3d& c0, const Eigen::Vector3d& c1, const Eigen::Vector4d& q0,
                        const Eigen::Vector4d& q1, const Eigen::Vector3d& v, const Eigen::Vector3d& w, int id) {
@@ -216,7 +216,7 @@ void BindSimulator(py::module_& m) {
       .def_readwrite("angular_velocity", &RacketMotion::angular_velocity)
       .def_readwrite("id", &RacketMotion::id);
 
-  using world::ContactEvent;
+  using sim::ContactEvent;
   py::class_<ContactEvent> ev(m, "ContactEvent");
   py::enum_<ContactEvent::Kind>(ev, "Kind")
       .value("kTable", ContactEvent::kTable)
@@ -238,11 +238,11 @@ void BindSimulator(py::module_& m) {
                ", v_in=" + std::to_string(e.normal_speed_in) + ")";
       });
 
-  using world::BallSimulator;
+  using sim::BallSimulator;
   py::class_<BallSimulator>(m, "BallSimulator")
       .def(py::init([](const py::object& table, const py::object& racket) {
-             return BallSimulator(StructFromPy<world::TableConfig>(table, "table"),
-                                  StructFromPy<world::RacketGeometry>(racket, "racket"));
+             return BallSimulator(StructFromPy<models::TableConfig>(table, "table"),
+                                  StructFromPy<models::RacketGeometry>(racket, "racket"));
            }),
            py::arg("table") = py::none(), py::arg("racket") = py::none(),
            "table, racket: None (defaults) or a dict of TableConfig / RacketGeometry fields")
@@ -270,17 +270,17 @@ void BindSimulator(py::module_& m) {
 }
 
 void BindLauncher(py::module_& m) {
-  BindConfig<world::LauncherConfig>(m, "LauncherConfig", "Ball launcher distributions");
-  py::class_<world::Serve>(m, "Serve")
-      .def_readonly("time", &world::Serve::time)
-      .def_readonly("state", &world::Serve::state)
-      .def_readonly("coefficients", &world::Serve::coefficients);
-  py::class_<world::BallLauncher>(m, "BallLauncher")
-      .def(py::init<const world::LauncherConfig&, const world::BallModelConfig&, uint64_t>(),
+  BindConfig<sim::LauncherConfig>(m, "LauncherConfig", "Ball launcher distributions");
+  py::class_<sim::Serve>(m, "Serve")
+      .def_readonly("time", &sim::Serve::time)
+      .def_readonly("state", &sim::Serve::state)
+      .def_readonly("coefficients", &sim::Serve::coefficients);
+  py::class_<sim::BallLauncher>(m, "BallLauncher")
+      .def(py::init<const sim::LauncherConfig&, const sim::BallModelConfig&, uint64_t>(),
            py::arg("config"), py::arg("ball"), py::arg("seed"))
-      .def(py::init<const world::LauncherConfig&, uint64_t>(), py::arg("config"), py::arg("seed"))
-      .def("next_serve", &world::BallLauncher::NextServe)
-      .def("config", &world::BallLauncher::config);
+      .def(py::init<const sim::LauncherConfig&, uint64_t>(), py::arg("config"), py::arg("seed"))
+      .def("next_serve", &sim::BallLauncher::NextServe)
+      .def("config", &sim::BallLauncher::config);
 }
 
 }  // namespace

@@ -51,8 +51,8 @@ void InitHitting(py::module_& m) {
                                  "Racket normal and velocity that return a ball onto a target (racket_hitting_state.h)")
       .def(py::init([](const py::object& config, const py::object& table, const py::object& racket) {
              return RacketHittingState(ConfigFromPy<HittingStateConfig>(config, "hitting"),
-                                       ConfigFromPy<world::TableConfig>(table, "table"),
-                                       ConfigFromPy<world::RacketGeometry>(racket, "racket"));
+                                       ConfigFromPy<models::TableConfig>(table, "table"),
+                                       ConfigFromPy<models::RacketGeometry>(racket, "racket"));
            }),
            py::arg("config") = py::none(), py::arg("table") = py::none(), py::arg("racket") = py::none(),
            "config, table, racket: None (defaults), a dict or YAML text merged over the defaults")

@@ -43,7 +43,7 @@ void InitIk(py::module_& m) {
 
   py::class_<RacketIk>(m, "RacketIk", "5-D racket IK: blade centre and normal (kinematics/racket_ik.h)")
       .def(py::init([](const py::object& wam, const py::object& config) {
-             const auto w = ConfigFromPy<world::WamConfig>(wam, "wam");
+             const auto w = ConfigFromPy<models::WamConfig>(wam, "wam");
              w.Check();
              return RacketIk(w, ConfigFromPy<RacketIkConfig>(config, "racket_ik"));
            }),

@@ -14,14 +14,14 @@
 
 #include "bindings/py_archive.h"
 #include "common/random.h"
-#include "imaging/racket_stroke_recorder.h"
 #include "perception/ball_filter.h"
+#include "perception/calibration_io.h"
 #include "perception/color_palette.h"
 #include "perception/racket_crf_learning.h"
 #include "perception/racket_crf_tracker.h"
 #include "perception/racket_tracker_model.h"
-#include "perception/calibration_io.h"
-#include "world/camera_rig.h"
+#include "rt/racket_stroke_recorder.h"
+#include "sim/world/camera_rig.h"
 
 namespace py = pybind11;
 
@@ -121,17 +121,17 @@ void InitRacketTracking(py::module_& m) {
   m.def("record_racket_training_set",
         [](int strokes, uint64_t seed, const std::string& player, int window_px, int step_px, int max_disp_px,
            const py::object& image) {
-          imaging::RacketRecordingOptions o;
+          rt::RacketRecordingOptions o;
           o.strokes = strokes;
           o.seed = seed;
           o.player = player;
-          o.image = ConfigFromPy<imaging::OpponentImageConfig>(image, "image");
+          o.image = ConfigFromPy<sim::OpponentImageConfig>(image, "image");
           int cuts = 0;
           std::unique_ptr<RacketCrfTrainingSet> set;
           {
             py::gil_scoped_release release;
             set = std::make_unique<RacketCrfTrainingSet>(
-                imaging::RecordRacketTrainingSet(o, window_px, step_px, max_disp_px, &cuts));
+                rt::RecordRacketTrainingSet(o, window_px, step_px, max_disp_px, &cuts));
           }
           return py::make_tuple(std::move(set), cuts);
         },
@@ -141,12 +141,12 @@ void InitRacketTracking(py::module_& m) {
         "(RacketTrainingSet, cuts): labelled sequences per camera and stroke (imaging/racket_stroke_recorder.h).");
   m.def("opponent_camera_frames",
         [](int strokes, uint64_t seed, int stride) {
-          imaging::RacketRecordingOptions o;
+          rt::RacketRecordingOptions o;
           o.strokes = strokes;
           o.seed = seed;
           py::list out;
           int k = 0;
-          imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+          rt::RecordRacketStrokes(o, [&](const rt::RecordedFrame& f) {
             if (k++ % stride) return;
             out.append(py::dict(py::arg("camera") = f.camera, py::arg("t") = f.t, py::arg("image") = ImageArray(*f.image),
                                 py::arg("racket_px") = f.racket_px, py::arg("red_face") = f.renderer->last_face_red()));
@@ -208,7 +208,7 @@ void InitPerception(py::module_& m) {
   m.def(
       "write_rig_calibrations",
       [](const std::string& dir, const py::object& rig) {
-        const auto r = ConfigFromPy<world::CameraRig>(rig, "cameras");
+        const auto r = ConfigFromPy<sim::CameraRig>(rig, "cameras");
         auto paths = perception::WriteRigCalibrations(dir, r.ball_cameras);
         for (auto& p : perception::WriteRigCalibrations(dir, r.opponent_cameras)) paths.push_back(p);
         return paths;
@@ -236,7 +236,7 @@ void InitPerception(py::module_& m) {
       "project_points",
       [](const py::object& camera, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points) {
         const perception::CameraModel c =
-            perception::CameraModel::FromConfig(ConfigFromPy<world::CameraConfig>(camera, "camera"));
+            perception::CameraModel::FromConfig(ConfigFromPy<models::CameraConfig>(camera, "camera"));
         Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> px(points.rows(), 2);
         Eigen::Array<bool, Eigen::Dynamic, 1> ok(points.rows());
         for (Eigen::Index i = 0; i < points.rows(); ++i) {

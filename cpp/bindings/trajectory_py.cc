@@ -14,7 +14,7 @@
 #include "common/yaml_archive.h"
 #include "planning/plan_checks.h"
 #include "planning/quintic.h"
-#include "world/stroke_judge.h"
+#include "sim/world/stroke_judge.h"
 
 namespace py = pybind11;
 
@@ -73,16 +73,16 @@ py::dict CheckDict(const planning::PlanCheck& c) {
   return d;
 }
 
-world::Contact ContactFromName(const std::string& name) {
-  if (name == "table") return world::Contact::kTable;
-  if (name == "robot_racket") return world::Contact::kRobotRacket;
-  if (name == "opponent_racket") return world::Contact::kOpponentRacket;
-  if (name == "net") return world::Contact::kNet;
-  if (name == "floor") return world::Contact::kFloor;
+sim::Contact ContactFromName(const std::string& name) {
+  if (name == "table") return sim::Contact::kTable;
+  if (name == "robot_racket") return sim::Contact::kRobotRacket;
+  if (name == "opponent_racket") return sim::Contact::kOpponentRacket;
+  if (name == "net") return sim::Contact::kNet;
+  if (name == "floor") return sim::Contact::kFloor;
   throw py::value_error("unknown contact kind '" + name + "' (table, robot_racket, opponent_racket, net, floor)");
 }
 
-py::dict OutcomeDict(const world::StrokeOutcome& o) {
+py::dict OutcomeDict(const sim::StrokeOutcome& o) {
   py::dict d;
   d["hit"] = o.hit;
   d["hit_time"] = o.hit_time;
@@ -133,9 +133,9 @@ void InitTrajectory(py::module_& m) {
       "check_plan",
       [](const Quintic& plan, const py::object& wam, const py::object& table, const py::object& racket,
          const py::object& limits) {
-        const auto w = ConfigFromPy<world::WamConfig>(wam, "wam");
-        const auto t = ConfigFromPy<world::TableConfig>(table, "table");
-        const auto r = ConfigFromPy<world::RacketGeometry>(racket, "racket");
+        const auto w = ConfigFromPy<models::WamConfig>(wam, "wam");
+        const auto t = ConfigFromPy<models::TableConfig>(table, "table");
+        const auto r = ConfigFromPy<models::RacketGeometry>(racket, "racket");
         const auto l = ConfigFromPy<planning::PlanLimitsConfig>(limits, "plan_limits");
         planning::PlanCheck c;
         {
@@ -149,28 +149,28 @@ void InitTrajectory(py::module_& m) {
       "dict: feasible, safe, reason ('' or e.g. 'joint_limit'), index, time, value (plan_checks.h).\n"
       "Each config: None (defaults), a dict or YAML text merged over the defaults.");
 
-  m.def("stroke_reward_config_defaults", [] { return ToPyDict(world::StrokeRewardConfig{}); },
+  m.def("stroke_reward_config_defaults", [] { return ToPyDict(sim::StrokeRewardConfig{}); },
         "StrokeRewardConfig defaults as a dict.");
-  py::class_<world::StrokeJudge>(m, "StrokeJudge", "Outcome and reward of one robot stroke (stroke_judge.h)")
+  py::class_<sim::StrokeJudge>(m, "StrokeJudge", "Outcome and reward of one robot stroke (stroke_judge.h)")
       .def(py::init([](const py::object& table, const py::object& config, double ball_radius) {
-             return world::StrokeJudge(ConfigFromPy<world::TableConfig>(table, "table"),
-                                       ConfigFromPy<world::StrokeRewardConfig>(config, "stroke_reward"), ball_radius);
+             return sim::StrokeJudge(ConfigFromPy<models::TableConfig>(table, "table"),
+                                       ConfigFromPy<sim::StrokeRewardConfig>(config, "stroke_reward"), ball_radius);
            }),
            py::arg("table") = py::none(), py::arg("config") = py::none(), py::arg("ball_radius") = 0.020)
-      .def("reset", &world::StrokeJudge::Reset)
-      .def("set_required_ball_velocity", &world::StrokeJudge::SetRequiredBallVelocity, py::arg("velocity"))
-      .def("add_sample", &world::StrokeJudge::AddSample, py::arg("t"), py::arg("ball_pos"), py::arg("ball_vel"),
+      .def("reset", &sim::StrokeJudge::Reset)
+      .def("set_required_ball_velocity", &sim::StrokeJudge::SetRequiredBallVelocity, py::arg("velocity"))
+      .def("add_sample", &sim::StrokeJudge::AddSample, py::arg("t"), py::arg("ball_pos"), py::arg("ball_vel"),
            py::arg("racket_pos"), py::arg("racket_vel"))
       .def("on_contact",
-           [](world::StrokeJudge& j, double t, const std::string& kind, const Eigen::Vector3d& pos) {
+           [](sim::StrokeJudge& j, double t, const std::string& kind, const Eigen::Vector3d& pos) {
              j.OnContact(t, ContactFromName(kind), pos);
            },
            py::arg("t"), py::arg("kind"), py::arg("ball_pos"),
            "kind: 'table', 'robot_racket', 'opponent_racket', 'net' or 'floor'")
-      .def("finish", [](const world::StrokeJudge& j) { return OutcomeDict(j.Finish()); },
+      .def("finish", [](const sim::StrokeJudge& j) { return OutcomeDict(j.Finish()); },
            "dict of the StrokeOutcome fields")
-      .def_property_readonly("dropped_samples", &world::StrokeJudge::dropped_samples)
-      .def("config", [](const world::StrokeJudge& j) { return ToPyDict(j.config()); });
+      .def_property_readonly("dropped_samples", &sim::StrokeJudge::dropped_samples)
+      .def("config", [](const sim::StrokeJudge& j) { return ToPyDict(j.config()); });
 }
 
 }  // namespace ttbot::bindings

@@ -14,8 +14,8 @@
 #include "common/yaml_archive.h"
 #include "control/inverse_dynamics_controller.h"  // InverseDynamicsController, ControllerConfig
 #include "kinematics/wam_dh.h"                    // WamForwardKinematics, WamToolJacobian
-#include "world/mujoco_model.h"                   // MujocoModel
-#include "world/scene_mjcf.h"                     // BuildSceneMjcf
+#include "models/mujoco_model.h"                   // MujocoModel
+#include "sim/world/scene_mjcf.h"                     // BuildSceneMjcf
 
 namespace py = pybind11;
 
@@ -42,7 +42,7 @@ Eigen::Isometry3d ToIsometry(const std::optional<Matrix4>& m) {
 class MujocoArm {
  public:
   MujocoArm(const std::string& xml, const std::string& controller_yaml)
-      : model_(xml.empty() ? world::BuildDefaultSceneMjcf() : xml),
+      : model_(xml.empty() ? sim::BuildDefaultSceneMjcf() : xml),
         data_(model_.MakeData()),
         controller_(model_, FromYaml<control::ControllerConfig>(controller_yaml, "controller")) {}
 
@@ -97,8 +97,8 @@ class MujocoArm {
     }
     return t;
   }
-  world::MujocoModel model_;
-  world::MujocoData data_;
+  models::MujocoModel model_;
+  models::MujocoData data_;
   control::InverseDynamicsController controller_;
 };
 
@@ -123,25 +123,25 @@ void InitWam(py::module_& m) {
       },
       py::arg("q"), py::arg("base") = py::none(), py::arg("tool") = py::none(),
       "Geometric Jacobian (6x7, rows v then omega, world frame) of the tool frame's origin.");
-  m.def("wam_config_defaults", [] { return ToPyDict(world::WamConfig{}); }, "WamConfig defaults as a dict.");
+  m.def("wam_config_defaults", [] { return ToPyDict(models::WamConfig{}); }, "WamConfig defaults as a dict.");
   m.def(
       "wam_config_base_and_tool",
       [](const std::string& wam_yaml) {
-        const auto c = FromYaml<world::WamConfig>(wam_yaml, "wam");
+        const auto c = FromYaml<models::WamConfig>(wam_yaml, "wam");
         return std::make_pair(Matrix4(c.base().matrix()), Matrix4(c.tool().matrix()));
       },
       py::arg("wam_yaml") = "", "(world_T_base, flange_T_racket) of a WamConfig (YAML over defaults).");
-  m.def("camera_rig_defaults", [] { return ToPyDict(world::CameraRig{}); }, "CameraRig defaults as a dict.");
+  m.def("camera_rig_defaults", [] { return ToPyDict(sim::CameraRig{}); }, "CameraRig defaults as a dict.");
   m.def("controller_config_defaults", [] { return ToPyDict(control::ControllerConfig{}); },
         "ControllerConfig defaults as a dict.");
   m.def(
       "build_scene_mjcf",
       [](const std::string& table_yaml, const std::string& racket_yaml, const std::string& wam_yaml,
          const std::string& cameras_yaml, double timestep) {
-        return world::BuildSceneMjcf(FromYaml<world::TableConfig>(table_yaml, "table"),
-                                     FromYaml<world::RacketGeometry>(racket_yaml, "racket"),
-                                     FromYaml<world::WamConfig>(wam_yaml, "wam"),
-                                     FromYaml<world::CameraRig>(cameras_yaml, "cameras"), timestep);
+        return sim::BuildSceneMjcf(FromYaml<models::TableConfig>(table_yaml, "table"),
+                                     FromYaml<models::RacketGeometry>(racket_yaml, "racket"),
+                                     FromYaml<models::WamConfig>(wam_yaml, "wam"),
+                                     FromYaml<sim::CameraRig>(cameras_yaml, "cameras"), timestep);
       },
       py::arg("table_yaml") = "", py::arg("racket_yaml") = "", py::arg("wam_yaml") = "", py::arg("cameras_yaml") = "",
       py::arg("timestep") = 0.001, "MJCF text of the scene (world/scene_mjcf.h); configs as YAML over the defaults.");

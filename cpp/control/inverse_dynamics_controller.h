@@ -31,7 +31,7 @@
 
 #include "common/serialize.h"
 #include "kinematics/wam_dh.h"
-#include "world/mujoco_model.h"
+#include "models/mujoco_model.h"
 
 namespace ttbot::control {
 
@@ -65,7 +65,7 @@ class InverseDynamicsController {
   /// (actuator i on joint i, gear 1, ctrllimited); torque limits are the motors' ctrlrange.
   /// Throws std::invalid_argument otherwise.
   InverseDynamicsController(const mjModel* model, const ControllerConfig& config);
-  InverseDynamicsController(const world::MujocoModel& model, const ControllerConfig& config)
+  InverseDynamicsController(const models::MujocoModel& model, const ControllerConfig& config)
       : InverseDynamicsController(model.model(), config) {}
 
   /// One control tick. q, qd: measured [rad, rad/s]; q_des, qd_des, qdd_des: desired (dim 7).
@@ -78,7 +78,7 @@ class InverseDynamicsController {
 
  private:
   const mjModel* model_;
-  world::MujocoData scratch_;
+  models::MujocoData scratch_;
   ControllerConfig config_;
   JointVector kp_, kd_, tau_max_, implicit_damping_;  // implicit_damping_ = h · B
   JointVector damping_force_;  // scratch: h B a

@@ -72,7 +72,7 @@ const char* IkStatusName(IkStatus s) {
   return "unknown";
 }
 
-RacketIk::RacketIk(const world::WamConfig& wam, const RacketIkConfig& config)
+RacketIk::RacketIk(const models::WamConfig& wam, const RacketIkConfig& config)
     : wam_(wam), config_(config), base_(wam.base()), tool_(wam.tool()) {
   for (int i = 0; i < kWamDof; ++i) {
     lower_[i] = wam.joint_lower[i] + config.joint_margin;

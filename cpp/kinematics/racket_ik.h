@@ -44,7 +44,7 @@
 
 #include "common/serialize.h"
 #include "kinematics/wam_dh.h"
-#include "world/wam_config.h"
+#include "models/wam_config.h"
 
 namespace ttbot::kinematics {
 
@@ -104,7 +104,7 @@ struct IkResult {
 
 class RacketIk {
  public:
-  RacketIk(const world::WamConfig& wam, const RacketIkConfig& config);
+  RacketIk(const models::WamConfig& wam, const RacketIkConfig& config);
 
   /// Joint angles with the blade centre at `position` and its normal along `normal` (need not
   /// be unit), starting from `seed`, pulled in the nullspace towards `rest`. q (dim 7) [rad].
@@ -133,7 +133,7 @@ class RacketIk {
   bool Iterate(const Eigen::Vector3d& position, const Eigen::Vector3d& n_target, const Eigen::Vector3d& t1,
                const Eigen::Vector3d& t2, const JointVector& rest, JointVector* q, IkResult* out) const;
 
-  world::WamConfig wam_;
+  models::WamConfig wam_;
   RacketIkConfig config_;
   Eigen::Isometry3d base_;
   Eigen::Isometry3d tool_;

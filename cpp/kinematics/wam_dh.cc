@@ -2,13 +2,6 @@
 
 namespace ttbot::kinematics {
 
-Eigen::Isometry3d DhFixedPart(const DhRow& row) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() << row.a, 0.0, row.d;
-  t.linear() = Eigen::AngleAxisd(row.alpha, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  return t;
-}
-
 Eigen::Isometry3d DhTransform(const DhRow& row, double theta) {
   // Written out rather than composed: this is the hot path of IK.
   const double ct = std::cos(theta), st = std::sin(theta);
@@ -48,20 +41,6 @@ WamJacobianMatrix WamToolJacobian(const WamFrames& frames) {
 WamJacobianMatrix WamToolJacobian(const JointVector& q, const Eigen::Isometry3d& base,
                                   const Eigen::Isometry3d& tool) {
   return WamToolJacobian(WamForwardKinematics(q, base, tool));
-}
-
-Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-Eigen::Isometry3d PoseFromPositionRpy(const Eigen::Vector3d& position, double roll, double pitch,
-                                      double yaw) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = position;
-  t.linear() = RotationFromRpy(roll, pitch, yaw);
-  return t;
 }
 
 }  // namespace ttbot::kinematics

@@ -7,7 +7,7 @@
 //
 // Joint i turns about the z axis of frame i-1 through its origin. Frame 7 is the flange; the tool
 // transform (flange -> racket blade centre, z = blade normal) comes from WamConfig.
-// The MuJoCo scene (world/scene_mjcf.h) is built from the same table, so its body frames agree
+// The MuJoCo scene (sim/world/scene_mjcf.h) is built from the same table, so its body frames agree
 // with these to rounding (tests/python/test_wam_kinematics.py checks 1e-9).
 
 #include <array>
@@ -15,32 +15,19 @@
 
 #include <Eigen/Geometry>
 
+#include "models/pose.h"
+#include "models/wam_dh_table.h"
+
 namespace ttbot::kinematics {
 
-constexpr int kWamDof = 7;
-using JointVector = Eigen::Matrix<double, kWamDof, 1>;
-using WamJacobianMatrix = Eigen::Matrix<double, 6, kWamDof>;
-
-/// One row of the DH table: α [rad], a [m], d [m]; θ is the joint angle.
-struct DhRow {
-  double alpha;
-  double a;
-  double d;
-};
-
-/// PHYSICS.md, "Barrett WAM 7-DoF".
-inline constexpr std::array<DhRow, kWamDof> kWamDhTable = {{
-    {-M_PI / 2, 0.0, 0.0},
-    {M_PI / 2, 0.0, 0.0},
-    {-M_PI / 2, 0.045, 0.55},
-    {M_PI / 2, -0.045, 0.0},
-    {-M_PI / 2, 0.0, 0.30},
-    {M_PI / 2, 0.0, 0.0},
-    {0.0, 0.0, 0.0609},
-}};
-
-/// The joint-independent part Trans_z(d) · Trans_x(a) · Rot_x(α) of A_i.
-Eigen::Isometry3d DhFixedPart(const DhRow& row);
+using models::DhFixedPart;
+using models::DhRow;
+using models::PoseFromPositionRpy;
+using models::RotationFromRpy;
+using models::JointVector;
+using models::kWamDhTable;
+using models::kWamDof;
+using models::WamJacobianMatrix;
 
 /// A_i(θ) = Rot_z(θ) · DhFixedPart(row).
 Eigen::Isometry3d DhTransform(const DhRow& row, double theta);
@@ -67,13 +54,5 @@ WamJacobianMatrix WamToolJacobian(const WamFrames& frames);
 WamJacobianMatrix WamToolJacobian(const JointVector& q,
                                   const Eigen::Isometry3d& base = Eigen::Isometry3d::Identity(),
                                   const Eigen::Isometry3d& tool = Eigen::Isometry3d::Identity());
-
-/// world_R = Rot_z(yaw) · Rot_y(pitch) · Rot_x(roll) (extrinsic x-y-z), the convention of every
-/// roll/pitch/yaw triple in the configs.
-Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw);
-
-/// Isometry from a position and a roll/pitch/yaw triple (RotationFromRpy).
-Eigen::Isometry3d PoseFromPositionRpy(const Eigen::Vector3d& position, double roll, double pitch,
-                                      double yaw);
 
 }  // namespace ttbot::kinematics

@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "world/ball_contact.h"
+#include "models/ball_contact.h"
 
 namespace ttbot::perception {
 
@@ -26,7 +26,7 @@ constexpr double kCrossingTolerance = 1e-12;  // [m] on g(τ) at the impact
 constexpr int kMaxNewton = 50;
 
 // a(v) = −g e_z − k_D ‖v‖ v and, if A is not null, ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖).
-Vector3d Accel(const world::BallCoefficients& c, const Vector3d& v, Matrix3d* A) {
+Vector3d Accel(const models::BallCoefficients& c, const Vector3d& v, Matrix3d* A) {
   const double s = v.norm();
   Vector3d a = -c.k_drag * s * v;
   a.z() -= c.gravity;
@@ -45,7 +45,7 @@ Matrix3d Cross(const Vector3d& u) {
 }
 
 // a(v, ω) = −g e_z − k_D ‖v‖ v + k_M ω × v and, if A / B are not null, ∂a/∂v and ∂a/∂ω.
-Vector3d AccelSpin(const world::BallCoefficients& c, const Vector3d& v, const Vector3d& w, Matrix3d* A,
+Vector3d AccelSpin(const models::BallCoefficients& c, const Vector3d& v, const Vector3d& w, Matrix3d* A,
                    Matrix3d* B) {
   Vector3d a = Accel(c, v, A) + c.k_magnus * w.cross(v);
   if (A) *A += c.k_magnus * Cross(w);
@@ -74,14 +74,14 @@ template <int N>
 void Symmetrise(MatN<N>* P) { *P = (0.5 * (*P + P->transpose())).eval(); }
 
 // The flight model of the N-state filter: RK4 step and state derivative f(x).
-VecN<6> Step(const world::BallCoefficients& c, const VecN<6>& x, double h, MatN<6>* F) {
+VecN<6> Step(const models::BallCoefficients& c, const VecN<6>& x, double h, MatN<6>* F) {
   return BallFilter::StepRk4(c, x, h, F);
 }
-VecN<9> Step(const world::BallCoefficients& c, const VecN<9>& x, double h, MatN<9>* F) {
+VecN<9> Step(const models::BallCoefficients& c, const VecN<9>& x, double h, MatN<9>* F) {
   return BallFilter::StepRk4Spin(c, x, h, F);
 }
 template <int N>
-VecN<N> Derivative(const world::BallCoefficients& c, const VecN<N>& x) {
+VecN<N> Derivative(const models::BallCoefficients& c, const VecN<N>& x) {
   VecN<N> f = VecN<N>::Zero();
   f.template head<3>() = x.template segment<3>(3);
   if constexpr (N == 9)
@@ -140,8 +140,8 @@ BallFilter::BallFilter(const BallFilterConfig& config)
   r_ = config_.measurement_sigma * config_.measurement_sigma * Matrix3d::Identity();
 }
 
-Vec6 BallFilter::StepRk4(const world::BallCoefficients& c, const Vec6& x, double h, Mat6* jac) {
-  // The stages of world::FlightStepRk4 (p does not enter a), with their v-derivatives
+Vec6 BallFilter::StepRk4(const models::BallCoefficients& c, const Vec6& x, double h, Mat6* jac) {
+  // The stages of models::FlightStepRk4 (p does not enter a), with their v-derivatives
   // dv_i = ∂v_i/∂v and da_i = ∂a_i/∂v.
   const Vector3d v1 = x.tail<3>();
   Matrix3d A1, A2, A3, A4;
@@ -171,13 +171,13 @@ Vec6 BallFilter::StepRk4(const world::BallCoefficients& c, const Vec6& x, double
   return out;
 }
 
-Vector3d BallFilter::Rebound(const world::BallCoefficients& c, const Vector3d& v, Matrix3d* jac) {
-  world::ContactSurface table;  // static, normal +z
+Vector3d BallFilter::Rebound(const models::BallCoefficients& c, const Vector3d& v, Matrix3d* jac) {
+  models::ContactSurface table;  // static, normal +z
   table.restitution = c.table_restitution;
   table.friction = c.table_friction;
-  world::BallState s;
+  models::BallState s;
   s.vel = v;
-  const world::ContactResult r = world::ApplyBallContact(table, c.mass, c.radius, &s);
+  const models::ContactResult r = models::ApplyBallContact(table, c.mass, c.radius, &s);
   if (jac) {
     const double e = c.table_restitution;
     jac->setZero();
@@ -202,7 +202,7 @@ Vector3d BallFilter::Rebound(const world::BallCoefficients& c, const Vector3d& v
   return s.vel;
 }
 
-Vec9 BallFilter::StepRk4Spin(const world::BallCoefficients& c, const Vec9& x, double h, Mat9* jac) {
+Vec9 BallFilter::StepRk4Spin(const models::BallCoefficients& c, const Vec9& x, double h, Mat9* jac) {
   // As StepRk4 with ω constant over the step; the stages also carry ∂v_i/∂ω (dw_i) and
   // ∂a_i/∂ω = A_i dw_i + B_i.
   const Vector3d v1 = x.segment<3>(3);
@@ -247,14 +247,14 @@ Vec9 BallFilter::StepRk4Spin(const world::BallCoefficients& c, const Vec9& x, do
   return out;
 }
 
-void BallFilter::ReboundSpin(const world::BallCoefficients& c, const Vec6& vw, Vec6* vw_out, Mat6* jac) {
-  world::ContactSurface table;  // static, normal +z
+void BallFilter::ReboundSpin(const models::BallCoefficients& c, const Vec6& vw, Vec6* vw_out, Mat6* jac) {
+  models::ContactSurface table;  // static, normal +z
   table.restitution = c.table_restitution;
   table.friction = c.table_friction;
-  world::BallState s;
+  models::BallState s;
   s.vel = vw.head<3>();
   s.spin = vw.tail<3>();
-  const world::ContactResult r = world::ApplyBallContact(table, c.mass, c.radius, &s);
+  const models::ContactResult r = models::ApplyBallContact(table, c.mass, c.radius, &s);
   if (jac) {
     jac->setIdentity();
     if (r.applied) {

@@ -24,7 +24,7 @@
 // Table bounce: when a substep takes the ball's lowest point through the table top,
 // g(x) = z − r − table.height from > 0 to ≤ 0, and the crossing lies within |x| ≤ length/2,
 // |y| ≤ width/2, the substep is split at the impact time τ (safeguarded Newton on g of the
-// RK4 map of length τ, to |g| ≤ 1e-12 m). At the impact the rebound is world::ApplyBallContact
+// RK4 map of length τ, to |g| ≤ 1e-12 m). At the impact the rebound is models::ApplyBallContact
 // (Nakashima et al. 2010) on the static table with the estimated spin (zero in the 6-state
 // filter), and the covariance goes through the saltation matrix of that hybrid transition
 // (guard normal n = e_z in state space),
@@ -72,8 +72,8 @@
 #include <string>
 
 #include "common/serialize.h"
-#include "world/ball_model.h"
-#include "world/table.h"
+#include "models/ball_model.h"
+#include "models/table.h"
 
 namespace ttbot::perception {
 
@@ -81,8 +81,8 @@ struct BallFilterConfig {
   static constexpr int kMaxPoints = 16;  ///< capacity of the init / fit / outlier buffers
 
   std::string estimator = "ekf";       ///< "ekf" or "polyfit"
-  world::BallCoefficients ball;        ///< gravity, radius, k_drag, table restitution/friction
-  world::TableConfig table;            ///< table top for the bounce
+  models::BallCoefficients ball;        ///< gravity, radius, k_drag, table restitution/friction
+  models::TableConfig table;            ///< table top for the bounce
   double max_step = 0.005;             ///< longest RK4 substep [s]
   double accel_noise = 0.2;            ///< white-acceleration density √q [m/s^1.5]
   double measurement_sigma = 0.002;    ///< σ of each position coordinate [m]
@@ -189,16 +189,16 @@ class BallFilter {
 
   // Building blocks, public for tests and the Python reference comparison.
   /// One RK4 step of length h of the drag model; `jac` (if not null) gets ∂x⁺/∂x.
-  static Vec6 StepRk4(const world::BallCoefficients& c, const Vec6& x, double h, Mat6* jac);
+  static Vec6 StepRk4(const models::BallCoefficients& c, const Vec6& x, double h, Mat6* jac);
   /// One RK4 step of length h of the spin model x = (p, v, ω) (Magnus with c.k_magnus);
   /// `jac` (if not null) gets ∂x⁺/∂x.
-  static Vec9 StepRk4Spin(const world::BallCoefficients& c, const Vec9& x, double h, Mat9* jac);
-  /// Zero-spin table rebound of v (through world::ApplyBallContact) and ∂v⁺/∂v.
-  static Eigen::Vector3d Rebound(const world::BallCoefficients& c, const Eigen::Vector3d& v,
+  static Vec9 StepRk4Spin(const models::BallCoefficients& c, const Vec9& x, double h, Mat9* jac);
+  /// Zero-spin table rebound of v (through models::ApplyBallContact) and ∂v⁺/∂v.
+  static Eigen::Vector3d Rebound(const models::BallCoefficients& c, const Eigen::Vector3d& v,
                                  Eigen::Matrix3d* jac);
-  /// Table rebound of (v, ω) with spin (world::ApplyBallContact): (v⁺, ω⁺) into *vw_out
+  /// Table rebound of (v, ω) with spin (models::ApplyBallContact): (v⁺, ω⁺) into *vw_out
   /// (may alias vw) and ∂(v⁺, ω⁺)/∂(v, ω) into `jac` (if not null).
-  static void ReboundSpin(const world::BallCoefficients& c, const Vec6& vw, Vec6* vw_out, Mat6* jac);
+  static void ReboundSpin(const models::BallCoefficients& c, const Vec6& vw, Vec6* vw_out, Mat6* jac);
   /// The full 9×9 covariance of (p, v, ω) of an estimate (spin blocks zero without spin).
   static Mat9 FullCovariance(const BallEstimate& e);
   /// Quadratic fit of n points (t[i], z[i]), i = 0..n−1 (n ≥ 3), at t[n−1]: state and
@@ -227,7 +227,7 @@ class BallFilter {
   void FitWindow();
 
   BallFilterConfig config_;
-  world::BallCoefficients model_;  // k_M = 0 without spin
+  models::BallCoefficients model_;  // k_M = 0 without spin
   bool polyfit_ = false;
   bool spin_ = false;
   Eigen::Matrix3d r_;

@@ -96,13 +96,13 @@ CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
 
 namespace {
 
-std::string RigCalibrationPath(const std::string& dir, const world::CameraConfig& camera) {
+std::string RigCalibrationPath(const std::string& dir, const models::CameraConfig& camera) {
   return (std::filesystem::path(dir) / (camera.name + ".yaml")).string();
 }
 
 }  // namespace
 
-std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras) {
+std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std::vector<models::CameraConfig>& cameras) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> paths;
   for (const auto& cam : cameras) {
@@ -113,7 +113,7 @@ std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std:
   return paths;
 }
 
-std::vector<CameraModel> ReadRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras) {
+std::vector<CameraModel> ReadRigCalibrations(const std::string& dir, const std::vector<models::CameraConfig>& cameras) {
   std::vector<CameraModel> models;
   for (const auto& cam : cameras)
     models.push_back(dir.empty() ? CameraModel::FromConfig(cam) : ReadCalibration(RigCalibrationPath(dir, cam)));

@@ -30,10 +30,10 @@ CameraModel ReadCalibration(const std::string& path, std::string* camera_name = 
 
 /// `dir`/<name>.yaml for each camera of the rig's list, from the rig's geometry (no distortion):
 /// the calibrations of the simulated cameras. Returns the paths written.
-std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras);
+std::vector<std::string> WriteRigCalibrations(const std::string& dir, const std::vector<models::CameraConfig>& cameras);
 
 /// The calibrations `dir`/<name>.yaml of the rig's cameras, in the rig's order; `dir` "" gives
 /// the rig's exact geometry instead. Errors name the file and the key.
-std::vector<CameraModel> ReadRigCalibrations(const std::string& dir, const std::vector<world::CameraConfig>& cameras);
+std::vector<CameraModel> ReadRigCalibrations(const std::string& dir, const std::vector<models::CameraConfig>& cameras);
 
 }  // namespace ttbot::perception

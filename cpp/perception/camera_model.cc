@@ -6,7 +6,7 @@
 
 namespace ttbot::perception {
 
-CameraModel CameraModel::FromConfig(const world::CameraConfig& c, const std::array<double, 5>& distortion) {
+CameraModel CameraModel::FromConfig(const models::CameraConfig& c, const std::array<double, 5>& distortion) {
   CameraModel m;
   m.width = c.width;
   m.height = c.height;

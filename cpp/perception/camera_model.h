@@ -14,7 +14,7 @@
 #include <Eigen/Core>
 #include <array>
 
-#include "world/camera_rig.h"
+#include "models/camera_config.h"
 
 namespace ttbot::perception {
 
@@ -27,7 +27,7 @@ struct CameraModel {
 
   /// A camera at config.position looking at config.target with world z "up" (image y down),
   /// square pixels from the vertical field of view, principal point at the image centre.
-  static CameraModel FromConfig(const world::CameraConfig& config,
+  static CameraModel FromConfig(const models::CameraConfig& config,
                                 const std::array<double, 5>& distortion = {0, 0, 0, 0, 0});
 
   /// Optical centre in the world [m].

@@ -15,8 +15,8 @@
 //      fit (1976) to start, then Gauss–Newton on the geometric residual |q − c| − r with r fixed,
 //      which stays well posed on a partly missing rim; points off the circle by more than
 //      circle_inlier_distance are dropped once and the fit repeated.
-//   7. Normal oriented as world::RacketState::normal of the opponent: towards the robot (−x),
-//      see opponent::AimResult::normal. A flat blade's two faces look alike to the cameras.
+//   7. Normal oriented as sim::RacketState::normal of the opponent: towards the robot (−x),
+//      see sim::AimResult::normal. A flat blade's two faces look alike to the cameras.
 //   8. Velocity of the centre from a constant-velocity Kalman filter over frames.
 //   9. Per view: whether its mask centroid lies near the estimate's projected centre, for the
 //      tracker to repair a view whose window went wrong (ReprojectCenter, ViewAgreed).
@@ -40,7 +40,7 @@
 namespace ttbot::perception {
 
 struct RacketPoseConfig {
-  double blade_radius = 0.076;         ///< world::RacketGeometry::radius [m]
+  double blade_radius = 0.076;         ///< models::RacketGeometry::radius [m]
   int min_pixels = 30;                 ///< fewest racket pixels of a usable view
   double min_area_ratio = 0.12;        ///< mask area / facing-disc area of a good view
   double max_area_ratio = 2.5;         ///< more than this is not the racket alone

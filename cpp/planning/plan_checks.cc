@@ -28,8 +28,8 @@ const char* PlanIssueName(PlanIssue issue) {
   return "unknown";
 }
 
-PlanCheck CheckPlan(const Quintic& plan, const world::WamConfig& wam, const world::TableConfig& table,
-                    const world::RacketGeometry& racket, const PlanLimitsConfig& limits) {
+PlanCheck CheckPlan(const Quintic& plan, const models::WamConfig& wam, const models::TableConfig& table,
+                    const models::RacketGeometry& racket, const PlanLimitsConfig& limits) {
   constexpr int kDof = Quintic::kDof;
   PlanCheck out;
 

@@ -39,10 +39,10 @@
 #include <cstdint>
 
 #include "common/serialize.h"
+#include "models/racket_geometry.h"
+#include "models/table.h"
+#include "models/wam_config.h"
 #include "planning/quintic.h"
-#include "world/racket_geometry.h"
-#include "world/table.h"
-#include "world/wam_config.h"
 
 namespace ttbot::planning {
 
@@ -94,7 +94,7 @@ struct PlanCheck {
 };
 
 /// Checks `plan` (see the header comment). The WAM's mount and racket tool come from `wam`.
-PlanCheck CheckPlan(const Quintic& plan, const world::WamConfig& wam, const world::TableConfig& table,
-                    const world::RacketGeometry& racket, const PlanLimitsConfig& limits = {});
+PlanCheck CheckPlan(const Quintic& plan, const models::WamConfig& wam, const models::TableConfig& table,
+                    const models::RacketGeometry& racket, const PlanLimitsConfig& limits = {});
 
 }  // namespace ttbot::planning

@@ -6,8 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "world/ball_contact.h"
-#include "world/ball_flight.h"
+#include "models/ball_contact.h"
+#include "models/ball_flight.h"
 
 namespace ttbot::planning {
 namespace {
@@ -24,10 +24,10 @@ constexpr double kMinRaise = 1e-4;  // [s]
 constexpr int kHermiteIterations = 6;     // Newton on the cubic for a crossing inside one step
 constexpr double kLandingSearchSlack = 0.5;  // [s] flown beyond max_flight_time to find the landing
 
-// A Φ with A = ∂a/∂v of world::BallAcceleration = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×, without
+// A Φ with A = ∂a/∂v of models::BallAcceleration = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×, without
 // forming A; `speed` = ‖v‖ is shared with the acceleration of the same stage.
 Eigen::Matrix3d JacobianTimes(const Eigen::Vector3d& v, double speed, const Eigen::Vector3d& w,
-                              const world::BallCoefficients& c, const Eigen::Matrix3d& phi) {
+                              const models::BallCoefficients& c, const Eigen::Matrix3d& phi) {
   Eigen::Matrix3d q = -c.k_drag * speed * phi;
   if (speed > 0.0) q.noalias() -= (c.k_drag / speed) * v * (v.transpose() * phi);
   const Eigen::Vector3d m = c.k_magnus * w;
@@ -35,8 +35,8 @@ Eigen::Matrix3d JacobianTimes(const Eigen::Vector3d& v, double speed, const Eige
   return q;
 }
 
-// world::BallAcceleration with the speed handed out for JacobianTimes.
-Eigen::Vector3d Acceleration(const Eigen::Vector3d& v, const Eigen::Vector3d& w, const world::BallCoefficients& c,
+// models::BallAcceleration with the speed handed out for JacobianTimes.
+Eigen::Vector3d Acceleration(const Eigen::Vector3d& v, const Eigen::Vector3d& w, const models::BallCoefficients& c,
                              double* speed) {
   *speed = v.norm();
   Eigen::Vector3d a = -c.k_drag * *speed * v + c.k_magnus * w.cross(v);
@@ -130,8 +130,8 @@ Eigen::Vector2d DrawLandingTarget(const HittingStateConfig& config, common::Rng*
   return Eigen::Vector2d(config.target[0] + dx, config.target[1] + dy);
 }
 
-RacketHittingState::RacketHittingState(const HittingStateConfig& config, const world::TableConfig& table,
-                                       const world::RacketGeometry& racket)
+RacketHittingState::RacketHittingState(const HittingStateConfig& config, const models::TableConfig& table,
+                                       const models::RacketGeometry& racket)
     : config_(config), table_(table), racket_(racket) {
   config_.Check();
 }
@@ -139,7 +139,7 @@ RacketHittingState::RacketHittingState(const HittingStateConfig& config, const w
 bool RacketHittingState::FlyWithSensitivity(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                             const Eigen::Vector3d& w, double t_flight, bool sensitivity,
                                             Flight* f) const {
-  const world::BallCoefficients& c = config_.nominal;
+  const models::BallCoefficients& c = config_.nominal;
   // T is split into whole steps so that the flight ends exactly at T.
   const int n = std::max(1, static_cast<int>(std::ceil(t_flight / config_.integration_dt - 1e-9)));
   const double h = t_flight / n;
@@ -149,7 +149,7 @@ bool RacketHittingState::FlyWithSensitivity(const Eigen::Vector3d& p, const Eige
   f->net_clearance = -kInf;
   f->below_table = false;
   for (int k = 0; k < n; ++k) {
-    // Classical RK4 of (p, v) exactly as world::FlightStepRk4, and of the variational system
+    // Classical RK4 of (p, v) exactly as models::FlightStepRk4, and of the variational system
     // (Φ_p, Φ_v) with the same stages, so Φ_p is the derivative of the discrete flight map.
     double n1, n2, n3, n4;
     const Eigen::Vector3d v1 = vel;
@@ -330,8 +330,8 @@ HittingStatus RacketHittingState::SolveFlight(const Shot& shot, Eigen::Vector3d*
 bool RacketHittingState::InvertContact(const Eigen::Vector3d& v_in, const Eigen::Vector3d& w_in,
                                        const Eigen::Vector3d& v_out, Eigen::Vector3d* n, double* s,
                                        Eigen::Vector3d* w_out, double* residual) const {
-  const world::BallCoefficients& c = config_.nominal;
-  world::ContactSurface surface;
+  const models::BallCoefficients& c = config_.nominal;
+  models::ContactSurface surface;
   surface.restitution = c.racket_restitution;
   surface.friction = c.racket_friction;
   const Eigen::Vector3d dv = v_out - v_in;
@@ -344,10 +344,10 @@ bool RacketHittingState::InvertContact(const Eigen::Vector3d& v_in, const Eigen:
     *s = n->dot(v_in) + w_norm / (1.0 + surface.restitution);
     surface.normal = *n;
     surface.point_velocity = *s * *n;
-    world::BallState ball;
+    models::BallState ball;
     ball.vel = v_in;
     ball.spin = w_in;
-    if (!world::ApplyBallContact(surface, c.mass, c.radius, &ball).applied) return false;
+    if (!models::ApplyBallContact(surface, c.mass, c.radius, &ball).applied) return false;
     *w_out = ball.spin;
     *residual = (ball.vel - v_out).norm();
     if (*residual <= config_.contact_tolerance) return true;
@@ -366,7 +366,7 @@ HittingStatus RacketHittingState::Compute(const prediction::StrikingPoint& h, co
 HittingStatus RacketHittingState::Compute(const prediction::StrikingPoint& h, const Eigen::Vector3d& spin_in,
                                           const Eigen::Vector2d& target, HittingState* out) const {
   *out = HittingState{};
-  const world::BallCoefficients& c = config_.nominal;
+  const models::BallCoefficients& c = config_.nominal;
   auto finish = [out](HittingStatus s) {
     out->status = s;
     out->converged = s == HittingStatus::kOk;
@@ -402,24 +402,24 @@ HittingStatus RacketHittingState::Compute(const prediction::StrikingPoint& h, co
 
   // The modelled outgoing ball (the contact model's v, ω from the racket found) flown under the
   // full nominal model, Magnus included, until it comes down to the table's top.
-  world::ContactSurface surface;
+  models::ContactSurface surface;
   surface.normal = n;
   surface.point_velocity = s * n;
   surface.restitution = c.racket_restitution;
   surface.friction = c.racket_friction;
-  world::BallState ball;
+  models::BallState ball;
   ball.pos = p;
   ball.vel = h.vel;
   ball.spin = spin_in;
-  world::ApplyBallContact(surface, c.mass, c.radius, &ball);
+  models::ApplyBallContact(surface, c.mass, c.radius, &ball);
   const double dt = config_.integration_dt;
   const int max_steps = static_cast<int>(std::ceil((config_.max_flight_time + kLandingSearchSlack) / dt));
   out->net_clearance = -kInf;
   ++out->iterations;
   bool landed = false;
   for (int k = 0; k < max_steps && !landed; ++k) {
-    const world::BallState prev = ball;
-    world::FlightStepRk4(c, dt, &ball);
+    const models::BallState prev = ball;
+    models::FlightStepRk4(c, dt, &ball);
     if (prev.pos.x() < 0.0 && ball.pos.x() >= 0.0) {
       const double sx = HermiteCrossing(prev.pos, prev.vel, ball.pos, ball.vel, dt, 0, 0.0);
       out->net_clearance = HermiteAt(prev.pos, prev.vel, ball.pos, ball.vel, dt, sx).z() - c.radius - table_.net_top();

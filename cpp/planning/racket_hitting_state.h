@@ -27,7 +27,7 @@
 //     fixed point
 //       w = v_out − v_in − J_t(n_k, s_k)/m,   n_{k+1} = w/‖w‖,
 //       s_{k+1} = n_{k+1}·v_in + ‖w‖/(1 + e_r)
-//     with J_t taken from world::ApplyBallContact itself makes the *modelled* outgoing velocity
+//     with J_t taken from models::ApplyBallContact itself makes the *modelled* outgoing velocity
 //     equal v_out; it stops when ‖v_model − v_out‖ ≤ contact_tolerance. The racket moves along
 //     its normal, v_r = s n (no tangential racket velocity: the smallest racket speed that does
 //     it) and does not turn (ω_racket = 0).
@@ -54,10 +54,10 @@
 
 #include "common/random.h"
 #include "common/serialize.h"
+#include "models/ball_model.h"
+#include "models/racket_geometry.h"
+#include "models/table.h"
 #include "prediction/ball_trajectory.h"
-#include "world/ball_model.h"
-#include "world/racket_geometry.h"
-#include "world/table.h"
 
 namespace ttbot::planning {
 
@@ -73,7 +73,7 @@ struct HittingStateConfig {
   double max_flight_time = 1.2;  ///< [s]
   bool use_magnus = true;        ///< Magnus with the estimated outgoing spin in (a)
   /// Nominal coefficients: gravity, radius, mass, k_drag, k_magnus, racket restitution/friction.
-  world::BallCoefficients nominal;
+  models::BallCoefficients nominal;
   double integration_dt = 0.004;       ///< RK4 step of the flight model [s]
   int max_newton_iterations = 12;      ///< per flight time in (a)
   double landing_tolerance = 1e-4;     ///< ‖r(v_out)‖ accepted in (a) [m]
@@ -136,8 +136,8 @@ struct HittingState {
 class RacketHittingState {
  public:
   /// Throws std::invalid_argument from HittingStateConfig::Check.
-  RacketHittingState(const HittingStateConfig& config, const world::TableConfig& table,
-                     const world::RacketGeometry& racket);
+  RacketHittingState(const HittingStateConfig& config, const models::TableConfig& table,
+                     const models::RacketGeometry& racket);
 
   /// Hitting state for the ball at h (position p, incoming velocity v_in; h.t is carried by the
   /// caller) with incoming spin `spin_in` [rad/s] and landing target (x, y) [m]. Returns
@@ -169,8 +169,8 @@ class RacketHittingState {
                             int* flights) const;
 
   HittingStateConfig config_;
-  world::TableConfig table_;
-  world::RacketGeometry racket_;
+  models::TableConfig table_;
+  models::RacketGeometry racket_;
 };
 
 /// The configured target plus a uniform draw within target_spread (2 draws from `rng`).

@@ -33,8 +33,8 @@ constexpr double kReadyTimeout = 0.15;
 
 }  // namespace
 
-StrikePlanner::StrikePlanner(const StrikeConfig& config, const world::WamConfig& wam, const world::TableConfig& table,
-                             const world::RacketGeometry& racket)
+StrikePlanner::StrikePlanner(const StrikeConfig& config, const models::WamConfig& wam, const models::TableConfig& table,
+                             const models::RacketGeometry& racket)
     : config_(config),
       wam_(wam),
       table_(table),

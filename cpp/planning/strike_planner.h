@@ -27,14 +27,14 @@
 #include "common/serialize.h"
 #include "decision/preparation_policy.h"
 #include "kinematics/racket_ik.h"
+#include "models/racket_geometry.h"
+#include "models/table.h"
+#include "models/wam_config.h"
 #include "planning/plan_checks.h"
 #include "planning/racket_hitting_state.h"
 #include "planning/stroke_sequencer.h"
 #include "prediction/flight_predictor.h"
 #include "prediction/striking_points.h"
-#include "world/racket_geometry.h"
-#include "world/table.h"
-#include "world/wam_config.h"
 
 namespace ttbot::planning {
 
@@ -90,8 +90,8 @@ struct StrikePlan {
 class StrikePlanner {
  public:
   /// Throws std::invalid_argument on a bad config.
-  StrikePlanner(const StrikeConfig& config, const world::WamConfig& wam, const world::TableConfig& table,
-                const world::RacketGeometry& racket);
+  StrikePlanner(const StrikeConfig& config, const models::WamConfig& wam, const models::TableConfig& table,
+                const models::RacketGeometry& racket);
   ~StrikePlanner();
 
   /// A new ball state estimate (position, velocity, spin if known) of flight `flight_id` at
@@ -123,9 +123,9 @@ class StrikePlanner {
   bool Replan(const prediction::StrikingPoint& h, const prediction::BallSample& state);
 
   StrikeConfig config_;
-  world::WamConfig wam_;
-  world::TableConfig table_;
-  world::RacketGeometry racket_;
+  models::WamConfig wam_;
+  models::TableConfig table_;
+  models::RacketGeometry racket_;
   prediction::FlightPredictor predictor_;
   std::unique_ptr<prediction::FlightPrediction> prediction_;  // large: on the heap, made once
   std::unique_ptr<prediction::StrikingPointSet> points_;

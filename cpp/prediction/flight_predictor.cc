@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "world/ball_contact.h"
-#include "world/ball_flight.h"
+#include "models/ball_contact.h"
+#include "models/ball_flight.h"
 
 namespace ttbot::prediction {
 namespace {
@@ -13,7 +13,7 @@ namespace {
 constexpr double kRootTolerance = 1e-12;  // [m] residual of a crossing
 constexpr int kMaxRootIterations = 40;
 
-BallSample ToSample(double t, const world::BallState& s) { return BallSample{t, s.pos, s.vel, s.spin}; }
+BallSample ToSample(double t, const models::BallState& s) { return BallSample{t, s.pos, s.vel, s.spin}; }
 
 }  // namespace
 
@@ -58,18 +58,18 @@ FlightPredictor::FlightPredictor(const PredictionConfig& config) : config_(confi
   n_steps_ = static_cast<int>(std::ceil(config_.horizon / config_.dt - 1e-9));
 }
 
-void FlightPredictor::Advance(double len, world::BallState* s) const {
+void FlightPredictor::Advance(double len, models::BallState* s) const {
   const int n = config_.substeps;
   const double h = len / n;
-  for (int i = 0; i < n; ++i) world::FlightStepRk4(model_, h, s);
+  for (int i = 0; i < n; ++i) models::FlightStepRk4(model_, h, s);
 }
 
-double FlightPredictor::FindCrossing(const world::BallState& s, double len, int axis, double target,
-                                     world::BallState* at) const {
+double FlightPredictor::FindCrossing(const models::BallState& s, double len, int axis, double target,
+                                     models::BallState* at) const {
   // Safeguarded Newton on g(τ) = p_axis(τ) − target with g'(τ) = v_axis(τ); the bracket
   // [lo, hi] keeps the sign change, a step leaving it bisects. The first guess is the linear
   // interpolation of the end points, exact when the motion along `axis` is uniform.
-  world::BallState end = s;
+  models::BallState end = s;
   Advance(len, &end);
   const double g0 = s.pos[axis] - target, g1 = end.pos[axis] - target;
   double lo = 0.0, hi = len;
@@ -105,7 +105,7 @@ void FlightPredictor::Predict(const BallSample& start, FlightPrediction* out) co
   out->valid = false;
   out->stop = Stop::kHorizon;
 
-  world::BallState s{start.pos, start.vel, start.spin};
+  models::BallState s{start.pos, start.vel, start.spin};
   out->samples[out->n_samples++] = ToSample(start.t, s);
   bool robot_bounce_twice = false;  // a second robot-half bounce before the plane
 
@@ -116,13 +116,13 @@ void FlightPredictor::Predict(const BallSample& start, FlightPrediction* out) co
     // One interval, split at table bounces into segments of free flight.
     for (;;) {
       const double len = c.dt - done;
-      world::BallState e = s;
+      models::BallState e = s;
       Advance(len, &e);
       double seg = len;
-      world::BallState seg_end = e;
+      models::BallState seg_end = e;
       bool contact = false;
       if (s.pos.z() >= table_top - kRootTolerance && e.pos.z() < table_top) {
-        world::BallState at;
+        models::BallState at;
         const double tau = FindCrossing(s, len, 2, table_top, &at);
         if (std::abs(at.pos.x()) <= c.table.half_length() && std::abs(at.pos.y()) <= c.table.half_width()) {
           contact = true;
@@ -132,14 +132,14 @@ void FlightPredictor::Predict(const BallSample& start, FlightPrediction* out) co
       }
       // Plane and net crossings inside the free-flight segment [s, seg_end].
       if (!out->crossed_plane && s.pos.x() > x_h && seg_end.pos.x() <= x_h) {
-        world::BallState at;
+        models::BallState at;
         const double tau = FindCrossing(s, seg, 0, x_h, &at);
         out->crossed_plane = true;
         out->crossing = ToSample(t_i + done + tau, at);
         out->crossing_sample = i;
       }
       if ((s.pos.x() > 0.0) != (seg_end.pos.x() > 0.0)) {
-        world::BallState at;
+        models::BallState at;
         FindCrossing(s, seg, 0, 0.0, &at);
         if (at.pos.z() < c.table.net_top() + r && std::abs(at.pos.y()) < c.table.net_half_width() + r) {
           out->stop = Stop::kNet;
@@ -153,10 +153,10 @@ void FlightPredictor::Predict(const BallSample& start, FlightPrediction* out) co
         break;
       }
       const BallSample in = ToSample(t_i + done + seg, seg_end);
-      world::ContactSurface table;  // normal +z, static
+      models::ContactSurface table;  // normal +z, static
       table.restitution = c.ball.table_restitution;
       table.friction = c.ball.table_friction;
-      if (!world::ApplyBallContact(table, c.ball.mass, r, &seg_end).applied) {
+      if (!models::ApplyBallContact(table, c.ball.mass, r, &seg_end).applied) {
         // Not approaching (e.g. the zero-length rest of an interval that ended on a bounce,
         // started within the root tolerance below the surface): no impulse, no bounce.
         s = e;

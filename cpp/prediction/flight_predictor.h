@@ -10,7 +10,7 @@
 // NOMINAL coefficients of `PredictionConfig::ball`; the truth draws its coefficients per serve,
 // so the model error is real):
 //   ṗ = v,   v̇ = −g e_z − k_D ‖v‖ v + k_M (ω × v),   ω̇ = 0     (k_M := 0 when !use_magnus)
-// integrated by classical RK4 (world::FlightStepRk4), `substeps` steps per sample interval dt.
+// integrated by classical RK4 (models::FlightStepRk4), `substeps` steps per sample interval dt.
 // A zero spin means "unknown" and simply drops the Magnus term.
 //
 // Table bounce: only the top face, the plane z = table.height within |x| ≤ length/2,
@@ -18,7 +18,7 @@
 //   z(τ) − r − table.height = 0,
 // found by safeguarded Newton iteration on τ (dz/dτ = v_z), each evaluation an RK4 integration
 // of length τ from the segment's start (not an interpolation), to |residual| ≤ 1e-12 m. The
-// impulse is world::ApplyBallContact with normal +z, a static surface and the nominal
+// impulse is models::ApplyBallContact with normal +z, a static surface and the nominal
 // table_restitution / table_friction (Nakashima et al. 2010, ball_contact.h); the remainder of
 // the interval is then integrated from the post-impact state, so samples stay on the grid
 //   samples[i].t = start.t + i·dt.
@@ -51,9 +51,9 @@
 #include <string>
 
 #include "common/serialize.h"
+#include "models/ball_model.h"
+#include "models/table.h"
 #include "prediction/ball_trajectory.h"
-#include "world/ball_model.h"
-#include "world/table.h"
 
 namespace ttbot::prediction {
 
@@ -89,8 +89,8 @@ struct PredictionConfig {
   int substeps = 1;             ///< RK4 steps per sample (2 ms RK4 is already ~1e-11 m over 0.6 s)
   double horizon = 1.5;         ///< longest prediction [s]
   bool use_magnus = true;       ///< Magnus term k_M (ω × v) in the model
-  world::BallCoefficients ball; ///< nominal coefficients (flight, table contact)
-  world::TableConfig table;     ///< table top and net geometry
+  models::BallCoefficients ball; ///< nominal coefficients (flight, table contact)
+  models::TableConfig table;     ///< table top and net geometry
   double hitting_plane_x = -1.6;  ///< x_h of the virtual hitting plane [m]
   WorkspaceConfig workspace;
   /// Striking points earlier than t_now + min_reaction_time are left out of H [s]; the window
@@ -160,14 +160,14 @@ class FlightPredictor {
 
  private:
   // RK4 integration of length `len` in `substeps` equal steps.
-  void Advance(double len, world::BallState* s) const;
+  void Advance(double len, models::BallState* s) const;
   // τ ∈ [0, len] with component `axis` of the position equal to `target`, given that it lies
   // on the start's side at τ = 0 and beyond at τ = len; `at` receives the state at τ.
-  double FindCrossing(const world::BallState& s, double len, int axis, double target,
-                      world::BallState* at) const;
+  double FindCrossing(const models::BallState& s, double len, int axis, double target,
+                      models::BallState* at) const;
 
   PredictionConfig config_;
-  world::BallCoefficients model_;  // nominal coefficients, k_M = 0 without Magnus
+  models::BallCoefficients model_;  // nominal coefficients, k_M = 0 without Magnus
   double passed_x_;                // min(x_h, workspace.MinX())
   int n_steps_;                    // ceil(horizon / dt)
 };

@@ -4,24 +4,24 @@
 
 namespace ttbot::rt {
 
-BallCameraFrames::BallCameraFrames(const std::vector<world::CameraConfig>& rig, const world::TableConfig& table,
-                                   double ball_radius, const imaging::BallImageConfig& images,
-                                   const perception::BallDetectorConfig& detector, const world::RacketGeometry& racket,
-                                   const imaging::OpponentFigureConfig& figure, int dead_camera, double dies_at_s,
+BallCameraFrames::BallCameraFrames(const std::vector<models::CameraConfig>& rig, const models::TableConfig& table,
+                                   double ball_radius, const sim::BallImageConfig& images,
+                                   const perception::BallDetectorConfig& detector, const models::RacketGeometry& racket,
+                                   const sim::OpponentFigureConfig& figure, int dead_camera, double dies_at_s,
                                    uint64_t seed)
     : n_(static_cast<int>(rig.size())), racket_(racket), figure_(figure) {
   if (n_ < 2 || n_ > kMaxCameras) throw std::invalid_argument("BallCameraFrames: 2 to 8 ball cameras are needed");
   for (int c = 0; c < n_; ++c) {
-    imaging::BallImageConfig ic = images;
+    sim::BallImageConfig ic = images;
     if (c == dead_camera) ic.dead_after_s = dies_at_s;
-    renderers_.push_back(std::make_unique<imaging::BallCameraRenderer>(perception::CameraModel::FromConfig(rig[c]), table,
+    renderers_.push_back(std::make_unique<sim::BallCameraRenderer>(perception::CameraModel::FromConfig(rig[c]), table,
                                                                        ball_radius, ic, seed * 131u + 17u * c + 5u));
     detectors_.push_back(std::make_unique<perception::BallDetector>(detector, rig[c].width, rig[c].height));
   }
   stage_ = std::make_unique<AsyncStage>("ball_cameras", [this] { Work(); });
 }
 
-bool BallCameraFrames::Submit(double t, const world::BallTruth& ball, const world::RacketState& opponent_racket,
+bool BallCameraFrames::Submit(double t, const sim::BallTruth& ball, const sim::RacketState& opponent_racket,
                               const Eigen::Vector2d* hints, const bool* hinted) {
   if (stage_->in_flight()) return false;
   job_t_ = t;
@@ -37,7 +37,7 @@ bool BallCameraFrames::Submit(double t, const world::BallTruth& ball, const worl
 bool BallCameraFrames::Collect(bool wait) { return stage_->Collect(wait); }
 
 void BallCameraFrames::Work() {
-  const imaging::OpponentFigure figure = imaging::PoseOpponentFigure(job_racket_, racket_, figure_);
+  const sim::OpponentFigure figure = sim::PoseOpponentFigure(job_racket_, racket_, figure_);
   for (int c = 0; c < n_; ++c) {
     const cv::Mat* image = nullptr;
     // Balls out of play are taken away (a lab's ball rolls off); the cameras see only live ones.

@@ -13,16 +13,16 @@
 #include <memory>
 #include <vector>
 
-#include "imaging/ball_camera_renderer.h"
-#include "imaging/ball_image_config.h"
-#include "imaging/opponent_figure.h"
+#include "models/table.h"
 #include "perception/ball_detection.h"
 #include "perception/ball_detector.h"
 #include "perception/ball_pipeline.h"
 #include "rt/async_stage.h"
-#include "world/camera_rig.h"
-#include "world/table.h"
-#include "world/world.h"
+#include "sim/imaging/ball_camera_renderer.h"
+#include "sim/imaging/ball_image_config.h"
+#include "sim/imaging/opponent_figure.h"
+#include "sim/world/camera_rig.h"
+#include "sim/world/world.h"
 
 namespace ttbot::rt {
 
@@ -32,14 +32,14 @@ class BallCameraFrames {
   static constexpr int kMaxCameras = perception::BallPipeline::kMaxCameras;
 
   /// `dead_camera` (−1: none) delivers nothing from `dies_at_s` on.
-  BallCameraFrames(const std::vector<world::CameraConfig>& rig, const world::TableConfig& table, double ball_radius,
-                   const imaging::BallImageConfig& images, const perception::BallDetectorConfig& detector,
-                   const world::RacketGeometry& racket, const imaging::OpponentFigureConfig& figure, int dead_camera,
+  BallCameraFrames(const std::vector<models::CameraConfig>& rig, const models::TableConfig& table, double ball_radius,
+                   const sim::BallImageConfig& images, const perception::BallDetectorConfig& detector,
+                   const models::RacketGeometry& racket, const sim::OpponentFigureConfig& figure, int dead_camera,
                    double dies_at_s, uint64_t seed);
 
   /// Starts the frame set exposed at t. `hints[c]`/`hinted[c]`: where the ball should be in camera
   /// c (the filter's prediction), or not hinted. False if the previous set was not collected.
-  bool Submit(double t, const world::BallTruth& ball, const world::RacketState& opponent_racket,
+  bool Submit(double t, const sim::BallTruth& ball, const sim::RacketState& opponent_racket,
               const Eigen::Vector2d* hints, const bool* hinted);
   /// The set submitted last, once finished (wait: block until it is, for the fast clock).
   bool Collect(bool wait);
@@ -54,14 +54,14 @@ class BallCameraFrames {
   void Work();
 
   int n_;
-  world::RacketGeometry racket_;
-  imaging::OpponentFigureConfig figure_;
-  std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers_;
+  models::RacketGeometry racket_;
+  sim::OpponentFigureConfig figure_;
+  std::vector<std::unique_ptr<sim::BallCameraRenderer>> renderers_;
   std::vector<std::unique_ptr<perception::BallDetector>> detectors_;
   // The job.
   double job_t_ = 0;
-  world::BallTruth job_ball_;
-  world::RacketState job_racket_;
+  sim::BallTruth job_ball_;
+  sim::RacketState job_racket_;
   std::array<Eigen::Vector2d, kMaxCameras> job_hints_{};
   std::array<bool, kMaxCameras> job_hinted_{};
   std::array<std::array<perception::BallDetection, kMaxCandidates>, kMaxCameras> detections_{};

@@ -17,11 +17,11 @@
 #include <string>
 
 #include "common/serialize.h"
-#include "imaging/ball_image_config.h"
-#include "imaging/projected_ball_camera.h"
 #include "perception/ball_detector_config.h"
 #include "perception/ball_pipeline.h"
 #include "rt/racket_perception.h"
+#include "sim/imaging/ball_image_config.h"
+#include "sim/imaging/projected_ball_camera.h"
 
 namespace ttbot::rt {
 
@@ -30,13 +30,13 @@ struct PerceptionConfig {
   std::string calibration_dir;
   int dead_ball_camera = -1;     ///< this ball camera dies (−1: none)
   double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
-  imaging::BallImageConfig images = [] {
-    imaging::BallImageConfig c;
+  sim::BallImageConfig images = [] {
+    sim::BallImageConfig c;
     c.frame_drop_probability = 0.002;  // in the loop a frame is lost now and then (USB, driver)
     return c;
   }();
   perception::BallDetectorConfig detector;
-  imaging::ProjectedBallConfig projected;
+  sim::ProjectedBallConfig projected;
   perception::BallPipelineConfig ball;
   RacketPerceptionConfig racket;
 

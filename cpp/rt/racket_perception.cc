@@ -4,14 +4,14 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "imaging/racket_disc_mask.h"
+#include "sim/imaging/racket_disc_mask.h"
 
 namespace ttbot::rt {
 
-RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
+RacketPerception::RacketPerception(const std::vector<models::CameraConfig>& rig,
                                    const std::vector<perception::CameraModel>& calibrated,
-                                   const RacketPerceptionConfig& config, const world::TableConfig& table,
-                                   const world::RacketGeometry& racket, double ball_radius, uint64_t seed)
+                                   const RacketPerceptionConfig& config, const models::TableConfig& table,
+                                   const models::RacketGeometry& racket, double ball_radius, uint64_t seed)
     : config_(config), racket_(racket), ball_radius_(ball_radius), rng_(seed) {
   if (rig.size() != calibrated.size() || rig.empty())
     throw std::invalid_argument("RacketPerception: one calibration per opponent camera is needed");
@@ -24,9 +24,9 @@ RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
     const perception::RacketTrackerModel model = perception::LoadRacketTrackerModel(
         config_.tracker_model.empty() ? perception::DefaultRacketTrackerModelPath() : config_.tracker_model);
     for (size_t c = 0; c < rig.size(); ++c) {
-      imaging::OpponentImageConfig ic = config_.images;
+      sim::OpponentImageConfig ic = config_.images;
       if (static_cast<int>(c) == config_.dead_camera) ic.dead_after_s = 0.0;
-      renderers_.push_back(std::make_unique<imaging::OpponentCameraRenderer>(true_cameras_[c], table, racket, ic,
+      renderers_.push_back(std::make_unique<sim::OpponentCameraRenderer>(true_cameras_[c], table, racket, ic,
                                                                              seed * 31u + 7u * c + 1u));
       trackers_.push_back(std::make_unique<perception::RacketCrfTracker>(model, rig[c].width, rig[c].height));
     }
@@ -36,7 +36,7 @@ RacketPerception::RacketPerception(const std::vector<world::CameraConfig>& rig,
   stage_ = std::make_unique<AsyncStage>("racket_cameras", [this] { Work(); });
 }
 
-bool RacketPerception::Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos,
+bool RacketPerception::Submit(double t, const sim::RacketState& racket, const Eigen::Vector3d& ball_pos,
                               bool ball_present, const Eigen::Vector3d* perceived_ball) {
   if (stage_->in_flight()) {
     ++dropped_;
@@ -94,7 +94,7 @@ int RacketPerception::MaskOutBall(int c, const cv::Rect& window, cv::Mat* mask) 
 }
 
 void RacketPerception::ImageViews() {
-  const imaging::OpponentFigure figure = imaging::PoseOpponentFigure(job_racket_, racket_, config_.figure);
+  const sim::OpponentFigure figure = sim::PoseOpponentFigure(job_racket_, racket_, config_.figure);
   const int n = static_cast<int>(true_cameras_.size());
   for (int c = 0; c < n; ++c) {
     perception::RacketView& v = views_[c];
@@ -115,7 +115,7 @@ void RacketPerception::ImageViews() {
 }
 
 void RacketPerception::ProjectedViews() {
-  imaging::RacketDiscMaskOptions o;
+  sim::RacketDiscMaskOptions o;
   o.radius = racket_.radius;
   o.half_thickness = 0.0;  // racket pixels are the rubber's colour: the face, not the wooden edge
   o.vertex_noise_px = config_.vertex_noise_px;
@@ -126,7 +126,7 @@ void RacketPerception::ProjectedViews() {
     perception::RacketView& v = views_[c];
     v.camera = c;
     const bool dropped = rng_.Uniform01() < config_.drop_probability || c == config_.dead_camera;
-    v.valid = !dropped && imaging::RenderRacketDiscMask(true_cameras_[c], job_racket_.center, job_racket_.normal, o,
+    v.valid = !dropped && sim::RenderRacketDiscMask(true_cameras_[c], job_racket_.center, job_racket_.normal, o,
                                                          &rng_, &masks_[c], &v.window);
     v.mask = v.valid ? &masks_[c] : nullptr;
   }

@@ -24,17 +24,17 @@
 
 #include "common/random.h"
 #include "common/serialize.h"
-#include "imaging/opponent_camera_renderer.h"
-#include "imaging/opponent_figure.h"
-#include "imaging/opponent_image_config.h"
+#include "models/racket_geometry.h"
+#include "models/table.h"
 #include "perception/camera_model.h"
 #include "perception/racket_crf_tracker.h"
 #include "perception/racket_pose_estimator.h"
 #include "rt/async_stage.h"
-#include "world/camera_rig.h"
-#include "world/racket_geometry.h"
-#include "world/table.h"
-#include "world/world.h"
+#include "sim/imaging/opponent_camera_renderer.h"
+#include "sim/imaging/opponent_figure.h"
+#include "sim/imaging/opponent_image_config.h"
+#include "sim/world/camera_rig.h"
+#include "sim/world/world.h"
 
 namespace ttbot::rt {
 
@@ -44,8 +44,8 @@ struct RacketPerceptionConfig {
   double min_confidence = 0.05;      ///< images: a tracker below this confidence gives no view [1]
   int mask_margin_px = 12;           ///< images: racket pixels are looked for this far around the tracker's window [pixel]
   double ball_mask_margin_px = 3.0;  ///< images: racket pixels this close to the perceived ball's disc are dropped [pixel]
-  imaging::OpponentImageConfig images;
-  imaging::OpponentFigureConfig figure;
+  sim::OpponentImageConfig images;
+  sim::OpponentFigureConfig figure;
   double vertex_noise_px = 0.3;      ///< projected: jitter of the silhouette's outline [pixel]
   double boundary_flip = 0.05;       ///< projected: probability an outline pixel flips [1]
   int false_pixels = 4;              ///< projected: isolated false racket pixels per window
@@ -77,9 +77,9 @@ struct RacketPerceptionConfig {
 class RacketPerception {
  public:
   /// `rig`: the simulated cameras; `calibrated`: the same cameras as perception knows them.
-  RacketPerception(const std::vector<world::CameraConfig>& rig, const std::vector<perception::CameraModel>& calibrated,
-                   const RacketPerceptionConfig& config, const world::TableConfig& table,
-                   const world::RacketGeometry& racket, double ball_radius, uint64_t seed);
+  RacketPerception(const std::vector<models::CameraConfig>& rig, const std::vector<perception::CameraModel>& calibrated,
+                   const RacketPerceptionConfig& config, const models::TableConfig& table,
+                   const models::RacketGeometry& racket, double ball_radius, uint64_t seed);
 
   /// The frame set submitted last, once finished (wait: block until it is, for the fast clock).
   /// False when none is pending or (realtime) it is not finished yet. *estimate may be !ok.
@@ -89,7 +89,7 @@ class RacketPerception {
   /// `ball_pos`/`ball_present`: the simulated ball (drawn in the images); `perceived_ball`: where
   /// the ball pipeline puts it at t (null: unknown) — its pixels are taken out of the racket masks,
   /// since the orange ball next to the red rubber at contact would pass the colour score.
-  bool Submit(double t, const world::RacketState& racket, const Eigen::Vector3d& ball_pos, bool ball_present,
+  bool Submit(double t, const sim::RacketState& racket, const Eigen::Vector3d& ball_pos, bool ball_present,
               const Eigen::Vector3d* perceived_ball);
 
   int64_t late() const { return stage_->late(); }
@@ -102,17 +102,17 @@ class RacketPerception {
   int MaskOutBall(int camera, const cv::Rect& window, cv::Mat* mask) const;  // returns the pixels removed
 
   RacketPerceptionConfig config_;
-  world::RacketGeometry racket_;
+  models::RacketGeometry racket_;
   double ball_radius_ = 0.02;
   std::vector<perception::CameraModel> true_cameras_;
   std::vector<perception::CameraModel> calibrated_;
-  std::vector<std::unique_ptr<imaging::OpponentCameraRenderer>> renderers_;   // images
+  std::vector<std::unique_ptr<sim::OpponentCameraRenderer>> renderers_;   // images
   std::vector<std::unique_ptr<perception::RacketCrfTracker>> trackers_;       // images
   std::unique_ptr<perception::RacketPoseEstimator> estimator_;
   common::Rng rng_;
   // The job: input, output.
   double job_t_ = 0;
-  world::RacketState job_racket_;
+  sim::RacketState job_racket_;
   Eigen::Vector3d job_ball_ = Eigen::Vector3d::Zero();
   bool job_ball_present_ = false;
   bool job_have_perceived_ball_ = false;

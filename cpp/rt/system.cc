@@ -12,8 +12,8 @@
 #include <ttbot_msgs/racket_pose_t.hpp>
 
 #include "perception/calibration_io.h"
+#include "sim/world/scene_mjcf.h"
 #include "wire/channels.h"
-#include "world/scene_mjcf.h"
 
 namespace ttbot::rt {
 namespace {
@@ -25,7 +25,7 @@ void CopyVec3(const Eigen::Vector3d& v, double out[3]) {
   for (int i = 0; i < 3; ++i) out[i] = v[i];
 }
 
-ttbot_msgs::racket_pose_t TruePose(const world::RacketState& r, int8_t owner, int64_t utime) {
+ttbot_msgs::racket_pose_t TruePose(const sim::RacketState& r, int8_t owner, int64_t utime) {
   ttbot_msgs::racket_pose_t m{};
   m.utime = utime;
   m.owner = owner;
@@ -63,21 +63,21 @@ System::System(const SystemConfig& config, const RunOptions& options)
       executive_(ParseClockMode(config.executive.clock), static_cast<int64_t>(config.executive.spin_us * 1e3)),
       sensing_rng_(static_cast<uint64_t>(config.executive.seed) ^ 0x5e45ull) {
   const double dt = 1.0 / config_.executive.physics_hz;
-  world_ = std::make_unique<world::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
+  world_ = std::make_unique<sim::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
   // The controller has its own dynamics model of the arm (as it would on hardware), built from
   // the same WamConfig as the simulated arm.
-  arm_model_ = std::make_unique<world::MujocoModel>(
-      world::BuildArmDynamicsMjcf(config_.world.racket, config_.world.wam, dt), "wam_dynamics.xml");
+  arm_model_ = std::make_unique<models::MujocoModel>(
+      models::BuildArmDynamicsMjcf(config_.world.racket, config_.world.wam, dt), "wam_dynamics.xml");
   controller_ = std::make_unique<control::InverseDynamicsController>(arm_model_->model(), config_.controller);
   publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
   commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
   planner_ = std::make_unique<planning::StrikePlanner>(config_.strike, config_.world.wam, config_.world.table,
                                                        config_.world.racket);
-  judge_ = std::make_unique<world::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
+  judge_ = std::make_unique<sim::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
   SetUpPerception();
   if (config_.world.opponent.enabled) {
-    referee_ = std::make_unique<opponent::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
+    referee_ = std::make_unique<sim::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
                                                         static_cast<uint64_t>(config_.executive.seed));
     opponent_stroke_msg_.player = rally_msg_.player = referee_->profile().name;
     opponent_stroke_msg_.player.reserve(64);
@@ -120,9 +120,9 @@ void System::SetUpPerception() {
         static_cast<uint64_t>(config_.executive.seed) * 104729u + 3u);
   if (p.ball_source == "projected")
     for (size_t c = 0; c < rig.size(); ++c) {
-      imaging::ProjectedBallConfig projected = p.projected;
+      sim::ProjectedBallConfig projected = p.projected;
       projected.dead_after_s = static_cast<int>(c) == p.dead_ball_camera ? p.camera_dies_at_s : -1.0;
-      projected_cameras_.push_back(std::make_unique<imaging::ProjectedBallCamera>(
+      projected_cameras_.push_back(std::make_unique<sim::ProjectedBallCamera>(
           perception::CameraModel::FromConfig(rig[c]), config_.world.ball.nominal.radius, projected,
           static_cast<uint64_t>(config_.executive.seed) * 7919u + 101u * c + 17u));
     }
@@ -175,7 +175,7 @@ void System::Run(const std::atomic<bool>* stop) {
 }
 
 void System::Control(const Tick&) {
-  const world::ArmState& s = world_->arm();
+  const sim::ArmState& s = world_->arm();
   const double t = world_->time();
   const planning::JointState& d = planner_->Desired(t);
   const auto& out = controller_->Compute(s.q, s.qd, d.q, d.qd, d.qdd);
@@ -194,9 +194,9 @@ void System::Control(const Tick&) {
   robot_state_.phase = static_cast<int8_t>(planner_->phase());
   robot_state_.fault_flags = (out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0) |
                              (planner_->refused() ? ttbot_msgs::robot_state_t::FAULT_UNSAFE_PLAN : 0);
-  const world::RacketState& r = world_->robot_racket();
+  const sim::RacketState& r = world_->robot_racket();
   if (judge_open_) {
-    const world::BallTruth& b = world_->ball();
+    const sim::BallTruth& b = world_->ball();
     judge_->AddSample(t, b.state.pos, b.state.vel, r.center, r.velocity);
   }
   CopyVec3(r.center, robot_state_.racket_pos);
@@ -206,7 +206,7 @@ void System::Control(const Tick&) {
 }
 
 void System::BallCameras(const Tick&) {
-  const world::BallTruth& b = world_->ball();
+  const sim::BallTruth& b = world_->ball();
   ttbot_msgs::ball_truth_t m{};
   m.utime = utime();
   CopyVec3(b.state.pos, m.pos);
@@ -264,7 +264,7 @@ void System::PublishDetections(int64_t now, const perception::CameraCandidates* 
 }
 
 void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state) {
-  const world::BallTruth& b = world_->ball();
+  const sim::BallTruth& b = world_->ball();
   const int nc = static_cast<int>(ball_cameras_.size());
   double t = world_->time();
   const perception::CameraCandidates* candidates = camera_candidates_.data();
@@ -328,7 +328,7 @@ void System::PerceiveBall(prediction::BallSample* est, int* flight_id, bool* hav
 
 void System::SenseBallTruthPlusNoise(prediction::BallSample* est, bool* have_state) {
   // Truth plus Gaussian noise (the striking issue's feed). Spin is not observed (zeros).
-  const world::BallTruth& b = world_->ball();
+  const sim::BallTruth& b = world_->ball();
   if (!b.in_play) return;
   const auto& s = config_.sensing;
   ttbot_msgs::ball_state_t& e = state_msg_;
@@ -380,25 +380,25 @@ void System::Physics(const Tick&) {
     referee_->AfterStep(*world_, strokes_.returned);
     PublishOpponent();
   }
-  const world::BallTruth& b = world_->ball();
+  const sim::BallTruth& b = world_->ball();
   const int incoming = IncomingBall();
   if (incoming != judged_flight_) {
     if (judge_open_) FinishStroke();
     judged_flight_ = incoming;
     judge_->Reset();
     judge_open_ = b.in_play;
-    for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<world::Contact>(k));
+    for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<sim::Contact>(k));
     return;
   }
   if (!judge_open_) return;
   for (int k = 1; k < 6; ++k) {
-    const auto kind = static_cast<world::Contact>(k);
+    const auto kind = static_cast<sim::Contact>(k);
     const int64_t n = world_->contacts(kind);
     if (n == contacts_seen_[k]) continue;
     contacts_seen_[k] = n;
     judge_->OnContact(world_->time(), kind, b.state.pos);
     // A stroke is decided once the returned ball lands (the rest of its flight cannot change it).
-    if (kind == world::Contact::kTable && judge_->Finish().landed) {
+    if (kind == sim::Contact::kTable && judge_->Finish().landed) {
       FinishStroke();
       return;
     }
@@ -407,10 +407,10 @@ void System::Physics(const Tick&) {
 }
 
 void System::PublishOpponent() {
-  opponent::StrokeRecord r;
+  sim::StrokeRecord r;
   while (referee_->TakeStroke(&r)) {
     ttbot_msgs::opponent_stroke_t& m = opponent_stroke_msg_;
-    const opponent::OpponentStroke& s = r.stroke;
+    const sim::OpponentStroke& s = r.stroke;
     m.utime = utime();
     m.stroke_id = s.stroke_id;
     m.rally_id = r.rally_id;
@@ -435,7 +435,7 @@ void System::PublishOpponent() {
     CopyVec3(r.ball_vel, m.ball_vel);
     publisher_->Publish(wire::kOpponentStroke, m);
   }
-  opponent::RallyRecord rally;
+  sim::RallyRecord rally;
   while (referee_->TakeRally(&rally)) {
     ttbot_msgs::rally_t& m = rally_msg_;
     m.utime = utime();
@@ -456,7 +456,7 @@ void System::PublishOpponent() {
 
 void System::FinishStroke() {
   judge_open_ = false;
-  const world::StrokeOutcome o = judge_->Finish();
+  const sim::StrokeOutcome o = judge_->Finish();
   ttbot_msgs::stroke_result_t& m = result_msg_;
   m.utime = utime();
   m.flight_id = judged_flight_;
@@ -488,7 +488,7 @@ void System::FinishStroke() {
 }
 
 void System::RacketCameras(const Tick&) {
-  const world::RacketState& r = world_->opponent_racket();
+  const sim::RacketState& r = world_->opponent_racket();
   ttbot_msgs::racket_pose_t m = TruePose(r, ttbot_msgs::racket_pose_t::OWNER_OPPONENT, utime());
   publisher_->Publish(wire::kOpponentRacketTruth, m);
 

@@ -38,18 +38,18 @@
 
 #include "common/random.h"
 #include "control/inverse_dynamics_controller.h"
-#include "imaging/projected_ball_camera.h"
 #include "perception/ball_pipeline.h"
+#include "planning/strike_planner.h"
 #include "rt/ball_camera_frames.h"
-#include "rt/racket_perception.h"
 #include "rt/executive.h"
+#include "rt/racket_perception.h"
 #include "rt/system_config.h"
+#include "sim/imaging/projected_ball_camera.h"
+#include "sim/opponent/rally_referee.h"
+#include "sim/world/stroke_judge.h"
+#include "sim/world/world.h"
 #include "wire/command_listener.h"
 #include "wire/publisher.h"
-#include "opponent/rally_referee.h"
-#include "planning/strike_planner.h"
-#include "world/stroke_judge.h"
-#include "world/world.h"
 
 namespace ttbot::rt {
 
@@ -92,7 +92,7 @@ class System {
   std::string SummaryText() const;
 
   const Executive& executive() const { return executive_; }
-  const world::World& world() const { return *world_; }
+  const sim::World& world() const { return *world_; }
   const wire::Publisher& publisher() const { return *publisher_; }
   double max_abs_torque_ratio() const { return max_torque_ratio_; }
   const StrokeTotals& strokes() const { return strokes_; }
@@ -118,8 +118,8 @@ class System {
 
   SystemConfig config_;
   RunOptions options_;
-  std::unique_ptr<world::World> world_;
-  std::unique_ptr<world::MujocoModel> arm_model_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<models::MujocoModel> arm_model_;
   std::unique_ptr<control::InverseDynamicsController> controller_;
   std::unique_ptr<wire::Publisher> publisher_;
   std::unique_ptr<wire::CommandListener> commands_;
@@ -128,11 +128,11 @@ class System {
   ttbot_msgs::robot_state_t robot_state_;
   ttbot_msgs::loop_stats_t loop_stats_;
   std::unique_ptr<planning::StrikePlanner> planner_;
-  std::unique_ptr<world::StrokeJudge> judge_;
+  std::unique_ptr<sim::StrokeJudge> judge_;
   // Ball perception: cameras as calibrated (perception's view) and the simulated cameras.
   static constexpr int kMaxCandidates = 8;
   std::vector<perception::CameraModel> ball_cameras_;
-  std::vector<std::unique_ptr<imaging::ProjectedBallCamera>> projected_cameras_;
+  std::vector<std::unique_ptr<sim::ProjectedBallCamera>> projected_cameras_;
   std::unique_ptr<perception::BallPipeline> ball_pipeline_;
   std::vector<std::array<perception::BallDetection, kMaxCandidates>> candidates_;
   std::vector<perception::CameraCandidates> camera_candidates_;
@@ -145,7 +145,7 @@ class System {
   ttbot_msgs::strike_plan_t plan_msg_;
   ttbot_msgs::stroke_result_t result_msg_;
   StrokeTotals strokes_;
-  std::unique_ptr<opponent::RallyReferee> referee_;  // null unless world.opponent.enabled
+  std::unique_ptr<sim::RallyReferee> referee_;  // null unless world.opponent.enabled
   ttbot_msgs::opponent_stroke_t opponent_stroke_msg_;
   ttbot_msgs::rally_t rally_msg_;
   RallyTotals rallies_;

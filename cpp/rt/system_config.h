@@ -7,8 +7,8 @@
 #include "planning/strike_planner.h"
 #include "rt/executive_config.h"
 #include "rt/perception_config.h"
-#include "world/stroke_judge.h"
-#include "world/world_config.h"
+#include "sim/world/stroke_judge.h"
+#include "sim/world/world_config.h"
 
 namespace ttbot::rt {
 
@@ -33,12 +33,12 @@ struct SensingConfig {
 struct SystemConfig {
   ExecutiveConfig executive;
   LcmConfig lcm;
-  world::WorldConfig world;
+  sim::WorldConfig world;
   control::ControllerConfig controller;
   SensingConfig sensing;
   PerceptionConfig perception;
   planning::StrikeConfig strike;
-  world::StrokeRewardConfig reward;
+  sim::StrokeRewardConfig reward;
 
   template <class A> void Serialize(A* a) {
     a->Visit("executive", &executive, "realtime executive: clock, task rates, scheduling");

@@ -15,20 +15,20 @@
 
 #include "planning/quintic.h"
 #include "planning/stroke_sequencer.h"
-#include "world/scene_mjcf.h"
+#include "sim/world/scene_mjcf.h"
 
 
 namespace ttbot::control {
 namespace {
 
-using world::MujocoModel;
+using models::MujocoModel;
 
 constexpr int kStepsPerTick = 2;  // 1 kHz physics, 500 Hz control
 
 struct Rig {
-  MujocoModel model{world::BuildDefaultSceneMjcf(0.001)};
-  world::MujocoData data = model.MakeData();
-  world::WamConfig wam;
+  MujocoModel model{sim::BuildDefaultSceneMjcf(0.001)};
+  models::MujocoData data = model.MakeData();
+  models::WamConfig wam;
 
   JointVector q() const { return JointVector(data->qpos); }
   JointVector qd() const { return JointVector(data->qvel); }

@@ -55,7 +55,7 @@ Percentiles Summarise(std::vector<double> v) {
 // uniform over the whole range (poses all around the robot). Solved from awaiting, rest =
 // awaiting; a solution need not be the q drawn (2 redundant DoF, other branches).
 TEST(RacketIk, RoundTripAtRandomReachableStates) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   struct Distribution {
     const char* name;
@@ -96,7 +96,7 @@ TEST(RacketIk, RoundTripAtRandomReachableStates) {
 // The virtual hitting plane x = −1.7: y ∈ {−0.6 … 0.6}, z ∈ {0.9 … 1.2}, normal +x and tilted
 // ±30° up/down and sideways, each from the awaiting pose.
 TEST(RacketIk, HittingPlaneGridFromAwaitingPose) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   const double t = 30.0 * M_PI / 180.0;
   const Vector3d normals[] = {TiltedNormal(0, 0), TiltedNormal(t, 0), TiltedNormal(-t, 0), TiltedNormal(0, t),
@@ -135,7 +135,7 @@ TEST(RacketIk, HittingPlaneGridFromAwaitingPose) {
 // tilted up/down and sideways by each of {0, ±20°, ±40°}. Not all of these need be reachable
 // (high backhand corners with the blade tilted down and turned right fail on joint bounds).
 TEST(RacketIk, WholeStrikingRegionFromAwaitingPose) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   const double t = 40.0 * M_PI / 180.0;
   int total = 0, ok = 0;
@@ -159,7 +159,7 @@ TEST(RacketIk, WholeStrikingRegionFromAwaitingPose) {
 }
 
 TEST(RacketIk, UnreachableTargetIsRefusedClearly) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   // 2 m in front of the shoulder, normal +x: beyond the reach bound, refused without iterating.
   IkResult r = ik.Solve(Vector3d(0.0, 0.0, 1.4), Vector3d::UnitX(), wam.awaiting(), wam.awaiting());
@@ -188,7 +188,7 @@ TEST(RacketIk, UnreachableTargetIsRefusedClearly) {
 // J5 q̇ = [v; 0]: the blade centre moves with v and the normal does not turn, checked against a
 // central difference of FK along q̇.
 TEST(RacketIk, JointVelocityReproducesBladeVelocity) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -217,7 +217,7 @@ TEST(RacketIk, JointVelocityReproducesBladeVelocity) {
 }
 
 TEST(RacketIk, SolveIsAllocationFree) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   const Vector3d p(-1.7, 0.3, 1.1), n = TiltedNormal(0.3, -0.2);
   const long before = ttbot::test_support::Allocations();
@@ -235,7 +235,7 @@ TEST(RacketIk, SolveIsAllocationFree) {
 // Timing for the record (the replan budget is < 1 ms): hitting-plane targets from the awaiting
 // pose (cold) and a replan warm-started from the solution of a target 1–2 cm / 1–2° away.
 TEST(RacketIk, SolveTiming) {
-  const world::WamConfig wam;
+  const models::WamConfig wam;
   const RacketIk ik(wam, RacketIkConfig{});
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -12,11 +12,11 @@
 #include <memory>
 #include <vector>
 
-#include "imaging/ball_camera_renderer.h"
-#include "imaging/served_flights.h"
 #include "perception/triangulation.h"
+#include "sim/imaging/ball_camera_renderer.h"
+#include "sim/imaging/served_flights.h"
+#include "sim/world/camera_rig.h"
 #include "support/allocation_counter.h"
-#include "world/camera_rig.h"
 
 namespace ttbot::perception {
 namespace {
@@ -28,13 +28,13 @@ constexpr double kFalsePoint = 0.05;  // [m] a 3D point this far from the ball i
 
 struct Rig {
   std::vector<CameraModel> cams;
-  std::vector<std::unique_ptr<imaging::BallCameraRenderer>> renderers;
+  std::vector<std::unique_ptr<sim::BallCameraRenderer>> renderers;
   std::vector<std::unique_ptr<BallDetector>> detectors;
-  explicit Rig(const std::array<double, 5>& lens = {0, 0, 0, 0, 0}, const imaging::BallImageConfig& image = {}) {
+  explicit Rig(const std::array<double, 5>& lens = {0, 0, 0, 0, 0}, const sim::BallImageConfig& image = {}) {
     int i = 0;
-    for (const auto& c : world::CameraRig{}.ball_cameras) {
+    for (const auto& c : sim::CameraRig{}.ball_cameras) {
       cams.push_back(CameraModel::FromConfig(c, lens));
-      renderers.push_back(std::make_unique<imaging::BallCameraRenderer>(cams.back(), world::TableConfig{}, kBallRadius,
+      renderers.push_back(std::make_unique<sim::BallCameraRenderer>(cams.back(), models::TableConfig{}, kBallRadius,
                                                                         image, 100 + i++));
       detectors.push_back(std::make_unique<BallDetector>(BallDetectorConfig{}, c.width, c.height));
     }
@@ -42,7 +42,7 @@ struct Rig {
 };
 
 // Visible: the projected centre well inside the image and the ball not behind the table.
-bool Visible(const imaging::BallCameraRenderer& r) {
+bool Visible(const sim::BallCameraRenderer& r) {
   const auto& b = r.last_ball();
   return b.drawn && b.visible_fraction > 0.95 && r.camera().InImage(b.centre_px, b.radius_px + 2.0);
 }
@@ -51,7 +51,7 @@ bool Visible(const imaging::BallCameraRenderer& r) {
 // through it, the detector works on distorted pixels, the triangulator undistorts).
 void ServesThroughTheRig(const std::array<double, 5>& lens, int n_serves) {
   Rig rig(lens);
-  const auto frames = imaging::ServedFlights(n_serves, 11);
+  const auto frames = sim::ServedFlights(n_serves, 11);
   const Triangulator tri(rig.cams.data(), 4);
   int visible = 0, detected = 0, best_right = 0, false_best = 0, reported_when_absent = 0, absent = 0;
   double sum2 = 0, worst = 0;
@@ -143,9 +143,9 @@ TEST(BallDetector, ServesThroughTheRigWithLensDistortion) {
 TEST(BallDetector, RoiLosesTheBallWhenItLeavesAndReacquiresIt) {
   // Camera 0 sees serves leave at the bottom of the image; the next serve enters again.
   Rig rig;
-  const auto frames = imaging::ServedFlights(5, 21);
+  const auto frames = sim::ServedFlights(5, 21);
   BallDetector& det = *rig.detectors[0];
-  imaging::BallCameraRenderer& ren = *rig.renderers[0];
+  sim::BallCameraRenderer& ren = *rig.renderers[0];
   int left = 0, lost_ok = 0, entered = 0, reacquired_ok = 0, frames_out = 0, frames_in = 0;
   bool was_outside = true, was_visible = false;
   for (const auto& f : frames) {
@@ -174,12 +174,12 @@ TEST(BallDetector, RoiLosesTheBallWhenItLeavesAndReacquiresIt) {
 TEST(BallDetector, LearnsAStaticBallIntoTheBackground) {
   // A ball comes to rest on the table: reported at first (static, so it never starts a track),
   // gone once the background has learned it.
-  const CameraModel cam = CameraModel::FromConfig(world::CameraRig{}.ball_cameras[1]);
-  imaging::BallImageConfig ic;
+  const CameraModel cam = CameraModel::FromConfig(sim::CameraRig{}.ball_cameras[1]);
+  sim::BallImageConfig ic;
   ic.draw_opponent = false;
-  imaging::BallCameraRenderer ren(cam, world::TableConfig{}, kBallRadius, ic, 3);
+  sim::BallCameraRenderer ren(cam, models::TableConfig{}, kBallRadius, ic, 3);
   BallDetector det(BallDetectorConfig{}, cam.width, cam.height);
-  const Eigen::Vector3d rest(-0.6, 0.3, world::TableConfig{}.height + kBallRadius);
+  const Eigen::Vector3d rest(-0.6, 0.3, models::TableConfig{}.height + kBallRadius);
   bool early = false, late = false, ever_tracked = false;
   int last_seen = -1;
   for (int i = 0; i < 800; ++i) {
@@ -202,7 +202,7 @@ TEST(BallDetector, LearnsAStaticBallIntoTheBackground) {
 
 TEST(BallDetector, NoAllocationPerFrame) {
   Rig rig;
-  const auto frames = imaging::ServedFlights(2, 5);
+  const auto frames = sim::ServedFlights(2, 5);
   long allocations = 0;
   int calls = 0, full = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {

@@ -1,4 +1,4 @@
-// BallFilter on flights of the truth simulator (world::BallSimulator, with spin: model error
+// BallFilter on flights of the truth simulator (sim::BallSimulator, with spin: model error
 // for the 6-state filter, estimated by the 9-state one) seen through Gaussian position noise
 // σ = 2 mm at 200 Hz: velocity error after 50 ms, gating of an injected outlier, the table
 // bounce, a new flight, the polyfit estimator, Jacobians against finite differences, and
@@ -19,12 +19,12 @@
 #include <memory>
 
 #include "common/random.h"
+#include "models/ball_contact.h"
+#include "models/ball_flight.h"
 #include "prediction/flight_predictor.h"
+#include "sim/world/ball_simulator.h"
+#include "sim/world/launcher.h"
 #include "support/allocation_counter.h"
-#include "world/ball_contact.h"
-#include "world/ball_flight.h"
-#include "world/ball_simulator.h"
-#include "world/launcher.h"
 
 namespace ttbot::perception {
 namespace {
@@ -34,7 +34,7 @@ constexpr double kSigma = 0.002;
 
 struct Frame {
   double t;
-  world::BallState truth;
+  models::BallState truth;
   Eigen::Vector3d z;
 };
 
@@ -46,9 +46,9 @@ struct Flight {
 // A serve from the opponent's end towards the robot, bouncing once on the robot's half.
 Flight Simulate(uint64_t seed, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
                 const Eigen::Vector3d& w0, double duration, double t0 = 0.0) {
-  world::TableConfig table;
-  world::BallSimulator sim(table, world::RacketGeometry{});
-  world::BallState s;
+  models::TableConfig table;
+  sim::BallSimulator sim(table, models::RacketGeometry{});
+  models::BallState s;
   s.pos = p0;
   s.vel = v0;
   s.spin = w0;
@@ -59,10 +59,10 @@ Flight Simulate(uint64_t seed, const Eigen::Vector3d& p0, const Eigen::Vector3d&
   for (int k = 0; k * kFrame <= duration + 1e-12; ++k) {
     if (k > 0) {
       for (int i = 0; i < sub; ++i) {
-        world::ContactEvent ev[4];
+        sim::ContactEvent ev[4];
         const int n = sim.Step(kFrame / sub, nullptr, 0, ev, 4);
         for (int e = 0; e < n; ++e)
-          if (ev[e].kind == world::ContactEvent::kTable && f.bounce_t < 0)
+          if (ev[e].kind == sim::ContactEvent::kTable && f.bounce_t < 0)
             f.bounce_t = t0 + (k - 1) * kFrame + i * kFrame / sub + ev[e].time_in_step;
       }
     }
@@ -229,7 +229,7 @@ TEST_P(BallFilterTest, PolyfitEstimator) {
 }
 
 TEST(BallFilterModelTest, JacobiansMatchFiniteDifferences) {
-  world::BallCoefficients c;
+  models::BallCoefficients c;
   BallFilter::Vec6 x;
   x << 0.3, -0.1, 1.0, -6.0, 0.4, -1.5;
   BallFilter::Mat6 F;
@@ -259,17 +259,17 @@ TEST(BallFilterModelTest, JacobiansMatchFiniteDifferences) {
 }
 
 TEST(BallFilterModelTest, SpinJacobiansMatchFiniteDifferences) {
-  world::BallCoefficients c;
+  models::BallCoefficients c;
   BallFilter::Vec9 x;
   x << 0.3, -0.1, 1.0, -6.0, 0.4, -1.5, 10.0, -45.0, 20.0;
   BallFilter::Mat9 F;
   const BallFilter::Vec9 x1 = BallFilter::StepRk4Spin(c, x, 0.004, &F);
-  // The step is world::FlightStepRk4 (same Magnus convention).
-  world::BallState s;
+  // The step is models::FlightStepRk4 (same Magnus convention).
+  models::BallState s;
   s.pos = x.head<3>();
   s.vel = x.segment<3>(3);
   s.spin = x.tail<3>();
-  world::FlightStepRk4(c, 0.004, &s);
+  models::FlightStepRk4(c, 0.004, &s);
   EXPECT_LT((x1.head<3>() - s.pos).norm(), 1e-15);
   EXPECT_LT((x1.segment<3>(3) - s.vel).norm(), 1e-13);
   EXPECT_EQ(x1.tail<3>(), s.spin);
@@ -283,7 +283,7 @@ TEST(BallFilterModelTest, SpinJacobiansMatchFiniteDifferences) {
     EXPECT_LT((d - F.col(j)).norm(), 1e-8) << j;
   }
   // With k_M = 0 and ω = 0 the 9-state step is the 6-state one.
-  world::BallCoefficients c0 = c;
+  models::BallCoefficients c0 = c;
   c0.k_magnus = 0;
   BallFilter::Vec9 x0 = x;
   x0.tail<3>().setZero();
@@ -305,13 +305,13 @@ TEST(BallFilterModelTest, SpinJacobiansMatchFiniteDifferences) {
     vw << k.v, k.w;
     BallFilter::Mat6 J;
     BallFilter::ReboundSpin(c, vw, &out, &J);
-    world::ContactSurface table;
+    models::ContactSurface table;
     table.restitution = c.table_restitution;
     table.friction = c.table_friction;
-    world::BallState b;
+    models::BallState b;
     b.vel = k.v;
     b.spin = k.w;
-    const world::ContactResult r = world::ApplyBallContact(table, c.mass, c.radius, &b);
+    const models::ContactResult r = models::ApplyBallContact(table, c.mass, c.radius, &b);
     EXPECT_EQ(r.sliding, k.sliding) << vw.transpose();
     EXPECT_EQ(out.head<3>(), b.vel);
     EXPECT_EQ(out.tail<3>(), b.spin);
@@ -345,8 +345,8 @@ struct Serve {
   Eigen::Vector3d cross_p;
 };
 
-Serve SimulateServe(const world::Serve& sv, uint64_t noise_seed) {
-  world::BallSimulator sim(world::TableConfig{}, world::RacketGeometry{});
+Serve SimulateServe(const sim::Serve& sv, uint64_t noise_seed) {
+  sim::BallSimulator sim(models::TableConfig{}, models::RacketGeometry{});
   sim.SetCoefficients(sv.coefficients);
   sim.Reset(sv.state);
   common::Rng rng(noise_seed);
@@ -357,10 +357,10 @@ Serve SimulateServe(const world::Serve& sv, uint64_t noise_seed) {
     if (k > 0) {
       for (int i = 0; i < sub; ++i) {
         const Eigen::Vector3d p0 = sim.state().pos;
-        world::ContactEvent ev[4];
+        sim::ContactEvent ev[4];
         const int n = sim.Step(kFrame / sub, nullptr, 0, ev, 4);
         for (int e = 0; e < n; ++e) {
-          if (ev[e].kind != world::ContactEvent::kTable) return Serve{};  // net / floor: not a serve to use
+          if (ev[e].kind != sim::ContactEvent::kTable) return Serve{};  // net / floor: not a serve to use
           seg = (k - 1) * kFrame + i * kFrame / sub + ev[e].time_in_step;
           s.bounces.push_back(seg);
         }
@@ -447,11 +447,11 @@ double Mean(const std::vector<double>& e) {
   return e.empty() ? NAN : s / e.size();
 }
 
-std::vector<Serve> LauncherServes(const world::LauncherConfig& lc, uint64_t seed, int n) {
-  world::BallLauncher launcher(lc, seed);
+std::vector<Serve> LauncherServes(const sim::LauncherConfig& lc, uint64_t seed, int n) {
+  sim::BallLauncher launcher(lc, seed);
   std::vector<Serve> out;
   for (int i = 0; i < n; ++i) {
-    const world::Serve sv = launcher.NextServe();
+    const sim::Serve sv = launcher.NextServe();
     Serve s = SimulateServe(sv, 1000 + i);
     if (s.crossed) out.push_back(std::move(s));
   }
@@ -480,7 +480,7 @@ void ReportServes(const char* title, const std::vector<Serve>& serves, ServeFigu
 }
 
 TEST(BallFilterServesTest, SpinFilterOnLauncherServes) {
-  const std::vector<Serve> serves = LauncherServes(world::LauncherConfig{}, 7, 60);
+  const std::vector<Serve> serves = LauncherServes(sim::LauncherConfig{}, 7, 60);
   ASSERT_GE(serves.size(), 50u);
   ServeFigures spin, nospin;
   ReportServes("launcher defaults", serves, &spin, &nospin);
@@ -492,7 +492,7 @@ TEST(BallFilterServesTest, SpinFilterOnLauncherServes) {
 
 TEST(BallFilterServesTest, SpinFilterOnHeavySpinServes) {
   // 60–180 rad/s about axes up to 45° off topspin (the launcher's heavy end; not the default).
-  world::LauncherConfig lc;
+  sim::LauncherConfig lc;
   lc.spin_mean = 120.0;
   lc.spin_spread = 60.0;
   lc.spin_axis_spread_deg = 45.0;

@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "imaging/projected_ball_camera.h"
+#include "sim/imaging/projected_ball_camera.h"
+#include "sim/world/camera_rig.h"
 #include "support/allocation_counter.h"
-#include "world/camera_rig.h"
 
 namespace ttbot::perception {
 namespace {
@@ -36,12 +36,12 @@ struct Ball {
 
 struct Rig {
   std::vector<CameraModel> cameras;
-  std::vector<imaging::ProjectedBallCamera> projected;
-  explicit Rig(const imaging::ProjectedBallConfig& pc, int dead = -1) {
+  std::vector<sim::ProjectedBallCamera> projected;
+  explicit Rig(const sim::ProjectedBallConfig& pc, int dead = -1) {
     int c = 0;
-    for (const auto& cfg : world::CameraRig{}.ball_cameras) {
+    for (const auto& cfg : sim::CameraRig{}.ball_cameras) {
       cameras.push_back(CameraModel::FromConfig(cfg));
-      imaging::ProjectedBallConfig p = pc;
+      sim::ProjectedBallConfig p = pc;
       if (c == dead) p.dead_after_s = 0.0;
       projected.emplace_back(cameras.back(), kRadius, p, 11 + c);
       ++c;
@@ -64,7 +64,7 @@ BallPipelineConfig DefaultConfig() {
 }
 
 TEST(BallPipeline, PointsAndStatesFollowTheBallAndFalseBlobsStayOut) {
-  imaging::ProjectedBallConfig pc;
+  sim::ProjectedBallConfig pc;
   pc.pixel_sigma = 0.25;
   pc.false_blob_rate = 0.5;  // a false candidate in every other frame of every camera
   Rig rig(pc);
@@ -108,7 +108,7 @@ TEST(BallPipeline, PointsAndStatesFollowTheBallAndFalseBlobsStayOut) {
 }
 
 TEST(BallPipeline, NewServeWhileTheOldBallIsSeenIsANewFlightAndAShortGapIsNot) {
-  imaging::ProjectedBallConfig pc;
+  sim::ProjectedBallConfig pc;
   pc.false_blob_rate = 0;
   pc.drop_probability = 0;
   pc.miss_probability = 0;
@@ -140,7 +140,7 @@ TEST(BallPipeline, NewServeWhileTheOldBallIsSeenIsANewFlightAndAShortGapIsNot) {
 }
 
 TEST(BallPipeline, OneDeadCameraStillGivesPoints) {
-  imaging::ProjectedBallConfig pc;
+  sim::ProjectedBallConfig pc;
   pc.drop_probability = 0;
   Rig rig(pc, /*dead=*/2);
   BallPipeline pipe(rig.cameras.data(), 4, DefaultConfig());

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "world/camera_rig.h"
+#include "sim/world/camera_rig.h"
 
 namespace ttbot::perception {
 namespace {
@@ -24,7 +24,7 @@ void Write(const std::string& path, const std::string& text) { std::ofstream(pat
 
 TEST(CalibrationIo, RigCamerasRoundTripExactly) {
   const std::string dir = TempDir();
-  const world::CameraRig rig;
+  const sim::CameraRig rig;
   for (const auto& cfg : rig.ball_cameras) {
     const CameraModel c = CameraModel::FromConfig(cfg, {-0.21, 0.06, 8e-4, -5e-4, -0.01});
     const std::string path = dir + "/" + cfg.name + ".yaml";
@@ -90,7 +90,7 @@ std::string ErrorOf(const std::string& path) {
 TEST(CalibrationIo, BadFilesNameTheFileAndKey) {
   const std::string dir = TempDir();
   EXPECT_EQ(ErrorOf(dir + "/none.yaml"), dir + "/none.yaml: no such calibration file");
-  const world::CameraRig rig;
+  const sim::CameraRig rig;
   const std::string good = dir + "/good.yaml";
   WriteCalibration(good, "c", CameraModel::FromConfig(rig.ball_cameras[0]));
   std::ifstream in(good);

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "common/yaml_archive.h"
-#include "imaging/racket_stroke_recorder.h"
 #include "perception/racket_crf_learning.h"
+#include "rt/racket_stroke_recorder.h"
 #include "support/allocation_counter.h"
 
 namespace ttbot::perception {
@@ -202,7 +202,7 @@ TEST(RacketCrfTracker, TracksRenderedStrokesWithTheShippedModel) {
   const RacketTrackerModel model = LoadRacketTrackerModel(DefaultRacketTrackerModelPath());
   std::vector<RacketCrfTracker> trackers;
   for (int i = 0; i < 3; ++i) trackers.emplace_back(model, 640, 480);
-  imaging::RacketRecordingOptions o;
+  rt::RacketRecordingOptions o;
   o.strokes = 3;
   o.seed = 77;  // not the training seed
   std::vector<double> errors;
@@ -210,7 +210,7 @@ TEST(RacketCrfTracker, TracksRenderedStrokesWithTheShippedModel) {
   int updates = 0, stroke_now = -1;
   cv::Mat mask;
   int racket_pixels = 0;
-  imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+  rt::RecordRacketStrokes(o, [&](const rt::RecordedFrame& f) {
     if (f.stroke != stroke_now) {
       for (auto& t : trackers) t.Reset();
       stroke_now = f.stroke;

@@ -1,5 +1,5 @@
 // RacketStereo and RacketPoseEstimator against synthetic racket masks of the three opponent
-// cameras (world::CameraRig, with lens distortion): the blade disc of the true pose projected and
+// cameras (sim::CameraRig, with lens distortion): the blade disc of the true pose projected and
 // filled, with boundary noise and false pixels. Figures are the perception issue's acceptance
 // figures (median centre error ≤ 1 cm, median normal error ≤ 5°), nominal, with one camera
 // edge-on, and with one view invalid; the velocity filter on a constant-velocity motion; a wrong
@@ -14,9 +14,9 @@
 #include <functional>
 #include <vector>
 
-#include "imaging/racket_disc_mask.h"
+#include "sim/imaging/racket_disc_mask.h"
+#include "sim/world/camera_rig.h"
 #include "support/allocation_counter.h"
-#include "world/camera_rig.h"
 
 namespace ttbot::perception {
 namespace {
@@ -26,7 +26,7 @@ constexpr double kRadius = 0.076;
 
 std::vector<CameraModel> OpponentCameras() {
   std::vector<CameraModel> cams;
-  for (const auto& c : world::CameraRig{}.opponent_cameras) cams.push_back(CameraModel::FromConfig(c, kLens));
+  for (const auto& c : sim::CameraRig{}.opponent_cameras) cams.push_back(CameraModel::FromConfig(c, kLens));
   return cams;
 }
 
@@ -66,8 +66,8 @@ Pose EdgeOnPose(const std::vector<CameraModel>& cams, int k, common::Rng* rng, d
   return {c, n};
 }
 
-imaging::RacketDiscMaskOptions NoisyMask() {
-  imaging::RacketDiscMaskOptions o;
+sim::RacketDiscMaskOptions NoisyMask() {
+  sim::RacketDiscMaskOptions o;
   o.radius = kRadius;
   o.vertex_noise_px = 0.3;
   o.boundary_flip = 0.05;
@@ -80,12 +80,12 @@ struct Frame {
   std::array<RacketView, 3> views;
 };
 
-void Render(const std::vector<CameraModel>& cams, const Pose& pose, const imaging::RacketDiscMaskOptions& o,
+void Render(const std::vector<CameraModel>& cams, const Pose& pose, const sim::RacketDiscMaskOptions& o,
             common::Rng* rng, Frame* f) {
   for (int i = 0; i < 3; ++i) {
     RacketView& v = f->views[i];
     v.camera = i;
-    v.valid = imaging::RenderRacketDiscMask(cams[i], pose.center, pose.normal, o, rng, &f->masks[i], &v.window);
+    v.valid = sim::RenderRacketDiscMask(cams[i], pose.center, pose.normal, o, rng, &f->masks[i], &v.window);
     v.mask = &f->masks[i];
   }
 }
@@ -103,7 +103,7 @@ TEST(RacketStereo, NoiseFreeRimPointsLieOnTheTrueRim) {
   const auto cams = OpponentCameras();
   const RacketStereo stereo(cams.data(), 3);
   common::Rng rng(1);
-  imaging::RacketDiscMaskOptions o;
+  sim::RacketDiscMaskOptions o;
   o.rim_vertices = 256;
   int total = 0, near = 0;
   for (int trial = 0; trial < 20; ++trial) {
@@ -241,7 +241,7 @@ TEST(RacketPoseEstimator, WrongViewDisagreesAndReprojectionRepairsIt) {
   Frame f;
   Render(cams, pose, NoisyMask(), &rng, &f);
   // Camera 1's tracker locked onto a racket-coloured thing 0.4 m away.
-  ASSERT_TRUE(imaging::RenderRacketDiscMask(cams[1], pose.center + Eigen::Vector3d(0, 0.4, -0.2), pose.normal,
+  ASSERT_TRUE(sim::RenderRacketDiscMask(cams[1], pose.center + Eigen::Vector3d(0, 0.4, -0.2), pose.normal,
                                             NoisyMask(), &rng, &f.masks[1], &f.views[1].window));
   RacketPoseEstimate e;
   ASSERT_TRUE(est.Estimate(0.0, f.views.data(), 3, &e));

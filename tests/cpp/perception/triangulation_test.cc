@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
+#include "sim/world/camera_rig.h"
 #include "support/allocation_counter.h"
-#include "world/camera_rig.h"
 
 namespace ttbot::perception {
 namespace {
@@ -18,7 +18,7 @@ constexpr std::array<double, 5> kLens = {-0.21, 0.06, 8e-4, -5e-4, -0.01};
 
 std::vector<CameraModel> BallCameras(const std::array<double, 5>& distortion) {
   std::vector<CameraModel> cams;
-  for (const auto& c : world::CameraRig{}.ball_cameras) cams.push_back(CameraModel::FromConfig(c, distortion));
+  for (const auto& c : sim::CameraRig{}.ball_cameras) cams.push_back(CameraModel::FromConfig(c, distortion));
   return cams;
 }
 
@@ -42,7 +42,7 @@ int Observe(const std::vector<CameraModel>& cams, const Eigen::Vector3d& X, doub
 }
 
 TEST(CameraModel, LooksAtItsTargetAndUndistortInvertsDistort) {
-  const world::CameraRig rig;
+  const sim::CameraRig rig;
   for (const auto& c : rig.ball_cameras) {
     const CameraModel m = CameraModel::FromConfig(c, kLens);
     Eigen::Vector2d p;

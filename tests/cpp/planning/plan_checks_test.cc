@@ -18,9 +18,9 @@ namespace {
 using kinematics::JointVector;
 
 struct Fixture {
-  world::WamConfig wam;
-  world::TableConfig table;
-  world::RacketGeometry racket;
+  models::WamConfig wam;
+  models::TableConfig table;
+  models::RacketGeometry racket;
   PlanLimitsConfig limits;
 };
 

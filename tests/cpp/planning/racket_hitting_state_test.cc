@@ -1,5 +1,5 @@
 // Racket hitting state against the world's own truth physics: the racket it returns, applied by
-// world::ApplyBallContact (and by world::BallSimulator's swept contact with a moving disc) to the
+// models::ApplyBallContact (and by sim::BallSimulator's swept contact with a moving disc) to the
 // incoming ball, sends the ball under world flight onto the target over the net. The reference
 // flies with a finer step and finds landing and net crossing by its own interpolation.
 #include "planning/racket_hitting_state.h"
@@ -17,9 +17,9 @@
 #include <new>
 #include <vector>
 
-#include "world/ball_contact.h"
-#include "world/ball_flight.h"
-#include "world/ball_simulator.h"
+#include "models/ball_contact.h"
+#include "models/ball_flight.h"
+#include "sim/world/ball_simulator.h"
 
 
 namespace ttbot::planning {
@@ -39,12 +39,12 @@ struct Outcome {
 
 // Flies `s` with world flight until the centre comes down to the table top + r; linear
 // interpolation inside the (short) reference step.
-Outcome FlyReference(const world::BallCoefficients& c, const world::TableConfig& table, world::BallState s) {
+Outcome FlyReference(const models::BallCoefficients& c, const models::TableConfig& table, models::BallState s) {
   Outcome o;
   const double z_land = table.height + c.radius;
   for (int k = 0; k < 10000; ++k) {
-    const world::BallState prev = s;
-    world::FlightStepRk4(c, kReferenceDt, &s);
+    const models::BallState prev = s;
+    models::FlightStepRk4(c, kReferenceDt, &s);
     if (prev.pos.x() < 0.0 && s.pos.x() >= 0.0) {
       const double a = -prev.pos.x() / (s.pos.x() - prev.pos.x());
       o.net_clearance = prev.pos.z() + a * (s.pos.z() - prev.pos.z()) - c.radius - table.net_top();
@@ -61,19 +61,19 @@ Outcome FlyReference(const world::BallCoefficients& c, const world::TableConfig&
 
 // The world's racket contact (static racket pose at impact, moving with v_r, not turning) on the
 // incoming ball, then world flight.
-Outcome ReferenceShot(const world::BallCoefficients& c, const world::TableConfig& table, const StrikingPoint& h,
+Outcome ReferenceShot(const models::BallCoefficients& c, const models::TableConfig& table, const StrikingPoint& h,
                       const Eigen::Vector3d& spin_in, const Eigen::Vector3d& normal,
                       const Eigen::Vector3d& racket_velocity) {
-  world::ContactSurface racket;
+  models::ContactSurface racket;
   racket.normal = normal;
   racket.point_velocity = racket_velocity;
   racket.restitution = c.racket_restitution;
   racket.friction = c.racket_friction;
-  world::BallState s;
+  models::BallState s;
   s.pos = h.pos;
   s.vel = h.vel;
   s.spin = spin_in;
-  const world::ContactResult r = world::ApplyBallContact(racket, c.mass, c.radius, &s);
+  const models::ContactResult r = models::ApplyBallContact(racket, c.mass, c.radius, &s);
   EXPECT_TRUE(r.applied);
   return FlyReference(c, table, s);
 }
@@ -106,8 +106,8 @@ std::vector<Case> Cases(int n, uint64_t seed) {
 class HittingTest : public ::testing::Test {
  protected:
   HittingStateConfig config;
-  world::TableConfig table;
-  world::RacketGeometry racket;
+  models::TableConfig table;
+  models::RacketGeometry racket;
 };
 
 TEST_F(HittingTest, InvertedRacketLandsWithinTwoCentimetresUnderWorldPhysics) {
@@ -140,11 +140,11 @@ TEST_F(HittingTest, InvertedRacketLandsWithinTwoCentimetresUnderWorldPhysics) {
               max_err, sum_err / cases.size(), cases.size(), raised, min_excess);
 }
 
-// The same shots through world::BallSimulator: a racket disc moving through the impact with
+// The same shots through sim::BallSimulator: a racket disc moving through the impact with
 // v_r, contact found by the swept test inside a 1 ms step, landing as the table contact event.
 TEST_F(HittingTest, SweptRacketContactInBallSimulatorLandsOnTarget) {
   const RacketHittingState solver(config, table, racket);
-  world::BallSimulator sim(table, racket);
+  sim::BallSimulator sim(table, racket);
   sim.SetCoefficients(config.nominal);
   const double dt = 0.001;
   const double lead = 0.0205;  // the ball starts this long before the impact: mid-step contact
@@ -152,19 +152,19 @@ TEST_F(HittingTest, SweptRacketContactInBallSimulatorLandsOnTarget) {
   for (const Case& k : Cases(40, 11)) {
     HittingState hs;
     ASSERT_EQ(solver.Compute(k.h, k.spin, k.target, &hs), HittingStatus::kOk);
-    world::BallState start;
+    models::BallState start;
     start.pos = k.h.pos;
     start.vel = k.h.vel;
     start.spin = k.spin;
-    for (int i = 0; i < 41; ++i) world::FlightStepRk4(config.nominal, -lead / 41, &start);  // back in time
+    for (int i = 0; i < 41; ++i) models::FlightStepRk4(config.nominal, -lead / 41, &start);  // back in time
     sim.Reset(start);
-    world::RacketMotion motion;
+    sim::RacketMotion motion;
     motion.orient0 = motion.orient1 = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), hs.normal);
     motion.velocity = hs.racket_velocity;
     bool hit = false, landed = false, net = false;
     Eigen::Vector2d landing = Eigen::Vector2d::Zero();
     double clearance = -1e9;
-    world::ContactEvent events[4];
+    sim::ContactEvent events[4];
     for (int step = 0; step < 3000 && !landed; ++step) {
       const double t0 = step * dt - lead;  // time relative to the impact
       motion.center0 = hs.racket_center + hs.racket_velocity * t0;
@@ -178,12 +178,12 @@ TEST_F(HittingTest, SweptRacketContactInBallSimulatorLandsOnTarget) {
         clearance = before.z() + a * (after.z() - before.z()) - config.nominal.radius - table.net_top();
       }
       for (int e = 0; e < n; ++e) {
-        if (events[e].kind == world::ContactEvent::kRacket) {
+        if (events[e].kind == sim::ContactEvent::kRacket) {
           EXPECT_NEAR(t0 + events[e].time_in_step, 0.0, 1e-4);
           hit = true;
-        } else if (events[e].kind == world::ContactEvent::kNet) {
+        } else if (events[e].kind == sim::ContactEvent::kNet) {
           net = true;
-        } else if (events[e].kind == world::ContactEvent::kTable && !landed) {
+        } else if (events[e].kind == sim::ContactEvent::kTable && !landed) {
           landing = events[e].pos.head<2>();
           landed = true;
         }

@@ -9,15 +9,15 @@
 #include <vector>
 
 #include "rt/system_config.h"
-#include "world/world.h"
+#include "sim/world/world.h"
 
 namespace ttbot::planning {
 namespace {
 
 using prediction::BallSample;
 
-std::vector<BallSample> ServedFlight(const world::WorldConfig& c, uint64_t seed) {
-  world::World w(c, 1e-3, seed);
+std::vector<BallSample> ServedFlight(const sim::WorldConfig& c, uint64_t seed) {
+  sim::World w(c, 1e-3, seed);
   w.set_serving(false);
   w.ServeNow();
   std::vector<BallSample> states;
@@ -63,7 +63,7 @@ Trace Feed(StrikePlanner* p, const std::vector<BallSample>& flight, const kinema
           Eigen::Vector3d pos, n;
           ik.RacketPose(plan.hit_state.q, &pos, &n);
           // The blade centre sits r + half-thickness behind the ball along the normal.
-          const Eigen::Vector3d ball = pos + (0.020 + world::RacketGeometry{}.half_thickness) * n;
+          const Eigen::Vector3d ball = pos + (0.020 + models::RacketGeometry{}.half_thickness) * n;
           tr.max_racket_error = std::max(tr.max_racket_error, (ball - plan.hit_pos).norm());
           tr.hit_time = plan.hit_time;
         }

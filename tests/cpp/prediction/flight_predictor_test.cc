@@ -17,7 +17,7 @@
 #include <new>
 #include <vector>
 
-#include "world/ball_simulator.h"
+#include "sim/world/ball_simulator.h"
 
 
 namespace ttbot::prediction {
@@ -290,19 +290,19 @@ struct TruthRun {
 };
 
 TruthRun RunTruth(const PredictionConfig& c, const BallSample& start, double h = 1e-4) {
-  world::BallSimulator sim(c.table, world::RacketGeometry{});
+  sim::BallSimulator sim(c.table, models::RacketGeometry{});
   sim.SetCoefficients(c.ball);
-  sim.Reset(world::BallState{start.pos, start.vel, start.spin});
+  sim.Reset(models::BallState{start.pos, start.vel, start.spin});
   TruthRun run;
   const double x_h = c.hitting_plane_x;
   for (int k = 0; k < static_cast<int>(2.0 / h); ++k) {
-    const world::BallState a = sim.state();
-    world::ContactEvent ev[4];
+    const models::BallState a = sim.state();
+    sim::ContactEvent ev[4];
     const int n = sim.Step(h, nullptr, 0, ev, 4);
-    const world::BallState b = sim.state();
+    const models::BallState b = sim.state();
     const double t_k = start.t + k * h;
     for (int j = 0; j < n; ++j) {
-      EXPECT_EQ(ev[j].kind, world::ContactEvent::kTable);
+      EXPECT_EQ(ev[j].kind, sim::ContactEvent::kTable);
       run.bounce_t.push_back(t_k + ev[j].time_in_step);
       run.bounce_pos.push_back(ev[j].pos);
     }

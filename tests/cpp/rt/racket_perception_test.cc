@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "world/world_config.h"
+#include "sim/world/world_config.h"
 
 namespace ttbot::rt {
 namespace {
@@ -30,7 +30,7 @@ double Median(std::vector<double> v) {
 // The blade sweeps 0.6 m sideways in 2 s at (x, z) = (1.9, 1.05); `normal_of(center, t)` sets its face.
 template <class NormalOf>
 Errors Sweep(NormalOf normal_of, bool edge_only = false) {
-  const world::WorldConfig wc;
+  const sim::WorldConfig wc;
   std::vector<perception::CameraModel> cams;
   for (const auto& c : wc.cameras.opponent_cameras) cams.push_back(perception::CameraModel::FromConfig(c));
   RacketPerceptionConfig rc;
@@ -38,11 +38,11 @@ Errors Sweep(NormalOf normal_of, bool edge_only = false) {
   RacketPerception perception(wc.cameras.opponent_cameras, cams, rc, wc.table, wc.racket, 0.02, 5);
   std::vector<double> dc, dn;
   Errors e{};
-  world::RacketState prev;
+  sim::RacketState prev;
   bool have_prev = false;
   for (int k = 0; k <= 120; ++k) {
     const double t = k / 60.0;
-    world::RacketState r;
+    sim::RacketState r;
     r.center = Eigen::Vector3d(1.9, -0.3 + 0.3 * t, 1.05);
     r.normal = normal_of(r.center, t);
     r.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), r.normal);
@@ -78,7 +78,7 @@ TEST(RacketPerception, ImagesGiveTheBladeWithinACentimetreAndFiveDegrees) {
 TEST(RacketPerception, ImagesGiveTheBladeWhileOneCameraSeesItEdgeOn) {
   // The blade plane contains opponent camera 1's centre: that camera sees only its edge; the face
   // turned towards the other two as far as that allows.
-  const world::WorldConfig wc;
+  const sim::WorldConfig wc;
   const Eigen::Vector3d cam1(wc.cameras.opponent_cameras[1].position.data());
   const Eigen::Vector3d cam0(wc.cameras.opponent_cameras[0].position.data());
   const Eigen::Vector3d cam2(wc.cameras.opponent_cameras[2].position.data());

@@ -104,7 +104,7 @@ TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
   EXPECT_EQ(blocking, 0);
   // The run did the work it is meant to show: serves, contacts, every task ticking.
   EXPECT_EQ(system.world().flight_id(), 2);
-  EXPECT_GT(system.world().contacts(world::Contact::kTable), 0);
+  EXPECT_GT(system.world().contacts(sim::Contact::kTable), 0);
   EXPECT_EQ(system.executive().task_stats(0).ticks(), 2000);  // control, 500 Hz for 4 s
   EXPECT_EQ(system.publisher().dropped(), 0u);
   EXPECT_GT(system.planner().plan().plan_id, 50);  // replanned through the first stroke
