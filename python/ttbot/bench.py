@@ -20,6 +20,8 @@ Everything measured goes into one JSON file.
 from __future__ import annotations
 
 import json
+import logging
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -31,6 +33,8 @@ from typing import List, Optional
 import yaml
 
 from ttbot import paths, run
+
+logger = logging.getLogger(__name__)
 
 REALTIME_FACTOR_GOAL = 150.0  # fast clock: simulated seconds per wall second
 CONTROL_TASK = "control"  # the 500 Hz task the realtime goal is about
@@ -55,7 +59,7 @@ class BenchStepError(RuntimeError):
 
 def _call(cmd: List[str]) -> str:
     """Runs cmd with stdout captured (returned) and stderr to the terminal."""
-    print("$ " + " ".join(cmd), file=sys.stderr, flush=True)
+    logger.info("$ %s", shlex.join(cmd))
     p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
     if p.returncode != 0:
         sys.stdout.write(p.stdout)
@@ -190,9 +194,9 @@ def run_cli(opts: BenchOptions) -> int:
     try:
         result = run_bench(opts)
     except BenchStepError as e:
-        print(f"ttbot bench: {e}", file=sys.stderr)
+        logger.error("ttbot bench: %s", e)
         return 1
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"\nwrote {out}")
+    logger.info("wrote %s", out)
     return 0

@@ -8,22 +8,36 @@
     ttbot bench      ttbot.bench    benchmarks of the realtime core and the loop's timing goals
     ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
     ttbot train-racket  ttbot.perception.train_racket  learn the opponent-racket CRF tracker's model
+
+Results (tables, JSON, figures) go to stdout; messages go through `logging` to stderr (INFO, or
+DEBUG with ``--debug``), and the long jobs draw a progress bar there when it is a terminal.
+Ctrl-C ends a job with exit status 130, its workers stopped and no half-written file left.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
+import os
 import sys
 from pathlib import Path
 from typing import List, Optional
 
+logger = logging.getLogger("ttbot")
+
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a job ended by Ctrl-C
+
 
 def _write_json(path: Optional[Path], text: str) -> None:
-    """Writes `text` to `path` (if given), creating its folder."""
+    """Writes `text` to `path` (if given), creating its folder; atomically, so an interrupted
+    command never leaves a truncated result behind."""
     if path:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text + "\n")
+        tmp = path.with_name(f".{path.name}.partial{os.getpid()}")
+        tmp.write_text(text + "\n")
+        os.replace(tmp, path)
 
 
 def _cmd_run(args) -> int:
@@ -123,7 +137,8 @@ def _cmd_eval_perception(args) -> int:
 
     res = perception_eval.evaluate_perception(serves=args.serves, loop_serves=args.loop_serves,
                                               rally_seconds=args.rally_seconds, seed=args.seed,
-                                              bench=not args.no_bench)
+                                              bench=not args.no_bench, workers=args.workers,
+                                              scheduler=args.scheduler)
     print(perception_eval.format_figures(res))
     _write_json(args.json, json.dumps(res, indent=2) + "\n")
     return 0
@@ -132,7 +147,7 @@ def _cmd_eval_perception(args) -> int:
 def _cmd_rallies(args) -> int:
     from ttbot import rallies
 
-    s = rallies.survey(args.players, args.duration, args.seed, args.workers)
+    s = rallies.survey(args.players, args.duration, args.seed, args.workers, args.scheduler)
     print(rallies.format_survey(s))
     for p, f in s.items():
         print(rallies.format_rally_figures(f, f"player {p}"))
@@ -212,6 +227,10 @@ def _parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="ttbot", description="ttbot: a robot table tennis player")
     p.add_argument("--version", action="version", version=f"ttbot {__version__}")
+    p.add_argument("--debug", action="store_true",
+                   help="DEBUG log messages, and the full traceback of an error")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bars (they show only when stderr is a terminal anyway)")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     r = sub.add_parser("run", help="run ttbot-rt; show live status, then summary and log info")
@@ -281,8 +300,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="reaction times after the serve (default 0, 0.05, ..., 0.4)")
     er.add_argument("--seed", type=int, default=1)
     er.add_argument("--json", type=Path, metavar="PATH")
-    er.add_argument("--workers", type=int)
-    er.add_argument("--scheduler")
+    er.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
+    er.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     er.set_defaults(func=_cmd_eval_reaction)
     ep = ev.add_parser("perception", help="perception against the truth: ball, filter, hitting point, racket, loop, latency")
     ep.add_argument("--serves", type=int, default=40, help="launcher serves over the whole table (ball figures)")
@@ -290,6 +309,8 @@ def _parser() -> argparse.ArgumentParser:
     ep.add_argument("--rally-seconds", type=float, default=30.0, help="rallies against player A (racket figures)")
     ep.add_argument("--seed", type=int, default=1)
     ep.add_argument("--no-bench", action="store_true", help="skip the ttbot-bench latency stages")
+    ep.add_argument("--workers", type=int, help="parallel runs (default: CPU count; there are five)")
+    ep.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     ep.add_argument("--json", type=Path, metavar="PATH")
     ep.set_defaults(func=_cmd_eval_perception)
 
@@ -306,7 +327,8 @@ def _parser() -> argparse.ArgumentParser:
     ra.add_argument("--players", nargs="+", default=["A", "B", "C", "D", "E"])
     ra.add_argument("--duration", type=float, default=60.0, metavar="SECONDS", help="simulated per player")
     ra.add_argument("--seed", type=int, default=1)
-    ra.add_argument("--workers", type=int)
+    ra.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
+    ra.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     ra.add_argument("--json", type=Path, metavar="PATH")
     ra.set_defaults(func=_cmd_rallies)
 
@@ -356,16 +378,50 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+class _StderrHandler(logging.StreamHandler):
+    """A handler on whatever sys.stderr is when a message is written (a test's capture swaps it)."""
+
+    def __init__(self):
+        super().__init__(sys.stderr)
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, _value):
+        pass
+
+
+def _setup_logging(debug: bool) -> None:
+    """The one logging setup of the command: ttbot's messages to stderr, INFO (DEBUG with
+    --debug) and up. Idempotent, so main() can run more than once in a process."""
+    log = logging.getLogger("ttbot")
+    for h in [h for h in log.handlers if isinstance(h, _StderrHandler)]:
+        log.removeHandler(h)
+    handler = _StderrHandler()
+    handler.setFormatter(logging.Formatter("%(asctime)s %(name)s %(levelname)s: %(message)s" if debug
+                                           else "%(message)s"))
+    log.addHandler(handler)
+    log.setLevel(logging.DEBUG if debug else logging.INFO)
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
-    from ttbot import logs, netns  # the error types a user can cause
+    _setup_logging(args.debug)
+    from ttbot import logs, netns, progress  # the error types a user can cause
     from ttbot.dataset.record import DatasetError
 
+    progress.set_enabled(not args.no_progress)
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        logger.warning("ttbot: interrupted", exc_info=args.debug)
+        return EXIT_INTERRUPTED
     except (FileNotFoundError, ValueError, KeyError, netns.NetnsError, logs.LogCorruptError, DatasetError) as e:
-        print(f"ttbot: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
-        return 2
+        # One line for an error the user can fix; the traceback too with --debug.
+        logger.error("ttbot: error: %s", e.args[0] if isinstance(e, KeyError) else e, exc_info=args.debug)
+        return EXIT_USER_ERROR
 
 
 if __name__ == "__main__":

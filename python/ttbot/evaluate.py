@@ -18,6 +18,7 @@ import json
 from dataclasses import asdict, dataclass
 from typing import Dict, List, Optional, Sequence
 
+from ttbot import overrides as ov
 from ttbot import paths
 from ttbot.executor import make_executor
 
@@ -52,8 +53,9 @@ class EvalResult:
     max_torque_ratio: float
 
 
-def overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional[float]) -> str:
-    """YAML override text for one evaluation run (merged over the default config)."""
+def launcher_overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional[float] = None) -> dict:
+    """Config overrides of one launcher run: `serves` serves of a region preset against a pose,
+    on the fast clock; perception as configured (rendered images by default)."""
     if region not in REGION_AZIMUTH:
         raise ValueError(f"unknown region {region!r}; one of {', '.join(REGIONS)}")
     if pose not in POSES:
@@ -63,25 +65,25 @@ def overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional
     az, spread = REGION_AZIMUTH[region]
     # The last serve gets (almost) a whole interval to be judged before the run ends.
     duration = FIRST_SERVE_S + serves * SERVE_INTERVAL_S - 0.05
-    strike = [f"  policy: {'oracle' if pose == 'oracle' else 'fixed'}"]
-    if pose != "oracle":
-        strike.append(f"  pose: {pose}")
+    strike = {"policy": "oracle"} if pose == "oracle" else {"policy": "fixed", "pose": pose}
     if react_at is not None:
-        strike.append(f"  react_after_s: {react_at}")
-    return "\n".join([
-        "executive:", "  clock: fast", f"  duration_s: {duration}", f"  seed: {seed}",
-        "world:", "  launcher:", f"    azimuth_mean_deg: {az}", f"    azimuth_spread_deg: {spread}",
-        f"    serve_interval: {SERVE_INTERVAL_S}", "    serve_interval_spread: 0.0",
-        f"    first_serve_time: {FIRST_SERVE_S}",
-        "strike:", *strike,
-        # Sweeps see through the fast vision modes (the pipelines on projected detections).
-        "perception:", "  ball_source: projected", "  racket:", "    source: projected", ""])
+        strike["react_after_s"] = react_at
+    return {"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
+            "world": {"launcher": {"azimuth_mean_deg": az, "azimuth_spread_deg": spread,
+                                   "serve_interval": SERVE_INTERVAL_S, "serve_interval_spread": 0.0,
+                                   "first_serve_time": FIRST_SERVE_S}},
+            "strike": strike}
+
+
+def overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional[float]) -> dict:
+    """Config overrides of one evaluation run: sweeps see through the fast vision modes."""
+    return ov.merge(launcher_overrides(region, pose, serves, seed, react_at), ov.fast_vision())
 
 
 def _run_chunk(job: dict) -> dict:
     from ttbot import _core
 
-    text = overrides(job["region"], job["pose"], job["serves"], job["seed"], job["react_at"])
+    text = ov.dump(overrides(job["region"], job["pose"], job["serves"], job["seed"], job["react_at"]))
     summary = json.loads(_core.run_system(job["config"], text, ""))
     s = summary["strokes"]
     return {"judged": s["judged"], "hit": s["hit"], "over_net": s["over_net"], "returned": s["returned"],
@@ -131,7 +133,7 @@ def evaluate_many(cases: Sequence[tuple], serves: int, seed: int = 1, workers: O
     per_case = [_jobs(r, p, serves, seed, t, config) for r, p, t in cases]
     flat = [j for jobs in per_case for j in jobs]
     with make_executor(workers, scheduler) as ex:
-        outs = ex.map(_run_chunk, flat)
+        outs = ex.map(_run_chunk, flat, desc=f"launcher runs ({SERVES_PER_CHUNK} serves each)")
     results, i = [], 0
     for (region, pose, react_at), jobs in zip(cases, per_case):
         results.append(_combine(region, pose, react_at, seed, outs[i:i + len(jobs)]))

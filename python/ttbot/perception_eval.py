@@ -30,6 +30,7 @@ directory), then, from the logs:
 from __future__ import annotations
 
 import json
+import logging
 import shutil
 import subprocess
 import tempfile
@@ -39,6 +40,10 @@ from typing import Dict, List, Optional
 import numpy as np
 
 from . import evaluate, logs, paths
+from . import overrides as ov
+from .executor import make_executor
+
+logger = logging.getLogger(__name__)
 
 FALSE_POINT_M = 0.02
 #: The play volume over which the ball's 3-D accuracy counts: from behind the robot's hitting plane to
@@ -54,35 +59,16 @@ CONTACT_TABLE = 1
 EDGE_ON_DEG = 10.0  # a camera sees the blade "edge-on" when its ray lies within this of the blade plane
 
 
-def _merge(a: dict, b: dict) -> dict:
-    out = dict(a)
-    for k, v in b.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
-def _launcher_overrides(serves: int, seed: int, region: str = "spread", pose: str = "oracle") -> dict:
-    duration = evaluate.FIRST_SERVE_S + serves * evaluate.SERVE_INTERVAL_S - 0.05
-    az, spread = evaluate.REGION_AZIMUTH[region]
-    strike = {"policy": "oracle"} if pose == "oracle" else {"policy": "fixed", "pose": pose}
-    return {"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
-            "world": {"launcher": {"azimuth_mean_deg": az, "azimuth_spread_deg": spread,
-                                   "serve_interval": evaluate.SERVE_INTERVAL_S, "serve_interval_spread": 0.0,
-                                   "first_serve_time": evaluate.FIRST_SERVE_S}},
-            "strike": strike}
-
-
 def _run(config: str, overrides: dict, log: Optional[Path]) -> dict:
     from ttbot import _core
 
-    # JSON is YAML (flow style): the override text merges over the config like any YAML.
-    return json.loads(_core.run_system(config, json.dumps(overrides), str(log) if log else ""))
+    return json.loads(_core.run_system(config, ov.dump(overrides), str(log) if log else ""))
 
 
 def _config_dict(config: str, overrides: dict) -> dict:
     from ttbot import _core
 
-    return _core.load_config(config, json.dumps(overrides))
+    return _core.load_config(config, ov.dump(overrides))
 
 
 # --- ball -----------------------------------------------------------------------------------
@@ -276,48 +262,61 @@ def latency_figures(seconds: float = 2.0) -> dict:
 
 # --- all ------------------------------------------------------------------------------------
 
+def _runs(serves: int, loop_serves: int, rally_seconds: float, seed: int, dead_camera: int) -> List[dict]:
+    """The evaluation's simulator runs, independent of each other: {name, overrides}."""
+    ball = evaluate.launcher_overrides("spread", "oracle", serves, seed)
+    loop = evaluate.launcher_overrides("forehand", "forehand", loop_serves, seed)
+    return [
+        {"name": "ball", "overrides": ball},
+        {"name": "dead_camera", "overrides": ov.merge(ball, {"perception": {"dead_ball_camera": dead_camera,
+                                                                             "camera_dies_at_s": 0.0}})},
+        {"name": "rally", "overrides": {"executive": {"clock": "fast", "duration_s": rally_seconds, "seed": seed},
+                                        "world": {"opponent": {"enabled": True, "player": "A"}},
+                                        "strike": {"policy": "fixed", "pose": "middle"}}},
+        {"name": "loop_perception", "overrides": loop},
+        {"name": "loop_truth_plus_noise", "overrides": ov.merge(loop, {"perception": {"ball_source": "truth_plus_noise"}})},
+    ]
+
+
+def _figures_of_run(job: dict) -> dict:
+    """Worker: one run, its log in a temporary directory, and the figures read from it (a worker
+    of a Dask cluster need not share a file system with the caller)."""
+    config, name, overrides = job["config"], job["name"], job["overrides"]
+    if name.startswith("loop_"):  # the return rate is in the summary: no log to write
+        summary = _run(config, overrides, None)
+        return {"return_rate": summary["strokes"]["returned"] / max(summary["strokes"]["judged"], 1)}
+    with tempfile.TemporaryDirectory() as d:
+        log = Path(d) / f"{name}.lcmlog"
+        _run(config, overrides, log)
+        cfg = _config_dict(config, overrides)
+        if name == "ball":
+            return {**ball_figures(log, cfg), **filter_figures(log), **hit_point_curve(log, cfg),
+                    "ball_source": cfg["perception"]["ball_source"]}
+        if name == "dead_camera":
+            b = ball_figures(log, cfg)
+            return {"ball_rms_mm_one_camera_dead": b["ball_rms_mm"],
+                    "ball_detection_rate_one_camera_dead": b["ball_detection_rate"]}
+        return racket_figures(log)
+
+
 def evaluate_perception(serves: int = 40, loop_serves: int = 100, rally_seconds: float = 30.0, seed: int = 1,
-                        dead_camera: int = 0, bench: bool = True) -> dict:
+                        dead_camera: int = 0, bench: bool = True, workers: Optional[int] = None,
+                        scheduler: Optional[str] = None) -> dict:
+    """Every figure of the module's docstring; the runs go through the sweep executor."""
     found = paths.find_default_config()
     config = str(found) if found else ""
-    res: dict = {"serves": serves, "seed": seed}
-    with tempfile.TemporaryDirectory() as d:
-        d = Path(d)
-        ov = _launcher_overrides(serves, seed)
-        cfg = _config_dict(config, ov)
-        log = d / "ball.lcmlog"
-        _run(config, ov, log)
-        res.update(ball_figures(log, cfg))
-        res.update(filter_figures(log))
-        res.update(hit_point_curve(log, cfg))
-        res["ball_source"] = cfg["perception"]["ball_source"]
-
-        dead = _merge(ov, {"perception": {"dead_ball_camera": dead_camera, "camera_dies_at_s": 0.0}})
-        log = d / "dead.lcmlog"
-        _run(config, dead, log)
-        b = ball_figures(log, _config_dict(config, dead))
-        res["ball_rms_mm_one_camera_dead"] = b["ball_rms_mm"]
-        res["ball_detection_rate_one_camera_dead"] = b["ball_detection_rate"]
-        res["dead_camera"] = dead_camera
-
-        rally = {"executive": {"clock": "fast", "duration_s": rally_seconds, "seed": seed},
-                 "world": {"opponent": {"enabled": True, "player": "A"}},
-                 "strike": {"policy": "fixed", "pose": "middle"}}
-        log = d / "rally.lcmlog"
-        _run(config, rally, log)
-        res.update(racket_figures(log))
-
-    loop = {}
-    for name, source in (("perception", None), ("truth_plus_noise", "truth_plus_noise")):
-        ov = _launcher_overrides(loop_serves, seed, region="forehand", pose="forehand")
-        if source:
-            ov = _merge(ov, {"perception": {"ball_source": source}})
-        s = _run(config, ov, None)
-        loop[name] = s["strokes"]["returned"] / max(s["strokes"]["judged"], 1)
-    res["return_rate_perception"] = loop["perception"]
-    res["return_rate_truth_plus_noise"] = loop["truth_plus_noise"]
-    res["return_rate_difference_points"] = 100 * (loop["perception"] - loop["truth_plus_noise"])
+    runs = _runs(serves, loop_serves, rally_seconds, seed, dead_camera)
+    with make_executor(workers, scheduler) as ex:
+        figs = dict(zip((r["name"] for r in runs),
+                        ex.map(_figures_of_run, [{**r, "config": config} for r in runs], desc="perception runs")))
+    res: dict = {"serves": serves, "seed": seed, **figs["ball"], **figs["dead_camera"], "dead_camera": dead_camera,
+                 **figs["rally"]}
+    with_perception, truth = figs["loop_perception"]["return_rate"], figs["loop_truth_plus_noise"]["return_rate"]
+    res["return_rate_perception"] = with_perception
+    res["return_rate_truth_plus_noise"] = truth
+    res["return_rate_difference_points"] = 100 * (with_perception - truth)
     if bench:
+        logger.info("latency stages (ttbot-bench)")
         res.update(latency_figures())
     return res
 

@@ -19,6 +19,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from ttbot import logs, paths
+from ttbot import overrides as ov
 from ttbot.executor import make_executor
 from ttbot.regions import REGIONS, region_of
 
@@ -70,12 +71,11 @@ def format_rally_figures(f: dict, title: str = "rallies") -> str:
     ])
 
 
-def overrides(player: str, duration: float, seed: int, pose: str = "middle") -> str:
-    return "\n".join(["executive:", "  clock: fast", f"  duration_s: {duration}", f"  seed: {seed}",
-                      "world:", "  opponent:", "    enabled: true", f"    player: {player}",
-                      "strike:", "  policy: fixed", f"  pose: {pose}",
-                      # a survey is a sweep: the fast vision modes
-                      "perception:", "  ball_source: projected", "  racket:", "    source: projected", ""])
+def overrides(player: str, duration: float, seed: int, pose: str = "middle") -> dict:
+    """Config overrides of one survey run; a survey is a sweep: the fast vision modes."""
+    return ov.merge({"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
+                     "world": {"opponent": {"enabled": True, "player": player}},
+                     "strike": {"policy": "fixed", "pose": pose}}, ov.fast_vision())
 
 
 def _record(job: dict) -> dict:
@@ -83,7 +83,7 @@ def _record(job: dict) -> dict:
 
     with tempfile.TemporaryDirectory() as d:
         log = Path(d) / "survey.lcmlog"
-        _core.run_system(job["config"], overrides(job["player"], job["duration"], job["seed"]), str(log))
+        _core.run_system(job["config"], ov.dump(overrides(job["player"], job["duration"], job["seed"])), str(log))
         return rally_figures(log)
 
 
@@ -93,7 +93,7 @@ def survey(players: Sequence[str] = ("A", "B", "C", "D", "E"), duration: float =
     config = str(found) if found else ""
     jobs = [{"player": p, "duration": duration, "seed": seed, "config": config} for p in players]
     with make_executor(workers, scheduler) as ex:
-        figs = ex.map(_record, jobs)
+        figs = ex.map(_record, jobs, desc="players")
     return dict(zip(players, figs))
 
 

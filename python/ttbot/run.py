@@ -10,6 +10,8 @@ goes into a fresh private network namespace and publishes over UDP multicast the
 from __future__ import annotations
 
 import json
+import logging
+import shlex
 import signal
 import subprocess
 import sys
@@ -19,8 +21,11 @@ from pathlib import Path
 from typing import List, Optional
 
 from ttbot import logs, netns, paths
+from ttbot import overrides as ov
 
 MEMQ_URL = "memq://"
+
+logger = logging.getLogger(__name__)
 
 
 @dataclass
@@ -44,13 +49,13 @@ def default_log_path(out_dir: Path = Path("out")) -> Path:
     return out_dir / f"ttbot-{time.strftime('%Y%m%d-%H%M%S')}.lcmlog"
 
 
-def _overrides(opts: RunOptions) -> str:
-    text = ""
+def _overrides(opts: RunOptions) -> dict:
+    out: dict = {}
     if opts.opponent:
-        text += f"world:\n  opponent:\n    enabled: true\n    player: {opts.opponent}\n"
+        out["world"] = {"opponent": {"enabled": True, "player": opts.opponent}}
     if opts.pose:
-        text += f"strike:\n  policy: fixed\n  pose: {opts.pose}\n"
-    return text
+        out["strike"] = {"policy": "fixed", "pose": opts.pose}
+    return out
 
 
 def resolve(opts: RunOptions) -> RunOptions:
@@ -58,7 +63,7 @@ def resolve(opts: RunOptions) -> RunOptions:
     opponent or a pose, the merged config is written next to the log and run."""
     log = Path(opts.log) if opts.log else default_log_path()
     config = Path(opts.config) if opts.config else paths.default_config()
-    text = _overrides(opts)
+    text = ov.dump(_overrides(opts))
     if text:
         from ttbot import _core
 
@@ -143,14 +148,13 @@ def run(opts: RunOptions) -> int:
     opts.summary.parent.mkdir(parents=True, exist_ok=True)
     if opts.netns:
         with netns.private_namespace() as ns:
-            print(f"network namespace {ns.name} (watch: ttbot spy --netns {ns.name})",
-                  file=sys.stderr)
-            print("$ " + " ".join(ns.command(cmd)), file=sys.stderr)
+            logger.info("network namespace %s (watch: ttbot spy --netns %s)", ns.name, ns.name)
+            logger.info("$ %s", shlex.join(ns.command(cmd)))
             rc = _wait(ns.popen(cmd))
     else:
-        print("$ " + " ".join(cmd), file=sys.stderr)
+        logger.info("$ %s", shlex.join(cmd))
         rc = _wait(subprocess.Popen(cmd))
     if rc != 0:
-        print(f"ttbot-rt exited with code {rc}", file=sys.stderr)
+        logger.error("ttbot-rt exited with code %d", rc)
     _report(opts)
     return rc

@@ -12,14 +12,16 @@ so :func:`run_spy` refuses early when neither DISPLAY nor WAYLAND_DISPLAY is set
 
 from __future__ import annotations
 
+import logging
 import os
 import shlex
 import shutil
 import subprocess
-import sys
 from typing import List, Optional
 
 from ttbot import netns, paths
+
+logger = logging.getLogger(__name__)
 
 #: lcm-spy's own JVM options (those of the PyPI lcm-spy script), minus the Debian -Xincgc.
 JVM_OPTIONS = ["-Djava.net.preferIPv4Stack=true", "-Xmx128m", "-Xms64m", "-ea"]
@@ -48,13 +50,13 @@ def run_spy(lcm_url: str = netns.UDPM_URL, namespace: Optional[str] = None,
         print(shlex.join(cmd))
         return 0
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        print("ttbot spy: lcm-spy is a Swing GUI and needs a display, but DISPLAY is not set. "
-              "Use ssh -X, xvfb-run, or --print-command to run it elsewhere.", file=sys.stderr)
+        logger.error("ttbot spy: lcm-spy is a Swing GUI and needs a display, but DISPLAY is not set. "
+                     "Use ssh -X, xvfb-run, or --print-command to run it elsewhere.")
         return 2
     if shutil.which("java") is None:
-        print("ttbot spy: `java` not found (install a JRE, e.g. default-jre)", file=sys.stderr)
+        logger.error("ttbot spy: `java` not found (install a JRE, e.g. default-jre)")
         return 2
     if namespace and not netns.exists(namespace):
-        print(f"ttbot spy: no network namespace {namespace} (see `ip netns list`)", file=sys.stderr)
+        logger.error("ttbot spy: no network namespace %s (see `ip netns list`)", namespace)
         return 2
     return subprocess.run(cmd).returncode

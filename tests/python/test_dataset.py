@@ -124,8 +124,7 @@ def small_specs():
 
 
 def _build(out, recorder=FakeRecorder(), seed=7, workers=1, specs=None):
-    return build.build(out, seed=seed, workers=workers, recorder=recorder, specs=specs or small_specs(),
-                       progress=None)
+    return build.build(out, seed=seed, workers=workers, recorder=recorder, specs=specs or small_specs())
 
 
 # --- extraction ---------------------------------------------------------------------------
@@ -258,9 +257,9 @@ def test_truncated_log_is_reported_and_earlier_sets_are_kept(tmp_path, capsys, m
 
     # Building again keeps the finished sets and ends like a clean build.
     assert _cli_build(monkeypatch, out, FakeRecorder()) == 0
-    printed = capsys.readouterr().out
-    assert "knowledge_base: kept (9 strokes, checksum ok)" in printed and "train: kept" in printed
-    assert "knowledge_base 9, train 5, test 4, other_players 4" in printed
+    printed = capsys.readouterr()  # messages (the log, stderr) and the result line (stdout)
+    assert "knowledge_base: kept (9 strokes, checksum ok)" in printed.err and "train: kept" in printed.err
+    assert "knowledge_base 9, train 5, test 4, other_players 4" in printed.out
     _build(tmp_path / "clean")
     assert _files(out) == _files(tmp_path / "clean")
 
@@ -421,7 +420,7 @@ def test_a_real_recording_builds_a_small_deterministic_set(tmp_path):
     specs = [sets.SetSpec("knowledge_base", sets.STROKES, (sets.Part("A", 6, 0),), 20.0, 4.0),
              sets.SetSpec("train", sets.RALLIES, (sets.Part("A", 3, 1),), 20.0, 2.0)]
     for d in ("a", "b"):
-        build.build(tmp_path / d, seed=3, workers=2, specs=specs, progress=None)
+        build.build(tmp_path / d, seed=3, workers=2, specs=specs)
     assert _files(tmp_path / "a") == _files(tmp_path / "b")
     kb = loader.load_set(tmp_path / "a", "knowledge_base")
     assert tbl.n_rows(kb, "stroke") == 6
@@ -446,7 +445,7 @@ def test_cues_reveal_the_target_progressively(tmp_path):
              sets.SetSpec("test", sets.RALLIES, (sets.Part("A", 40, 2),), 60.0, 10.0)]
     # The racket's fast vision mode (the 3-D pose from projected face pixels) keeps this test short.
     recorder = record.SimRecorder(str(paths.find_default_config() or ""), racket_source="projected")
-    build.build(tmp_path / "d", seed=5, workers=2, specs=specs, progress=None, recorder=recorder)
+    build.build(tmp_path / "d", seed=5, workers=2, specs=specs, recorder=recorder)
     rows = {r["t_before_hit_s"]: r for r in cues.curve(tmp_path / "d", times=(0.16, 0.08, 0.0))}
     print("\n" + cues.format_curve(list(rows.values()), forward_s=0.16))
     forward, mid, contact = rows[0.16]["x_error_mean_m"], rows[0.08]["x_error_mean_m"], rows[0.0]["x_error_mean_m"]

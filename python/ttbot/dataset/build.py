@@ -13,10 +13,11 @@ match (same seed, config and plan; checksum verified) and builds the rest.
 
 from __future__ import annotations
 
+import logging
 import shutil
 import time
 from pathlib import Path
-from typing import Callable, List, Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -25,6 +26,8 @@ from ttbot.dataset import manifest as mf
 from ttbot.dataset import record, sets
 from ttbot.dataset import table as tbl
 from ttbot.executor import make_executor
+
+logger = logging.getLogger(__name__)
 
 
 def _plan_entry(spec: sets.SetSpec, seed: int) -> dict:
@@ -70,13 +73,40 @@ def _drop_set(manifest: dict, name: str) -> None:
         del manifest["files"][f]
 
 
+def _record_set(out: Path, spec: sets.SetSpec, entry: dict, manifest: dict, seed: int, recorder, ex,
+                n_workers: int, keep_logs: bool) -> None:
+    """Records, extracts and saves one set; enters it in `manifest` and writes the manifest."""
+    t_set = time.monotonic()
+    log_dir = out / "logs" / spec.name
+    parts = [(part, record.record_part(recorder, spec, part, seed, ex, n_workers, log_dir, keep_logs))
+             for part in spec.parts]
+    table = tbl.concat([t for _, t in parts])
+    tbl.save(table, out / entry["file"])
+    for (part, t), p in zip(parts, entry["parts"]):
+        p["strokes"], p["rallies"] = tbl.n_rows(t, "stroke"), tbl.n_rows(t, "rally")
+        p["seeds"] = _seeds_used(t, p["first_seed"])
+    manifest.setdefault("seeds", {})[spec.name] = [s for p in entry["parts"] for s in p["seeds"]]
+    entry.update(strokes=tbl.n_rows(table, "stroke"), rallies=tbl.n_rows(table, "rally"),
+                 samples=tbl.n_rows(table, "sample"), code_version=mf.code_version())
+    manifest["sets"][spec.name] = entry
+    manifest["counts"][spec.name] = spec.count
+    mf.add_file(manifest, out, entry["file"])
+    if keep_logs:
+        for f in sorted(log_dir.glob("*.lcmlog")):
+            mf.add_file(manifest, out, f.relative_to(out).as_posix())
+    elif log_dir.is_dir():
+        shutil.rmtree(log_dir)
+    mf.write(out, manifest)
+    logger.info("%s: %d %s (%d strokes, %d rallies) in %.1f s", spec.name, spec.count, spec.unit,
+                entry["strokes"], entry["rallies"], time.monotonic() - t_set)
+
+
 def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional[str] = None,
-          recorder=None, specs: Optional[Sequence[sets.SetSpec]] = None, keep_logs: bool = False,
-          progress: Optional[Callable[[str], None]] = print) -> dict:
+          recorder=None, specs: Optional[Sequence[sets.SetSpec]] = None, keep_logs: bool = False) -> dict:
     """Builds the sets of `specs` (default :func:`ttbot.dataset.sets.default_sets`) into `out`;
-    returns the manifest. The first error stops the build; the sets done before it stay."""
+    returns the manifest. The first error stops the build; the sets done before it stay.
+    Progress goes to the log (INFO), and to a bar per round of jobs (ttbot.progress)."""
     out = Path(out)
-    say = progress or (lambda _msg: None)
     if recorder is None:
         cfg = paths.find_default_config()
         recorder = record.SimRecorder(str(cfg) if cfg else "")
@@ -87,48 +117,36 @@ def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional
     n_workers = record.default_workers(workers)
     t_build = time.monotonic()
     done: List[str] = []
-    with make_executor(n_workers, scheduler) as ex:
-        for spec in specs:
-            entry = _plan_entry(spec, seed)
-            if mf.set_entry_matches(manifest, spec.name, entry, seed, manifest["config_hash"]) \
-                    and _set_is_intact(manifest, out, spec.name):
-                say(f"{spec.name}: kept ({manifest['counts'][spec.name]} {spec.unit}, checksum ok)")
+    current = None
+    try:
+        with make_executor(n_workers, scheduler) as ex:
+            for spec in specs:
+                entry = _plan_entry(spec, seed)
+                if mf.set_entry_matches(manifest, spec.name, entry, seed, manifest["config_hash"]) \
+                        and _set_is_intact(manifest, out, spec.name):
+                    logger.info("%s: kept (%d %s, checksum ok)", spec.name, manifest["counts"][spec.name], spec.unit)
+                    done.append(spec.name)
+                    continue
+                _drop_set(manifest, spec.name)
+                current = spec.name
+                _record_set(out, spec, entry, manifest, seed, recorder, ex, n_workers, keep_logs)
+                current = None
                 done.append(spec.name)
-                continue
-            _drop_set(manifest, spec.name)
-            t_set = time.monotonic()
-            log_dir = out / "logs" / spec.name
-            parts = []
-            try:
-                for part in spec.parts:
-                    t = record.record_part(recorder, spec, part, seed, ex, n_workers, log_dir, keep_logs, say)
-                    parts.append((part, t))
-            except logs.LogCorruptError:
-                mf.write(out, manifest)
-                say(f"{spec.name}: failed; sets kept: {', '.join(done) or 'none'}")
-                raise
-            table = tbl.concat([t for _, t in parts])
-            tbl.save(table, out / entry["file"])
-            for (part, t), p in zip(parts, entry["parts"]):
-                p["strokes"], p["rallies"] = tbl.n_rows(t, "stroke"), tbl.n_rows(t, "rally")
-                p["seeds"] = _seeds_used(t, p["first_seed"])
-            manifest.setdefault("seeds", {})[spec.name] = [s for p in entry["parts"] for s in p["seeds"]]
-            entry.update(strokes=tbl.n_rows(table, "stroke"), rallies=tbl.n_rows(table, "rally"),
-                         samples=tbl.n_rows(table, "sample"), code_version=mf.code_version())
-            manifest["sets"][spec.name] = entry
-            manifest["counts"][spec.name] = spec.count
-            mf.add_file(manifest, out, entry["file"])
-            if keep_logs:
-                for f in sorted(log_dir.glob("*.lcmlog")):
-                    mf.add_file(manifest, out, f.relative_to(out).as_posix())
-            elif log_dir.is_dir():
-                shutil.rmtree(log_dir)
-            mf.write(out, manifest)
-            done.append(spec.name)
-            say(f"{spec.name}: {spec.count} {spec.unit} ({entry['strokes']} strokes, {entry['rallies']} rallies) "
-                f"in {time.monotonic() - t_set:.1f} s")
-    logs_root = out / "logs"
-    if logs_root.is_dir() and not any(logs_root.iterdir()):
-        logs_root.rmdir()
-    say(f"built {', '.join(done)} in {time.monotonic() - t_build:.1f} s -> {out}")
+    except logs.LogCorruptError:
+        mf.write(out, manifest)  # the bad log stays under logs/, for a look
+        logger.error("%s: failed; sets kept: %s", current, ", ".join(done) or "none")
+        raise
+    except KeyboardInterrupt:
+        # Handled outside the executor's block, so its workers have ended: the logs of the set
+        # under way (the last one cut short) are removed; its file was never written.
+        if current is not None:
+            shutil.rmtree(out / "logs" / current, ignore_errors=True)
+        mf.write(out, manifest)
+        logger.warning("interrupted during %s; sets kept: %s", current, ", ".join(done) or "none")
+        raise
+    finally:
+        logs_root = out / "logs"
+        if logs_root.is_dir() and not any(logs_root.iterdir()):
+            logs_root.rmdir()
+    logger.info("built %s in %.1f s -> %s", ", ".join(done), time.monotonic() - t_build, out)
     return manifest

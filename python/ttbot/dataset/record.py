@@ -15,6 +15,7 @@ synthetic logs.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 from dataclasses import dataclass
@@ -24,8 +25,11 @@ from typing import List, Optional
 import numpy as np
 
 from ttbot import logs
+from ttbot import overrides as ov
 from ttbot.dataset import extract, sets
 from ttbot.dataset import table as tbl
+
+logger = logging.getLogger(__name__)
 
 #: The first round of a part runs at most this many jobs per worker; later rounds are sized
 #: from the yield it measured.
@@ -61,16 +65,14 @@ class SimRecorder:
     ball_source: str = "projected"
     racket_source: str = "projected"
 
-    def _perception(self) -> str:
-        return (f"perception:\n  ball_source: {self.ball_source}\n  racket:\n    source: {self.racket_source}\n")
-
-    def base_overrides(self) -> str:
+    def base_overrides(self) -> dict:
         """What every job shares (its merged config's hash goes into the manifest)."""
-        return "executive:\n  clock: fast\nworld:\n  opponent:\n    enabled: true\n" + self._perception()
+        return ov.merge({"executive": {"clock": "fast"}, "world": {"opponent": {"enabled": True}}},
+                        ov.fast_vision(self.ball_source, self.racket_source))
 
-    def overrides(self, job: Job) -> str:
-        return (f"executive:\n  clock: fast\n  duration_s: {job.duration_s}\n  seed: {job.seed}\n"
-                f"world:\n  opponent:\n    enabled: true\n    player: {job.player}\n" + self._perception())
+    def overrides(self, job: Job) -> dict:
+        return ov.merge(self.base_overrides(), {"executive": {"duration_s": job.duration_s, "seed": job.seed},
+                                                "world": {"opponent": {"player": job.player}}})
 
     def config_text(self) -> str:
         """The merged configuration every job shares (its hash goes into the manifest); raises
@@ -78,7 +80,7 @@ class SimRecorder:
         from ttbot import _core
 
         try:
-            return _core.config_yaml(self.config, self.base_overrides())
+            return _core.config_yaml(self.config, ov.dump(self.base_overrides()))
         except _core.ConfigError as e:
             if "world.opponent" in str(e):
                 raise DatasetError(f"the simulator of this build has no opponent to record ({e}); "
@@ -88,7 +90,7 @@ class SimRecorder:
     def record(self, job: Job) -> None:
         from ttbot import _core
 
-        _core.run_system(self.config, self.overrides(job), job.log_path)
+        _core.run_system(self.config, ov.dump(self.overrides(job)), job.log_path)
 
 
 def _run_job(task) -> tuple:
@@ -128,7 +130,7 @@ def take(table: tbl.Table, unit: str, count: int) -> tbl.Table:
 
 
 def record_part(recorder, spec: sets.SetSpec, part: sets.Part, build_seed: int, executor, workers: int,
-                log_dir: Path, keep_logs: bool = False, progress=None) -> tbl.Table:
+                log_dir: Path, keep_logs: bool = False) -> tbl.Table:
     """Exactly ``part.count`` units of `part`, from as many jobs as it takes."""
     log_dir.mkdir(parents=True, exist_ok=True)
     tables: List[tbl.Table] = []
@@ -143,7 +145,8 @@ def record_part(recorder, spec: sets.SetSpec, part: sets.Part, build_seed: int, 
         jobs = [Job(spec.name, part.player, sets.job_seed(build_seed, part, k), spec.job_duration_s, k,
                     str(log_dir / f"{spec.name}-{part.player}-{sets.job_seed(build_seed, part, k)}.lcmlog"))
                 for k in range(first, first + n)]
-        results = executor.map(_run_job, [(recorder, j, keep_logs) for j in jobs])
+        results = executor.map(_run_job, [(recorder, j, keep_logs) for j in jobs],
+                               desc=f"{spec.name}/{part.player} jobs {first}-{first + n - 1}")
         for r in results:  # in job order: the first bad log is the one reported
             if r[0] == "corrupt":
                 raise logs.LogCorruptError(r[1], r[2], r[3])
@@ -151,8 +154,7 @@ def record_part(recorder, spec: sets.SetSpec, part: sets.Part, build_seed: int, 
         got = sum(n_units(t, spec.unit) for t in tables[first:])
         have += got
         empty_rounds = 0 if got else empty_rounds + 1
-        if progress:
-            progress(f"  {spec.name}/{part.player}: {have}/{part.count} {spec.unit} after {len(tables)} jobs")
+        logger.info("  %s/%s: %d/%d %s after %d jobs", spec.name, part.player, have, part.count, spec.unit, len(tables))
         if empty_rounds >= MAX_EMPTY_ROUNDS:
             raise DatasetError(
                 f"{spec.name}/{part.player}: {have} of {part.count} {spec.unit} after {len(tables)} jobs of "

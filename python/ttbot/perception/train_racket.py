@@ -20,13 +20,20 @@ ships as config/racket_tracker.yaml (``ttbot train-racket --out config/racket_tr
 
 from __future__ import annotations
 
+import logging
+import os
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Dict, List, Optional
 
 import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.optimize import minimize
+
+from ttbot import progress
+
+logger = logging.getLogger(__name__)
 
 
 @dataclass
@@ -104,12 +111,14 @@ def fit(training_set, options: TrainOptions, history: Optional[List[float]] = No
     if history is not None:
         history.append(training_set.log_likelihood(w0[:K].tolist(), list(w0[K:]), False)[0] / n)
 
-    def callback(w):
-        if history is not None:
-            history.append(training_set.log_likelihood(w[:K].tolist(), list(w[K:]), False)[0] / n)
+    with progress.bar(options.max_iterations, "L-BFGS (alpha, beta)", unit="it") as bar:
+        def callback(w):
+            bar.update()
+            if history is not None:
+                history.append(training_set.log_likelihood(w[:K].tolist(), list(w[K:]), False)[0] / n)
 
-    res = minimize(objective, w0, jac=True, method="L-BFGS-B", callback=callback,
-                   options={"maxiter": options.max_iterations})
+        res = minimize(objective, w0, jac=True, method="L-BFGS-B", callback=callback,
+                       options={"maxiter": options.max_iterations})
     return res.x[:K], res.x[K:], res
 
 
@@ -118,12 +127,15 @@ def train(options: TrainOptions) -> TrainResult:
 
     sec = {}
     t0 = time.monotonic()
+    # One C++ call, a large share of the job: Ctrl-C takes effect when it returns.
+    logger.info("recording %d strokes of player %s (three rendered opponent cameras)", options.strokes, options.player)
     ts, cuts = _core.record_racket_training_set(options.strokes, options.seed, options.player, options.window_px,
                                                 options.step_px, options.max_displacement_px)
     if ts.frames == 0:
         raise ValueError("train-racket: the recording holds no labelled frames")
     sec["record"] = time.monotonic() - t0
     t0 = time.monotonic()
+    logger.info("%d labelled frames in %.1f s; colour palette (k-means, K = %d)", ts.frames, sec["record"], options.bins)
     palette = learn_palette(ts.sample_hsv(options.kmeans_samples, options.seed), options.bins, options.seed)
     ts.set_palette(palette)
     sec["palette"] = time.monotonic() - t0
@@ -144,11 +156,23 @@ def train(options: TrainOptions) -> TrainResult:
                        log_likelihood_per_frame=history, seconds=sec)
 
 
-def run_cli(out: str, strokes: int, seed: int) -> int:
+def save_model(out, model: Dict) -> None:
+    """Writes the model file atomically: an interrupted write leaves the old file (or none), not
+    half a model that ttbot-rt would refuse."""
     from ttbot import _core
 
+    out = Path(out)
+    tmp = out.with_name(f".{out.name}.partial{os.getpid()}")
+    try:
+        _core.save_racket_tracker_model(str(tmp), model)
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def run_cli(out: str, strokes: int, seed: int) -> int:
     r = train(TrainOptions(strokes=strokes, seed=seed))
-    _core.save_racket_tracker_model(str(out), r.model)
+    save_model(out, r.model)
     ll = r.log_likelihood_per_frame
     print(f"{out}: {r.frames} labelled frames in {r.sequences} sequences ({r.cuts} cuts) from {strokes} strokes; "
           f"log-likelihood per frame {ll[0]:.3f} -> {ll[-1]:.3f} in {len(ll) - 1} iterations; "
