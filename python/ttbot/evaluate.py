@@ -133,7 +133,7 @@ def evaluate_many(cases: Sequence[tuple], serves: int, seed: int = 1, workers: O
     per_case = [_jobs(r, p, serves, seed, t, config) for r, p, t in cases]
     flat = [j for jobs in per_case for j in jobs]
     with make_executor(workers, scheduler) as ex:
-        outs = ex.map(_run_chunk, flat, desc=f"launcher runs ({SERVES_PER_CHUNK} serves each)")
+        outs = ex.map(_run_chunk, flat, desc="launcher runs")
     results, i = [], 0
     for (region, pose, react_at), jobs in zip(cases, per_case):
         results.append(_combine(region, pose, react_at, seed, outs[i:i + len(jobs)]))

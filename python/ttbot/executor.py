@@ -50,10 +50,12 @@ class LocalExecutor:
             self._pool.shutdown(wait=True)
             return
         # Interrupted or failed: the results are not wanted; do not wait for the runs under way.
-        # (ProcessPoolExecutor has no public way to end its workers before Python 3.14.)
-        self._pool.shutdown(wait=False, cancel_futures=True)
-        for proc in list(getattr(self._pool, "_processes", {}).values()):
-            proc.terminate()
+        if hasattr(self._pool, "terminate_workers"):  # Python >= 3.14
+            self._pool.terminate_workers()
+        else:  # no public way before: end the processes, and the pool notices they are gone
+            for proc in list((self._pool._processes or {}).values()):
+                proc.terminate()
+        self._pool.shutdown(wait=True, cancel_futures=True)
 
     def map(self, fn: Callable, jobs: Iterable, desc: Optional[str] = None) -> List:
         jobs = list(jobs)

@@ -9,7 +9,6 @@ goes into a fresh private network namespace and publishes over UDP multicast the
 
 from __future__ import annotations
 
-import json
 import logging
 import shlex
 import signal

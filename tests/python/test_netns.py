@@ -1,6 +1,6 @@
 """LCM over UDP multicast inside private network namespaces (ttbot.netns).
 
-Skipped unless this process may create namespaces (root or CAP_NET_ADMIN, and iproute2):
+Every test needs to create namespaces (root or CAP_NET_ADMIN, and iproute2) and fails without:
 multicast outside a private namespace is against the project's rules, so there is no fallback.
 """
 
@@ -16,8 +16,7 @@ import pytest
 import ttbot
 from ttbot import _core, cli, logs, msgs, netns, paths
 
-pytestmark = pytest.mark.skipif(not netns.available(),
-                                reason=f"network namespaces unavailable: {netns.unavailable_reason()}")
+pytestmark = pytest.mark.usefixtures("netns_required")  # conftest.py: fails when unavailable
 
 URL = netns.UDPM_URL
 
@@ -167,7 +166,7 @@ def test_cli_netns_run_returns_exit_code_and_cleans_up(capfd):
 
 
 # ---------------------------------------------------------------------------------------
-# ttbot-rt over udpm. Skipped until the binary takes its documented command line:
+# ttbot-rt over udpm (the `rt` fixture of conftest.py: the binary and its documented command line):
 #   ttbot-rt --config FILE [--clock realtime|fast] [--duration S] [--seed N] [--lcm-url URL]
 #            [--summary PATH] [--log PATH] [--status-interval S]
 # ---------------------------------------------------------------------------------------
@@ -176,18 +175,7 @@ RT_REQUIRED_CHANNELS = {"TT_BALL_TRUTH", "TT_ROBOT_STATE", "TT_LOOP_STATS",
                         "TT_OPPONENT_RACKET_TRUTH", "TT_ROBOT_RACKET"}
 
 
-def _ttbot_rt_or_skip():
-    rt = paths.find_ttbot_rt()
-    if rt is None:
-        pytest.skip("ttbot-rt is not built (ttbot.paths.find_ttbot_rt() found none)")
-    usage = subprocess.run([str(rt), "--help"], capture_output=True, text=True, timeout=10)
-    if "--lcm-url" not in usage.stdout + usage.stderr:
-        pytest.skip(f"{rt} does not take its command line yet (--help does not list --lcm-url)")
-    return rt
-
-
-def test_ttbot_rt_publishes_every_channel_over_udpm_in_private_namespace(tmp_path):
-    rt = _ttbot_rt_or_skip()
+def test_ttbot_rt_publishes_every_channel_over_udpm_in_private_namespace(rt, tmp_path):
     log, summary = tmp_path / "rt.lcmlog", tmp_path / "rt.summary.json"
     cmd = [str(rt), "--config", str(paths.default_config()), "--clock", "realtime",
            "--duration", "3", "--lcm-url", URL, "--log", str(log), "--summary", str(summary)]

@@ -9,17 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ttbot import _core, logs, msgs, paths, perception_eval
+from ttbot import _core, logs, msgs, perception_eval
 
 MEMQ = "memq://"
-
-
-@pytest.fixture(scope="module")
-def rt():
-    found = paths.find_ttbot_rt()
-    if not found:
-        pytest.skip("ttbot-rt not built")
-    return found
 
 
 def _run(rt, tmp, name, overrides, duration, seed=3):

@@ -23,7 +23,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from ttbot import _core, logs, msgs, netns, paths
-from test_netns import _child_env, _ttbot_rt_or_skip
+from test_netns import _child_env
 from test_wam_kinematics import reference_frames
 
 MEMQ = "memq://"
@@ -36,11 +36,6 @@ TASKS = ["control", "ball_cameras", "racket_cameras", "stats", "physics"]
 
 
 # --- helpers ------------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def rt():
-    return _ttbot_rt_or_skip()
-
 
 @pytest.fixture(scope="module")
 def config_path():
@@ -157,8 +152,7 @@ def send_commands(ns, *names):
     return time.monotonic()
 
 
-needs_netns = pytest.mark.skipif(not netns.available(),
-                                 reason=f"network namespaces unavailable: {netns.unavailable_reason()}")
+needs_netns = pytest.mark.usefixtures("netns_required")  # conftest.py: fails when unavailable
 
 
 # --- one shared 5 s run (hold, torque limits, FK, ball truth, loop statistics) -------------
