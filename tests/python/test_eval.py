@@ -10,9 +10,11 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-from ttbot import evaluate
+from ttbot import _core, evaluate, logs, paths
+from ttbot import overrides as ov
 
 
 def test_bad_arguments_are_clear_errors():
@@ -24,12 +26,47 @@ def test_bad_arguments_are_clear_errors():
         evaluate.overrides("forehand", "forehand", 0, 1, None)
 
 
-def test_region_presets_reach_their_regions():
-    # The launcher presets are calibrated against the robot's regions (strike.regions).
-    for region, (az, spread) in evaluate.REGION_AZIMUTH.items():
-        text = evaluate.overrides(region, "oracle", 2, 1, 0.1)
-        assert f"azimuth_mean_deg: {az}" in text and f"azimuth_spread_deg: {spread}" in text
-        assert "policy: oracle" in text and "react_after_s: 0.1" in text
+def _plane_crossing_y(log, plane_x):
+    """Per flight of TT_BALL_TRUTH: y where the ball first crosses x = plane_x towards the robot
+    (linear interpolation between the two truth samples around it)."""
+    t = logs.read_channel(log, "TT_BALL_TRUTH")
+    x, y, fid = t["pos"][:, 0], t["pos"][:, 1], t["flight_id"]
+    cross = (x[:-1] > plane_x) & (x[1:] <= plane_x) & (fid[:-1] == fid[1:]) & (t["vel"][1:, 0] < 0) \
+        & t["in_play"][1:].astype(bool)
+    out = {}
+    for i in np.flatnonzero(cross):
+        if int(fid[i]) not in out:
+            a = (x[i] - plane_x) / (x[i] - x[i + 1])
+            out[int(fid[i])] = float(y[i] + a * (y[i + 1] - y[i]))
+    return np.array(list(out.values()))
+
+
+SERVES_PER_PRESET = {"forehand": 4, "middle": 4, "backhand": 4, "spread": 12}
+
+
+def test_region_presets_reach_their_regions(tmp_path):
+    """Every launcher preset's balls cross the robot's hitting plane inside the region it is
+    named after (strike.regions of the default config), the spread preset's in all three. The
+    robot does not strike and its arm hangs straight down below its base (q = 0, 0.4 m behind the
+    plane), since even a resting racket would deflect balls before they cross."""
+    config = str(paths.default_config())
+    c = _core.load_config(config)
+    plane_x = c["strike"]["prediction"]["hitting_plane_x"]
+    lo, hi = c["strike"]["regions"]["forehand_below_y"], c["strike"]["regions"]["backhand_above_y"]
+    for region, serves in SERVES_PER_PRESET.items():
+        log = tmp_path / f"{region}.lcmlog"
+        text = ov.dump(ov.merge(evaluate.overrides(region, "middle", serves, seed=5, react_at=None),
+                                {"strike": {"enabled": False}, "world": {"wam": {"awaiting_q": [0.0] * 7}}}))
+        _core.run_system(config, text, str(log))
+        y = _plane_crossing_y(log, plane_x)
+        print(f"\n[eval] {region}: y at x = {plane_x} m: {np.round(y, 3).tolist()}")
+        assert len(y) == serves, f"{region}: {len(y)} of {serves} serves reached the hitting plane"
+        counts = {"forehand": int((y < lo).sum()), "middle": int(((y >= lo) & (y <= hi)).sum()),
+                  "backhand": int((y > hi).sum())}
+        if region == "spread":
+            assert min(counts.values()) >= 2, counts
+        else:
+            assert counts[region] == serves, counts
 
 
 def test_forehand_pose_returns_forehand_serves():
