@@ -1,9 +1,13 @@
 """ttbot.dataset against synthetic logs written here (known strokes, series and targets), plus
-one small real recording when the simulator has the opponent."""
+small real recordings: a build on the process pool and on a Dask cluster, and one interrupted."""
 
 import json
 import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from dataclasses import dataclass
 
 import lcm
@@ -404,23 +408,12 @@ def test_stats_count_targets_per_region_and_player(tmp_path, capsys):
 
 # --- a real recording ----------------------------------------------------------------------
 
-def _opponent_or_skip():
-    from ttbot import _core
-
-    try:
-        _core.config_yaml("", record.SimRecorder().base_overrides())
-    except _core.ConfigError as e:
-        if "unknown key" in str(e):
-            pytest.skip(f"the simulator has no opponent yet ({e})")
-        raise
-
-
-def test_a_real_recording_builds_a_small_deterministic_set(tmp_path):
-    _opponent_or_skip()
+def test_a_real_recording_builds_a_small_deterministic_set(tmp_path, dask_scheduler):
     specs = [sets.SetSpec("knowledge_base", sets.STROKES, (sets.Part("A", 6, 0),), 20.0, 4.0),
              sets.SetSpec("train", sets.RALLIES, (sets.Part("A", 3, 1),), 20.0, 2.0)]
-    for d in ("a", "b"):
-        build.build(tmp_path / d, seed=3, workers=2, specs=specs)
+    # The same seed gives the same files, on the local process pool and on a Dask cluster.
+    build.build(tmp_path / "a", seed=3, workers=2, specs=specs)
+    build.build(tmp_path / "b", seed=3, scheduler=dask_scheduler, specs=specs)
     assert _files(tmp_path / "a") == _files(tmp_path / "b")
     kb = loader.load_set(tmp_path / "a", "knowledge_base")
     assert tbl.n_rows(kb, "stroke") == 6
@@ -438,7 +431,6 @@ def test_cues_reveal_the_target_progressively(tmp_path):
     """The anticipation paper's Fig. 7 trend on a small real build: a ridge reference trained on
     the knowledge base predicts the test strokes' X better the closer to the hit, and at contact
     far better than not anticipating (the middle pose's distance to the true hitting point)."""
-    _opponent_or_skip()
     from ttbot.dataset import cues
 
     specs = [sets.SetSpec("knowledge_base", sets.STROKES, (sets.Part("A", 150, 0),), 60.0, 15.0),
@@ -451,3 +443,25 @@ def test_cues_reveal_the_target_progressively(tmp_path):
     forward, mid, contact = rows[0.16]["x_error_mean_m"], rows[0.08]["x_error_mean_m"], rows[0.0]["x_error_mean_m"]
     assert contact < mid < forward
     assert contact < 0.5 * rows[0.0]["middle_pose_x_distance_m"]
+
+
+def test_ctrl_c_during_a_build_leaves_no_partial_set(tmp_path):
+    out = tmp_path / "d"
+    # Its own session, so that SIGINT goes to its whole process group, as a terminal's Ctrl-C does.
+    proc = subprocess.Popen([sys.executable, "-m", "ttbot", "dataset", "build", "--out", str(out), "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not list((out / "logs" / "knowledge_base").glob("*.lcmlog")) and time.monotonic() < deadline:
+        time.sleep(0.2)  # until the first recordings are being written
+    time.sleep(0.5)
+    assert proc.poll() is None, proc.communicate()
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "interrupted during knowledge_base" in stderr, stderr
+    assert stdout == ""
+    # What is left is a consistent empty build: no set file, no log cut short, no temporary file.
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json"]
+    m = manifest.verify(out)
+    assert m["sets"] == {} and m["files"] == {}
+
