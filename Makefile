@@ -9,7 +9,7 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	python3 python3-dev python3-venv \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
 	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev
-PY_PACKAGES := numpy scipy lcm pyyaml pytest scikit-build-core pybind11 ninja
+PY_PACKAGES := numpy scipy lcm pyyaml tqdm 'dask[distributed]' pytest scikit-build-core pybind11 ninja
 BUILD_DIR := build/pip
 
 .PHONY: demo test deps venv build cpp-test py-test bench clean

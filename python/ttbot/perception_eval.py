@@ -1,7 +1,8 @@
 """``ttbot eval perception``: the perception issue's figures, measured against the simulator's truth.
 
-Runs of the C++ core in-process (``ttbot._core.run_system``, fast clock, logs in a temporary
-directory), then, from the logs:
+Five independent runs of the C++ core in-process (``ttbot._core.run_system``, fast clock), through
+the sweep executor (local processes, or a Dask cluster), each reading its figures from its own log
+in a temporary directory:
 
 - **ball** (launcher serves over the whole table): every TT_BALL_POSITION against TT_BALL_TRUTH at
   the same frame time. A point within ``FALSE_POINT_M`` of the true ball is a true point (its error

@@ -125,9 +125,9 @@ def _wait(proc: subprocess.Popen) -> int:
 def _report(opts: RunOptions, out=sys.stdout) -> None:
     """ttbot-rt has printed its task table; add what the log holds and the session's figures."""
     if not opts.summary.is_file():
-        print(f"(ttbot-rt wrote no summary at {opts.summary})", file=out)
+        logger.warning("ttbot-rt wrote no summary at %s", opts.summary)
     if not opts.log.is_file():
-        print(f"(ttbot-rt wrote no log at {opts.log})", file=out)
+        logger.warning("ttbot-rt wrote no log at %s", opts.log)
         return
     info = logs.log_info(opts.log, strict=False)
     print(logs.format_info(info), file=out)

@@ -127,7 +127,7 @@ def train(options: TrainOptions) -> TrainResult:
 
     sec = {}
     t0 = time.monotonic()
-    # One C++ call, a large share of the job: Ctrl-C takes effect when it returns.
+    # One C++ call (a few seconds for 10 strokes): Ctrl-C takes effect when it returns.
     logger.info("recording %d strokes of player %s (three rendered opponent cameras)", options.strokes, options.player)
     ts, cuts = _core.record_racket_training_set(options.strokes, options.seed, options.player, options.window_px,
                                                 options.step_px, options.max_displacement_px)
