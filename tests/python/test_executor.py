@@ -2,7 +2,6 @@
 process pool, in job order; Ctrl-C ends a sweep at once with exit status 130, its workers gone,
 no traceback and no result file."""
 
-import json
 import os
 import signal
 import subprocess

@@ -134,13 +134,15 @@ def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional
                 done.append(spec.name)
     except logs.LogCorruptError:
         mf.write(out, manifest)  # the bad log stays under logs/, for a look
-        logger.error("%s: failed; sets kept: %s", current, ", ".join(done) or "none")
+        logger.warning("%s: failed; sets kept: %s", current, ", ".join(done) or "none")
         raise
     except KeyboardInterrupt:
-        # Handled outside the executor's block, so its workers have ended: the logs of the set
-        # under way (the last one cut short) are removed; its file was never written.
+        # Handled outside the executor's block, so its workers have ended. The set under way
+        # leaves nothing: its logs (the last ones cut short) go, and so does its file if it was
+        # saved before the manifest that would list it.
         if current is not None:
             shutil.rmtree(out / "logs" / current, ignore_errors=True)
+            (out / f"{current}.npz").unlink(missing_ok=True)
         mf.write(out, manifest)
         logger.warning("interrupted during %s; sets kept: %s", current, ", ".join(done) or "none")
         raise
