@@ -8,7 +8,8 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	python3 python3-dev python3-venv \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
-	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev
+	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev \
+	nlohmann-json3-dev
 PY_PACKAGES := numpy scipy lcm pyyaml tqdm 'dask[distributed]' pytest scikit-build-core pybind11 ninja
 BUILD_DIR := build/pip
 
@@ -22,7 +23,7 @@ demo: build
 test: build cpp-test py-test
 
 deps: .stamp-deps
-.stamp-deps:
+.stamp-deps: Makefile
 	@missing=$$(for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 	  echo "Installing Debian packages: $$missing"; \

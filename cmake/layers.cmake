@@ -4,10 +4,10 @@
 # includes against the transitive closure (cmake/check_layer_includes.cmake), so that a robot
 # folder including sim/ — or any include against the arrows — fails the build.
 #
-# The robot's side (perception → prediction → decision → planning → kinematics → control, with
-# models, common and wire) never includes sim/; only the wiring (rt, app, bindings) does.
+# The robot's side (perception → prediction → decision → planning → kinematics → control, the
+# robot's loop and ports in robot/, with models, common and wire) never includes sim/; only the wiring (rt, app, bindings) does.
 # `ttbot_msgs` stands for the generated LCM types (#include <ttbot_msgs/...>).
-set(TTBOT_LAYERS common models kinematics control perception prediction decision planning wire sim rt app bindings)
+set(TTBOT_LAYERS common models kinematics control perception prediction decision planning wire robot sim rt app bindings)
 set(TTBOT_LAYER_DEPS_common)
 set(TTBOT_LAYER_DEPS_models common)
 set(TTBOT_LAYER_DEPS_kinematics models)
@@ -16,14 +16,15 @@ set(TTBOT_LAYER_DEPS_perception models)
 set(TTBOT_LAYER_DEPS_prediction models)
 set(TTBOT_LAYER_DEPS_decision prediction)
 set(TTBOT_LAYER_DEPS_planning decision kinematics)
-set(TTBOT_LAYER_DEPS_wire common ttbot_msgs)
+set(TTBOT_LAYER_DEPS_wire common ttbot_msgs perception planning)  # marshalling of the robot's types
+set(TTBOT_LAYER_DEPS_robot control perception planning wire)
 set(TTBOT_LAYER_DEPS_sim perception planning)
-set(TTBOT_LAYER_DEPS_rt control perception planning wire sim)
+set(TTBOT_LAYER_DEPS_rt robot sim)
 set(TTBOT_LAYER_DEPS_app rt)
 set(TTBOT_LAYER_DEPS_bindings rt)
 # Layers that are the robot's own: they may never include sim/ (checked apart from the table, so
 # that an edit of the table alone cannot let sim/ in).
-set(TTBOT_ROBOT_LAYERS common models kinematics control perception prediction decision planning wire)
+set(TTBOT_ROBOT_LAYERS common models kinematics control perception prediction decision planning wire robot)
 
 # Every layer the given one may include: itself and the transitive closure of its dependencies.
 function(ttbot_layer_closure layer out)

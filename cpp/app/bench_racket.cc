@@ -8,7 +8,7 @@
 
 #include "perception/racket_crf_tracker.h"
 #include "perception/racket_pose_estimator.h"
-#include "rt/racket_perception.h"
+#include "rt/racket_perception_config.h"
 #include "rt/racket_stroke_recorder.h"
 
 namespace ttbot::bench {

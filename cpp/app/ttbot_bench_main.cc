@@ -59,6 +59,7 @@ using namespace ttbot::bench;
 namespace kin = ttbot::kinematics;
 namespace models = ttbot::models;
 namespace sim = ttbot::sim;
+namespace rt = ttbot::rt;
 
 // --- the stages -------------------------------------------------------------------------------
 
@@ -299,7 +300,7 @@ Result BenchPublishLoopStats(double s) {
 /// are wall time per physics step (1 ms simulated); PeriodStats keeps no exec-time quantiles.
 Result BenchSystemFast(double sim_seconds, std::string* report) {
   ttbot::rt::SystemConfig c;
-  c.executive.clock = "fast";
+  c.executive.clock = rt::ClockMode::kFast;
   c.executive.duration_s = sim_seconds;
   c.lcm.url = "memq://";
   ttbot::rt::System sys(c);

@@ -9,6 +9,7 @@
 
 #include <string>
 
+#include "common/enum_names.h"
 #include "common/serialize.h"
 #include "common/yaml_archive.h"
 
@@ -32,6 +33,8 @@ class PyDictWriter {
       pybind11::list l;
       for (auto& e : v) l.append(Convert(e));
       return std::move(l);
+    } else if constexpr (common::IsNamedEnum<T>::value) {
+      return pybind11::str(common::NameOf(v));
     } else {
       return pybind11::cast(v);
     }
@@ -51,6 +54,8 @@ class PyDocWriter {
     if constexpr (common::IsSerializable<T>::value) {
       PyDocWriter sub(out_, key);
       value->Serialize(&sub);
+    } else if constexpr (common::IsNamedEnum<T>::value) {
+      (*out_)[key.c_str()] = pybind11::make_tuple(doc, limits.lo, limits.hi, common::NamesOf<T>());
     } else {
       (*out_)[key.c_str()] = pybind11::make_tuple(doc, limits.lo, limits.hi, limits.choices);
     }

@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/enum_names.h"
 #include "common/serialize.h"
 
 namespace ttbot::common {
@@ -104,6 +105,13 @@ class YamlReader {
         Fail(path, n.Scalar() + " is out of range [" + internal::FormatNumber(limits.lo) + ", " +
                        internal::FormatNumber(limits.hi) + "]");
       *value = v;
+    } else if constexpr (IsNamedEnum<T>::value) {
+      if (!n.IsScalar()) Fail(path, "expected a name");
+      if (!ParseName(n.Scalar(), value)) {
+        std::string all;
+        for (const auto& c : NamesOf<T>()) all += (all.empty() ? "" : ", ") + c;
+        Fail(path, "'" + n.Scalar() + "' is not one of {" + all + "}");
+      }
     } else if constexpr (std::is_same_v<T, std::string>) {
       if (!n.IsScalar()) Fail(path, "expected a string");
       const std::string s = n.Scalar();
@@ -181,8 +189,11 @@ class YamlWriter {
 
   template <typename T>
   static std::string Scalar(const T& v) {
-    static_assert(std::is_arithmetic_v<T> || std::is_same_v<T, std::string>, "YamlWriter: unsupported scalar type");
-    if constexpr (std::is_same_v<T, bool>) {
+    static_assert(std::is_arithmetic_v<T> || std::is_same_v<T, std::string> || IsNamedEnum<T>::value,
+                  "YamlWriter: unsupported scalar type");
+    if constexpr (IsNamedEnum<T>::value) {
+      return Scalar(std::string(NameOf(v)));
+    } else if constexpr (std::is_same_v<T, bool>) {
       return v ? "true" : "false";
     } else if constexpr (std::is_floating_point_v<T>) {
       return internal::FormatNumber(v);

@@ -3,7 +3,10 @@
 // regions of the virtual hitting plane each one is designed for. The robot faces +x; its
 // right-hand (forehand) side is y < 0.
 
+#include <array>
 #include <cstdint>
+
+#include "common/enum_names.h"
 
 #include "common/serialize.h"
 
@@ -11,6 +14,12 @@ namespace ttbot::decision {
 
 /// Values match ttbot_msgs::strike_plan_t::POSE_*.
 enum class PreparationPose : int8_t { kNone = -1, kForehand = 0, kMiddle = 1, kBackhand = 2 };
+/// The names a config may give (kNone is not one).
+inline const auto& EnumNames(PreparationPose) {
+  static constexpr std::array<common::EnumName<PreparationPose>, 3> k = {
+      {{PreparationPose::kForehand, "forehand"}, {PreparationPose::kMiddle, "middle"}, {PreparationPose::kBackhand, "backhand"}}};
+  return k;
+}
 
 const char* PreparationPoseName(PreparationPose pose);
 /// "forehand" | "middle" | "backhand"; throws std::invalid_argument otherwise.

@@ -94,8 +94,6 @@ VecN<N> Derivative(const models::BallCoefficients& c, const VecN<N>& x) {
 }  // namespace
 
 void BallFilterConfig::Check() const {
-  if (estimator != "ekf" && estimator != "polyfit")
-    throw std::invalid_argument("BallFilterConfig: estimator must be \"ekf\" or \"polyfit\"");
   if (init_points < 3 || init_points > kMaxPoints || polyfit_window < 3 || polyfit_window > kMaxPoints)
     throw std::invalid_argument("BallFilterConfig: init_points and polyfit_window must lie in [3, 16]");
   if (reinit_frames < 1 || reinit_frames > kMaxPoints)
@@ -133,7 +131,7 @@ const char* OutcomeName(BallFilter::Outcome o) {
 BallFilter::BallFilter(const BallFilterConfig& config)
     : config_(config), reset_t_(-std::numeric_limits<double>::infinity()) {
   config_.Check();
-  polyfit_ = config_.estimator == "polyfit";
+  polyfit_ = config_.estimator == BallEstimator::kPolyfit;
   spin_ = config_.estimate_spin && !polyfit_;
   model_ = config_.ball;
   if (!spin_) model_.k_magnus = 0.0;

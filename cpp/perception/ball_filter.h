@@ -71,16 +71,24 @@
 #include <cstdint>
 #include <string>
 
+#include "common/enum_names.h"
 #include "common/serialize.h"
 #include "models/ball_model.h"
 #include "models/table.h"
 
 namespace ttbot::perception {
 
+/// The filter's estimator: the spin EKF, or the striking-point paper's polynomial fit.
+enum class BallEstimator { kEkf, kPolyfit };
+inline const auto& EnumNames(BallEstimator) {
+  static constexpr std::array<common::EnumName<BallEstimator>, 2> k = {{{BallEstimator::kEkf, "ekf"}, {BallEstimator::kPolyfit, "polyfit"}}};
+  return k;
+}
+
 struct BallFilterConfig {
   static constexpr int kMaxPoints = 16;  ///< capacity of the init / fit / outlier buffers
 
-  std::string estimator = "ekf";       ///< "ekf" or "polyfit"
+  BallEstimator estimator = BallEstimator::kEkf;
   models::BallCoefficients ball;        ///< gravity, radius, k_drag, table restitution/friction
   models::TableConfig table;            ///< table top for the bounce
   double max_step = 0.005;             ///< longest RK4 substep [s]
@@ -108,7 +116,7 @@ struct BallFilterConfig {
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
-    a->Visit("estimator", &estimator, "ball state estimator", Limits::OneOf({"ekf", "polyfit"}));
+    a->Visit("estimator", &estimator, "ball state estimator: ekf or polyfit");
     a->Visit("ball", &ball, "nominal ball coefficients of the process model (Magnus only with estimate_spin)");
     a->Visit("table", &table, "table geometry for the bounce");
     a->Visit("max_step", &max_step, "longest RK4 substep of the prediction [s]", Limits::Range(1e-4, 0.05));

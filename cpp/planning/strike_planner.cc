@@ -20,11 +20,8 @@ void StrikeConfig::Check() const {
 namespace {
 
 std::unique_ptr<decision::PreparationPolicy> MakePolicy(const StrikeConfig& c) {
-  if (c.policy == "oracle") return std::make_unique<decision::OraclePolicy>(c.regions, c.react_after_s);
-  if (c.policy == "fixed")
-    return std::make_unique<decision::FixedPosePolicy>(decision::ParsePreparationPose(c.pose.c_str()),
-                                                       c.react_after_s);
-  throw std::invalid_argument("strike.policy must be fixed or oracle, not " + c.policy);
+  if (c.policy == PolicyKind::kOracle) return std::make_unique<decision::OraclePolicy>(c.regions, c.react_after_s);
+  return std::make_unique<decision::FixedPosePolicy>(c.pose, c.react_after_s);
 }
 
 // A ready arm without a hit target goes back to awaiting this long after the last striking

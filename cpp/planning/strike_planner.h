@@ -21,9 +21,11 @@
 //
 // Allocation-free after construction; single-threaded (the realtime loop).
 
+#include <array>
 #include <memory>
 #include <string>
 
+#include "common/enum_names.h"
 #include "common/serialize.h"
 #include "decision/preparation_policy.h"
 #include "kinematics/racket_ik.h"
@@ -38,10 +40,17 @@
 
 namespace ttbot::planning {
 
+/// The preparation policies the config can name (the learned ones arrive as models).
+enum class PolicyKind { kFixed, kOracle };
+inline const auto& EnumNames(PolicyKind) {
+  static constexpr std::array<common::EnumName<PolicyKind>, 2> k = {{{PolicyKind::kFixed, "fixed"}, {PolicyKind::kOracle, "oracle"}}};
+  return k;
+}
+
 struct StrikeConfig {
   bool enabled = true;             ///< false: the arm holds the awaiting pose
-  std::string policy = "fixed";    ///< "fixed" (always `pose`) or "oracle" (region of the true hit)
-  std::string pose = "forehand";   ///< pose of the fixed policy (the default launcher serves to the forehand)
+  PolicyKind policy = PolicyKind::kFixed;  ///< fixed: always `pose`; oracle: the region of the true hit
+  decision::PreparationPose pose = decision::PreparationPose::kForehand;  ///< of the fixed policy (the default launcher serves to the forehand)
   double react_after_s = 0.05;     ///< the move to the preparation pose starts this long after a flight starts [s]
   decision::RegionConfig regions;
   SequencerConfig sequencer;
@@ -55,8 +64,8 @@ struct StrikeConfig {
   template <class A> void Serialize(A* a) {
     using common::Limits;
     a->Visit("enabled", &enabled, "plan and execute strokes (false: hold the awaiting pose)");
-    a->Visit("policy", &policy, "preparation-pose decision: fixed pose or oracle", Limits::OneOf({"fixed", "oracle"}));
-    a->Visit("pose", &pose, "pose of the fixed policy", Limits::OneOf({"forehand", "middle", "backhand"}));
+    a->Visit("policy", &policy, "preparation-pose decision: fixed pose or oracle");
+    a->Visit("pose", &pose, "pose of the fixed policy: forehand, middle or backhand");
     a->Visit("react_after_s", &react_after_s, "start of the move to the preparation pose after the flight starts [s]",
              Limits::Range(0.0, 5.0));
     a->Visit("regions", &regions, "regions of the hitting plane and their poses");
@@ -106,7 +115,7 @@ class StrikePlanner {
 
   const StrikePlan& plan() const { return plan_; }
   Phase phase() const { return sequencer_.phase(); }
-  bool needs_truth() const { return config_.policy == "oracle"; }
+  bool needs_truth() const { return config_.policy == PolicyKind::kOracle; }
   /// The policy is still to choose a pose for the current flight.
   bool deciding() const { return !decided_; }
   /// True once an unsafe plan was refused for the current flight.

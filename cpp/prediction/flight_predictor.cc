@@ -18,13 +18,13 @@ BallSample ToSample(double t, const models::BallState& s) { return BallSample{t,
 }  // namespace
 
 bool WorkspaceConfig::Contains(const Eigen::Vector3d& p) const {
-  if (shape == "sphere") return (p - Eigen::Vector3d(sphere_center.data())).squaredNorm() <= sphere_radius * sphere_radius;
+  if (shape == WorkspaceShape::kSphere) return (p - Eigen::Vector3d(sphere_center.data())).squaredNorm() <= sphere_radius * sphere_radius;
   for (int k = 0; k < 3; ++k)
     if (p[k] < box_min[k] || p[k] > box_max[k]) return false;
   return true;
 }
 
-double WorkspaceConfig::MinX() const { return shape == "sphere" ? sphere_center[0] - sphere_radius : box_min[0]; }
+double WorkspaceConfig::MinX() const { return shape == WorkspaceShape::kSphere ? sphere_center[0] - sphere_radius : box_min[0]; }
 
 void WorkspaceConfig::Check() const {
   for (int k = 0; k < 3; ++k)

@@ -50,6 +50,7 @@
 #include <array>
 #include <string>
 
+#include "common/enum_names.h"
 #include "common/serialize.h"
 #include "models/ball_model.h"
 #include "models/table.h"
@@ -59,8 +60,15 @@ namespace ttbot::prediction {
 
 /// Where the arm can strike, world frame: an axis-aligned box (default: the WAM's hitting
 /// region, cpp/world/wam_config.h) or a sphere (e.g. around the shoulder).
+/// The workspace's shape.
+enum class WorkspaceShape { kBox, kSphere };
+inline const auto& EnumNames(WorkspaceShape) {
+  static constexpr std::array<common::EnumName<WorkspaceShape>, 2> k = {{{WorkspaceShape::kBox, "box"}, {WorkspaceShape::kSphere, "sphere"}}};
+  return k;
+}
+
 struct WorkspaceConfig {
-  std::string shape = "box";                              ///< "box" or "sphere"
+  WorkspaceShape shape = WorkspaceShape::kBox;
   std::array<double, 3> box_min = {-1.75, -0.75, 0.8};  ///< [m]
   std::array<double, 3> box_max = {-1.45, 0.75, 1.35};  ///< [m]
   /// Shoulder centre (WamConfig::base_position) [m].
@@ -76,7 +84,7 @@ struct WorkspaceConfig {
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
-    a->Visit("shape", &shape, "workspace region", Limits::OneOf({"box", "sphere"}));
+    a->Visit("shape", &shape, "workspace region: box or sphere");
     a->Visit("box_min", &box_min, "lower corner of the box, world frame [m]", Limits::Range(-5.0, 5.0));
     a->Visit("box_max", &box_max, "upper corner of the box, world frame [m]", Limits::Range(-5.0, 5.0));
     a->Visit("sphere_center", &sphere_center, "centre of the sphere, world frame [m]", Limits::Range(-5.0, 5.0));

@@ -18,7 +18,7 @@ BallCameraFrames::BallCameraFrames(const std::vector<models::CameraConfig>& rig,
                                                                        ball_radius, ic, seed * 131u + 17u * c + 5u));
     detectors_.push_back(std::make_unique<perception::BallDetector>(detector, rig[c].width, rig[c].height));
   }
-  stage_ = std::make_unique<AsyncStage>("ball_cameras", [this] { Work(); });
+  stage_ = std::make_unique<common::AsyncStage>("ball_cameras", [this] { Work(); });
 }
 
 bool BallCameraFrames::Submit(double t, const sim::BallTruth& ball, const sim::RacketState& opponent_racket,

@@ -1,6 +1,6 @@
 #pragma once
 // The ball cameras' images and their per-camera detection, one 200 Hz frame set at a time on its
-// own thread (rt/async_stage.h): each simulated camera renders its frame of the world
+// own thread (common/async_stage.h): each simulated camera renders its frame of the world
 // (imaging/ball_camera_renderer.h: the ball with blur, table, net, clutter, distractors, the
 // opponent, noise, drops, a camera that can die) and its BallDetector finds the ball candidates in
 // it, hinted by the filter's prediction projected into that camera. The loop then associates,
@@ -17,7 +17,7 @@
 #include "perception/ball_detection.h"
 #include "perception/ball_detector.h"
 #include "perception/ball_pipeline.h"
-#include "rt/async_stage.h"
+#include "common/async_stage.h"
 #include "sim/imaging/ball_camera_renderer.h"
 #include "sim/imaging/ball_image_config.h"
 #include "sim/imaging/opponent_figure.h"
@@ -66,7 +66,7 @@ class BallCameraFrames {
   std::array<bool, kMaxCameras> job_hinted_{};
   std::array<std::array<perception::BallDetection, kMaxCandidates>, kMaxCameras> detections_{};
   std::array<perception::CameraCandidates, kMaxCameras> out_{};
-  std::unique_ptr<AsyncStage> stage_;  // last: its thread starts once everything else exists
+  std::unique_ptr<common::AsyncStage> stage_;  // last: its thread starts once everything else exists
 };
 
 }  // namespace ttbot::rt

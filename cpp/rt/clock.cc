@@ -6,13 +6,7 @@
 
 namespace ttbot::rt {
 
-ClockMode ParseClockMode(const std::string& name) {
-  if (name == "realtime") return ClockMode::kRealtime;
-  if (name == "fast") return ClockMode::kFast;
-  throw std::invalid_argument("clock must be 'realtime' or 'fast', got '" + name + "'");
-}
-
-const char* ClockModeName(ClockMode mode) { return mode == ClockMode::kRealtime ? "realtime" : "fast"; }
+const char* ClockModeName(ClockMode mode) { return common::NameOf(mode); }
 
 int64_t MonotonicNowNs() {
   timespec ts;

@@ -8,13 +8,19 @@
 //    so a run is as fast as the CPU allows and deterministic for a given seed.
 
 #include <cstdint>
+#include <array>
 #include <string>
+
+#include "common/enum_names.h"
 
 namespace ttbot::rt {
 
 enum class ClockMode { kRealtime, kFast };
+inline const auto& EnumNames(ClockMode) {
+  static constexpr std::array<common::EnumName<ClockMode>, 2> k = {{{ClockMode::kRealtime, "realtime"}, {ClockMode::kFast, "fast"}}};
+  return k;
+}
 
-ClockMode ParseClockMode(const std::string& name);  ///< "realtime" | "fast"; throws otherwise
 const char* ClockModeName(ClockMode mode);
 
 /// Nanoseconds of CLOCK_MONOTONIC.

@@ -5,11 +5,12 @@
 #include <string>
 
 #include "common/serialize.h"
+#include "rt/clock.h"
 
 namespace ttbot::rt {
 
 struct ExecutiveConfig {
-  std::string clock = "realtime";  ///< "realtime" (wall clock) or "fast" (simulated, lock step)
+  ClockMode clock = ClockMode::kRealtime;  ///< wall clock, or simulated in lock step
   double duration_s = 0.0;         ///< 0: run until stopped
   int64_t seed = 1;
   double physics_hz = 1000.0;
@@ -24,8 +25,7 @@ struct ExecutiveConfig {
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
-    a->Visit("clock", &clock, "executive clock: realtime (wall) or fast (simulated, lock step)",
-             Limits::OneOf({"realtime", "fast"}));
+    a->Visit("clock", &clock, "executive clock: realtime (wall) or fast (simulated, lock step)");
     a->Visit("duration_s", &duration_s, "run length [s]; 0 runs until stopped", Limits::AtLeast(0));
     a->Visit("seed", &seed, "seed of every random draw of the simulated world", Limits::AtLeast(0));
     a->Visit("physics_hz", &physics_hz, "world physics rate [Hz]", Limits::Range(1000, 20000));

@@ -14,19 +14,28 @@
 // calibration_dir: OpenCV FileStorage YAML per camera, <dir>/<camera name>.yaml (perception/calibration_io.h);
 // "" takes the calibrations from the rig's geometry (world.cameras), i.e. perfect ones.
 
+#include <array>
 #include <string>
 
 #include "common/serialize.h"
 #include "perception/ball_detector_config.h"
 #include "perception/ball_pipeline.h"
-#include "rt/racket_perception.h"
+#include "rt/racket_perception_config.h"
 #include "sim/imaging/ball_image_config.h"
 #include "sim/imaging/projected_ball_camera.h"
 
 namespace ttbot::rt {
 
+/// Where the planner's ball state comes from (see above).
+enum class BallSource { kImages, kProjected, kTruthPlusNoise };
+inline const auto& EnumNames(BallSource) {
+  static constexpr std::array<common::EnumName<BallSource>, 3> k = {
+      {{BallSource::kImages, "images"}, {BallSource::kProjected, "projected"}, {BallSource::kTruthPlusNoise, "truth_plus_noise"}}};
+  return k;
+}
+
 struct PerceptionConfig {
-  std::string ball_source = "images";
+  BallSource ball_source = BallSource::kImages;
   std::string calibration_dir;
   int dead_ball_camera = -1;     ///< this ball camera dies (−1: none)
   double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
@@ -42,8 +51,7 @@ struct PerceptionConfig {
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
-    a->Visit("ball_source", &ball_source, "where the planner's ball state comes from",
-             Limits::OneOf({"images", "projected", "truth_plus_noise"}));
+    a->Visit("ball_source", &ball_source, "where the planner's ball state comes from: images, projected or truth_plus_noise");
     a->Visit("calibration_dir", &calibration_dir, "directory of <camera>.yaml calibrations (\"\": from the rig)");
     a->Visit("dead_ball_camera", &dead_ball_camera, "index of a ball camera that dies (-1: none)", Limits::Range(-1, 7));
     a->Visit("camera_dies_at_s", &camera_dies_at_s, "sim time at which it dies [s]", Limits::Range(0, 1e9));

@@ -1,22 +1,19 @@
 #pragma once
-// ttbot-rt's loop: the simulated world, the controller and the wire, as tasks of one Executive.
+// ttbot-rt's loop: the robot (robot/robot.h) bound to the simulated world through its ports
+// (rt/sim_ports.h), the referee and the stroke judge, as tasks of one Executive. System is wiring:
+// the robot's work is the robot's; what is here is the simulator's side and the bookkeeping.
 //
 // Tasks, in tie-break order (a task added earlier runs first when releases coincide, so every
 // sensing/control task at time t sees the world at t, before physics advances it):
-//   control         500 Hz  stroke sequencer's reference -> inverse-dynamics controller -> arm
-//                           torques; publishes TT_ROBOT_STATE, TT_ROBOT_RACKET; feeds the judge
-//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH; each ball camera's candidates (TT_BALL_DETECTIONS),
-//                           the triangulated point (TT_BALL_POSITION) and the filter's state
-//                           (TT_BALL_STATE) from perception/ball_pipeline.h (or truth plus noise
-//                           when perception.ball_source says so), then replans the stroke from
-//                           that state (planning/strike_planner.h) and publishes TT_STRIKE_PLAN
-//   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET: the estimate of
-//                           the frame set exposed at the previous racket tick (rt/racket_perception.h,
-//                           on its own thread; stamped with its exposure time), or truth plus noise
+//   control         500 Hz  Robot::Control (arm state -> reference -> torques); the judge samples
+//                           the ball and the robot's racket (truth); publishes TT_ROBOT_RACKET
+//   ball_cameras    200 Hz  publishes TT_BALL_TRUTH; Robot::BallCameras (detections, point, filter,
+//                           replanning); a used plan tells the judge the ball velocity it asked for
+//   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH; Robot::RacketCameras
 //   stats             1 Hz  publishes TT_LOOP_STATS
-//   physics        1000 Hz  advances the world by one step (arm, ball, launcher); reports ball
-//                           contacts to the stroke judge and publishes TT_STROKE_RESULT when a
-//                           flight ends
+//   physics        1000 Hz  advances the world by one step (arm, ball, launcher, referee);
+//                           reports ball contacts to the stroke judge and publishes TT_STROKE_RESULT
+//                           when a stroke is decided, TT_OPPONENT_STROKE and TT_RALLY
 // Between ticks: TT_CONTROL commands (start/stop serving, serve, shutdown) and, on the fast
 // clock, back-pressure on the publisher so that no message is ever dropped there.
 
@@ -26,25 +23,16 @@
 #include <string>
 #include <vector>
 
-#include <ttbot_msgs/ball_detections_t.hpp>
-#include <ttbot_msgs/ball_position_t.hpp>
-#include <ttbot_msgs/ball_state_t.hpp>
+#include <ttbot_msgs/ball_truth_t.hpp>
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/opponent_stroke_t.hpp>
 #include <ttbot_msgs/rally_t.hpp>
-#include <ttbot_msgs/robot_state_t.hpp>
-#include <ttbot_msgs/strike_plan_t.hpp>
 #include <ttbot_msgs/stroke_result_t.hpp>
 
-#include "common/random.h"
-#include "control/inverse_dynamics_controller.h"
-#include "perception/ball_pipeline.h"
-#include "planning/strike_planner.h"
-#include "rt/ball_camera_frames.h"
+#include "robot/robot.h"
 #include "rt/executive.h"
-#include "rt/racket_perception.h"
+#include "rt/sim_ports.h"
 #include "rt/system_config.h"
-#include "sim/imaging/projected_ball_camera.h"
 #include "sim/opponent/rally_referee.h"
 #include "sim/world/stroke_judge.h"
 #include "sim/world/world.h"
@@ -94,10 +82,11 @@ class System {
   const Executive& executive() const { return executive_; }
   const sim::World& world() const { return *world_; }
   const wire::Publisher& publisher() const { return *publisher_; }
-  double max_abs_torque_ratio() const { return max_torque_ratio_; }
+  const robot::Robot& robot() const { return *robot_; }
+  double max_abs_torque_ratio() const { return robot_->max_abs_torque_ratio(); }
   const StrokeTotals& strokes() const { return strokes_; }
   const RallyTotals& rallies() const { return rallies_; }
-  const planning::StrikePlanner& planner() const { return *planner_; }
+  const planning::StrikePlanner& planner() const { return robot_->planner(); }
 
  private:
   void Control(const Tick& tick);
@@ -105,54 +94,41 @@ class System {
   void RacketCameras(const Tick& tick);
   void Stats(const Tick& tick);
   void Physics(const Tick& tick);
-  void PublishPlan(const planning::StrikePlan& plan);
-  void SetUpPerception();
-  void PerceiveBall(prediction::BallSample* est, int* flight_id, bool* have_state);
-  void PublishDetections(int64_t utime, const perception::CameraCandidates* candidates);
-  void SenseBallTruthPlusNoise(prediction::BallSample* est, bool* have_state);
+  void MakePorts();
+  robot::RobotConfig MakeRobotConfig() const;
   void FinishStroke();
   void PublishOpponent();
   int IncomingBall() const;
   void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
-  int64_t utime() const;
+  bool lockstep() const { return executive_.mode() == ClockMode::kFast; }
 
   SystemConfig config_;
   RunOptions options_;
   std::unique_ptr<sim::World> world_;
-  std::unique_ptr<models::MujocoModel> arm_model_;
-  std::unique_ptr<control::InverseDynamicsController> controller_;
   std::unique_ptr<wire::Publisher> publisher_;
   std::unique_ptr<wire::CommandListener> commands_;
   Executive executive_;
-  common::Rng sensing_rng_;
-  ttbot_msgs::robot_state_t robot_state_;
-  ttbot_msgs::loop_stats_t loop_stats_;
-  std::unique_ptr<planning::StrikePlanner> planner_;
+  // The robot's ports, bound to the world.
+  std::unique_ptr<SimClock> clock_;
+  std::unique_ptr<SimArm> arm_;
+  std::unique_ptr<robot::BallCameraPort> ball_cameras_;     // null: truth plus noise
+  std::unique_ptr<SimOpponentCameras> opponent_cameras_;    // null: truth plus noise
+  std::unique_ptr<SimSensing> sensing_;
+  std::unique_ptr<SimTruth> truth_;
+  std::unique_ptr<robot::Robot> robot_;
+  // The simulator's side.
   std::unique_ptr<sim::StrokeJudge> judge_;
-  // Ball perception: cameras as calibrated (perception's view) and the simulated cameras.
-  static constexpr int kMaxCandidates = 8;
-  std::vector<perception::CameraModel> ball_cameras_;
-  std::vector<std::unique_ptr<sim::ProjectedBallCamera>> projected_cameras_;
-  std::unique_ptr<perception::BallPipeline> ball_pipeline_;
-  std::vector<std::array<perception::BallDetection, kMaxCandidates>> candidates_;
-  std::vector<perception::CameraCandidates> camera_candidates_;
-  std::vector<int64_t> frame_seq_;
-  ttbot_msgs::ball_detections_t detections_msg_{};
-  ttbot_msgs::ball_position_t position_msg_{};
-  ttbot_msgs::ball_state_t state_msg_{};
-  std::unique_ptr<RacketPerception> racket_perception_;  // null: truth plus noise
-  std::unique_ptr<BallCameraFrames> ball_frames_;        // ball_source "images"
-  ttbot_msgs::strike_plan_t plan_msg_;
-  ttbot_msgs::stroke_result_t result_msg_;
-  StrokeTotals strokes_;
   std::unique_ptr<sim::RallyReferee> referee_;  // null unless world.opponent.enabled
+  ttbot_msgs::ball_truth_t truth_msg_{};
+  ttbot_msgs::loop_stats_t loop_stats_;
+  ttbot_msgs::stroke_result_t result_msg_;
   ttbot_msgs::opponent_stroke_t opponent_stroke_msg_;
   ttbot_msgs::rally_t rally_msg_;
+  StrokeTotals strokes_;
   RallyTotals rallies_;
   int judged_flight_ = 0;       // incoming ball the judge follows (0: none)
   bool judge_open_ = false;     // a result is still to be published for judged_flight_
   int64_t contacts_seen_[6] = {0, 0, 0, 0, 0, 0};
-  double max_torque_ratio_ = 0.0;
   int64_t last_status_wall_ns_ = 0;
   int64_t run_wall_start_ns_ = 0;
 };

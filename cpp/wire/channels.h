@@ -37,7 +37,7 @@ inline constexpr ChannelInfo kChannels[] = {
     {kRally, "rally_t", "each rally's outcome (sim only)"},
     {kRobotRacket, "racket_pose_t", "robot racket pose from forward kinematics"},
     {kRobotState, "robot_state_t", "arm state at the control rate"},
-    {kRobotCommand, "robot_command_t", "desired joint state for the controller"},
+    {kRobotCommand, "robot_command_t", "torques commanded to the arm and the reference they track"},
     {kStrikePlan, "strike_plan_t", "every striking decision"},
     {kStrokeResult, "stroke_result_t", "outcome of each robot stroke"},
     {kLoopStats, "loop_stats_t", "executive statistics per task"},

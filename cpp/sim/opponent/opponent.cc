@@ -23,7 +23,7 @@ Eigen::Vector3d Slerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double
 prediction::PredictionConfig MirroredConfig(const prediction::PredictionConfig& robot_side, double contact_x) {
   prediction::PredictionConfig c = robot_side;
   c.hitting_plane_x = -contact_x;
-  c.workspace.shape = "box";
+  c.workspace.shape = prediction::WorkspaceShape::kBox;
   c.workspace.box_min = {-4.0, -3.0, 0.0};
   c.workspace.box_max = {4.0, 3.0, 4.0};
   c.min_reaction_time = 0.0;

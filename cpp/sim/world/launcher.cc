@@ -27,7 +27,7 @@ BallLauncher::BallLauncher(const LauncherConfig& config, uint64_t seed)
 Serve BallLauncher::NextServe() {
   const LauncherConfig& c = config_;
   Serve s;
-  const bool gaussian = c.position_distribution == "gaussian";
+  const bool gaussian = c.position_distribution == PositionDistribution::kGaussian;
   for (int k = 0; k < 3; ++k) {
     const double xi = gaussian ? rng_.Normal() : rng_.Uniform(-1.0, 1.0);
     s.state.pos[k] = c.position_mean[k] + c.position_spread[k] * xi;

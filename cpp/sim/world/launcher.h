@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/enum_names.h"
 #include "common/random.h"
 #include "common/serialize.h"
 #include "models/ball_model.h"
@@ -29,10 +30,18 @@
 
 namespace ttbot::sim {
 
+/// How the launcher's exit point is drawn.
+enum class PositionDistribution { kUniform, kGaussian };
+inline const auto& EnumNames(PositionDistribution) {
+  static constexpr std::array<common::EnumName<PositionDistribution>, 2> k = {
+      {{PositionDistribution::kUniform, "uniform"}, {PositionDistribution::kGaussian, "gaussian"}}};
+  return k;
+}
+
 struct LauncherConfig {
   std::array<double, 3> position_mean = {1.6, 0.0, 1.0};  ///< exit point [m]
   std::array<double, 3> position_spread = {0.02, 0.05, 0.02};  ///< half-width or σ [m]
-  std::string position_distribution = "uniform";
+  PositionDistribution position_distribution = PositionDistribution::kUniform;
   double speed_mean = 6.5;            ///< [m/s]
   double speed_spread = 0.3;          ///< half-width [m/s], uniform
   double elevation_mean_deg = 18.0;   ///< [deg]
@@ -54,7 +63,7 @@ struct LauncherConfig {
     using common::Limits;
     a->Visit("position_mean", &position_mean, "mean exit point, world frame [m]", Limits::Range(-5.0, 5.0));
     a->Visit("position_spread", &position_spread, "per-axis half-width (uniform) or sigma (gaussian) of the exit point [m]", Limits::Range(0.0, 1.0));
-    a->Visit("position_distribution", &position_distribution, "distribution of the exit point", Limits::OneOf({"uniform", "gaussian"}));
+    a->Visit("position_distribution", &position_distribution, "distribution of the exit point: uniform or gaussian");
     a->Visit("speed_mean", &speed_mean, "mean exit speed [m/s]", Limits::Range(0.5, 40.0));
     a->Visit("speed_spread", &speed_spread, "half-width of the exit speed [m/s]", Limits::Range(0.0, 10.0));
     a->Visit("elevation_mean_deg", &elevation_mean_deg, "mean exit elevation above horizontal [deg]", Limits::Range(-60.0, 80.0));

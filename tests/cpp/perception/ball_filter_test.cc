@@ -207,7 +207,7 @@ TEST_P(BallFilterTest, FarPointsStartANewFlight) {
 
 TEST_P(BallFilterTest, PolyfitEstimator) {
   BallFilterConfig cfg = Config();  // polyfit is always the 6-state model
-  cfg.estimator = "polyfit";
+  cfg.estimator = BallEstimator::kPolyfit;
   std::vector<double> before, after;
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     const Flight f = Simulate(seed, kP0, kV0, Eigen::Vector3d(0, -40, 0), 0.55);
@@ -507,7 +507,7 @@ TEST(BallFilterServesTest, SpinFilterOnHeavySpinServes) {
 
 TEST_P(BallFilterTest, UpdateAndPredictAllocateNothing) {
   const Flight f = Simulate(5, kP0, kV0, Eigen::Vector3d(0, -40, 0), 0.55);
-  for (const char* est : {"ekf", "polyfit"}) {
+  for (const BallEstimator est : {BallEstimator::kEkf, BallEstimator::kPolyfit}) {
     BallFilterConfig cfg = Config();
     cfg.estimator = est;
     BallFilter filter(cfg);
@@ -524,7 +524,7 @@ TEST_P(BallFilterTest, UpdateAndPredictAllocateNothing) {
     }
     filter.Update(f.frames.back().t + 1.0, f.frames.back().z);  // lost → new init
     filter.Reset(10.0);
-    EXPECT_EQ(test_support::Allocations(), before) << est;
+    EXPECT_EQ(test_support::Allocations(), before) << common::NameOf(est);
     // Timing of tracking updates (after the init), several passes over the flight.
     std::vector<double> track;
     for (int pass = 0; pass < 50; ++pass) {
@@ -537,8 +537,8 @@ TEST_P(BallFilterTest, UpdateAndPredictAllocateNothing) {
       }
     }
     std::sort(track.begin(), track.end());
-    std::printf("%s%s Update: median %.2f us, p99 %.2f us (n = %zu)\n", est,
-                cfg.estimate_spin && cfg.estimator == "ekf" ? " (spin)" : "", track[track.size() / 2],
+    std::printf("%s%s Update: median %.2f us, p99 %.2f us (n = %zu)\n", common::NameOf(est),
+                cfg.estimate_spin && cfg.estimator == BallEstimator::kEkf ? " (spin)" : "", track[track.size() / 2],
                 track[track.size() * 99 / 100], track.size());
   }
 }

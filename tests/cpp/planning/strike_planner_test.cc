@@ -2,6 +2,7 @@
 // nothing hits the ball): plans are made, their joint states put the racket where the hitting
 // state wants it, the sequencer runs the hitting movement to the predicted hitting time, and an
 // unsafe plan is refused with the arm sent back to the awaiting pose.
+#include "common/yaml_archive.h"
 #include "planning/strike_planner.h"
 
 #include <gtest/gtest.h>
@@ -132,11 +133,19 @@ TEST(StrikePlanner, DisabledPlannerHoldsTheAwaitingPose) {
   EXPECT_EQ((p.Desired(10.0).q - sc.world.wam.awaiting()).norm(), 0.0);
 }
 
-TEST(StrikePlanner, RejectsUnknownPolicy) {
-  const rt::SystemConfig sc;
-  StrikeConfig c = sc.strike;
-  c.policy = "psychic";
-  EXPECT_THROW(StrikePlanner(c, sc.world.wam, sc.world.table, sc.world.racket), std::invalid_argument);
+TEST(StrikePlanner, AnUnknownPolicyNameIsAConfigError) {
+  // Modes are enums once loaded: a name that is none of them stops at the config's edge.
+  rt::SystemConfig sc;
+  try {
+    common::LoadYamlString("strike:\n  policy: psychic\n", "test", &sc);
+    FAIL() << "expected a ConfigError";
+  } catch (const common::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "test: strike.policy: 'psychic' is not one of {fixed, oracle}");
+  }
+  common::LoadYamlString("strike:\n  policy: oracle\n  pose: backhand\n", "test", &sc);
+  EXPECT_EQ(sc.strike.policy, PolicyKind::kOracle);
+  EXPECT_EQ(sc.strike.pose, decision::PreparationPose::kBackhand);
+  EXPECT_NE(common::ToYaml(sc).find("policy: \"oracle\""), std::string::npos);
 }
 
 }  // namespace

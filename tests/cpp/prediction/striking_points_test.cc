@@ -262,7 +262,7 @@ TEST_F(StrikingPointsTest, SelectorBreaksTiesTowardsTheEarliest) {
 
 TEST_F(StrikingPointsTest, SphereWorkspace) {
   PredictionConfig c = Pinned();
-  c.workspace.shape = "sphere";
+  c.workspace.shape = WorkspaceShape::kSphere;
   FlightPredictor predictor(c);
   for (const Serve& s : Serves()) {
     predictor.Predict(Start(s), p_.get());

@@ -1,8 +1,9 @@
-// The racket pipeline on rendered images (rt/racket_perception.h: opponent camera images, CRF
-// trackers, racket pixels, 3-D pose): a scripted slow sweep of the blade, once facing the robot
+// The racket pipeline on rendered images (rt/sim_ports.h's opponent camera images into
+// robot/racket_tracking.h: CRF trackers, racket pixels, 3-D pose): a scripted slow sweep of the blade, once facing the robot
 // and once turning edge-on to one camera while tracked (as in a stroke; from a cold start the thin
 // view of the nearest camera loses to clutter); centre and normal against the scripted truth.
-#include "rt/racket_perception.h"
+#include "robot/racket_tracking.h"
+#include "rt/sim_ports.h"
 
 #include <gtest/gtest.h>
 
@@ -35,7 +36,8 @@ Errors Sweep(NormalOf normal_of, bool edge_only = false) {
   for (const auto& c : wc.cameras.opponent_cameras) cams.push_back(perception::CameraModel::FromConfig(c));
   RacketPerceptionConfig rc;
   rc.images.drop_probability = 0;
-  RacketPerception perception(wc.cameras.opponent_cameras, cams, rc, wc.table, wc.racket, 0.02, 5);
+  SimOpponentCameras cameras(nullptr, wc.cameras.opponent_cameras, rc, wc, 5);
+  robot::RacketTracking perception(&cameras, cams, RobotPart(rc), wc.racket, 0.02, 5);
   std::vector<double> dc, dn;
   Errors e{};
   sim::RacketState prev;
@@ -57,7 +59,8 @@ Errors Sweep(NormalOf normal_of, bool edge_only = false) {
         dn.push_back(std::acos(std::clamp(est.normal.dot(prev.normal), -1.0, 1.0)) * 180 / M_PI);
       }
     }
-    perception.Submit(t, r, Eigen::Vector3d(0, 0, -1), false, nullptr);
+    cameras.SetScene(r, Eigen::Vector3d(0, 0, -1), false);
+    perception.Submit(t, nullptr);
     prev = r;
     have_prev = true;
   }

@@ -88,7 +88,7 @@ std::pair<long, long> RunCounted(System* system) {
 
 SystemConfig FastConfig(double seconds) {
   SystemConfig config;
-  config.executive.clock = "fast";
+  config.executive.clock = ClockMode::kFast;
   config.executive.duration_s = seconds;
   config.lcm.url = "memq://";
   return config;

@@ -176,16 +176,17 @@ constexpr uint64_t Fingerprint(const racket_pose_t*) { return 0x89916ea453861575
 void Fill(robot_command_t* m) {
   m->utime = 1'700'000'000'000'008;
   m->mode = robot_command_t::MODE_TRACK;
+  Ramp(&m->torque, -7.0);
   Ramp(&m->q_des, 0.1);
   Ramp(&m->qd_des, -2.0);
   Ramp(&m->qdd_des, 15.0);
 }
 void ExpectEqual(const robot_command_t& got, const robot_command_t& want) {
-  EXPECT_FIELD(utime); EXPECT_FIELD(mode); EXPECT_ARRAY(q_des); EXPECT_ARRAY(qd_des);
+  EXPECT_FIELD(utime); EXPECT_FIELD(mode); EXPECT_ARRAY(torque); EXPECT_ARRAY(q_des); EXPECT_ARRAY(qd_des);
   EXPECT_ARRAY(qdd_des);
 }
-int EncodedSize(const robot_command_t&) { return 8 + 8 + 1 + 3 * 7 * 8; }
-constexpr uint64_t Fingerprint(const robot_command_t*) { return 0x00db3641e7e49af2ull; }
+int EncodedSize(const robot_command_t&) { return 8 + 8 + 1 + 4 * 7 * 8; }
+constexpr uint64_t Fingerprint(const robot_command_t*) { return 0xb3a5fd79c56a328aull; }  // with torque[7]; the Python lcm-gen output agrees
 
 void Fill(robot_state_t* m) {
   m->utime = 1'700'000'000'000'009;

@@ -1,5 +1,5 @@
 // AsyncStage: one job in flight, its output visible after Collect, no allocation in the hand-off.
-#include "rt/async_stage.h"
+#include "common/async_stage.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "support/allocation_counter.h"
 
-namespace ttbot::rt {
+namespace ttbot::common {
 namespace {
 
 TEST(AsyncStage, RunsEachSubmittedJobOnceAndHandsItsOutputBack) {
@@ -52,4 +52,4 @@ TEST(AsyncStage, AnUnfinishedJobIsLateAndCollectedAtTheNextTry) {
 }
 
 }  // namespace
-}  // namespace ttbot::rt
+}  // namespace ttbot::common

@@ -1,4 +1,4 @@
-#include "rt/async_stage.h"
+#include "common/async_stage.h"
 
 #include <linux/futex.h>
 #include <sys/syscall.h>
@@ -6,7 +6,7 @@
 
 #include <climits>
 
-namespace ttbot::rt {
+namespace ttbot::common {
 namespace {
 
 // std::atomic<int> is a plain int in memory on Linux (lock-free, same size), so it can be a futex word.
@@ -71,4 +71,4 @@ bool AsyncStage::Collect(bool wait) {
   return true;
 }
 
-}  // namespace ttbot::rt
+}  // namespace ttbot::common

@@ -16,7 +16,7 @@
 #include <string>
 #include <thread>
 
-namespace ttbot::rt {
+namespace ttbot::common {
 
 class AsyncStage {
  public:
@@ -50,4 +50,4 @@ class AsyncStage {
   std::thread thread_;
 };
 
-}  // namespace ttbot::rt
+}  // namespace ttbot::common

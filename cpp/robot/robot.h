@@ -1,0 +1,114 @@
+#pragma once
+// The robot: everything ttbot-rt does that a real WAM player does, reaching the world only
+// through its ports (robot/ports.h) and the wire. The wiring (rt/system.h) calls its tasks from the
+// executive, in this order at coinciding times:
+//
+//   Control()        500 Hz  arm state -> stroke reference (planner) -> inverse-dynamics torques
+//                            -> arm; publishes TT_ROBOT_STATE, TT_ROBOT_COMMAND
+//   BallCameras()    200 Hz  the ball cameras' frame set -> association, triangulation, filter
+//                            (perception/ball_pipeline.h), or an external ball state -> replan the
+//                            stroke; publishes TT_BALL_DETECTIONS, TT_BALL_POSITION, TT_BALL_STATE,
+//                            TT_STRIKE_PLAN
+//   RacketCameras()   60 Hz  the racket estimate of the frame set exposed at the previous racket
+//                            tick (robot/racket_tracking.h, its own thread), then the next frame
+//                            set; or an external racket pose; publishes TT_OPPONENT_RACKET
+//
+// Allocation-free in its tasks after construction.
+
+#include <memory>
+#include <vector>
+
+#include <ttbot_msgs/ball_detections_t.hpp>
+#include <ttbot_msgs/ball_position_t.hpp>
+#include <ttbot_msgs/ball_state_t.hpp>
+#include <ttbot_msgs/racket_pose_t.hpp>
+#include <ttbot_msgs/robot_command_t.hpp>
+#include <ttbot_msgs/robot_state_t.hpp>
+#include <ttbot_msgs/strike_plan_t.hpp>
+
+#include "control/inverse_dynamics_controller.h"
+#include "models/mujoco_model.h"
+#include "models/racket_geometry.h"
+#include "models/table.h"
+#include "models/wam_config.h"
+#include "perception/ball_pipeline.h"
+#include "perception/camera_model.h"
+#include "planning/strike_planner.h"
+#include "robot/ports.h"
+#include "robot/racket_tracking.h"
+#include "wire/publisher.h"
+
+namespace ttbot::robot {
+
+/// What the robot knows of itself and its world, and how its stages are set.
+struct RobotConfig {
+  models::TableConfig table;
+  models::RacketGeometry racket;
+  models::WamConfig wam;
+  double ball_radius = 0.02;  ///< [m]
+  double control_dt = 0.002;  ///< of the controller's dynamics model [s]
+  control::ControllerConfig controller;
+  planning::StrikeConfig strike;
+  perception::BallPipelineConfig ball;
+  RacketTrackingConfig racket_tracking;
+  std::vector<perception::CameraModel> ball_cameras;      ///< as calibrated
+  std::vector<perception::CameraModel> opponent_cameras;  ///< as calibrated
+  uint64_t seed = 1;
+};
+
+/// The ports the robot runs on. Exactly one of ball_cameras / ball_state and at most one of
+/// opponent_cameras / racket_pose is given; truth only for an evaluation policy (the oracle).
+struct RobotPorts {
+  Clock* clock = nullptr;
+  ArmPort* arm = nullptr;
+  BallCameraPort* ball_cameras = nullptr;
+  BallStateSource* ball_state = nullptr;
+  OpponentCameraPort* opponent_cameras = nullptr;
+  RacketPoseSource* racket_pose = nullptr;
+  const EvaluationTruth* truth = nullptr;
+};
+
+class Robot {
+ public:
+  /// Throws std::invalid_argument on a bad config or missing ports.
+  Robot(const RobotConfig& config, const RobotPorts& ports, wire::Publisher* publisher);
+  ~Robot();
+
+  void Control();
+  /// `lockstep`: wait for frames still being processed (fast clock). Returns true when it made a
+  /// plan (see planner().plan()).
+  bool BallCameras(bool lockstep);
+  void RacketCameras(bool lockstep);
+
+  const planning::StrikePlanner& planner() const { return *planner_; }
+  const control::ControllerOutput& control_output() const { return controller_->output(); }
+  /// Largest |torque| / limit commanded so far.
+  double max_abs_torque_ratio() const { return max_torque_ratio_; }
+  /// The ball pipeline (null with an external ball state).
+  const perception::BallPipeline* ball_pipeline() const { return ball_pipeline_.get(); }
+
+ private:
+  bool PerceiveBall(double now, bool lockstep, prediction::BallSample* est, int* flight_id);
+  bool SenseBall(double now, prediction::BallSample* est, int* flight_id);
+  void PublishDetections(const BallFrameSet& set);
+
+  RobotConfig config_;
+  RobotPorts ports_;
+  wire::Publisher* publisher_;
+  std::unique_ptr<models::MujocoModel> arm_model_;  // the controller's own dynamics model of the arm
+  std::unique_ptr<control::InverseDynamicsController> controller_;
+  std::unique_ptr<planning::StrikePlanner> planner_;
+  std::unique_ptr<perception::BallPipeline> ball_pipeline_;
+  std::unique_ptr<RacketTracking> racket_tracking_;
+  std::vector<int64_t> frame_seq_;
+  double max_torque_ratio_ = 0.0;
+  ttbot_msgs::robot_state_t robot_state_{};
+  ttbot_msgs::robot_command_t robot_command_{};
+  ttbot_msgs::ball_detections_t detections_msg_{};
+  ttbot_msgs::ball_position_t position_msg_{};
+  ttbot_msgs::ball_state_t state_msg_{};
+  ttbot_msgs::strike_plan_t plan_msg_{};
+  ttbot_msgs::racket_pose_t racket_msg_{};
+};
+
+}  // namespace ttbot::robot
