@@ -3,6 +3,7 @@
 #include <memory>
 #include <vector>
 
+#include "planning/configured_parts.h"
 #include "planning/strike_planner.h"
 #include "rt/system_config.h"
 #include "sim/opponent/opponent.h"
@@ -150,7 +151,7 @@ Result BenchReplan(double seconds) {
   rt::SystemConfig sc;
   sc.strike.react_after_s = 0.0;
   const auto flights = ServedFlights(6);
-  auto planner = std::make_unique<planning::StrikePlanner>(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
+  auto planner = planning::MakeConfiguredPlanner(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
   std::size_t f = 0, k = 0;
   int flight_id = 1;
   int64_t plans = 0, calls = 0;
@@ -166,7 +167,7 @@ Result BenchReplan(double seconds) {
           k = 0;
           f = (f + 1) % flights.size();
           ++flight_id;
-          planner = std::make_unique<planning::StrikePlanner>(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
+          planner = planning::MakeConfiguredPlanner(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
         }
         planner->Desired(flights[f][k].t);
       });
@@ -176,7 +177,7 @@ Result BenchReplan(double seconds) {
   for (int pass = 0; pass < 4; ++pass)
     for (const auto& flight : flights) {
       ++flight_id;
-      planner = std::make_unique<planning::StrikePlanner>(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
+      planner = planning::MakeConfiguredPlanner(sc.strike, sc.world.wam, sc.world.table, sc.world.racket);
       for (const BallSample& s : flight) {
         planner->Desired(s.t);
         const int64_t t0 = MonotonicNowNs();

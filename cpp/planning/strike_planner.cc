@@ -19,11 +19,6 @@ void StrikeConfig::Check() const {
 
 namespace {
 
-std::unique_ptr<decision::PreparationPolicy> MakePolicy(const StrikeConfig& c) {
-  if (c.policy == PolicyKind::kOracle) return std::make_unique<decision::OraclePolicy>(c.regions, c.react_after_s);
-  return std::make_unique<decision::FixedPosePolicy>(c.pose, c.react_after_s);
-}
-
 // A ready arm without a hit target goes back to awaiting this long after the last striking
 // point it was given (the ball went by, or was never strikable) [s].
 constexpr double kReadyTimeout = 0.15;
@@ -31,7 +26,8 @@ constexpr double kReadyTimeout = 0.15;
 }  // namespace
 
 StrikePlanner::StrikePlanner(const StrikeConfig& config, const models::WamConfig& wam, const models::TableConfig& table,
-                             const models::RacketGeometry& racket)
+                             const models::RacketGeometry& racket, std::unique_ptr<decision::PreparationPolicy> policy,
+                             std::unique_ptr<prediction::StrikingPointSelector> selector)
     : config_(config),
       wam_(wam),
       table_(table),
@@ -39,11 +35,13 @@ StrikePlanner::StrikePlanner(const StrikeConfig& config, const models::WamConfig
       predictor_(config.prediction),
       prediction_(std::make_unique<prediction::FlightPrediction>()),
       points_(std::make_unique<prediction::StrikingPointSet>()),
+      selector_(std::move(selector)),
       hitting_(config.hitting, table, racket),
       ik_(wam, config.ik),
       sequencer_(config.sequencer, wam.awaiting()),
-      policy_(MakePolicy(config)) {
+      policy_(std::move(policy)) {
   config_.Check();
+  if (!policy_ || !selector_) throw std::invalid_argument("StrikePlanner: a preparation policy and a selector are needed");
   // The follow-through comes to rest inside the limits the plan checks use, plus a little.
   const double m = config_.plan_limits.joint_margin + 0.02;
   sequencer_.SetJointLimits(JointVector(wam.joint_lower.data()).array() + m, JointVector(wam.joint_upper.data()).array() - m);
@@ -56,10 +54,9 @@ JointVector StrikePlanner::PoseJoints(PreparationPose pose) const {
   return JointVector(config_.sequencer.preparation_q[static_cast<int>(pose)].data());
 }
 
-void StrikePlanner::StartFlight(int flight_id, double t) {
-  flight_id_ = flight_id;
+void StrikePlanner::StartFlight(int track_id, double t) {
+  track_id_ = track_id;
   flight_start_t_ = t;
-  decided_ = false;
   refused_ = false;
   have_seed_ = false;
   last_strike_t_ = -1e9;
@@ -72,36 +69,74 @@ const JointState& StrikePlanner::Desired(double t) {
   return sequencer_.Desired(t);
 }
 
-bool StrikePlanner::OnBallState(const BallSample& state, int flight_id, const StrikingPoint* truth_hit) {
-  if (flight_id != flight_id_) StartFlight(flight_id, state.t);
+void StrikePlanner::Step(decision::DecisionInput* in, double start_t) {
+  if (in->flight_id != decision_flight_) {  // a new incoming ball: a new decision
+    decision_flight_ = in->flight_id;
+    decided_ = false;
+  }
+  step_taken_ = false;
+  if (decided_) return;
+  step_.input = *in;
+  step_.decision = policy_->Decide(*in);
+  step_.applied = false;
+  step_taken_ = true;
+  // The sequencer takes a pose only from the awaiting phase; until the arm is back there the
+  // policy is asked again (the move starts late, as it would on the robot).
+  if (step_.decision.move && sequencer_.phase() == Phase::kAwaiting) {
+    sequencer_.StartPreparation(step_.decision.pose, start_t);
+    decided_ = true;
+    step_.applied = true;
+  }
+}
+
+bool StrikePlanner::DecideAt(double now, decision::DecisionInput* in) {
+  if (!config_.enabled) return false;
+  in->from_racket_frame = true;
+  Step(in, now);
+  return step_taken_;
+}
+
+void StrikePlanner::OnOutcome(const prediction::StrokeOutcomeReport& outcome) {
+  policy_->OnOutcome(outcome);
+  selector_->OnOutcome(outcome);
+}
+
+bool StrikePlanner::OnBallState(const BallSample& state, int track_id, const StrikingPoint* truth_hit) {
+  if (track_id != track_id_) StartFlight(track_id, state.t);
+  standalone_ = decision::DecisionInput{};
+  standalone_.flight_id = track_id;
+  standalone_.flight_start_t = flight_start_t_;
+  standalone_.has_ball = true;
+  standalone_.ball_pos = state.pos;
+  standalone_.ball_vel = state.vel;
+  return OnBallState(state, track_id, &standalone_, truth_hit);
+}
+
+bool StrikePlanner::OnBallState(const BallSample& state, int track_id, decision::DecisionInput* decision,
+                                const StrikingPoint* truth_hit) {
+  step_taken_ = false;
+  if (track_id != track_id_) StartFlight(track_id, state.t);
+  if (decision) flight_id_ = decision->flight_id;
   if (!config_.enabled) return false;
 
   predictor_.Predict(state, prediction_.get());
   prediction::BuildStrikingPointSet(*prediction_, config_.prediction, state.t, points_.get());
   StrikingPoint h;
-  const bool have_h = selector_.Select(*points_, &h);
+  const bool have_h = selector_->Select(*points_, &h);
   if (have_h) last_strike_t_ = h.t;
 
   // Only a ball coming towards the robot calls for a preparation (not one on its way to the
   // opponent, e.g. a rally's feed or the robot's own return).
-  if (!decided_ && state.vel.x() < 0.0) {
-    decision::DecisionInput in;
-    in.t = state.t;
-    in.flight_start_t = flight_start_t_;
-    in.flight_id = flight_id;
-    in.has_prediction = have_h;
-    if (have_h) in.predicted_hit = h;
-    in.has_true_hit = truth_hit != nullptr;
-    if (truth_hit) in.true_hit = *truth_hit;
-    const decision::Decision d = policy_->Decide(in);
-    // The sequencer takes a pose only from the awaiting phase; until the arm is back there the
-    // policy is asked again (the move starts late, as it would on the robot).
-    if (d.move && sequencer_.phase() == Phase::kAwaiting) {
-      sequencer_.StartPreparation(d.pose, state.t);
-      decided_ = true;
-    }
+  if (decision && state.vel.x() < 0.0) {
+    decision->t = state.t;
+    decision->from_racket_frame = false;
+    decision->has_prediction = have_h;
+    if (have_h) decision->predicted_hit = h;
+    decision->has_true_hit = truth_hit != nullptr;
+    if (truth_hit) decision->true_hit = *truth_hit;
+    Step(decision, state.t);
   }
-  if (!decided_ || refused_ || !have_h) return false;
+  if (!decided(flight_id_) || refused_ || !have_h) return false;
   const Phase phase = sequencer_.phase();
   if (phase != Phase::kPreparing && phase != Phase::kReady && phase != Phase::kHitting) return false;
   if (h.t - state.t <= config_.sequencer.freeze_before_hit_s) return false;

@@ -77,10 +77,17 @@ struct StrikeConfig {
   }
 };
 
+/// One decision step: the policy's input and answer (the content of decision_t).
+struct DecisionStep {
+  decision::DecisionInput input;
+  decision::Decision decision;
+  bool applied = false;  ///< a move the sequencer took (else: wait, or the arm was not awaiting yet)
+};
+
 /// One replan: what was decided and why (the content of strike_plan_t).
 struct StrikePlan {
   int plan_id = 0;
-  int flight_id = 0;
+  int flight_id = 0;  ///< the robot's flight id of the incoming ball
   decision::PreparationPose pose = decision::PreparationPose::kNone;
   double hit_time = 0.0;                                          ///< [s]
   Eigen::Vector3d hit_pos = Eigen::Vector3d::Zero();              ///< striking point p [m]
@@ -98,15 +105,32 @@ struct StrikePlan {
 
 class StrikePlanner {
  public:
-  /// Throws std::invalid_argument on a bad config.
+  /// `policy` chooses the preparation pose, `selector` the striking point (both injected; see
+  /// planning/configured_parts.h for the ones the config names). Throws std::invalid_argument on
+  /// a bad config or a missing part.
   StrikePlanner(const StrikeConfig& config, const models::WamConfig& wam, const models::TableConfig& table,
-                const models::RacketGeometry& racket);
+                const models::RacketGeometry& racket, std::unique_ptr<decision::PreparationPolicy> policy,
+                std::unique_ptr<prediction::StrikingPointSelector> selector);
   ~StrikePlanner();
 
-  /// A new ball state estimate (position, velocity, spin if known) of flight `flight_id` at
-  /// time t = state.t. `truth_hit`, when not null, is the simulator's true hitting-plane
-  /// crossing (for the oracle policy only). Returns true when a plan was made (see plan()).
-  bool OnBallState(const prediction::BallSample& state, int flight_id, const prediction::StrikingPoint* truth_hit);
+  /// A new ball state estimate (position, velocity, spin if known) at time t = state.t, of the
+  /// perceived track `track_id` (perception's count of flights: the planner's per-flight state
+  /// restarts with it). `decision` (not null) is the robot's context for the decision step this
+  /// ball state makes while the ball comes towards the robot: its flight_id is the robot's flight
+  /// id, which the plans carry; the planner fills in the time, the predicted striking point and
+  /// `truth_hit` (the simulator's true crossing, for the oracle policy only). Returns true when a
+  /// plan was made (see plan()); decision_taken() tells whether the policy was asked.
+  bool OnBallState(const prediction::BallSample& state, int track_id, decision::DecisionInput* decision,
+                   const prediction::StrikingPoint* truth_hit);
+  /// The same without a robot around the planner (tools, tests): the perceived track is the
+  /// incoming ball, decided for from its ball states alone (flight id = track id).
+  bool OnBallState(const prediction::BallSample& state, int track_id, const prediction::StrikingPoint* truth_hit);
+  /// A decision step at a racket frame (the opponent's swing, before the ball comes): asks the
+  /// policy unless it already moved for in->flight_id; a move starts at `now`. Returns whether the
+  /// policy was asked (then last_decision() holds the step).
+  bool DecideAt(double now, decision::DecisionInput* in);
+  /// The outcome hook: forwarded to the policy and the selector.
+  void OnOutcome(const prediction::StrokeOutcomeReport& outcome);
 
   /// The desired joint state at time t (control rate; advance t monotonically).
   /// A ready arm that got no hitting state goes back to the awaiting pose shortly after the
@@ -116,8 +140,14 @@ class StrikePlanner {
   const StrikePlan& plan() const { return plan_; }
   Phase phase() const { return sequencer_.phase(); }
   bool needs_truth() const { return config_.policy == PolicyKind::kOracle; }
-  /// The policy is still to choose a pose for the current flight.
+  /// The policy is still to choose a pose for the current incoming ball.
   bool deciding() const { return !decided_; }
+  /// The policy already moved for the robot's flight `flight_id`.
+  bool decided(int flight_id) const { return flight_id == decision_flight_ && decided_; }
+  /// The last decision step (valid after OnBallState/DecideAt reported one).
+  const DecisionStep& last_decision() const { return step_; }
+  bool decision_taken() const { return step_taken_; }
+  const decision::PreparationPolicy& policy() const { return *policy_; }
   /// True once an unsafe plan was refused for the current flight.
   bool refused() const { return refused_; }
   const prediction::FlightPrediction& prediction() const { return *prediction_; }
@@ -128,7 +158,9 @@ class StrikePlanner {
   JointVector PoseJoints(decision::PreparationPose pose) const;
 
  private:
-  void StartFlight(int flight_id, double t);
+  void StartFlight(int track_id, double t);
+  // Asks the policy (input complete); `start_t`: when a move starts.
+  void Step(decision::DecisionInput* in, double start_t);
   bool Replan(const prediction::StrikingPoint& h, const prediction::BallSample& state);
 
   StrikeConfig config_;
@@ -138,15 +170,20 @@ class StrikePlanner {
   prediction::FlightPredictor predictor_;
   std::unique_ptr<prediction::FlightPrediction> prediction_;  // large: on the heap, made once
   std::unique_ptr<prediction::StrikingPointSet> points_;
-  prediction::VirtualPlaneSelector selector_;
+  std::unique_ptr<prediction::StrikingPointSelector> selector_;
   RacketHittingState hitting_;
   kinematics::RacketIk ik_;
   StrokeSequencer sequencer_;
   std::unique_ptr<decision::PreparationPolicy> policy_;
 
-  int flight_id_ = -1;
-  double flight_start_t_ = 0.0;
+  int track_id_ = -1;            // perceived track of the ball the planner follows
+  int flight_id_ = 0;            // the robot's flight id the plans carry
+  double flight_start_t_ = 0.0;  // first state of the track [s]
+  int decision_flight_ = -1;     // the robot's flight id the decision below is for
   bool decided_ = false;
+  DecisionStep step_;
+  bool step_taken_ = false;
+  decision::DecisionInput standalone_;  // the context of the robot-less OnBallState
   bool refused_ = false;
   bool have_seed_ = false;
   JointVector ik_seed_ = JointVector::Zero();

@@ -23,6 +23,7 @@
 #include <array>
 
 #include "prediction/ball_trajectory.h"
+#include "prediction/stroke_outcome.h"
 #include "prediction/flight_predictor.h"
 
 namespace ttbot::prediction {
@@ -64,6 +65,9 @@ class StrikingPointSelector {
   /// Chooses one h from `set` into `*out`; false (and `*out` untouched) when there is none.
   /// Called in the realtime loop: must not allocate or block.
   virtual bool Select(const StrikingPointSet& set, StrikingPoint* out) = 0;
+  /// The outcome hook: how a stroke the robot struck ended (a learning selector updates here).
+  /// Called between ticks' work in the loop thread; must not block.
+  virtual void OnOutcome(const StrokeOutcomeReport&) {}
 };
 
 /// The virtual-hitting-plane heuristic (see the file comment).

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "kinematics/wam_dh.h"
+#include "decision/decision_state.h"
 #include "models/wam_mjcf.h"
 #include "wire/channels.h"
 #include "wire/robot_messages.h"
@@ -13,8 +14,14 @@ namespace {
 constexpr int kMaxCandidates = 8;  // per camera and frame set, as the ball ports deliver them
 }  // namespace
 
-Robot::Robot(const RobotConfig& config, const RobotPorts& ports, wire::Publisher* publisher)
-    : config_(config), ports_(ports), publisher_(publisher) {
+Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts parts, wire::Publisher* publisher)
+    : config_(config),
+      ports_(ports),
+      publisher_(publisher),
+      target_predictor_(parts.target_predictor ? std::move(parts.target_predictor)
+                                               : std::make_unique<prediction::NoTargetPredictor>()),
+      // A ball 0.3 m beyond the hitting plane is past the robot.
+      incoming_(config.swing, config.strike.prediction.hitting_plane_x - 0.3) {
   if (!ports_.clock || !ports_.arm || !publisher_) throw std::invalid_argument("Robot: a clock, an arm and a wire are needed");
   if (!ports_.ball_cameras == !ports_.ball_state)
     throw std::invalid_argument("Robot: exactly one of ball cameras and an external ball state is needed");
@@ -24,7 +31,10 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, wire::Publisher
   arm_model_ = std::make_unique<models::MujocoModel>(
       models::BuildArmDynamicsMjcf(config_.racket, config_.wam, config_.control_dt), "wam_dynamics.xml");
   controller_ = std::make_unique<control::InverseDynamicsController>(arm_model_->model(), config_.controller);
-  planner_ = std::make_unique<planning::StrikePlanner>(config_.strike, config_.wam, config_.table, config_.racket);
+  planner_ = std::make_unique<planning::StrikePlanner>(config_.strike, config_.wam, config_.table, config_.racket,
+                                                       std::move(parts.policy), std::move(parts.selector));
+  decision_msg_.n_state = decision::kDecisionStateSize;
+  decision_msg_.state.resize(decision::kDecisionStateSize);
   if (config_.strike.policy == planning::PolicyKind::kOracle && !ports_.truth)
     throw std::invalid_argument("Robot: the oracle policy needs the simulator's truth (evaluation only)");
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
@@ -118,10 +128,11 @@ bool Robot::PerceiveBall(double now, bool lockstep, prediction::BallSample* est,
     publisher_->Publish(wire::kBallPosition, position_msg_);
   }
   if (!r.have_state) return false;
+  incoming_.OnBallState(set.t, r.flight_id, r.state.pos, r.state.vel);
   const int8_t source = config_.ball.filter.estimator == perception::BallEstimator::kPolyfit
                             ? ttbot_msgs::ball_state_t::SOURCE_POLYNOMIAL
                             : ttbot_msgs::ball_state_t::SOURCE_KALMAN;
-  wire::FillBallState(set.t, r.state, source, r.flight_id, &state_msg_);
+  wire::FillBallState(set.t, r.state, source, incoming_.flight_id(), &state_msg_);
   publisher_->Publish(wire::kBallState, state_msg_);
   est->t = set.t;
   est->pos = r.state.pos;
@@ -141,7 +152,8 @@ bool Robot::SenseBall(double now, prediction::BallSample* est, int* flight_id) {
     s.cov(i, i) = e.position_sigma * e.position_sigma;
     s.cov(i + 3, i + 3) = e.velocity_sigma * e.velocity_sigma;
   }
-  wire::FillBallState(now, s, ttbot_msgs::ball_state_t::SOURCE_TRUTH_PLUS_NOISE, e.flight_id, &state_msg_);
+  incoming_.OnBallState(now, e.flight_id, s.pos, s.vel);
+  wire::FillBallState(now, s, ttbot_msgs::ball_state_t::SOURCE_TRUTH_PLUS_NOISE, incoming_.flight_id(), &state_msg_);
   publisher_->Publish(wire::kBallState, state_msg_);
   *est = e.state;
   est->spin.setZero();  // not observed
@@ -152,9 +164,12 @@ bool Robot::SenseBall(double now, prediction::BallSample* est, int* flight_id) {
 bool Robot::BallCameras(bool lockstep) {
   const double now = ports_.clock->Now();
   prediction::BallSample est;
-  int flight_id = 0;
-  const bool have = ball_pipeline_ ? PerceiveBall(now, lockstep, &est, &flight_id) : SenseBall(now, &est, &flight_id);
+  int track = 0;  // perception's (or the source's) count of flights
+  const bool have = ball_pipeline_ ? PerceiveBall(now, lockstep, &est, &track) : SenseBall(now, &est, &track);
   if (!have) return false;
+  have_ball_ = true;
+  ball_pos_ = est.pos;
+  ball_vel_ = est.vel;
 
   // The striking pipeline replans from every ball state.
   prediction::StrikingPoint truth;
@@ -162,17 +177,76 @@ bool Robot::BallCameras(bool lockstep) {
   if (planner_->needs_truth() && planner_->deciding())
     have_truth = ports_.truth->TruePlaneCrossing(config_.strike.prediction.hitting_plane_x,
                                                  config_.strike.prediction.horizon, &truth);
-  if (!planner_->OnBallState(est, flight_id, have_truth ? &truth : nullptr)) return false;
+  FillDecisionContext(est.t, &context_);
+  const bool planned = planner_->OnBallState(est, track, &context_, have_truth ? &truth : nullptr);
+  if (planner_->decision_taken()) PublishDecision();
+  if (!planned) return false;
   wire::FillStrikePlan(now, planner_->plan(), &plan_msg_);
   publisher_->Publish(wire::kStrikePlan, plan_msg_);
   return true;
 }
 
+void Robot::FillDecisionContext(double t, decision::DecisionInput* in) const {
+  *in = decision::DecisionInput{};
+  in->t = t;
+  in->flight_id = incoming_.flight_id();
+  in->flight_start_t = incoming_.flight_start_t();
+  in->has_racket = have_racket_;
+  in->racket_center = racket_center_;
+  in->racket_normal = racket_normal_;
+  in->racket_velocity = racket_velocity_;
+  in->racket_confidence = racket_confidence_;
+  in->has_ball = have_ball_;
+  in->ball_pos = ball_pos_;
+  in->ball_vel = ball_vel_;
+  const ArmMeasurement& arm = ports_.arm->Read();
+  in->q = arm.q;
+  in->qd = arm.qd;
+  in->phase = static_cast<int>(planner_->phase());
+  in->has_swing = incoming_.has_swing();
+  in->time_since_swing = incoming_.has_swing() ? t - incoming_.swing_t() : 0.0;
+  in->target = target_;
+}
+
+void Robot::PublishDecision() {
+  const planning::DecisionStep& s = planner_->last_decision();
+  decision_msg_.utime = wire::ToUtime(s.input.t);
+  decision_msg_.flight_id = s.input.flight_id;
+  decision_msg_.step_source = s.input.from_racket_frame ? ttbot_msgs::decision_t::SOURCE_RACKET_FRAME
+                                                        : ttbot_msgs::decision_t::SOURCE_BALL_STATE;
+  decision::DecisionStateVector(s.input, decision_msg_.state.data());
+  decision_msg_.action = static_cast<int8_t>(decision::ActionOf(s.decision));
+  decision_msg_.applied = s.applied;
+  decision_msg_.explore = s.decision.explore;
+  decision_msg_.policy_version = planner_->policy().version();
+  publisher_->Publish(wire::kDecision, decision_msg_);
+  ++decisions_;
+}
+
+void Robot::OnRacketSeen(double t, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
+                         const Eigen::Vector3d& velocity, double confidence) {
+  have_racket_ = true;
+  racket_t_ = t;
+  racket_center_ = center;
+  racket_normal_ = normal;
+  racket_velocity_ = velocity;
+  racket_confidence_ = confidence;
+}
+
+void Robot::OnStrokeOutcome(const prediction::StrokeOutcomeReport& outcome) { planner_->OnOutcome(outcome); }
+
 void Robot::RacketCameras(bool lockstep) {
   const double now = ports_.clock->Now();
+  bool frame = false;   // a racket frame was observed this tick
+  double frame_t = now;  // its exposure time
+  bool seen = false;
   if (racket_tracking_) {
     perception::RacketPoseEstimate e;
-    if (racket_tracking_->Collect(lockstep, &e) && e.ok) {
+    frame = racket_tracking_->Collect(lockstep, &e);
+    if (frame) frame_t = e.t;
+    if (frame && e.ok) {
+      seen = true;
+      OnRacketSeen(e.t, e.center, e.normal, e.velocity, e.confidence);
       wire::FillRacketPose(e, &racket_msg_);
       publisher_->Publish(wire::kOpponentRacket, racket_msg_);
     }
@@ -182,19 +256,50 @@ void Robot::RacketCameras(bool lockstep) {
                            ball_pipeline_->filter().status() == perception::BallFilter::Status::kTracking &&
                            now >= ball_pipeline_->filter().time() && ball_pipeline_->filter().Predict(now, &ball);
     racket_tracking_->Submit(now, have_ball ? &ball.pos : nullptr);
-    return;
+  } else {
+    ExternalRacketPose p;
+    if (ports_.racket_pose && ports_.racket_pose->Sense(now, &p)) {
+      frame = seen = true;
+      frame_t = p.t;
+      OnRacketSeen(p.t, p.center, p.normal, p.velocity, 1.0);
+      racket_msg_ = ttbot_msgs::racket_pose_t{};
+      racket_msg_.utime = wire::ToUtime(p.t);
+      racket_msg_.owner = ttbot_msgs::racket_pose_t::OWNER_OPPONENT;
+      racket_msg_.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH_PLUS_NOISE;
+      wire::CopyVec3(p.center, racket_msg_.center);
+      wire::CopyVec3(p.normal, racket_msg_.normal);
+      wire::CopyVec3(p.velocity, racket_msg_.velocity);
+      racket_msg_.confidence = 1.0;
+      publisher_->Publish(wire::kOpponentRacket, racket_msg_);
+    }
   }
-  ExternalRacketPose p;
-  if (!ports_.racket_pose || !ports_.racket_pose->Sense(now, &p)) return;
-  racket_msg_ = ttbot_msgs::racket_pose_t{};
-  racket_msg_.utime = wire::ToUtime(p.t);
-  racket_msg_.owner = ttbot_msgs::racket_pose_t::OWNER_OPPONENT;
-  racket_msg_.source = ttbot_msgs::racket_pose_t::SOURCE_TRUTH_PLUS_NOISE;
-  wire::CopyVec3(p.center, racket_msg_.center);
-  wire::CopyVec3(p.normal, racket_msg_.normal);
-  wire::CopyVec3(p.velocity, racket_msg_.velocity);
-  racket_msg_.confidence = 1.0;
-  publisher_->Publish(wire::kOpponentRacket, racket_msg_);
+  if (!frame) return;
+  incoming_.OnRacketFrame(frame_t, seen, racket_velocity_.norm());
+
+  // A decision step while an incoming ball is open and the policy has not moved for it.
+  if (!incoming_.open() || planner_->decided(incoming_.flight_id())) return;
+  FillDecisionContext(frame_t, &context_);
+  prediction::TargetObservation obs;
+  obs.t = frame_t;
+  obs.has_racket = seen;
+  obs.racket_center = racket_center_;
+  obs.racket_normal = racket_normal_;
+  obs.racket_velocity = racket_velocity_;
+  obs.racket_confidence = racket_confidence_;
+  obs.has_ball = have_ball_;
+  obs.ball_pos = ball_pos_;
+  obs.ball_vel = ball_vel_;
+  obs.has_swing = context_.has_swing;
+  obs.time_since_swing = context_.time_since_swing;
+  target_predictor_->Predict(obs, &target_);
+  context_.target = target_;
+  if (planner_->needs_truth()) {
+    prediction::StrikingPoint truth;
+    context_.has_true_hit = ports_.truth->TruePlaneCrossing(config_.strike.prediction.hitting_plane_x,
+                                                            config_.strike.prediction.horizon, &truth);
+    if (context_.has_true_hit) context_.true_hit = truth;
+  }
+  if (planner_->DecideAt(now, &context_)) PublishDecision();
 }
 
 }  // namespace ttbot::robot

@@ -11,7 +11,14 @@
 //                            TT_STRIKE_PLAN
 //   RacketCameras()   60 Hz  the racket estimate of the frame set exposed at the previous racket
 //                            tick (robot/racket_tracking.h, its own thread), then the next frame
-//                            set; or an external racket pose; publishes TT_OPPONENT_RACKET
+//                            set; or an external racket pose; publishes TT_OPPONENT_RACKET; then,
+//                            while an incoming ball is open (robot/incoming_ball.h: from the
+//                            opponent's swing on), the target prediction and a decision step
+//   OnStrokeOutcome()        the outcome hook: to the policy and the selector
+//
+// Decision steps (TT_DECISION): at every racket frame of the decision window and at every ball
+// state of a ball coming towards the robot, until the policy moves. Every robot-side message
+// about one incoming ball carries its robot flight id (robot/incoming_ball.h).
 //
 // Allocation-free in its tasks after construction.
 
@@ -21,6 +28,7 @@
 #include <ttbot_msgs/ball_detections_t.hpp>
 #include <ttbot_msgs/ball_position_t.hpp>
 #include <ttbot_msgs/ball_state_t.hpp>
+#include <ttbot_msgs/decision_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 #include <ttbot_msgs/robot_command_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
@@ -34,6 +42,8 @@
 #include "perception/ball_pipeline.h"
 #include "perception/camera_model.h"
 #include "planning/strike_planner.h"
+#include "prediction/target_predictor.h"
+#include "robot/incoming_ball.h"
 #include "robot/ports.h"
 #include "robot/racket_tracking.h"
 #include "wire/publisher.h"
@@ -51,6 +61,7 @@ struct RobotConfig {
   planning::StrikeConfig strike;
   perception::BallPipelineConfig ball;
   RacketTrackingConfig racket_tracking;
+  perception::SwingDetectorConfig swing;
   std::vector<perception::CameraModel> ball_cameras;      ///< as calibrated
   std::vector<perception::CameraModel> opponent_cameras;  ///< as calibrated
   uint64_t seed = 1;
@@ -68,10 +79,18 @@ struct RobotPorts {
   const EvaluationTruth* truth = nullptr;
 };
 
+/// The robot's exchangeable parts, injected (planning/configured_parts.h makes the ones a config
+/// names; learned ones arrive as models).
+struct RobotParts {
+  std::unique_ptr<decision::PreparationPolicy> policy;
+  std::unique_ptr<prediction::StrikingPointSelector> selector;
+  std::unique_ptr<prediction::TargetPredictor> target_predictor;  ///< null: NoTargetPredictor
+};
+
 class Robot {
  public:
-  /// Throws std::invalid_argument on a bad config or missing ports.
-  Robot(const RobotConfig& config, const RobotPorts& ports, wire::Publisher* publisher);
+  /// Throws std::invalid_argument on a bad config or missing ports or parts.
+  Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts parts, wire::Publisher* publisher);
   ~Robot();
 
   void Control();
@@ -79,11 +98,15 @@ class Robot {
   /// plan (see planner().plan()).
   bool BallCameras(bool lockstep);
   void RacketCameras(bool lockstep);
+  /// The outcome hook: how the stroke for robot flight outcome.flight_id ended.
+  void OnStrokeOutcome(const prediction::StrokeOutcomeReport& outcome);
 
   const planning::StrikePlanner& planner() const { return *planner_; }
   const control::ControllerOutput& control_output() const { return controller_->output(); }
   /// Largest |torque| / limit commanded so far.
   double max_abs_torque_ratio() const { return max_torque_ratio_; }
+  const IncomingBall& incoming() const { return incoming_; }
+  int64_t decisions_published() const { return decisions_; }
   /// The ball pipeline (null with an external ball state).
   const perception::BallPipeline* ball_pipeline() const { return ball_pipeline_.get(); }
 
@@ -91,6 +114,11 @@ class Robot {
   bool PerceiveBall(double now, bool lockstep, prediction::BallSample* est, int* flight_id);
   bool SenseBall(double now, prediction::BallSample* est, int* flight_id);
   void PublishDetections(const BallFrameSet& set);
+  // The decision context at t: everything but the ball-path fields the planner fills in.
+  void FillDecisionContext(double t, decision::DecisionInput* in) const;
+  void PublishDecision();
+  void OnRacketSeen(double t, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
+                    const Eigen::Vector3d& velocity, double confidence);
 
   RobotConfig config_;
   RobotPorts ports_;
@@ -100,6 +128,18 @@ class Robot {
   std::unique_ptr<planning::StrikePlanner> planner_;
   std::unique_ptr<perception::BallPipeline> ball_pipeline_;
   std::unique_ptr<RacketTracking> racket_tracking_;
+  std::unique_ptr<prediction::TargetPredictor> target_predictor_;
+  IncomingBall incoming_;
+  // What the decision context is made of, as last perceived.
+  bool have_racket_ = false;
+  double racket_t_ = 0.0, racket_confidence_ = 0.0;
+  Eigen::Vector3d racket_center_ = Eigen::Vector3d::Zero(), racket_normal_ = -Eigen::Vector3d::UnitX(),
+                  racket_velocity_ = Eigen::Vector3d::Zero();
+  bool have_ball_ = false;
+  Eigen::Vector3d ball_pos_ = Eigen::Vector3d::Zero(), ball_vel_ = Eigen::Vector3d::Zero();
+  prediction::TargetPrediction target_;
+  decision::DecisionInput context_;
+  int64_t decisions_ = 0;
   std::vector<int64_t> frame_seq_;
   double max_torque_ratio_ = 0.0;
   ttbot_msgs::robot_state_t robot_state_{};
@@ -109,6 +149,7 @@ class Robot {
   ttbot_msgs::ball_state_t state_msg_{};
   ttbot_msgs::strike_plan_t plan_msg_{};
   ttbot_msgs::racket_pose_t racket_msg_{};
+  ttbot_msgs::decision_t decision_msg_{};
 };
 
 }  // namespace ttbot::robot

@@ -20,6 +20,7 @@
 #include "common/serialize.h"
 #include "perception/ball_detector_config.h"
 #include "perception/ball_pipeline.h"
+#include "perception/swing_detector.h"
 #include "rt/racket_perception_config.h"
 #include "sim/imaging/ball_image_config.h"
 #include "sim/imaging/projected_ball_camera.h"
@@ -48,6 +49,7 @@ struct PerceptionConfig {
   sim::ProjectedBallConfig projected;
   perception::BallPipelineConfig ball;
   RacketPerceptionConfig racket;
+  perception::SwingDetectorConfig swing;
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -60,6 +62,7 @@ struct PerceptionConfig {
     a->Visit("projected", &projected, "fast vision mode: truth projected to pixels with noise and dropouts");
     a->Visit("ball", &ball, "ball pipeline: association, triangulation, filter");
     a->Visit("racket", &racket, "the opponent's racket: racket pixels per camera, 3-D pose");
+    a->Visit("swing", &swing, "when the opponent's swing starts, from the perceived racket speed");
   }
 };
 

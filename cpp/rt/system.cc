@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "perception/calibration_io.h"
+#include "planning/configured_parts.h"
 #include "rt/sim_messages.h"
 #include "wire/channels.h"
 #include "wire/robot_messages.h"
@@ -62,7 +63,12 @@ System::System(const SystemConfig& config, const RunOptions& options)
   ports.opponent_cameras = opponent_cameras_.get();
   if (!opponent_cameras_) ports.racket_pose = sensing_.get();
   if (config_.strike.policy == planning::PolicyKind::kOracle) ports.truth = truth_.get();  // evaluation only
-  robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, publisher_.get());
+  // The robot's parts that the config names, injected: the robot never builds them itself.
+  robot::RobotParts parts;
+  parts.policy = planning::MakeConfiguredPolicy(config_.strike);
+  parts.selector = planning::MakeConfiguredSelector(config_.strike);
+  parts.target_predictor = std::make_unique<prediction::NoTargetPredictor>();  // until a model arrives
+  robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
 
   const auto& e = config_.executive;
   executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
@@ -117,6 +123,7 @@ robot::RobotConfig System::MakeRobotConfig() const {
   r.strike = config_.strike;
   r.ball = config_.perception.ball;
   r.racket_tracking = RobotPart(config_.perception.racket);
+  r.swing = config_.perception.swing;
   // Perception sees the cameras through their calibrations.
   r.ball_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.ball_cameras);
   r.opponent_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.opponent_cameras);
@@ -172,7 +179,13 @@ void System::Control(const Tick&) {
 void System::BallCameras(const Tick&) {
   FillBallTruth(world_->time(), world_->ball(), &truth_msg_);
   publisher_->Publish(wire::kBallTruth, truth_msg_);
-  if (!robot_->BallCameras(lockstep())) return;
+  const bool planned = robot_->BallCameras(lockstep());
+  // The robot's flight id of the ball being judged: the first incoming ball the robot perceived
+  // after this one started (the join of TT_STROKE_RESULT with the robot's messages).
+  const robot::IncomingBall& in = robot_->incoming();
+  if (judge_open_ && judged_robot_flight_ == 0 && in.open() && in.flight_start_t() >= judge_open_t_)
+    judged_robot_flight_ = in.flight_id();
+  if (!planned) return;
   const planning::StrikePlan& plan = robot_->planner().plan();
   if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
 }
@@ -197,7 +210,10 @@ void System::Physics(const Tick&) {
     if (judge_open_) FinishStroke();
     judged_flight_ = incoming;
     judge_->Reset();
-    judge_open_ = b.in_play;
+    // Each ball that comes towards the robot is judged once (a rally's feed goes to the opponent).
+    judge_open_ = b.in_play && b.state.vel.x() < 0.0;
+    judge_open_t_ = world_->time();
+    judged_robot_flight_ = 0;
     for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<sim::Contact>(k));
     return;
   }
@@ -239,7 +255,8 @@ void System::FinishStroke() {
   const sim::StrokeOutcome o = judge_->Finish();
   ttbot_msgs::stroke_result_t& m = result_msg_;
   FillStrokeResult(world_->time(), o, &m);
-  m.flight_id = judged_flight_;
+  m.flight_id = judged_robot_flight_;
+  m.truth_flight_id = judged_flight_;
   publisher_->Publish(wire::kStrokeResult, m);
 
   StrokeTotals& s = strokes_;
@@ -254,6 +271,18 @@ void System::FinishStroke() {
     s.landing_error_sum += (o.landing - Eigen::Vector2d(target[0], target[1])).norm();
   }
   if (std::isfinite(o.min_distance)) s.min_distance_sum += o.min_distance;
+
+  // The outcome hook (on hardware the robot's own judge will supply it).
+  prediction::StrokeOutcomeReport report;
+  report.flight_id = judged_robot_flight_;
+  report.hit = o.hit;
+  report.over_net = o.over_net;
+  report.returned = o.returned;
+  report.reward = o.reward;
+  report.reward_pos = o.reward_pos;
+  report.reward_vel = o.reward_vel;
+  report.landing = o.landing;
+  robot_->OnStrokeOutcome(report);
 }
 
 void System::FillLoopStats(ttbot_msgs::loop_stats_t* msg) const {

@@ -126,7 +126,9 @@ class System {
   ttbot_msgs::rally_t rally_msg_;
   StrokeTotals strokes_;
   RallyTotals rallies_;
-  int judged_flight_ = 0;       // incoming ball the judge follows (0: none)
+  int judged_flight_ = 0;       // incoming ball the judge follows (0: none), the simulator's count
+  int judged_robot_flight_ = 0; // the robot's flight id of it (0: not perceived yet)
+  double judge_open_t_ = 0.0;   // when it started [s]
   bool judge_open_ = false;     // a result is still to be published for judged_flight_
   int64_t contacts_seen_[6] = {0, 0, 0, 0, 0, 0};
   int64_t last_status_wall_ns_ = 0;

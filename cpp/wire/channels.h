@@ -21,6 +21,7 @@ inline constexpr const char kRally[] = "TT_RALLY";
 inline constexpr const char kRobotRacket[] = "TT_ROBOT_RACKET";
 inline constexpr const char kRobotState[] = "TT_ROBOT_STATE";
 inline constexpr const char kRobotCommand[] = "TT_ROBOT_COMMAND";
+inline constexpr const char kDecision[] = "TT_DECISION";
 inline constexpr const char kStrikePlan[] = "TT_STRIKE_PLAN";
 inline constexpr const char kStrokeResult[] = "TT_STROKE_RESULT";
 inline constexpr const char kLoopStats[] = "TT_LOOP_STATS";
@@ -38,6 +39,7 @@ inline constexpr ChannelInfo kChannels[] = {
     {kRobotRacket, "racket_pose_t", "robot racket pose from forward kinematics"},
     {kRobotState, "robot_state_t", "arm state at the control rate"},
     {kRobotCommand, "robot_command_t", "torques commanded to the arm and the reference they track"},
+    {kDecision, "decision_t", "preparation decision steps: state, action, exploration, policy version"},
     {kStrikePlan, "strike_plan_t", "every striking decision"},
     {kStrokeResult, "stroke_result_t", "outcome of each robot stroke"},
     {kLoopStats, "loop_stats_t", "executive statistics per task"},

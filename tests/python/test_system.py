@@ -346,10 +346,11 @@ def test_closed_loop_holds_pose_within_torque_limits_and_racket_is_dh_fk(run5, c
         normal_err = max(normal_err, np.abs(t[:3, 2] - nrm).max())
     assert pos_err <= 1e-9 and normal_err <= 1e-9, (pos_err, normal_err)
 
-    # TT_ROBOT_RACKET carries the same pose at the same instants.
+    # TT_ROBOT_RACKET (the simulator's truth: MuJoCo's racket site) agrees with the robot's own FK
+    # in TT_ROBOT_STATE at the same instants, to rounding.
     rr = logs.read_channel(log, "TT_ROBOT_RACKET")
     assert np.array_equal(rr["utime"], st["utime"])
-    assert np.array_equal(rr["center"], st["racket_pos"])
+    assert np.abs(rr["center"] - st["racket_pos"]).max() <= 1e-12
     print(f"\n[hold] {n} ticks: max |q - q_des| = {hold:.3e} rad, max |tau|/limit = "
           f"{ratio.max():.3f} (saturated ticks {int(np.count_nonzero(st['fault_flags'] & 1))}), "
           f"racket FK error {pos_err:.2e} m, normal error {normal_err:.2e}")

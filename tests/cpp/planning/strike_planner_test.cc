@@ -3,6 +3,7 @@
 // state wants it, the sequencer runs the hitting movement to the predicted hitting time, and an
 // unsafe plan is refused with the arm sent back to the awaiting pose.
 #include "common/yaml_archive.h"
+#include "planning/configured_parts.h"
 #include "planning/strike_planner.h"
 
 #include <gtest/gtest.h>
@@ -83,7 +84,8 @@ TEST(StrikePlanner, PlansEveryServedBallAndRunsTheHittingMovement) {
   const kinematics::RacketIk ik(sc.world.wam, c.ik);
   int flights_with_plans = 0, hitting_movements = 0;
   for (uint64_t seed = 1; seed <= 5; ++seed) {
-    StrikePlanner p(c, sc.world.wam, sc.world.table, sc.world.racket);
+    auto planner = MakeConfiguredPlanner(c, sc.world.wam, sc.world.table, sc.world.racket);
+    StrikePlanner& p = *planner;
     const auto flight = ServedFlight(sc.world, seed);
     const Trace tr = Feed(&p, flight, ik, 0.0);
     std::printf("seed %llu: %d plans, %d used, racket-ball error %.2e m, hitting %d, first unused plan: '%s'\n",
@@ -111,7 +113,8 @@ TEST(StrikePlanner, UnsafePlanIsRefusedAndTheArmReturns) {
   c.plan_limits.racket_clearance = 0.4;
   c.plan_limits.link_clearance = 0.4;
   const kinematics::RacketIk ik(sc.world.wam, c.ik);
-  StrikePlanner p(c, sc.world.wam, sc.world.table, sc.world.racket);
+  auto planner = MakeConfiguredPlanner(c, sc.world.wam, sc.world.table, sc.world.racket);
+    StrikePlanner& p = *planner;
   const Trace tr = Feed(&p, ServedFlight(sc.world, 1), ik, 2.0);
   EXPECT_GE(tr.plans, 1);
   EXPECT_EQ(tr.used, 0);
@@ -126,7 +129,8 @@ TEST(StrikePlanner, DisabledPlannerHoldsTheAwaitingPose) {
   StrikeConfig c = sc.strike;
   c.enabled = false;
   const kinematics::RacketIk ik(sc.world.wam, c.ik);
-  StrikePlanner p(c, sc.world.wam, sc.world.table, sc.world.racket);
+  auto planner = MakeConfiguredPlanner(c, sc.world.wam, sc.world.table, sc.world.racket);
+    StrikePlanner& p = *planner;
   const Trace tr = Feed(&p, ServedFlight(sc.world, 2), ik, 0.5);
   EXPECT_EQ(tr.plans, 0);
   EXPECT_EQ(tr.last_phase, Phase::kAwaiting);

@@ -240,6 +240,7 @@ constexpr uint64_t Fingerprint(const strike_plan_t*) { return 0x7a52fea483d68587
 void Fill(stroke_result_t* m) {
   m->utime = 1'700'000'000'000'011;
   m->flight_id = 41;
+  m->truth_flight_id = 43;
   m->hit = true;
   m->over_net = true;
   m->landed = false;
@@ -253,13 +254,13 @@ void Fill(stroke_result_t* m) {
   m->hit_utime = 1'700'000'000'400'001;
 }
 void ExpectEqual(const stroke_result_t& got, const stroke_result_t& want) {
-  EXPECT_FIELD(utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(hit); EXPECT_FIELD(over_net);
+  EXPECT_FIELD(utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(truth_flight_id); EXPECT_FIELD(hit); EXPECT_FIELD(over_net);
   EXPECT_FIELD(landed); EXPECT_FIELD(on_opponent_half); EXPECT_ARRAY(landing);
   EXPECT_FIELD(min_distance); EXPECT_FIELD(reward); EXPECT_FIELD(reward_pos);
   EXPECT_FIELD(reward_vel); EXPECT_FIELD(hit_utime);
 }
-int EncodedSize(const stroke_result_t&) { return 8 + 8 + 4 + 4 * 1 + 2 * 8 + 4 * 8 + 8; }
-constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0xab5f6b6559760abdull; }
+int EncodedSize(const stroke_result_t&) { return 8 + 8 + 4 + 4 + 4 * 1 + 2 * 8 + 4 * 8 + 8; }
+constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0x581d65f7e9cf2532ull; }  // with truth_flight_id; the Python lcm-gen output agrees
 
 // --- the typed tests ----------------------------------------------------------------------
 
