@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 CHECK = ROOT / "cmake" / "check_layer_includes.cmake"
-ROBOT_FILES = ["perception/ball_filter.h", "planning/strike_planner.cc", "models/ball_flight.h",
+ROBOT_FILES = ["perception/ball_filter.h", "planning/strike_planner.cc", "models/ball_flight.h", "robot/robot.h",
                "control/inverse_dynamics_controller.h", "wire/publisher.h", "common/random.h"]
 
 
