@@ -47,6 +47,9 @@ class ArmPort {
   virtual void CommandTorque(const models::JointVector& tau) = 0;
 };
 
+/// The most ball candidates a port delivers per camera and frame set.
+inline constexpr int kMaxBallCandidates = 8;
+
 /// One frame set of the ball cameras: its exposure time and, per camera, the candidates found
 /// (n < 0: that camera delivered no frame).
 struct BallFrameSet {

@@ -10,10 +10,6 @@
 #include "wire/robot_messages.h"
 
 namespace ttbot::robot {
-namespace {
-constexpr int kMaxCandidates = 8;  // per camera and frame set, as the ball ports deliver them
-}  // namespace
-
 Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts parts, wire::Publisher* publisher)
     : config_(config),
       ports_(ports),
@@ -45,7 +41,7 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts part
     ball_pipeline_ = std::make_unique<perception::BallPipeline>(config_.ball_cameras.data(), n, config_.ball);
     frame_seq_.assign(n, 0);
     for (auto* v : {&detections_msg_.u, &detections_msg_.v, &detections_msg_.radius_px, &detections_msg_.score})
-      v->reserve(kMaxCandidates);
+      v->reserve(kMaxBallCandidates);
   }
   if (ports_.opponent_cameras)
     racket_tracking_ = std::make_unique<RacketTracking>(ports_.opponent_cameras, config_.opponent_cameras,

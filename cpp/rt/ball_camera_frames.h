@@ -1,7 +1,9 @@
 #pragma once
-// The ball cameras' images and their per-camera detection, one 200 Hz frame set at a time on its
+// The simulated ball cameras' images and their per-camera detection (the ball camera port of
+// rt/sim_ports.h in the image mode: the robot's detector runs on the camera thread, as in a camera
+// driver), one 200 Hz frame set at a time on its
 // own thread (common/async_stage.h): each simulated camera renders its frame of the world
-// (imaging/ball_camera_renderer.h: the ball with blur, table, net, clutter, distractors, the
+// (sim/imaging/ball_camera_renderer.h: the ball with blur, table, net, clutter, distractors, the
 // opponent, noise, drops, a camera that can die) and its BallDetector finds the ball candidates in
 // it, hinted by the filter's prediction projected into that camera. The loop then associates,
 // triangulates and filters them (perception/ball_pipeline.h).
@@ -13,11 +15,12 @@
 #include <memory>
 #include <vector>
 
+#include "common/async_stage.h"
 #include "models/table.h"
 #include "perception/ball_detection.h"
 #include "perception/ball_detector.h"
 #include "perception/ball_pipeline.h"
-#include "common/async_stage.h"
+#include "robot/ports.h"
 #include "sim/imaging/ball_camera_renderer.h"
 #include "sim/imaging/ball_image_config.h"
 #include "sim/imaging/opponent_figure.h"
@@ -28,7 +31,7 @@ namespace ttbot::rt {
 
 class BallCameraFrames {
  public:
-  static constexpr int kMaxCandidates = 8;
+  static constexpr int kMaxCandidates = robot::kMaxBallCandidates;
   static constexpr int kMaxCameras = perception::BallPipeline::kMaxCameras;
 
   /// `dead_camera` (−1: none) delivers nothing from `dies_at_s` on.

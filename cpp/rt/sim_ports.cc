@@ -24,7 +24,7 @@ SimProjectedBallCameras::SimProjectedBallCameras(const sim::World* world, const 
 bool SimProjectedBallCameras::Take(double now, bool, robot::BallFrameSet* out) {
   const sim::BallTruth& b = world_->ball();
   for (size_t c = 0; c < cameras_.size(); ++c) {
-    const int n = cameras_[c]->Detect(now, b.state.pos, b.in_play, detections_[c].data(), kMaxCandidates);
+    const int n = cameras_[c]->Detect(now, b.state.pos, b.in_play, detections_[c].data(), robot::kMaxBallCandidates);
     candidates_[c] = {detections_[c].data(), n};
   }
   out->t = now;

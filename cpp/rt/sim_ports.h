@@ -53,7 +53,6 @@ class SimArm final : public robot::ArmPort {
 
 class SimProjectedBallCameras final : public robot::BallCameraPort {
  public:
-  static constexpr int kMaxCandidates = 8;
   SimProjectedBallCameras(const sim::World* world, const std::vector<models::CameraConfig>& rig,
                           const PerceptionConfig& config, double ball_radius, uint64_t seed);
   int num_cameras() const override { return static_cast<int>(cameras_.size()); }
@@ -63,7 +62,7 @@ class SimProjectedBallCameras final : public robot::BallCameraPort {
  private:
   const sim::World* world_;
   std::vector<std::unique_ptr<sim::ProjectedBallCamera>> cameras_;
-  std::vector<std::array<perception::BallDetection, kMaxCandidates>> detections_;
+  std::vector<std::array<perception::BallDetection, robot::kMaxBallCandidates>> detections_;
   std::vector<perception::CameraCandidates> candidates_;
 };
 
