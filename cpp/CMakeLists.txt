@@ -17,11 +17,25 @@ file(GLOB TTBOT_CORE_SOURCES CONFIGURE_DEPENDS
 add_library(ttbot_core STATIC ${TTBOT_CORE_SOURCES})
 target_include_directories(ttbot_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_link_libraries(ttbot_core PUBLIC
-  Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core opencv_imgproc)
+  Eigen3::Eigen mujoco::mujoco yaml-cpp PkgConfig::LCM Threads::Threads ttbot_msgs opencv_core opencv_imgproc
+  ${CMAKE_DL_LIBS})
 target_compile_options(ttbot_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(ttbot_core PUBLIC TTBOT_VERSION="${PROJECT_VERSION}")
-# Where the shipped data files (config/racket_tracker.yaml) of this source tree are.
-target_compile_definitions(ttbot_core PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# [models pushed over LCM] The shipped data files, where the running code looks for them
+# (common/shipped_file.h): <build>/share/ttbot beside <build>/cpp (ttbot-rt, ttbot-bench) and
+# <build>/py/ttbot/config (ttbot._core) in the build tree; share/ttbot and ttbot/config installed.
+set(TTBOT_SHIPPED_FILES ${PROJECT_SOURCE_DIR}/config/racket_tracker.yaml)
+foreach(_f ${TTBOT_SHIPPED_FILES})
+  get_filename_component(_n ${_f} NAME)
+  configure_file(${_f} ${CMAKE_BINARY_DIR}/share/ttbot/${_n} COPYONLY)
+  configure_file(${_f} ${CMAKE_BINARY_DIR}/py/ttbot/config/${_n} COPYONLY)
+endforeach()
+if(DEFINED SKBUILD_DATA_DIR)
+  install(FILES ${TTBOT_SHIPPED_FILES} DESTINATION ${SKBUILD_DATA_DIR}/share/ttbot)
+else()
+  install(FILES ${TTBOT_SHIPPED_FILES} DESTINATION share/ttbot)
+endif()
 
 add_executable(ttbot-rt app/ttbot_rt_main.cc)
 target_link_libraries(ttbot-rt PRIVATE ttbot_core)
@@ -32,7 +46,7 @@ add_custom_command(TARGET ttbot-rt POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/py/ttbot/config
   COMMAND sh -c "$<TARGET_FILE:ttbot-rt> --print-config > ${TTBOT_DEFAULT_CONFIG}"
   VERBATIM)
-install(FILES ${TTBOT_DEFAULT_CONFIG} DESTINATION ttbot/config)
+install(FILES ${TTBOT_DEFAULT_CONFIG} ${TTBOT_SHIPPED_FILES} DESTINATION ttbot/config)  # [models pushed over LCM] + shipped files
 if(DEFINED SKBUILD_SCRIPTS_DIR)
   install(TARGETS ttbot-rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
 else()

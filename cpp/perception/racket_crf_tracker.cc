@@ -192,4 +192,18 @@ void RacketCrfTracker::Repair(const Eigen::Vector2d& centre_px) {
   map_j_ = cj;
 }
 
+void RacketCrfTracker::ContinueFrom(const RacketCrfTracker& previous) {
+  if (!previous.has_prior_) return Reset();
+  const CrfGrid& g = previous.grid_;
+  const bool same_grid = g.step == grid_.step && g.window_cells == grid_.window_cells && g.nx == grid_.nx &&
+                         g.ny == grid_.ny && previous.model_.window_px == model_.window_px;
+  if (!same_grid) return Repair(previous.window_centre());
+  previous.marginal_.copyTo(marginal_);  // same sizes and types: no allocation
+  previous.unary_.copyTo(unary_);
+  previous.patch_.copyTo(patch_);
+  has_prior_ = true;
+  map_i_ = previous.map_i_;
+  map_j_ = previous.map_j_;
+}
+
 }  // namespace ttbot::perception

@@ -55,6 +55,12 @@ class RacketCrfTracker {
   /// configuration whose window centre is nearest `centre_px` (the 3-D part's repair of a camera
   /// whose configuration went wrong).
   void Repair(const Eigen::Vector2d& centre_px);
+  /// Continues `previous`'s chain with this tracker's model (a model swapped in while tracking,
+  /// rt/racket_perception.h): with the same configuration grid and window size it takes over the
+  /// filtered marginal, the MAP configuration and the last window's pixels — so the same model
+  /// continues exactly as `previous` would have; otherwise it re-centres on `previous`'s window
+  /// (Repair). Stays cold if `previous` has no frame yet. Allocation-free.
+  void ContinueFrom(const RacketCrfTracker& previous);
 
   /// The filtered marginal over the configuration grid, ny × nx, CV_64F, sums to 1.
   const cv::Mat& marginal() const { return marginal_; }

@@ -1,10 +1,10 @@
 #include "perception/racket_tracker_model.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 
+#include "common/shipped_file.h"
 #include "common/yaml_archive.h"
 
 namespace ttbot::perception {
@@ -39,9 +39,6 @@ void SaveRacketTrackerModel(const std::string& path, const RacketTrackerModel& m
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 
-std::string DefaultRacketTrackerModelPath() {
-  if (const char* env = std::getenv("TTBOT_RACKET_MODEL")) return env;
-  return std::string(TTBOT_SOURCE_DIR) + "/config/racket_tracker.yaml";
-}
+std::string DefaultRacketTrackerModelPath() { return common::ShippedFilePath("racket_tracker.yaml"); }
 
 }  // namespace ttbot::perception

@@ -12,7 +12,8 @@
 //
 // File: YAML (common/yaml_archive.h), one key per field below; unknown keys and out-of-range
 // values are errors naming the file and the key. The default model ships as
-// config/racket_tracker.yaml (DefaultRacketTrackerModelPath()).
+// config/racket_tracker.yaml (installed as ttbot/config/ and share/ttbot/racket_tracker.yaml;
+// DefaultRacketTrackerModelPath()). On the wire: wire/racket_tracker_model_message.h.
 
 #include <array>
 #include <string>
@@ -58,7 +59,9 @@ struct RacketTrackerModel {
 RacketTrackerModel LoadRacketTrackerModel(const std::string& path);  ///< common::ConfigError naming file and key
 void SaveRacketTrackerModel(const std::string& path, const RacketTrackerModel& model);
 
-/// config/racket_tracker.yaml of the source tree this binary was built from ($TTBOT_RACKET_MODEL overrides).
+/// The shipped model, racket_tracker.yaml, where the running code finds its shipped files
+/// (common/shipped_file.h: the Python package's config/, or <prefix>/share/ttbot/ beside the
+/// binary's bin/); std::runtime_error naming the places looked in when it is in none.
 std::string DefaultRacketTrackerModelPath();
 
 }  // namespace ttbot::perception

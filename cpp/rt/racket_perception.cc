@@ -43,6 +43,7 @@ bool RacketPerception::Submit(double t, const world::RacketState& racket, const 
     return false;
   }
   job_t_ = t;
+  job_model_version_ = trackers_.empty() ? -1 : model_version_;  // [models pushed over LCM]
   job_racket_ = racket;
   job_ball_ = ball_pos;
   job_ball_present_ = ball_present;
@@ -54,6 +55,17 @@ bool RacketPerception::Submit(double t, const world::RacketState& racket, const 
 bool RacketPerception::Collect(bool wait, perception::RacketPoseEstimate* estimate) {
   if (!stage_->Collect(wait)) return false;
   *estimate = job_estimate_;
+  collected_model_version_ = job_model_version_;  // [models pushed over LCM]
+  return true;
+}
+
+// [models pushed over LCM]
+bool RacketPerception::SwapTrackers(std::vector<std::unique_ptr<perception::RacketCrfTracker>>* trackers,
+                                    int64_t version) {
+  if (stage_->in_flight() || trackers->size() != trackers_.size()) return false;
+  for (std::size_t c = 0; c < trackers_.size(); ++c) (*trackers)[c]->ContinueFrom(*trackers_[c]);
+  trackers_.swap(*trackers);  // pointers only: no allocation, and the old trackers are freed by the caller
+  model_version_ = version;
   return true;
 }
 

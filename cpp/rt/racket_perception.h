@@ -14,7 +14,8 @@
 // rubber, not the wooden edge) projected through the simulated camera with boundary noise, a few false pixels and
 // dropped frames (imaging/racket_disc_mask.h) — the racket's fast vision mode.
 // The tick: Collect the frame set submitted at the previous racket tick (its estimate, stamped
-// with its exposure time), then Submit the current one.
+// with its exposure time), then Submit the current one. Between the two the worker is idle: that
+// is where a CRF model pushed over LCM is swapped in (SwapTrackers, rt/live_models.h).
 
 #include <memory>
 #include <string>
@@ -40,7 +41,7 @@ namespace ttbot::rt {
 
 struct RacketPerceptionConfig {
   std::string source = "images";     ///< "images", "projected" or "truth_plus_noise" (sensing.*)
-  std::string tracker_model;         ///< CRF model file ("": the shipped config/racket_tracker.yaml)
+  std::string tracker_model;         ///< CRF model file ("": the shipped racket_tracker.yaml, common/shipped_file.h)
   double min_confidence = 0.05;      ///< images: a tracker below this confidence gives no view [1]
   int mask_margin_px = 12;           ///< images: racket pixels are looked for this far around the tracker's window [pixel]
   double ball_mask_margin_px = 3.0;  ///< images: racket pixels this close to the perceived ball's disc are dropped [pixel]
@@ -95,6 +96,22 @@ class RacketPerception {
   int64_t late() const { return stage_->late(); }
   int64_t dropped() const { return dropped_; }
 
+  // [models pushed over LCM] The CRF trackers' model: the file's at start (version 0), then
+  // each one swapped in.
+  /// Whether CRF trackers run (source "images"), i.e. whether a tracker model is used at all.
+  bool uses_trackers() const { return !trackers_.empty(); }
+  /// A frame set was submitted and not collected yet (the worker may be using the trackers).
+  bool frame_set_in_flight() const { return stage_->in_flight(); }
+  /// Replaces the trackers by `trackers` (one per opponent camera, built for its image size, off
+  /// the loop), each continuing its predecessor's chain (RacketCrfTracker::ContinueFrom); the old
+  /// ones end up in *trackers, for the caller to free off the loop. Only while no frame set is in
+  /// flight (between Collect and Submit); false, and nothing changes, otherwise. Realtime safe.
+  bool SwapTrackers(std::vector<std::unique_ptr<perception::RacketCrfTracker>>* trackers, int64_t version);
+  /// Version of the trackers' model now in use (the next Submit's).
+  int64_t model_version() const { return model_version_; }
+  /// Version of the model that made the frame set last collected (−1 without trackers).
+  int64_t collected_model_version() const { return collected_model_version_; }
+
  private:
   void Work();  // on the stage's thread
   void ProjectedViews();
@@ -121,6 +138,9 @@ class RacketPerception {
   std::vector<cv::Mat> masks_;
   std::vector<perception::RacketView> views_;
   int64_t dropped_ = 0;
+  int64_t model_version_ = 0;             // [models pushed over LCM]
+  int64_t job_model_version_ = -1;
+  int64_t collected_model_version_ = -1;
   std::unique_ptr<AsyncStage> stage_;  // last: its thread starts once everything else exists
 };
 

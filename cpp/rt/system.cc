@@ -34,6 +34,7 @@ ttbot_msgs::racket_pose_t TruePose(const world::RacketState& r, int8_t owner, in
   CopyVec3(r.normal, m.normal);
   CopyVec3(r.velocity, m.velocity);
   m.confidence = 1.0;
+  m.model_version = -1;  // [models pushed over LCM] no CRF model involved
   return m;
 }
 
@@ -76,6 +77,9 @@ System::System(const SystemConfig& config, const RunOptions& options)
   judge_ = std::make_unique<world::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
   SetUpPerception();
+  // [models pushed over LCM] on their own LCM instance and thread
+  models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
+                                         racket_perception_.get());
   if (config_.world.opponent.enabled) {
     referee_ = std::make_unique<opponent::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
                                                         static_cast<uint64_t>(config_.executive.seed));
@@ -105,6 +109,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
   loop_stats_.exec_time_mean_ms.resize(n);
   loop_stats_.exec_time_max_ms.resize(n);
   loop_stats_.missed.resize(n);
+  models_->SizeInputs(&loop_stats_);  // [models pushed over LCM] TT_CONTROL, then every model channel
 }
 
 void System::SetUpPerception() {
@@ -140,6 +145,7 @@ void System::SetUpPerception() {
 }
 
 System::~System() {
+  models_.reset();    // [models pushed over LCM] stop the model listener while the perception it built for exists
   commands_.reset();  // stop the listener before the publisher destroys the LCM instance
   publisher_.reset();
 }
@@ -491,6 +497,7 @@ void System::RacketCameras(const Tick&) {
   const world::RacketState& r = world_->opponent_racket();
   ttbot_msgs::racket_pose_t m = TruePose(r, ttbot_msgs::racket_pose_t::OWNER_OPPONENT, utime());
   publisher_->Publish(wire::kOpponentRacketTruth, m);
+  models_->PublishRefusals(utime(), publisher_.get());  // [models pushed over LCM]
 
   if (racket_perception_) {
     perception::RacketPoseEstimate e;
@@ -504,8 +511,11 @@ void System::RacketCameras(const Tick&) {
       CopyVec3(e.velocity, v.velocity);
       v.confidence = e.confidence;
       v.camera_mask = static_cast<int16_t>(e.camera_mask);
+      v.model_version = racket_perception_->collected_model_version();  // [models pushed over LCM]
       publisher_->Publish(wire::kOpponentRacket, v);
     }
+    // [models pushed over LCM] The worker is idle now: a CRF model pushed since is swapped in here.
+    models_->SwapRacketTracker(racket_perception_.get(), utime(), publisher_.get());
     // The ball as perception has it at this frame (the filter's prediction), to keep it out of the racket.
     perception::BallEstimate ball;
     const bool have_ball = ball_pipeline_ && ball_pipeline_->filter().status() == perception::BallFilter::Status::kTracking &&
@@ -546,6 +556,7 @@ void System::FillLoopStats(ttbot_msgs::loop_stats_t* msg) const {
     msg->missed[i] = st.missed();
   }
   msg->dropped_messages = static_cast<int64_t>(publisher_->dropped());
+  models_->FillInputs(commands_->stats(), msg);  // [models pushed over LCM]
 }
 
 void System::Stats(const Tick&) {

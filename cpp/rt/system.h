@@ -12,7 +12,9 @@
 //                           that state (planning/strike_planner.h) and publishes TT_STRIKE_PLAN
 //   racket_cameras   60 Hz  publishes TT_OPPONENT_RACKET_TRUTH and TT_OPPONENT_RACKET: the estimate of
 //                           the frame set exposed at the previous racket tick (rt/racket_perception.h,
-//                           on its own thread; stamped with its exposure time), or truth plus noise
+//                           on its own thread; stamped with its exposure time), or truth plus noise;
+//                           between the two frame sets swaps in a CRF model pushed over LCM and
+//                           publishes TT_MODEL_STATUS (rt/live_models.h)
 //   stats             1 Hz  publishes TT_LOOP_STATS
 //   physics        1000 Hz  advances the world by one step (arm, ball, launcher); reports ball
 //                           contacts to the stroke judge and publishes TT_STROKE_RESULT when a
@@ -43,6 +45,7 @@
 #include "rt/ball_camera_frames.h"
 #include "rt/racket_perception.h"
 #include "rt/executive.h"
+#include "rt/live_models.h"
 #include "rt/system_config.h"
 #include "wire/command_listener.h"
 #include "wire/publisher.h"
@@ -98,6 +101,7 @@ class System {
   const StrokeTotals& strokes() const { return strokes_; }
   const RallyTotals& rallies() const { return rallies_; }
   const planning::StrikePlanner& planner() const { return *planner_; }
+  LiveModels& models() { return *models_; }  // [models pushed over LCM]
 
  private:
   void Control(const Tick& tick);
@@ -142,6 +146,7 @@ class System {
   ttbot_msgs::ball_state_t state_msg_{};
   std::unique_ptr<RacketPerception> racket_perception_;  // null: truth plus noise
   std::unique_ptr<BallCameraFrames> ball_frames_;        // ball_source "images"
+  std::unique_ptr<LiveModels> models_;                   // [models pushed over LCM]
   ttbot_msgs::strike_plan_t plan_msg_;
   ttbot_msgs::stroke_result_t result_msg_;
   StrokeTotals strokes_;

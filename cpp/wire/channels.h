@@ -25,6 +25,8 @@ inline constexpr const char kStrikePlan[] = "TT_STRIKE_PLAN";
 inline constexpr const char kStrokeResult[] = "TT_STROKE_RESULT";
 inline constexpr const char kLoopStats[] = "TT_LOOP_STATS";
 inline constexpr const char kControl[] = "TT_CONTROL";
+inline constexpr const char kModelRacketTracker[] = "TT_MODEL_RACKET_TRACKER";
+inline constexpr const char kModelStatus[] = "TT_MODEL_STATUS";
 
 inline constexpr ChannelInfo kChannels[] = {
     {kBallTruth, "ball_truth_t", "simulator truth of the ball (sim only)"},
@@ -42,6 +44,8 @@ inline constexpr ChannelInfo kChannels[] = {
     {kStrokeResult, "stroke_result_t", "outcome of each robot stroke"},
     {kLoopStats, "loop_stats_t", "executive statistics per task"},
     {kControl, "control_command_t", "operator commands to ttbot-rt (start, stop, serve, shutdown)"},
+    {kModelRacketTracker, "racket_tracker_model_t", "racket CRF tracker model pushed to ttbot-rt (ttbot model push)"},
+    {kModelStatus, "model_status_t", "ttbot-rt's answer to each model message: accepted or refused, and why"},
 };
 
 }  // namespace ttbot::wire

@@ -1,11 +1,14 @@
 #pragma once
 // Receives TT_CONTROL commands on its own thread (never in a tick) and exposes them as atomics
-// that the executive reads between ticks.
+// that the executive reads between ticks. Undecodable messages and unknown commands are refused:
+// counted (stats(), in TT_LOOP_STATS) and reported on stderr at most once a second (inbound_stats.h).
 
 #include <lcm/lcm.h>
 
 #include <atomic>
 #include <thread>
+
+#include "wire/inbound_stats.h"
 
 namespace ttbot::wire {
 
@@ -21,6 +24,8 @@ class CommandListener {
   /// Number of SERVE commands not yet taken; taking them resets the count.
   int TakeServeRequests() { return serves_.exchange(0); }
   int received() const { return received_.load(); }
+  /// Messages that arrived on TT_CONTROL and those refused.
+  const InboundStats& stats() const { return stats_; }
 
  private:
   static void OnMessage(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
@@ -33,6 +38,7 @@ class CommandListener {
   std::atomic<int> serves_{0};
   std::atomic<int> received_{0};
   std::atomic<bool> stop_{false};
+  InboundStats stats_;
   std::thread thread_;
 };
 

@@ -16,3 +16,6 @@ foreach(_src ${TTBOT_TEST_SOURCES})
   target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+# [models pushed over LCM] The shipped files where a binary of this folder looks for them
+# (common/shipped_file.h: <its folder>/config/).
+configure_file(${PROJECT_SOURCE_DIR}/config/racket_tracker.yaml ${CMAKE_CURRENT_BINARY_DIR}/config/racket_tracker.yaml COPYONLY)

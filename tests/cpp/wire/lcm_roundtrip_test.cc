@@ -3,11 +3,17 @@
 // decode equal, field by field. The encoded size is checked against the layout written out by
 // hand from the .lcm file, and the fingerprint against its recorded value: both change only
 // when a message definition changes, which breaks every recorded log, so that must be a
-// deliberate edit of this file too.
+// deliberate edit of this file too. "Every" is checked: the structs declared in the files of
+// msgs/ (the folder listed at run time) must be exactly the types that have a case here.
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,7 +23,11 @@
 #include <ttbot_msgs/ball_truth_t.hpp>
 #include <ttbot_msgs/control_command_t.hpp>
 #include <ttbot_msgs/loop_stats_t.hpp>
+#include <ttbot_msgs/model_status_t.hpp>
+#include <ttbot_msgs/opponent_stroke_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
+#include <ttbot_msgs/racket_tracker_model_t.hpp>
+#include <ttbot_msgs/rally_t.hpp>
 #include <ttbot_msgs/robot_command_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 #include <ttbot_msgs/strike_plan_t.hpp>
@@ -140,6 +150,10 @@ void Fill(loop_stats_t* m) {
   m->exec_time_max_ms = RampVec(3, 0.9);
   m->missed = {1, 0, 2};
   m->dropped_messages = 17;
+  m->n_inputs = 2;
+  m->input_channel = {"TT_CONTROL", "TT_MODEL_RACKET_TRACKER"};
+  m->input_received = {100005, 42};
+  m->input_refused = {100000, 7};
 }
 void ExpectEqual(const loop_stats_t& got, const loop_stats_t& want) {
   EXPECT_FIELD(utime); EXPECT_FIELD(sim_time_s); EXPECT_FIELD(wall_time_s);
@@ -147,13 +161,19 @@ void ExpectEqual(const loop_stats_t& got, const loop_stats_t& want) {
   EXPECT_FIELD(ticks); EXPECT_FIELD(period_error_mean_ms); EXPECT_FIELD(period_error_p99_ms);
   EXPECT_FIELD(period_error_max_ms); EXPECT_FIELD(exec_time_mean_ms);
   EXPECT_FIELD(exec_time_max_ms); EXPECT_FIELD(missed); EXPECT_FIELD(dropped_messages);
+  EXPECT_FIELD(n_inputs); EXPECT_FIELD(input_channel); EXPECT_FIELD(input_received);
+  EXPECT_FIELD(input_refused);
+}
+int StringsSize(const std::vector<std::string>& v) {
+  int n = 0;  // each string: int32 length, bytes, NUL
+  for (const std::string& s : v) n += 4 + static_cast<int>(s.size()) + 1;
+  return n;
 }
 int EncodedSize(const loop_stats_t& m) {
-  int names = 0;  // each string: int32 length, bytes, NUL
-  for (const std::string& s : m.name) names += 4 + static_cast<int>(s.size()) + 1;
-  return 8 + 8 + 8 + 8 + 1 + 2 + names + 8 * m.n_tasks * 8 + 8;
+  return 8 + 8 + 8 + 8 + 1 + 2 + StringsSize(m.name) + 8 * m.n_tasks * 8 + 8 + 2 + StringsSize(m.input_channel) +
+         2 * m.n_inputs * 8;
 }
-constexpr uint64_t Fingerprint(const loop_stats_t*) { return 0xf3ad5d61eaf96e90ull; }
+constexpr uint64_t Fingerprint(const loop_stats_t*) { return 0xfa2d6d9d93855819ull; }
 
 void Fill(racket_pose_t* m) {
   m->utime = 1'700'000'000'000'007;
@@ -164,14 +184,15 @@ void Fill(racket_pose_t* m) {
   Ramp(&m->velocity, 3.0);
   m->confidence = 0.875;
   m->camera_mask = 0b110;
+  m->model_version = 1'700'000'000'123'456;
 }
 void ExpectEqual(const racket_pose_t& got, const racket_pose_t& want) {
   EXPECT_FIELD(utime); EXPECT_FIELD(owner); EXPECT_FIELD(source); EXPECT_ARRAY(center);
   EXPECT_ARRAY(normal); EXPECT_ARRAY(velocity); EXPECT_FIELD(confidence);
-  EXPECT_FIELD(camera_mask);
+  EXPECT_FIELD(camera_mask); EXPECT_FIELD(model_version);
 }
-int EncodedSize(const racket_pose_t&) { return 8 + 8 + 1 + 1 + 3 * 3 * 8 + 8 + 2; }
-constexpr uint64_t Fingerprint(const racket_pose_t*) { return 0x89916ea453861575ull; }
+int EncodedSize(const racket_pose_t&) { return 8 + 8 + 1 + 1 + 3 * 3 * 8 + 8 + 2 + 8; }
+constexpr uint64_t Fingerprint(const racket_pose_t*) { return 0xd7280635f137d066ull; }
 
 void Fill(robot_command_t* m) {
   m->utime = 1'700'000'000'000'008;
@@ -260,6 +281,109 @@ void ExpectEqual(const stroke_result_t& got, const stroke_result_t& want) {
 int EncodedSize(const stroke_result_t&) { return 8 + 8 + 4 + 4 * 1 + 2 * 8 + 4 * 8 + 8; }
 constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0xab5f6b6559760abdull; }
 
+void Fill(model_status_t* m) {
+  m->utime = 1'700'000'000'000'012;
+  m->kind = model_status_t::KIND_RACKET_TRACKER;
+  m->version = 1'700'000'000'500'000;
+  m->accepted = false;
+  m->reason = "checksum 0x1234 does not match the payload's 0xcbf43926";
+  m->active_version = 1'700'000'000'400'000;
+}
+void ExpectEqual(const model_status_t& got, const model_status_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(kind); EXPECT_FIELD(version); EXPECT_FIELD(accepted);
+  EXPECT_FIELD(reason); EXPECT_FIELD(active_version);
+}
+int EncodedSize(const model_status_t& m) {
+  return 8 + 8 + 1 + 8 + 1 + (4 + static_cast<int>(m.reason.size()) + 1) + 8;
+}
+constexpr uint64_t Fingerprint(const model_status_t*) { return 0x030578a12ea66e4aull; }
+
+void Fill(opponent_stroke_t* m) {
+  m->utime = 1'700'000'000'000'013;
+  m->stroke_id = 23;
+  m->rally_id = 9;
+  m->flight_id = 31;
+  m->player_index = 2;
+  m->player = "C";
+  m->start_utime = 1'700'000'000'100'000;
+  m->forward_utime = 1'700'000'000'250'000;
+  m->contact_utime = 1'700'000'000'400'000;
+  m->late_change = true;
+  m->change_utime = 1'700'000'000'300'000;
+  Ramp(&m->first_target, -0.4);
+  Ramp(&m->target, 0.3);
+  m->target_region = opponent_stroke_t::REGION_BACKHAND;
+  m->hit = true;
+  m->has_true_hit = true;
+  Ramp(&m->true_hit, -1.6);
+  Ramp(&m->true_hit_vel, -5.25);
+  m->true_hit_utime = 1'700'000'001'100'000;
+  Ramp(&m->ball_pos, 1.7);
+  Ramp(&m->ball_vel, -7.5);
+}
+void ExpectEqual(const opponent_stroke_t& got, const opponent_stroke_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(stroke_id); EXPECT_FIELD(rally_id); EXPECT_FIELD(flight_id);
+  EXPECT_FIELD(player_index); EXPECT_FIELD(player); EXPECT_FIELD(start_utime);
+  EXPECT_FIELD(forward_utime); EXPECT_FIELD(contact_utime); EXPECT_FIELD(late_change);
+  EXPECT_FIELD(change_utime); EXPECT_ARRAY(first_target); EXPECT_ARRAY(target);
+  EXPECT_FIELD(target_region); EXPECT_FIELD(hit); EXPECT_FIELD(has_true_hit);
+  EXPECT_ARRAY(true_hit); EXPECT_ARRAY(true_hit_vel); EXPECT_FIELD(true_hit_utime);
+  EXPECT_ARRAY(ball_pos); EXPECT_ARRAY(ball_vel);
+}
+int EncodedSize(const opponent_stroke_t& m) {
+  return 8 + 8 + 3 * 4 + 1 + (4 + static_cast<int>(m.player.size()) + 1) + 3 * 8 + 1 + 8 + 2 * 2 * 8 + 1 + 1 + 1 +
+         2 * 3 * 8 + 8 + 2 * 3 * 8;
+}
+constexpr uint64_t Fingerprint(const opponent_stroke_t*) { return 0x62b36221f1623da7ull; }
+
+void Fill(racket_tracker_model_t* m) {
+  m->utime = 1'700'000'000'000'014;
+  m->kind = model_status_t::KIND_RACKET_TRACKER;
+  m->version = 1'700'000'000'600'000;
+  m->checksum = 0xcbf43926;
+  m->n_bins = 3;
+  m->palette = {{10.0, 0.5, 0.25}, {120.0, 0.75, 0.5}, {355.5, 0.125, 0.875}};
+  m->alpha = RampVec(3, 4.5);
+  m->beta[0] = -0.05;
+  m->beta[1] = -0.0625;
+  m->window_px = 32;
+  m->step_px = 4;
+  m->max_displacement_px = 24;
+  m->colour_threshold = 1.5;
+  m->confidence_radius_px = 8.0;
+}
+void ExpectEqual(const racket_tracker_model_t& got, const racket_tracker_model_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(kind); EXPECT_FIELD(version); EXPECT_FIELD(checksum);
+  EXPECT_FIELD(n_bins); EXPECT_FIELD(palette); EXPECT_FIELD(alpha); EXPECT_ARRAY(beta);
+  EXPECT_FIELD(window_px); EXPECT_FIELD(step_px); EXPECT_FIELD(max_displacement_px);
+  EXPECT_FIELD(colour_threshold); EXPECT_FIELD(confidence_radius_px);
+}
+int EncodedSize(const racket_tracker_model_t& m) {
+  return 8 + 8 + 1 + 8 + 8 + 4 + m.n_bins * 3 * 8 + m.n_bins * 8 + 2 * 8 + 3 * 4 + 2 * 8;
+}
+constexpr uint64_t Fingerprint(const racket_tracker_model_t*) { return 0x096de5a0a8582b6eull; }
+
+void Fill(rally_t* m) {
+  m->utime = 1'700'000'000'000'015;
+  m->rally_id = 5;
+  m->player_index = 1;
+  m->player = "B";
+  m->start_utime = 1'700'000'000'050'000;
+  m->opponent_strokes = 4;
+  m->robot_returns = 3;
+  m->ended_by = rally_t::END_OPPONENT_OUT;
+  m->first_stroke_id = 17;
+}
+void ExpectEqual(const rally_t& got, const rally_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(rally_id); EXPECT_FIELD(player_index); EXPECT_FIELD(player);
+  EXPECT_FIELD(start_utime); EXPECT_FIELD(opponent_strokes); EXPECT_FIELD(robot_returns);
+  EXPECT_FIELD(ended_by); EXPECT_FIELD(first_stroke_id);
+}
+int EncodedSize(const rally_t& m) {
+  return 8 + 8 + 4 + 1 + (4 + static_cast<int>(m.player.size()) + 1) + 8 + 4 + 4 + 1 + 4;
+}
+constexpr uint64_t Fingerprint(const rally_t*) { return 0x2a0f4477e343d7d0ull; }
+
 // --- the typed tests ----------------------------------------------------------------------
 
 template <typename T>
@@ -275,10 +399,13 @@ struct Catcher {
 template <typename T>
 class LcmRoundtrip : public ::testing::Test {};
 
-using MessageTypes =
-    ::testing::Types<ball_detections_t, ball_position_t, ball_state_t, ball_truth_t,
-                     control_command_t, loop_stats_t, racket_pose_t, robot_command_t,
-                     robot_state_t, strike_plan_t, stroke_result_t>;
+// The one list of covered types: the typed tests run over it, and the coverage test below
+// compares it with the structs of msgs/.
+#define TTBOT_COVERED_MESSAGE_TYPES                                                        \
+  ball_detections_t, ball_position_t, ball_state_t, ball_truth_t, control_command_t,       \
+      loop_stats_t, model_status_t, opponent_stroke_t, racket_pose_t, racket_tracker_model_t, \
+      rally_t, robot_command_t, robot_state_t, strike_plan_t, stroke_result_t
+using MessageTypes = ::testing::Types<TTBOT_COVERED_MESSAGE_TYPES>;
 
 struct TypeName {
   template <typename T>
@@ -333,6 +460,31 @@ TYPED_TEST(LcmRoundtrip, EncodedSizeAndFingerprintStable) {
   // A buffer one byte short must be refused, not overrun.
   TypeParam back;
   EXPECT_LT(back.decode(first.data(), 0, static_cast<int>(first.size()) - 1), 0);
+}
+
+template <typename... T>
+std::set<std::string> TypeNames() {
+  return {T::getTypeName()...};
+}
+
+// Every struct declared in msgs/*.lcm (the folder listed now, not a list kept here) has a case.
+TEST(LcmRoundtripCoverage, EveryTypeInMsgsHasARoundTripCase) {
+  const std::filesystem::path dir = std::filesystem::path(TTBOT_SOURCE_DIR) / "msgs";
+  ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
+  std::set<std::string> declared;
+  const std::regex strukt(R"(\bstruct\s+(\w+))");
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".lcm") continue;
+    std::ifstream f(entry.path());
+    std::stringstream text;
+    text << f.rdbuf();
+    const std::string body = std::regex_replace(text.str(), std::regex("//[^\n]*"), "");
+    for (std::sregex_iterator it(body.begin(), body.end(), strukt), end; it != end; ++it) declared.insert((*it)[1]);
+  }
+  const std::set<std::string> covered = TypeNames<TTBOT_COVERED_MESSAGE_TYPES>();
+  EXPECT_GE(declared.size(), 15u);  // guards the listing itself
+  for (const auto& t : declared) EXPECT_TRUE(covered.count(t)) << t << " (msgs/) has no round-trip case here";
+  for (const auto& t : covered) EXPECT_TRUE(declared.count(t)) << t << " has a case but is not declared in msgs/";
 }
 
 }  // namespace

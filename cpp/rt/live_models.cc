@@ -1,0 +1,71 @@
+#include "rt/live_models.h"
+
+#include "rt/racket_tracker_kind.h"
+#include "wire/channels.h"
+
+namespace ttbot::rt {
+
+LiveModels::LiveModels(const std::string& url, const std::vector<world::CameraConfig>& opponent_cameras,
+                       const RacketPerception* racket) {
+  std::vector<wire::ModelKind> kinds;
+  kinds.push_back(RacketTrackerKind(opponent_cameras, racket && racket->uses_trackers()));
+  // The learning issues register theirs here: GP target predictor, reaction policy, striking database.
+  listener_ = std::make_unique<wire::ModelListener>(url, std::move(kinds));
+  racket_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_RACKET_TRACKER);
+  status_.reason.reserve(sizeof(wire::ModelRefusal::reason) + 32);
+}
+
+void LiveModels::SwapRacketTracker(RacketPerception* racket, int64_t utime, wire::Publisher* publisher) {
+  // A frame set still in flight (realtime clock, the worker late): the model waits in its slot.
+  if (!racket || racket->frame_set_in_flight()) return;
+  wire::BuiltModel* m = listener_->Take(racket_kind_);
+  if (!m) return;
+  auto* built = static_cast<RacketTrackerBuild*>(m);  // this kind's build makes only these
+  const int64_t version = built->version;
+  // Cannot fail here: no frame set is in flight and the trackers were built for these cameras.
+  const bool swapped = racket->SwapTrackers(&built->trackers, version);
+  listener_->Retire(racket_kind_, m, racket->model_version());  // m now holds the old trackers
+  if (!swapped) return;
+  ++accepted_;
+  status_.utime = utime;
+  status_.kind = ttbot_msgs::model_status_t::KIND_RACKET_TRACKER;
+  status_.version = version;
+  status_.accepted = true;
+  status_.reason.clear();
+  status_.active_version = version;
+  publisher->Publish(wire::kModelStatus, status_);
+}
+
+void LiveModels::PublishRefusals(int64_t utime, wire::Publisher* publisher) {
+  wire::ModelRefusal r;
+  for (int n = 0; n < kRefusalsPerTick && listener_->PopRefusal(&r); ++n) {
+    status_.utime = utime;
+    status_.kind = r.kind;
+    status_.version = r.version;
+    status_.accepted = false;
+    status_.reason.assign(r.reason);
+    status_.active_version = r.active_version;
+    publisher->Publish(wire::kModelStatus, status_);
+  }
+}
+
+void LiveModels::SizeInputs(ttbot_msgs::loop_stats_t* msg) const {
+  const int n = 1 + listener_->num_kinds();
+  msg->n_inputs = static_cast<int16_t>(n);
+  msg->input_channel.resize(n);
+  msg->input_channel[0] = wire::kControl;
+  for (int k = 0; k < listener_->num_kinds(); ++k) msg->input_channel[k + 1] = listener_->kind(k).channel;
+  msg->input_received.assign(n, 0);
+  msg->input_refused.assign(n, 0);
+}
+
+void LiveModels::FillInputs(const wire::InboundStats& control, ttbot_msgs::loop_stats_t* msg) const {
+  msg->input_received[0] = control.received();
+  msg->input_refused[0] = control.refused();
+  for (int k = 0; k < listener_->num_kinds(); ++k) {
+    msg->input_received[k + 1] = listener_->stats(k).received();
+    msg->input_refused[k + 1] = listener_->stats(k).refused();
+  }
+}
+
+}  // namespace ttbot::rt

@@ -1,0 +1,69 @@
+#pragma once
+// The models ttbot-rt swaps in while it runs (issue 9, part 4; DESIGN.md, the learning loop):
+// the registration of every kind pushed over LCM, and the loop's side of the swap.
+//
+//   listener thread (wire/model_listener.h)      loop, racket tick
+//   ---------------------------------------      ------------------------------------------
+//   message on TT_MODEL_<KIND>                   Collect the frame set in flight
+//   size, header, version, decode, validate,     SwapRacketTracker: a model built since?
+//   build (allocates)  ──ModelSlot──────────▶      swap pointers, publish "accepted"
+//   refusal ──SpscRing─────────────────────▶     PublishRefusals: "refused", with the reason
+//   free the swapped-out model  ◀──────────────    (old model handed back)
+//                                                 Submit the next frame set (new model)
+// The loop's side allocates, frees and blocks nothing (tests/cpp/rt/realtime_safety_test.cc
+// swaps a model in under the counters). A model accepted at the racket tick stamped t makes the
+// frame set exposed at t: its TT_OPPONENT_RACKET (stamped t, published one racket frame later)
+// carries the new model_version.
+//
+// Kinds registered: racket_tracker (rt/racket_tracker_kind.h). Adding one: its ModelKind in
+// the constructor and a Swap<Kind> at the point of the loop where its model is idle.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ttbot_msgs/loop_stats_t.hpp>
+#include <ttbot_msgs/model_status_t.hpp>
+
+#include "rt/racket_perception.h"
+#include "wire/inbound_stats.h"
+#include "wire/model_listener.h"
+#include "wire/publisher.h"
+#include "world/camera_rig.h"
+
+namespace ttbot::rt {
+
+class LiveModels {
+ public:
+  /// Refusals published per call of PublishRefusals: a flood of bad model messages must not
+  /// crowd the publisher's queue (the excess is counted and reported on stderr only).
+  static constexpr int kRefusalsPerTick = 4;
+
+  /// Subscribes to every model channel on its own LCM instance of `url` (wire/model_listener.h).
+  /// `opponent_cameras`: the rig's (their image sizes); `racket`: null without racket perception.
+  LiveModels(const std::string& url, const std::vector<world::CameraConfig>& opponent_cameras,
+             const RacketPerception* racket);
+
+  /// Racket tick, between Collect and Submit: swaps in a racket tracker model built since the
+  /// last call and publishes its TT_MODEL_STATUS (accepted). Realtime safe.
+  void SwapRacketTracker(RacketPerception* racket, int64_t utime, wire::Publisher* publisher);
+  /// Publishes up to kRefusalsPerTick refusals on TT_MODEL_STATUS. Realtime safe.
+  void PublishRefusals(int64_t utime, wire::Publisher* publisher);
+
+  /// Sizes loop_stats_t's input fields (TT_CONTROL, then every model channel). Not in a tick.
+  void SizeInputs(ttbot_msgs::loop_stats_t* msg) const;
+  /// Fills them from the listeners' counters. Realtime safe.
+  void FillInputs(const wire::InboundStats& control, ttbot_msgs::loop_stats_t* msg) const;
+
+  wire::ModelListener& listener() { return *listener_; }
+  const wire::ModelListener& listener() const { return *listener_; }
+  int64_t accepted() const { return accepted_; }
+
+ private:
+  std::unique_ptr<wire::ModelListener> listener_;
+  int racket_kind_ = -1;
+  ttbot_msgs::model_status_t status_;  // reason reserved once: assigning it never allocates
+  int64_t accepted_ = 0;
+};
+
+}  // namespace ttbot::rt
