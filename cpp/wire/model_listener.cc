@@ -49,6 +49,7 @@ void ModelListener::Retire(int k, BuiltModel* old, int64_t version) {
 void ModelListener::OnMessage(const lcm_recv_buf_t* rbuf, const char*, void* user) {
   auto* k = static_cast<Kind*>(user);
   k->owner->Handle(k, static_cast<const uint8_t*>(rbuf->data), rbuf->data_size);
+  k->handled.fetch_add(1, std::memory_order_release);
 }
 
 void ModelListener::Handle(Kind* k, const uint8_t* data, std::size_t size) {

@@ -75,6 +75,8 @@ class ModelListener {
   /// Index of the kind whose model_status_t::KIND_* is `kind`, or −1.
   int IndexOf(int8_t kind) const;
   const InboundStats& stats(int k) const { return kinds_[k]->stats; }
+  /// Messages of kind k handled to the end (built and handed over, or refused).
+  int64_t handled(int k) const { return kinds_[k]->handled.load(std::memory_order_acquire); }
   /// This listener's LCM instance (with memq:// the only one that reaches it, e.g. for tests).
   lcm_t* lcm() const { return lcm_; }
 
@@ -101,6 +103,7 @@ class ModelListener {
     ModelSlot slot;
     int64_t newest;  // listener thread only: the newest version that passed validation
     std::atomic<int64_t> active_version{0};
+    std::atomic<int64_t> handled{0};
     lcm_subscription_t* subscription = nullptr;
     ModelListener* owner = nullptr;
   };

@@ -238,6 +238,53 @@ TEST(RacketCrfTracker, TracksRenderedStrokesWithTheShippedModel) {
   EXPECT_GT(double(racket_pixels) / errors.size(), 100.0);
 }
 
+// A model swapped in while tracking (rt/racket_perception.h): the same model continues its
+// predecessor's chain exactly (identical marginal and window over later frames, no allocation);
+// a model on another grid starts at the predecessor's window.
+TEST(RacketCrfTracker, ContinueFromTakesOverThePredecessorsChain) {
+  const RacketTrackerModel model = LoadRacketTrackerModel(DefaultRacketTrackerModelPath());
+  RacketCrfTracker old_one(model, 640, 480), reference(model, 640, 480), same(model, 640, 480);
+  RacketTrackerModel coarse = model;
+  coarse.step_px = 8;
+  coarse.max_displacement_px = 32;
+  RacketCrfTracker other_grid(coarse, 640, 480);
+  imaging::RacketRecordingOptions o;
+  o.strokes = 1;
+  o.seed = 78;
+  int frame = 0, compared = 0;
+  long allocations = -1;
+  double max_marginal_diff = 0, other_grid_centre_px = -1;
+  imaging::RecordRacketStrokes(o, [&](const imaging::RecordedFrame& f) {
+    if (f.camera != 0) return;
+    ++frame;
+    if (frame <= 20) {  // both follow the same frames; then `same` takes over old_one's chain
+      old_one.Update(*f.image);
+      reference.Update(*f.image);
+      if (frame == 20) {
+        const long before = ttbot::test_support::Allocations();
+        same.ContinueFrom(old_one);
+        allocations = ttbot::test_support::Allocations() - before;
+        other_grid.ContinueFrom(old_one);
+        other_grid_centre_px = (other_grid.window_centre() - old_one.window_centre()).norm();
+      }
+      return;
+    }
+    same.Update(*f.image);
+    reference.Update(*f.image);
+    ++compared;
+    max_marginal_diff = std::max(max_marginal_diff, cv::norm(same.marginal(), reference.marginal(), cv::NORM_INF));
+    EXPECT_EQ(same.window(), reference.window()) << "frame " << frame;
+  });
+  ASSERT_GT(compared, 10);
+  EXPECT_EQ(max_marginal_diff, 0.0);
+  EXPECT_EQ(allocations, 0);
+  EXPECT_TRUE(other_grid.has_frame());
+  EXPECT_LE(other_grid_centre_px, 8.0);  // the nearest configuration of an 8 px grid
+  RacketCrfTracker cold(model, 640, 480);
+  cold.ContinueFrom(RacketCrfTracker(model, 640, 480));  // a predecessor without a frame
+  EXPECT_FALSE(cold.has_frame());
+}
+
 TEST(RacketTrackerModel, FileRoundTripAndErrors) {
   const RacketTrackerModel m = TinyModel();
   const std::string path = ::testing::TempDir() + "/racket_model.yaml";
