@@ -26,7 +26,7 @@ void LiveModels::SwapRacketTracker(RacketPerception* racket, int64_t utime, wire
   const bool swapped = racket->SwapTrackers(&built->trackers, version);
   listener_->Retire(racket_kind_, m, racket->model_version());  // m now holds the old trackers
   if (!swapped) return;
-  ++accepted_;
+  accepted_.fetch_add(1, std::memory_order_relaxed);
   status_.utime = utime;
   status_.kind = ttbot_msgs::model_status_t::KIND_RACKET_TRACKER;
   status_.version = version;

@@ -18,6 +18,7 @@
 // Kinds registered: racket_tracker (rt/racket_tracker_kind.h). Adding one: its ModelKind in
 // the constructor and a Swap<Kind> at the point of the loop where its model is idle.
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,13 +58,14 @@ class LiveModels {
 
   wire::ModelListener& listener() { return *listener_; }
   const wire::ModelListener& listener() const { return *listener_; }
-  int64_t accepted() const { return accepted_; }
+  /// Models swapped in so far (readable from any thread).
+  int64_t accepted() const { return accepted_.load(std::memory_order_relaxed); }
 
  private:
   std::unique_ptr<wire::ModelListener> listener_;
   int racket_kind_ = -1;
   ttbot_msgs::model_status_t status_;  // reason reserved once: assigning it never allocates
-  int64_t accepted_ = 0;
+  std::atomic<int64_t> accepted_{0};
 };
 
 }  // namespace ttbot::rt

@@ -1,6 +1,7 @@
 // No heap allocation and no blocking call inside a tick. First a self-check that the counters
 // do see allocations, locks and sleeps inside a TickScope; then the executive with the
-// publisher; then the whole ttbot-rt loop (world, controller, wire) on the fast clock.
+// publisher; then the whole ttbot-rt loop (world, controller, wire) on the fast clock; then the
+// loop swapping in a model pushed over LCM.
 #include "realtime_safety.h"
 
 #include <gtest/gtest.h>
@@ -17,7 +18,9 @@
 #include "rt/executive.h"
 #include "rt/system.h"
 #include "rt/tick_scope.h"
+#include "wire/channels.h"
 #include "wire/publisher.h"
+#include "wire/racket_tracker_model_message.h"
 
 namespace ttbot::rt {
 namespace {
@@ -123,6 +126,29 @@ TEST(RealtimeSafety, RalliesNeitherAllocateNorBlock) {
   EXPECT_GE(system.rallies().rallies, 1);
   EXPECT_GE(system.rallies().opponent_strokes, 2);
   EXPECT_EQ(system.publisher().dropped(), 0u);
+}
+
+// A CRF model pushed over LCM mid-run (rt/live_models.h): decoded, validated and built on the
+// listener thread, swapped in by the racket tick, the old trackers freed off the loop — no
+// allocation or blocking call in any tick, the swap included.
+TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
+  SystemConfig config = FastConfig(4.0);
+  config.world.opponent.enabled = true;
+  System system(config);
+  const auto msg = wire::RacketTrackerModelMessage(
+      perception::LoadRacketTrackerModel(perception::DefaultRacketTrackerModelPath()), 3, 0);
+  std::vector<uint8_t> bytes(msg.getEncodedSize());
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  std::thread pusher([&] {
+    while (system.publisher().published() < 2000) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    lcm_publish(system.models().listener().lcm(), wire::kModelRacketTracker, bytes.data(),
+                static_cast<unsigned>(bytes.size()));
+  });
+  const auto [allocations, blocking] = RunCounted(&system);
+  pusher.join();
+  EXPECT_EQ(system.models().accepted(), 1);
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(blocking, 0);
 }
 
 }  // namespace

@@ -1,0 +1,221 @@
+// Models swapped in while ttbot-rt runs (rt/live_models.h), in-process on memq:// and the fast
+// clock, during rallies with the racket seen through rendered images and the CRF trackers:
+//   - a model pushed mid-run is accepted at a racket tick and the frame set exposed at that tick
+//     already uses it (its TT_OPPONENT_RACKET carries the new model_version; every earlier one
+//     the start model's, 0);
+//   - a re-push of the same model (newer version, same content) changes nothing but that field:
+//     every other published byte (strokes, racket poses, ball truth) equals a run without it;
+//   - refused models leave the one in use (its version on every pose) and are answered on
+//     TT_MODEL_STATUS with their reasons.
+#include "rt/live_models.h"
+
+#include <gtest/gtest.h>
+#include <lcm/eventlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <ttbot_msgs/model_status_t.hpp>
+#include <ttbot_msgs/racket_pose_t.hpp>
+
+#include "rt/system.h"
+#include "wire/channels.h"
+#include "wire/racket_tracker_model_message.h"
+
+namespace ttbot::rt {
+namespace {
+
+struct Event {
+  int64_t utime;
+  std::string channel;
+  std::vector<uint8_t> data;
+};
+
+std::vector<Event> ReadLog(const std::string& path) {
+  std::vector<Event> out;
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
+  EXPECT_NE(log, nullptr) << path;
+  if (!log) return out;
+  while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
+    const auto* d = static_cast<const uint8_t*>(e->data);
+    out.push_back({e->timestamp, std::string(e->channel, e->channellen), std::vector<uint8_t>(d, d + e->datalen)});
+    lcm_eventlog_free_event(e);
+  }
+  lcm_eventlog_destroy(log);
+  return out;
+}
+
+template <class Msg>
+Msg Decode(const Event& e) {
+  Msg m;
+  EXPECT_GE(m.decode(e.data.data(), 0, static_cast<int>(e.data.size())), 0) << e.channel;
+  return m;
+}
+
+SystemConfig RallyConfig(double seconds) {
+  SystemConfig c;
+  c.executive.clock = "fast";
+  c.executive.duration_s = seconds;
+  c.executive.seed = 11;
+  c.lcm.url = "memq://";
+  c.world.opponent.enabled = true;
+  c.perception.ball_source = "projected";  // the ball's fast vision mode; the racket from images
+  return c;
+}
+
+std::vector<uint8_t> ModelBytes(const perception::RacketTrackerModel& m, int64_t version) {
+  const auto msg = wire::RacketTrackerModelMessage(m, version, 0);
+  std::vector<uint8_t> b(msg.getEncodedSize());
+  msg.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+
+// Runs the loop; `pushes` are published on the model channel while it runs, one after another
+// (each once the previous one was handled, and a valid one swapped in), from when the loop has
+// published `after_messages` messages (~2000 per simulated second).
+std::vector<Event> RunLogged(const SystemConfig& config, const std::string& name,
+                             std::vector<std::vector<uint8_t>> pushes, uint64_t after_messages = 3000) {
+  RunOptions options;
+  options.log_path = ::testing::TempDir() + "/" + name + ".lcmlog";
+  System system(config, options);
+  std::thread pusher([&] {
+    if (pushes.empty()) return;
+    while (system.publisher().published() < after_messages) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    wire::ModelListener& listener = system.models().listener();
+    for (const auto& p : pushes) {
+      const int64_t handled = listener.handled(0), refused = listener.stats(0).refused();
+      const int64_t accepted = system.models().accepted();
+      lcm_publish(listener.lcm(), wire::kModelRacketTracker, p.data(), static_cast<unsigned>(p.size()));
+      while (listener.handled(0) == handled) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      if (listener.stats(0).refused() > refused) continue;
+      // Built: until the loop has swapped it in (bounded: the run may end first).
+      for (int i = 0; i < 3000 && system.models().accepted() == accepted; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  system.Run(nullptr);
+  pusher.join();
+  return ReadLog(options.log_path);
+}
+
+perception::RacketTrackerModel Shipped() {
+  return perception::LoadRacketTrackerModel(perception::DefaultRacketTrackerModelPath());
+}
+
+TEST(LiveModels, APushedModelIsInUseFromTheFrameSetOfTheTickThatAcceptedIt) {
+  const auto log = RunLogged(RallyConfig(4.0), "accept", {ModelBytes(Shipped(), 7)}, 4000);
+  std::vector<ttbot_msgs::model_status_t> statuses;
+  for (const auto& e : log)
+    if (e.channel == wire::kModelStatus) statuses.push_back(Decode<ttbot_msgs::model_status_t>(e));
+  ASSERT_EQ(statuses.size(), 1u);
+  const auto& s = statuses[0];
+  EXPECT_TRUE(s.accepted) << s.reason;
+  EXPECT_EQ(s.version, 7);
+  EXPECT_EQ(s.active_version, 7);
+  int before = 0, after = 0;
+  int64_t first_new = -1;
+  for (const auto& e : log) {
+    if (e.channel != wire::kOpponentRacket) continue;
+    const auto p = Decode<ttbot_msgs::racket_pose_t>(e);
+    ASSERT_EQ(p.source, int{ttbot_msgs::racket_pose_t::SOURCE_VISION});
+    if (p.utime < s.utime) {
+      EXPECT_EQ(p.model_version, 0) << p.utime;
+      ++before;
+    } else {
+      EXPECT_EQ(p.model_version, 7) << p.utime;
+      if (first_new < 0) first_new = p.utime;
+      ++after;
+    }
+  }
+  std::printf("accepted at %.4f s; %d poses before (version 0), %d after (version 7), the first exposed at %.4f s\n",
+              s.utime * 1e-6, before, after, first_new * 1e-6);
+  EXPECT_GT(before, 10);
+  EXPECT_GT(after, 60);
+  // The frame set exposed at the accepting tick is the first with the new model: latency 0 frames
+  // of exposure, published one racket frame (1/60 s) later.
+  EXPECT_EQ(first_new, s.utime);
+}
+
+TEST(LiveModels, ARePushOfTheSameModelChangesNothingButTheVersionField) {
+  const SystemConfig config = RallyConfig(5.0);
+  const auto plain = RunLogged(config, "plain", {});
+  const auto pushed = RunLogged(config, "pushed", {ModelBytes(Shipped(), 1)});
+  // The same events in the same order, apart from the status message itself.
+  std::vector<const Event*> a, b;
+  for (const auto& e : plain) a.push_back(&e);
+  int64_t accepted_at = -1;
+  for (const auto& e : pushed) {
+    if (e.channel == wire::kModelStatus) {
+      const auto s = Decode<ttbot_msgs::model_status_t>(e);
+      EXPECT_TRUE(s.accepted) << s.reason;
+      accepted_at = s.utime;
+      continue;
+    }
+    b.push_back(&e);
+  }
+  ASSERT_GT(accepted_at, 0);
+  ASSERT_EQ(a.size(), b.size());
+  std::map<std::string, int> compared;
+  int strokes = 0, repushed_poses = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i]->channel, b[i]->channel) << i;
+    ASSERT_EQ(a[i]->utime, b[i]->utime) << i;
+    const std::string& ch = a[i]->channel;
+    if (ch == wire::kLoopStats) continue;  // wall-clock measurements
+    if (ch == wire::kOpponentRacket) {
+      auto pa = Decode<ttbot_msgs::racket_pose_t>(*a[i]), pb = Decode<ttbot_msgs::racket_pose_t>(*b[i]);
+      EXPECT_EQ(pb.model_version, pb.utime >= accepted_at ? 1 : 0);
+      repushed_poses += pb.model_version == 1;
+      pb.model_version = pa.model_version;
+      std::vector<uint8_t> ea(pa.getEncodedSize()), eb(pb.getEncodedSize());
+      pa.encode(ea.data(), 0, static_cast<int>(ea.size()));
+      pb.encode(eb.data(), 0, static_cast<int>(eb.size()));
+      EXPECT_EQ(ea, eb) << "racket pose at " << pa.utime;
+    } else {
+      EXPECT_EQ(a[i]->data, b[i]->data) << ch << " at " << a[i]->utime;
+    }
+    strokes += ch == wire::kStrokeResult;
+    ++compared[ch];
+  }
+  std::printf("%zu events compared, %d stroke results, %d racket poses after the re-push at %.3f s\n", a.size(),
+              strokes, repushed_poses, accepted_at * 1e-6);
+  EXPECT_GE(strokes, 2);
+  EXPECT_GT(repushed_poses, 60);
+}
+
+TEST(LiveModels, RefusedModelsLeaveTheModelInUse) {
+  auto nan_msg = wire::RacketTrackerModelMessage(Shipped(), 9, 0);
+  nan_msg.alpha[0] = std::nan("");
+  nan_msg.checksum = wire::RacketTrackerModelChecksum(nan_msg);
+  std::vector<uint8_t> nan_bytes(nan_msg.getEncodedSize());
+  nan_msg.encode(nan_bytes.data(), 0, static_cast<int>(nan_bytes.size()));
+  auto bad_sum = ModelBytes(Shipped(), 10);
+  bad_sum[30] ^= 1;  // a bit of the checksum field
+  const auto log = RunLogged(RallyConfig(3.0), "refused",
+                       {ModelBytes(Shipped(), 5), nan_bytes, bad_sum, ModelBytes(Shipped(), 4)});
+  std::vector<ttbot_msgs::model_status_t> st;
+  for (const auto& e : log)
+    if (e.channel == wire::kModelStatus) st.push_back(Decode<ttbot_msgs::model_status_t>(e));
+  ASSERT_EQ(st.size(), 4u);
+  EXPECT_TRUE(st[0].accepted);
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_FALSE(st[i].accepted);
+    EXPECT_EQ(st[i].active_version, 5);
+    std::printf("refused version %lld: %s\n", static_cast<long long>(st[i].version), st[i].reason.c_str());
+  }
+  EXPECT_EQ(st[1].reason, "invalid model: alpha[0]: nan is not finite");
+  EXPECT_NE(st[2].reason.find("checksum"), std::string::npos);
+  EXPECT_EQ(st[3].reason, "version 4 is not newer than 5");
+  int last_version = -2;
+  for (const auto& e : log)
+    if (e.channel == wire::kOpponentRacket) last_version = Decode<ttbot_msgs::racket_pose_t>(e).model_version;
+  EXPECT_EQ(last_version, 5);
+}
+
+}  // namespace
+}  // namespace ttbot::rt
