@@ -2,7 +2,10 @@
 // second copy of channel names or their message types.
 #include <pybind11/pybind11.h>
 
+#include "bindings/py_archive.h"
 #include "wire/channels.h"
+#include "wire/model_checksum.h"
+#include "wire/racket_tracker_model_message.h"
 
 namespace py = pybind11;
 
@@ -15,5 +18,35 @@ void InitWire(py::module_& m) {
     channels[py::str(c.name)] = py::make_tuple(py::str(c.type), py::str(c.what));
   }
   m.attr("CHANNELS") = channels;
+
+  // [models pushed over LCM] The C++ side of the model messages, so tests can hold Python's
+  // encoding (ttbot.models) against it.
+  m.def("racket_tracker_model_message",
+        [](const py::object& model, int64_t version, int64_t utime) {
+          const auto msg = wire::RacketTrackerModelMessage(
+              ConfigFromPy<perception::RacketTrackerModel>(model, "model"), version, utime);
+          std::string bytes(msg.getEncodedSize(), '\0');
+          msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+          return py::bytes(bytes);
+        },
+        py::arg("model"), py::arg("version"), py::arg("utime") = 0,
+        "The encoded racket_tracker_model_t of a model dict (racket_tracker_model.h's fields), its\n"
+        "checksum computed by C++ (wire/model_checksum.h)");
+  m.def("decode_racket_tracker_model",
+        [](const py::bytes& data) {
+          const std::string b = data;
+          perception::RacketTrackerModel model;
+          std::string reason;
+          if (!wire::DecodeRacketTrackerModel(reinterpret_cast<const uint8_t*>(b.data()), b.size(), &model, &reason))
+            throw py::value_error(reason);
+          return ToPyDict(model);
+        },
+        py::arg("data"),
+        "Decodes and validates an encoded racket_tracker_model_t as ttbot-rt does (declared sizes,\n"
+        "checksum, finite numbers, ranges); ValueError with ttbot-rt's refusal reason");
+  m.def("crc32", [](const py::bytes& data) {
+          const std::string b = data;
+          return wire::Crc32(b.data(), b.size());
+        }, py::arg("data"), "CRC-32 of the model checksum (wire/model_checksum.h)");
 }
 }  // namespace ttbot::bindings

@@ -8,6 +8,7 @@
     ttbot bench      ttbot.bench    benchmarks of the realtime core and the loop's timing goals
     ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
     ttbot train-racket  ttbot.perception.train_racket  learn the opponent-racket CRF tracker's model
+    ttbot model push ttbot.models   push a model to a running ttbot-rt; exits 1 with the reason if refused
 """
 
 from __future__ import annotations
@@ -207,6 +208,22 @@ def _cmd_train_racket(args) -> int:
     return train_racket.run_cli(args.out, args.strokes, args.seed)
 
 
+def _cmd_model_push(args) -> int:
+    from ttbot import models
+
+    try:
+        status = models.push(args.kind, args.file, args.lcm_url, version=args.version, timeout=args.timeout)
+    except models.NoAnswer as e:
+        print(f"ttbot: {e}", file=sys.stderr)
+        return 3
+    if not status.accepted:
+        print(f"ttbot: {args.kind} model version {status.version} refused: {status.reason} "
+              f"(version {status.active_version} stays in use)", file=sys.stderr)
+        return 1
+    print(f"{args.kind} model version {status.version} accepted, in use from t = {status.utime * 1e-6:.3f} s")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from ttbot import __version__
 
@@ -353,7 +370,25 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--strokes", type=int, default=10, help="labelled strokes (default 10, as the paper)")
     tr.add_argument("--seed", type=int, default=1)
     tr.set_defaults(func=_cmd_train_racket)
+
+    mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
+        dest="model_command", required=True, metavar="COMMAND")
+    mp = mo.add_parser("push", help="push a model file; waits for TT_MODEL_STATUS (exit 0 accepted, "
+                                    "1 refused, 3 no answer)")
+    mp.add_argument("kind", metavar="KIND", choices=_model_kinds(), help="model kind: " + ", ".join(_model_kinds()))
+    mp.add_argument("file", type=Path, metavar="FILE", help="model file (racket_tracker: train-racket's YAML)")
+    mp.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0",
+                    help="LCM URL of the running ttbot-rt (default: its default config's)")
+    mp.add_argument("--version", type=int, help="model version (default: wall-clock microseconds)")
+    mp.add_argument("--timeout", type=float, default=5.0, metavar="SECONDS", help="wait this long for the answer")
+    mp.set_defaults(func=_cmd_model_push)
     return p
+
+
+def _model_kinds() -> List[str]:
+    from ttbot import models
+
+    return sorted(models.KINDS)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
