@@ -64,17 +64,27 @@ def filled(type_name, n_var=3):
         elif not dims:
             setattr(msg, field, _scalar(typ, i))
         else:
-            (dim,) = dims  # every ttbot array is 1-D
-            n = n_var if isinstance(dim, str) else dim
-            setattr(msg, field, [_scalar(typ, 10 * i + k) for k in range(n)])
+            sizes = [n_var if isinstance(d, str) else d for d in dims]
+            setattr(msg, field, _array(typ, sizes, 10 * i))
     return msg
+
+
+def _array(typ, sizes, seed):
+    """Nested lists of the given sizes (row-major, as lcm-gen's Python holds N-D arrays)."""
+    if len(sizes) == 1:
+        return [_scalar(typ, seed + k) for k in range(sizes[0])]
+    return [_array(typ, sizes[1:], seed + 100 * k) for k in range(sizes[0])]
+
+
+def _lists(v):
+    return [_lists(x) for x in v] if isinstance(v, (list, tuple)) else v  # decode gives tuples
 
 
 def assert_equal_fields(type_name, got, want):
     for _, field, dims in SPECS[type_name]:
         g, w = getattr(got, field), getattr(want, field)
         if dims:
-            g, w = list(g), list(w)  # decode gives tuples
+            g, w = _lists(g), _lists(w)
         assert g == w, f"{type_name}.{field}: decoded {g!r}, sent {w!r}"
 
 
