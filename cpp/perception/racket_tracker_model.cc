@@ -39,6 +39,13 @@ void SaveRacketTrackerModel(const std::string& path, const RacketTrackerModel& m
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 
-std::string DefaultRacketTrackerModelPath() { return common::ShippedFilePath("racket_tracker.yaml"); }
+std::string DefaultRacketTrackerModelPath() {
+  try {
+    return common::ShippedFilePath("racket_tracker.yaml");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("the racket tracker's model: ") + e.what() +
+                             "\n(or name a model file in perception.racket.tracker_model)");
+  }
+}
 
 }  // namespace ttbot::perception

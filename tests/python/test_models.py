@@ -2,7 +2,8 @@
 robustness against bad input.
 
 - The checksum and the encoding: Python's (ttbot.models, struct + zlib) equal C++'s
-  (wire/model_checksum.h, racket_tracker_model_message.h) byte for byte, for random models.
+  (wire/model_checksum.h, racket_tracker_model_message.h) byte for byte, for random models; the
+  shipped model is found inside the package (ttbot/config/), not in the source tree.
 - Hot swap on udpm inside a private network namespace, realtime clock, during rallies with the
   racket seen through rendered images: a valid CRF model is accepted and the frame set exposed at
   the accepting tick already uses it (TT_OPPONENT_RACKET.model_version); NaN, wrong sizes, a bad
@@ -105,6 +106,14 @@ def test_checksum_and_encoding_equal_the_cpp_ones(shipped):
     data[N_BINS_OFFSET + 4 + 9] ^= 0x01
     with pytest.raises(ValueError, match="checksum"):
         _core.decode_racket_tracker_model(bytes(data))
+
+
+def test_the_shipped_model_is_found_inside_the_package():
+    # Beside the extension (ttbot/config/, where the wheel installs it), not in the source tree.
+    path = Path(_core.default_racket_tracker_model_path())
+    assert path.parent == Path(_core.__file__).resolve().parent / "config", path
+    repo_model = Path(__file__).resolve().parents[2] / "config" / "racket_tracker.yaml"
+    assert path != repo_model and path.read_bytes() == repo_model.read_bytes()
 
 
 # --- 2. hot swap over udpm, realtime clock --------------------------------------------------
