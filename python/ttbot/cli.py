@@ -374,7 +374,7 @@ def _parser() -> argparse.ArgumentParser:
     mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
         dest="model_command", required=True, metavar="COMMAND")
     mp = mo.add_parser("push", help="push a model file; waits for TT_MODEL_STATUS (exit 0 accepted, "
-                                    "1 refused, 3 no answer)")
+                                    "1 refused, 2 bad file, 3 no answer)")
     mp.add_argument("kind", metavar="KIND", choices=_model_kinds(), help="model kind: " + ", ".join(_model_kinds()))
     mp.add_argument("file", type=Path, metavar="FILE", help="model file (racket_tracker: train-racket's YAML)")
     mp.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0",
