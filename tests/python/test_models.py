@@ -246,11 +246,18 @@ def test_hot_swap_over_udpm_during_rallies(rt, rally_config, shipped, tmp_path):
     assert [s.version for s in accepts] == [v1, v2]
     poses = decode_log(log, "TT_OPPONENT_RACKET", msgs.racket_pose_t)
     assert all(p.source == msgs.racket_pose_t.SOURCE_VISION for p in poses)
-    for s, before in zip(accepts, [0, v1]):
+    frame_us = 1e6 / 60
+    ends = [a.utime for a in accepts[1:]] + [float("inf")]
+    lags = []
+    for s, before, end in zip(accepts, [0, v1], ends):
         earlier = [p.model_version for p in poses if p.utime < s.utime]
-        later = [p for p in poses if p.utime >= s.utime]
+        during = [p for p in poses if s.utime <= p.utime < end]
         assert earlier and earlier[-1] == before, (s.version, earlier[-3:])
-        assert later[0].model_version == s.version and later[0].utime == s.utime, (s, later[0])
+        assert during and all(p.model_version == s.version for p in during), s
+        # The frame set exposed at the accepting tick is the first with the new model (its pose
+        # is missing only when that frame set gave no estimate).
+        lags.append((during[0].utime - s.utime) / frame_us)
+        assert lags[-1] < 2.5, (s, during[0])
     versions_in_use = sorted({p.model_version for p in poses})
     assert versions_in_use == [0, v1, v2], versions_in_use  # no refused model was ever used
     # Refusals counted in TT_LOOP_STATS.
@@ -261,7 +268,8 @@ def test_hot_swap_over_udpm_during_rallies(rt, rally_config, shipped, tmp_path):
     assert received == refused + 2, inputs
     missed = dict(zip(stats.name, stats.missed))
     print(f"  accept latency (wall, push to answer): CLI {cli_latency * 1e3:.0f} ms (incl. Python start-up), "
-          f"retrained {results['retrained']['latency_s'] * 1e3:.1f} ms; racket_cameras missed "
+          f"retrained {results['retrained']['latency_s'] * 1e3:.1f} ms; first pose by the new model "
+          f"{lags} racket frames after the accepting tick's exposure; racket_cameras missed "
           f"{missed['racket_cameras']} of {dict(zip(stats.name, stats.ticks))['racket_cameras']} ticks")
 
 
