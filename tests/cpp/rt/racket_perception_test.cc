@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -96,6 +97,49 @@ TEST(RacketPerception, ImagesGiveTheBladeWhileOneCameraSeesItEdgeOn) {
   EXPECT_GE(e.estimates, 0.9 * e.frames);
   EXPECT_LE(e.center_cm_median, 1.0);
   EXPECT_LE(e.normal_deg_median, 5.0);
+}
+
+// [models pushed over LCM] SwapTrackers: refused while a frame set is in flight; between Collect
+// and Submit it takes well under a millisecond (pointer swaps and three marginal copies) of the
+// racket tick's 16.7 ms, and the next frame sets use the new trackers.
+TEST(RacketPerception, SwapTrackersOnlyWhileIdleAndFast) {
+  const world::WorldConfig wc;
+  std::vector<perception::CameraModel> cams;
+  for (const auto& c : wc.cameras.opponent_cameras) cams.push_back(perception::CameraModel::FromConfig(c));
+  RacketPerceptionConfig rc;
+  RacketPerception perception(wc.cameras.opponent_cameras, cams, rc, wc.table, wc.racket, 0.02, 5);
+  const auto model = perception::LoadRacketTrackerModel(perception::DefaultRacketTrackerModelPath());
+  auto fresh = [&] {
+    std::vector<std::unique_ptr<perception::RacketCrfTracker>> t;
+    for (const auto& c : wc.cameras.opponent_cameras)
+      t.push_back(std::make_unique<perception::RacketCrfTracker>(model, c.width, c.height));
+    return t;
+  };
+  world::RacketState r;
+  r.center = Eigen::Vector3d(1.9, 0.0, 1.05);
+  r.normal = Eigen::Vector3d(-1, 0.15, 0.25).normalized();
+  r.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), r.normal);
+  perception::RacketPoseEstimate e;
+  double slowest_us = 0;
+  for (int k = 0; k < 12; ++k) {
+    perception.Collect(true, &e);
+    if (k % 3 == 2) {
+      auto trackers = fresh();
+      const auto t0 = std::chrono::steady_clock::now();
+      ASSERT_TRUE(perception.SwapTrackers(&trackers, 100 + k));
+      slowest_us = std::max(slowest_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      EXPECT_EQ(perception.model_version(), 100 + k);
+    }
+    ASSERT_TRUE(perception.Submit(k / 60.0, r, Eigen::Vector3d(0, 0, -1), false, nullptr));
+    auto busy = fresh();
+    EXPECT_FALSE(perception.SwapTrackers(&busy, 999));  // a frame set in flight
+    EXPECT_NE(perception.model_version(), 999);
+  }
+  perception.Collect(true, &e);
+  EXPECT_EQ(perception.collected_model_version(), 111);
+  EXPECT_TRUE(e.ok);
+  std::printf("SwapTrackers (3 cameras, 640x480): slowest %.0f us\n", slowest_us);
+  EXPECT_LT(slowest_us, 2000.0);
 }
 
 }  // namespace
