@@ -17,7 +17,7 @@ function(ttbot_layer_check layer)
   add_custom_target(ttbot_${layer}_includes DEPENDS ${stamp})
 endfunction()
 
-set(TTBOT_LAYER_EXTERNALS_common Eigen3::Eigen yaml-cpp Threads::Threads)
+set(TTBOT_LAYER_EXTERNALS_common Eigen3::Eigen yaml-cpp Threads::Threads ${CMAKE_DL_LIBS})  # dladdr: common/shipped_file
 set(TTBOT_LAYER_EXTERNALS_models Eigen3::Eigen mujoco::mujoco)
 set(TTBOT_LAYER_EXTERNALS_perception opencv_core opencv_imgproc)
 set(TTBOT_LAYER_EXTERNALS_wire PkgConfig::LCM Threads::Threads)
@@ -47,8 +47,21 @@ foreach(layer ${TTBOT_LAYERS})
   endforeach()
   target_link_libraries(ttbot_core INTERFACE ttbot_${layer})
 endforeach()
-# Where the shipped data files (config/racket_tracker.yaml) of this source tree are.
-target_compile_definitions(ttbot_perception PRIVATE TTBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The shipped data files, where the running code looks for them
+# (common/shipped_file.h): <build>/share/ttbot beside <build>/cpp (ttbot-rt, ttbot-bench) and
+# <build>/py/ttbot/config (ttbot._core) in the build tree; share/ttbot and ttbot/config installed.
+set(TTBOT_SHIPPED_FILES ${PROJECT_SOURCE_DIR}/config/racket_tracker.yaml)
+foreach(_f ${TTBOT_SHIPPED_FILES})
+  get_filename_component(_n ${_f} NAME)
+  configure_file(${_f} ${CMAKE_BINARY_DIR}/share/ttbot/${_n} COPYONLY)
+  configure_file(${_f} ${CMAKE_BINARY_DIR}/py/ttbot/config/${_n} COPYONLY)
+endforeach()
+if(DEFINED SKBUILD_DATA_DIR)
+  install(FILES ${TTBOT_SHIPPED_FILES} DESTINATION ${SKBUILD_DATA_DIR}/share/ttbot)
+else()
+  install(FILES ${TTBOT_SHIPPED_FILES} DESTINATION share/ttbot)
+endif()
 
 add_executable(ttbot-rt app/ttbot_rt_main.cc)
 add_dependencies(ttbot-rt ttbot_app_includes)
@@ -60,7 +73,7 @@ add_custom_command(TARGET ttbot-rt POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/py/ttbot/config
   COMMAND sh -c "$<TARGET_FILE:ttbot-rt> --print-config > ${TTBOT_DEFAULT_CONFIG}"
   VERBATIM)
-install(FILES ${TTBOT_DEFAULT_CONFIG} DESTINATION ttbot/config)
+install(FILES ${TTBOT_DEFAULT_CONFIG} ${TTBOT_SHIPPED_FILES} DESTINATION ttbot/config)
 if(DEFINED SKBUILD_SCRIPTS_DIR)
   install(TARGETS ttbot-rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
 else()

@@ -1,10 +1,10 @@
 #include "perception/racket_tracker_model.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 
+#include "common/shipped_file.h"
 #include "common/yaml_archive.h"
 
 namespace ttbot::perception {
@@ -40,8 +40,12 @@ void SaveRacketTrackerModel(const std::string& path, const RacketTrackerModel& m
 }
 
 std::string DefaultRacketTrackerModelPath() {
-  if (const char* env = std::getenv("TTBOT_RACKET_MODEL")) return env;
-  return std::string(TTBOT_SOURCE_DIR) + "/config/racket_tracker.yaml";
+  try {
+    return common::ShippedFilePath("racket_tracker.yaml");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("the racket tracker's model: ") + e.what() +
+                             "\n(or name a model file in perception.racket.tracker_model)");
+  }
 }
 
 }  // namespace ttbot::perception

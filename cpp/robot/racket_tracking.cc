@@ -35,6 +35,7 @@ bool RacketTracking::Submit(double t, const Eigen::Vector3d* perceived_ball) {
   }
   cameras_->Expose(t);
   job_t_ = t;
+  job_model_version_ = trackers_.empty() ? -1 : model_version_;
   job_have_perceived_ball_ = perceived_ball != nullptr;
   if (perceived_ball) job_perceived_ball_ = *perceived_ball;
   return stage_->Submit();
@@ -43,6 +44,16 @@ bool RacketTracking::Submit(double t, const Eigen::Vector3d* perceived_ball) {
 bool RacketTracking::Collect(bool wait, perception::RacketPoseEstimate* estimate) {
   if (!stage_->Collect(wait)) return false;
   *estimate = job_estimate_;
+  collected_model_version_ = job_model_version_;
+  return true;
+}
+
+bool RacketTracking::SwapTrackers(std::vector<std::unique_ptr<perception::RacketCrfTracker>>* trackers,
+                                  int64_t version) {
+  if (stage_->in_flight() || trackers->size() != trackers_.size()) return false;
+  for (std::size_t c = 0; c < trackers_.size(); ++c) (*trackers)[c]->ContinueFrom(*trackers_[c]);
+  trackers_.swap(*trackers);  // pointers only: no allocation, and the old trackers are freed by the caller
+  model_version_ = version;
   return true;
 }
 

@@ -13,7 +13,8 @@
 //                  fitted plane is that face's: the centre is moved back by the half thickness.
 //   racket pixels  (a fast vision mode) the mask goes to the estimator as it is.
 // The tick: Collect the frame set exposed at the previous racket tick (its estimate, stamped with
-// its exposure time), then Expose and Submit the current one.
+// its exposure time), then Expose and Submit the current one. Between the two the worker is idle:
+// that is where a CRF model pushed over LCM is swapped in (SwapTrackers, rt/live_models.h).
 
 #include <memory>
 #include <string>
@@ -58,6 +59,21 @@ class RacketTracking {
   int64_t late() const { return stage_->late(); }
   int64_t dropped() const { return dropped_; }
 
+  // The CRF trackers' model: the file's at start (version 0), then each one swapped in.
+  /// Whether CRF trackers run (the port delivers images), i.e. whether a tracker model is used.
+  bool uses_trackers() const { return !trackers_.empty(); }
+  /// A frame set was submitted and not collected yet (the worker may be using the trackers).
+  bool frame_set_in_flight() const { return stage_->in_flight(); }
+  /// Replaces the trackers by `trackers` (one per opponent camera, built for its image size, off
+  /// the loop), each continuing its predecessor's chain (RacketCrfTracker::ContinueFrom); the old
+  /// ones end up in *trackers, for the caller to free off the loop. Only while no frame set is in
+  /// flight (between Collect and Submit); false, and nothing changes, otherwise. Realtime safe.
+  bool SwapTrackers(std::vector<std::unique_ptr<perception::RacketCrfTracker>>* trackers, int64_t version);
+  /// Version of the trackers' model now in use (the next Submit's).
+  int64_t model_version() const { return model_version_; }
+  /// Version of the model that made the frame set last collected (−1 without trackers).
+  int64_t collected_model_version() const { return collected_model_version_; }
+
  private:
   void Work();  // on the stage's thread
   int MaskOutBall(int camera, const cv::Rect& window, cv::Mat* mask) const;  // returns the pixels removed
@@ -78,6 +94,9 @@ class RacketTracking {
   std::vector<cv::Mat> masks_;
   std::vector<perception::RacketView> views_;
   int64_t dropped_ = 0;
+  int64_t model_version_ = 0;
+  int64_t job_model_version_ = -1;
+  int64_t collected_model_version_ = -1;
   std::unique_ptr<common::AsyncStage> stage_;  // last: its thread starts once everything else exists
 };
 

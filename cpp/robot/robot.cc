@@ -244,8 +244,10 @@ void Robot::RacketCameras(bool lockstep) {
       seen = true;
       OnRacketSeen(e.t, e.center, e.normal, e.velocity, e.confidence);
       wire::FillRacketPose(e, &racket_msg_);
+      racket_msg_.model_version = racket_tracking_->collected_model_version();
       publisher_->Publish(wire::kOpponentRacket, racket_msg_);
     }
+    if (tracker_updates_) tracker_updates_->BetweenFrames(racket_tracking_.get(), now);
     // The ball as perception has it at this frame (the filter's prediction), to keep it out of the racket.
     perception::BallEstimate ball;
     const bool have_ball = ball_pipeline_ &&
@@ -266,6 +268,7 @@ void Robot::RacketCameras(bool lockstep) {
       wire::CopyVec3(p.normal, racket_msg_.normal);
       wire::CopyVec3(p.velocity, racket_msg_.velocity);
       racket_msg_.confidence = 1.0;
+      racket_msg_.model_version = -1;  // no CRF involved
       publisher_->Publish(wire::kOpponentRacket, racket_msg_);
     }
   }

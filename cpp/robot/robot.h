@@ -79,6 +79,15 @@ struct RobotPorts {
   const EvaluationTruth* truth = nullptr;
 };
 
+/// Models that arrive while the robot runs, for its racket trackers: called in the racket tick
+/// between collecting one frame set and submitting the next, while the tracker's worker is idle
+/// (rt/live_models.h swaps a pushed CRF model in there). Must not allocate or block.
+class RacketTrackerUpdates {
+ public:
+  virtual ~RacketTrackerUpdates() = default;
+  virtual void BetweenFrames(RacketTracking* tracking, double now) = 0;
+};
+
 /// The robot's exchangeable parts, injected (planning/configured_parts.h makes the ones a config
 /// names; learned ones arrive as models).
 struct RobotParts {
@@ -107,6 +116,10 @@ class Robot {
   double max_abs_torque_ratio() const { return max_torque_ratio_; }
   const IncomingBall& incoming() const { return incoming_; }
   int64_t decisions_published() const { return decisions_; }
+  /// The racket tracking (null with an external racket pose).
+  const RacketTracking* racket_tracking() const { return racket_tracking_.get(); }
+  /// Where pushed tracker models come from (null: none; not owned).
+  void set_tracker_updates(RacketTrackerUpdates* updates) { tracker_updates_ = updates; }
   /// The ball pipeline (null with an external ball state).
   const perception::BallPipeline* ball_pipeline() const { return ball_pipeline_.get(); }
 
@@ -128,6 +141,7 @@ class Robot {
   std::unique_ptr<planning::StrikePlanner> planner_;
   std::unique_ptr<perception::BallPipeline> ball_pipeline_;
   std::unique_ptr<RacketTracking> racket_tracking_;
+  RacketTrackerUpdates* tracker_updates_ = nullptr;
   std::unique_ptr<prediction::TargetPredictor> target_predictor_;
   IncomingBall incoming_;
   // What the decision context is made of, as last perceived.

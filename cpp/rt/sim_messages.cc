@@ -29,6 +29,7 @@ ttbot_msgs::racket_pose_t TrueRacketPose(const sim::RacketState& r, int8_t owner
   CopyVec3(r.normal, m.normal);
   CopyVec3(r.velocity, m.velocity);
   m.confidence = 1.0;
+  m.model_version = -1;  // no CRF involved
   return m;
 }
 

@@ -69,6 +69,10 @@ System::System(const SystemConfig& config, const RunOptions& options)
   parts.selector = planning::MakeConfiguredSelector(config_.strike);
   parts.target_predictor = std::make_unique<prediction::NoTargetPredictor>();  // until a model arrives
   robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
+  // Models pushed over LCM, on their own thread, swapped in by the robot's racket tick.
+  models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
+                                         robot_->racket_tracking(), publisher_.get());
+  robot_->set_tracker_updates(models_.get());
 
   const auto& e = config_.executive;
   executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
@@ -91,6 +95,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
   loop_stats_.exec_time_mean_ms.resize(n);
   loop_stats_.exec_time_max_ms.resize(n);
   loop_stats_.missed.resize(n);
+  models_->SizeInputs(&loop_stats_);  // TT_CONTROL, then every model channel
 }
 
 void System::MakePorts() {
@@ -132,6 +137,7 @@ robot::RobotConfig System::MakeRobotConfig() const {
 }
 
 System::~System() {
+  models_.reset();    // stop the model listener while the perception it built for exists
   robot_.reset();     // its camera threads read the ports
   commands_.reset();  // stop the listener before the publisher destroys the LCM instance
   publisher_.reset();
@@ -303,6 +309,7 @@ void System::FillLoopStats(ttbot_msgs::loop_stats_t* msg) const {
     msg->missed[i] = st.missed();
   }
   msg->dropped_messages = static_cast<int64_t>(publisher_->dropped());
+  models_->FillInputs(commands_->stats(), msg);
 }
 
 void System::Stats(const Tick&) {

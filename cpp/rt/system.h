@@ -31,6 +31,7 @@
 
 #include "robot/robot.h"
 #include "rt/executive.h"
+#include "rt/live_models.h"
 #include "rt/sim_ports.h"
 #include "rt/system_config.h"
 #include "sim/opponent/rally_referee.h"
@@ -87,6 +88,7 @@ class System {
   const StrokeTotals& strokes() const { return strokes_; }
   const RallyTotals& rallies() const { return rallies_; }
   const planning::StrikePlanner& planner() const { return robot_->planner(); }
+  LiveModels& models() { return *models_; }
 
  private:
   void Control(const Tick& tick);
@@ -116,6 +118,7 @@ class System {
   std::unique_ptr<SimSensing> sensing_;
   std::unique_ptr<SimTruth> truth_;
   std::unique_ptr<robot::Robot> robot_;
+  std::unique_ptr<LiveModels> models_;
   // The simulator's side.
   std::unique_ptr<sim::StrokeJudge> judge_;
   std::unique_ptr<sim::RallyReferee> referee_;  // null unless world.opponent.enabled
