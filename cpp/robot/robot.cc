@@ -206,7 +206,8 @@ void Robot::FillDecisionContext(double t, decision::DecisionInput* in) const {
 
 void Robot::PublishDecision() {
   const planning::DecisionStep& s = planner_->last_decision();
-  decision_msg_.utime = wire::ToUtime(s.input.t);
+  decision_msg_.utime = wire::ToUtime(ports_.clock->Now());
+  decision_msg_.observation_utime = wire::ToUtime(s.input.t);
   decision_msg_.flight_id = s.input.flight_id;
   decision_msg_.step_source = s.input.from_racket_frame ? ttbot_msgs::decision_t::SOURCE_RACKET_FRAME
                                                         : ttbot_msgs::decision_t::SOURCE_BALL_STATE;

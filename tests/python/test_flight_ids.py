@@ -73,12 +73,13 @@ def test_the_policy_is_asked_during_the_opponents_swing(rally_log):
     # that perception opened at the swing's start (state[1] = swing seen, state[0] = time since).
     asked_before_contact, swing_errors = 0, []
     for start, contact in zip(strokes["start_utime"], strokes["contact_utime"]):
-        m = racket_steps & (d["utime"] < contact) & (d["utime"] > start) & (state[:, 1] > 0)
+        t = d["observation_utime"]
+        m = racket_steps & (t < contact) & (t > start) & (state[:, 1] > 0)
         if not m.any():
             continue
         asked_before_contact += 1
         k = np.flatnonzero(m)[0]
-        swing_errors.append(d["utime"][k] / 1e6 - state[k, 0] - start / 1e6)
+        swing_errors.append(t[k] / 1e6 - state[k, 0] - start / 1e6)
     n = len(strokes["start_utime"])
     err_ms = 1e3 * np.asarray(swing_errors)
     print(f"\n[decisions] asked before the opponent's contact for {asked_before_contact}/{n} strokes; perceived swing "

@@ -28,7 +28,7 @@ from pathlib import Path
 import pytest
 
 from ttbot import _core, models, msgs, netns, paths
-from test_netns import _child_env, _ttbot_rt_or_skip
+from test_netns import _child_env
 from test_system import raw_events, start_in_namespace
 
 URL = netns.UDPM_URL
@@ -39,13 +39,7 @@ RALLIES = {"world": {"opponent": {"enabled": True}}, "perception": {"ball_source
 N_BINS_OFFSET = 8 + 8 + 1 + 8 + 8  # fingerprint, utime, kind, version, checksum (wire/model_header.h)
 LARGE = [60_000, 256 * 1024, 1 << 20, 4 << 20, 16 << 20, 100_000_000]  # bytes
 
-needs_netns = pytest.mark.skipif(not netns.available(),
-                                 reason=f"network namespaces unavailable: {netns.unavailable_reason()}")
-
-
-@pytest.fixture(scope="module")
-def rt():
-    return _ttbot_rt_or_skip()
+needs_netns = pytest.mark.usefixtures("netns_required")  # conftest.py: fails when unavailable
 
 
 @pytest.fixture(scope="module")

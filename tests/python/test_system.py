@@ -503,10 +503,12 @@ def check_loop_stats(log, summary, duration, config):
     # (the first state of a flight comes with its init_points-th point)
     assert 0.97 * in_play - 4 * flights <= states <= in_play + 20 * flights
     # The racket estimate of each frame set comes one racket tick later (none for the last one).
+    # Decision steps: from each incoming ball's first state until the fixed policy moves.
+    assert per_channel.pop("TT_DECISION") > 0
     rackets = per_channel.pop("TT_OPPONENT_RACKET")
     assert 0.98 * want["racket_cameras"] - 1 <= rackets <= want["racket_cameras"] - 1
     assert per_channel == {
-        "TT_ROBOT_STATE": want["control"], "TT_ROBOT_RACKET": want["control"],
+        "TT_ROBOT_STATE": want["control"], "TT_ROBOT_RACKET": want["control"], "TT_ROBOT_COMMAND": want["control"],
         TRUTH: want["ball_cameras"],
         "TT_OPPONENT_RACKET_TRUTH": want["racket_cameras"], STATS: want["stats"] + 1}
     return want

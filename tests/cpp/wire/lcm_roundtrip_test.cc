@@ -286,6 +286,7 @@ constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0x581d65f7e9cf25
 
 void Fill(decision_t* m) {
   m->utime = 1'700'000'000'000'014;
+  m->observation_utime = 1'700'000'000'000'004;
   m->flight_id = 41;
   m->step_source = decision_t::SOURCE_RACKET_FRAME;
   m->n_state = decision_t::STATE_SIZE;
@@ -296,12 +297,13 @@ void Fill(decision_t* m) {
   m->policy_version = 1'700'000'000'600'000;
 }
 void ExpectEqual(const decision_t& got, const decision_t& want) {
-  EXPECT_FIELD(utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(step_source); EXPECT_FIELD(n_state);
+  EXPECT_FIELD(utime); EXPECT_FIELD(observation_utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(step_source);
+  EXPECT_FIELD(n_state);
   EXPECT_FIELD(state); EXPECT_FIELD(action); EXPECT_FIELD(applied); EXPECT_FIELD(explore);
   EXPECT_FIELD(policy_version);
 }
-int EncodedSize(const decision_t& m) { return 8 + 8 + 4 + 1 + 2 + 8 * m.n_state + 1 + 1 + 1 + 8; }
-constexpr uint64_t Fingerprint(const decision_t*) { return 0x8d295444d972f771ull; }  // the Python lcm-gen output agrees
+int EncodedSize(const decision_t& m) { return 8 + 8 + 8 + 4 + 1 + 2 + 8 * m.n_state + 1 + 1 + 1 + 8; }
+constexpr uint64_t Fingerprint(const decision_t*) { return 0x0a3f71229ab2fd0full; }  // the Python lcm-gen output agrees
 
 void Fill(model_status_t* m) {
   m->utime = 1'700'000'000'000'012;
