@@ -152,7 +152,12 @@ void BindStateAndFlight(py::module_& m) {
   BindConfig<sim::BallModelConfig>(m, "BallModelConfig", "Nominal coefficients and per-serve spreads")
       .def("draw", &sim::BallModelConfig::Draw, py::arg("rng"));
 
-  m.def("ball_acceleration", &models::BallAcceleration, py::arg("vel"), py::arg("spin"), py::arg("coefficients"));
+  m.def(
+      "ball_acceleration",
+      [](const Eigen::Vector3d& v, const Eigen::Vector3d& w, const models::BallCoefficients& c) {
+        return models::BallAcceleration(v, w, c);
+      },
+      py::arg("vel"), py::arg("spin"), py::arg("coefficients"));
   m.def("flight_step_rk4", [](const models::BallCoefficients& c, double dt, const BallState& s) {
     BallState out = s;
     models::FlightStepRk4(c, dt, &out);

@@ -21,6 +21,20 @@
 // tangential velocity is the familiar v_t' = 3/5 v_t + 2/5 (r ω × n + v_s,t).
 // Energy (in the surface's frame) never increases: restitution e ≤ 1 and friction only removes
 // slip. Allocation-free.
+//
+// Sensitivity (BallContactJacobian): ∂(v', ω')/∂(v, ω) with the surface held fixed, in the same
+// case (rolling / sliding) as the contact. With P = I − n nᵀ, ∂u_n/∂(v, ω) = (nᵀ, 0) and
+//   U = ∂u_t/∂(v, ω) = P (I, r [n]ₓ)                       ([n]ₓ w = n × w),
+// the tangential impulse per mass jt = J_t/m has
+//   rolling  (jt = −(2/5) u_t):          ∂jt = −(2/5) U,
+//   sliding  (jt = μ (1 + e) u_n û_t):   ∂jt = μ (1 + e) [(u_n/‖u_t‖)(I − û_t û_tᵀ) U + û_t (nᵀ, 0)],
+// and v' = v − (1 + e) u_n n + jt,  ω' = ω − 3/(2r) n × jt give
+//   ∂v'/∂(v, ω) = (P − e n nᵀ, 0) + ∂jt,    ∂ω'/∂(v, ω) = (0, I) − 3/(2r) [n]ₓ ∂jt.
+// (Static table, n = e_z: u_t = (v_x − r ω_y, v_y + r ω_x), v_z' = −e v_z, ω_x' = ω_x + 3/(2r) jt_y,
+// ω_y' = ω_y − 3/(2r) jt_x, ω_z' = ω_z; at zero spin and rolling ∂v'/∂v = diag(3/5, 3/5, −e).)
+// It is the derivative away from the switch between the cases (‖J_roll‖ = μ J_n), where the
+// contact is not differentiable. The filter's bounce (perception/ball_filter) uses it for its
+// saltation matrix.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -49,6 +63,12 @@ struct ContactResult {
 /// `mass` [kg] and `radius` [m] of the ball.
 ContactResult ApplyBallContact(const ContactSurface& surface, double mass, double radius,
                                BallState* state);
+
+/// ∂(v', ω')/∂(v, ω) of ApplyBallContact(surface, ·, radius, state) (formulas above): rows
+/// (v', ω'), columns (v, ω). `before` is the state before the call and `result` what the call
+/// returned (its case); the identity when it applied no impulse. Mass does not enter.
+Eigen::Matrix<double, 6, 6> BallContactJacobian(const ContactSurface& surface, double radius,
+                                                const BallState& before, const ContactResult& result);
 
 /// Velocity [m/s] of the point `point` of a rigid body whose reference point `center` moves
 /// with `velocity` and which turns with `angular_velocity` [rad/s]: v + ω × (point − center).

@@ -91,6 +91,14 @@ VecN<N> Derivative(const models::BallCoefficients& c, const VecN<N>& x) {
   return f;
 }
 
+// The static table top (normal +z) with the coefficients of `c`.
+models::ContactSurface TableSurface(const models::BallCoefficients& c) {
+  models::ContactSurface table;
+  table.restitution = c.table_restitution;
+  table.friction = c.table_friction;
+  return table;
+}
+
 }  // namespace
 
 void BallFilterConfig::Check() const {
@@ -172,33 +180,12 @@ Vec6 BallFilter::StepRk4(const models::BallCoefficients& c, const Vec6& x, doubl
 }
 
 Vector3d BallFilter::Rebound(const models::BallCoefficients& c, const Vector3d& v, Matrix3d* jac) {
-  models::ContactSurface table;  // static, normal +z
-  table.restitution = c.table_restitution;
-  table.friction = c.table_friction;
   models::BallState s;
   s.vel = v;
+  const models::BallState before = s;
+  const models::ContactSurface table = TableSurface(c);
   const models::ContactResult r = models::ApplyBallContact(table, c.mass, c.radius, &s);
-  if (jac) {
-    const double e = c.table_restitution;
-    jac->setZero();
-    if (!r.applied) {
-      jac->setIdentity();
-    } else if (!r.sliding) {
-      (*jac)(0, 0) = (*jac)(1, 1) = 0.6;  // v_t⁺ = 3/5 v_t
-      (*jac)(2, 2) = -e;
-    } else {
-      // v_t⁺ = u_t − s û, s = μ (1 + e)(−v_z), u_t = (v_x, v_y).
-      const Eigen::Vector2d u = v.head<2>();
-      const double un = u.norm();
-      const Eigen::Vector2d uh = u / un;
-      const double mu1e = c.table_friction * (1.0 + e);
-      const double s_mag = mu1e * (-v.z());
-      jac->topLeftCorner<2, 2>() =
-          Eigen::Matrix2d::Identity() - (s_mag / un) * (Eigen::Matrix2d::Identity() - uh * uh.transpose());
-      jac->topRightCorner<2, 1>() = mu1e * uh;
-      (*jac)(2, 2) = -e;
-    }
-  }
+  if (jac) *jac = models::BallContactJacobian(table, c.radius, before, r).topLeftCorner<3, 3>();
   return s.vel;
 }
 
@@ -248,43 +235,13 @@ Vec9 BallFilter::StepRk4Spin(const models::BallCoefficients& c, const Vec9& x, d
 }
 
 void BallFilter::ReboundSpin(const models::BallCoefficients& c, const Vec6& vw, Vec6* vw_out, Mat6* jac) {
-  models::ContactSurface table;  // static, normal +z
-  table.restitution = c.table_restitution;
-  table.friction = c.table_friction;
   models::BallState s;
   s.vel = vw.head<3>();
   s.spin = vw.tail<3>();
+  const models::BallState before = s;
+  const models::ContactSurface table = TableSurface(c);
   const models::ContactResult r = models::ApplyBallContact(table, c.mass, c.radius, &s);
-  if (jac) {
-    jac->setIdentity();
-    if (r.applied) {
-      // Slip of the contact point u_t = (v_x − r ω_y, v_y + r ω_x) and U = ∂u_t/∂(v, ω).
-      const double rad = c.radius, e = c.table_restitution;
-      const Eigen::Vector2d u(vw(0) - rad * vw(4), vw(1) + rad * vw(3));
-      Eigen::Matrix<double, 2, 6> U = Eigen::Matrix<double, 2, 6>::Zero();
-      U(0, 0) = 1.0;
-      U(0, 4) = -rad;
-      U(1, 1) = 1.0;
-      U(1, 3) = rad;
-      // jt = J_t / m and ∂jt/∂(v, ω).
-      Eigen::Matrix<double, 2, 6> dj;
-      if (!r.sliding) {
-        dj = -0.4 * U;  // jt = −0.4 u_t
-      } else {
-        // jt = μ (1 + e) v_z û_t.
-        const double un = u.norm();
-        const Eigen::Vector2d uh = u / un;
-        const double mu1e = c.table_friction * (1.0 + e);
-        dj = (mu1e * vw(2) / un) * (Eigen::Matrix2d::Identity() - uh * uh.transpose()) * U;
-        dj.col(2) += mu1e * uh;
-      }
-      jac->topRows<2>() += dj;                        // v_t⁺ = v_t + jt
-      (*jac)(2, 2) = -e;                              // v_z⁺ = −e v_z
-      const double k = 1.5 / rad;                     // m r / I
-      jac->row(3) += k * dj.row(1);                   // ω_x⁺ = ω_x + k jt_y
-      jac->row(4) -= k * dj.row(0);                   // ω_y⁺ = ω_y − k jt_x
-    }
-  }
+  if (jac) *jac = models::BallContactJacobian(table, c.radius, before, r);
   vw_out->head<3>() = s.vel;
   vw_out->tail<3>() = s.spin;
 }

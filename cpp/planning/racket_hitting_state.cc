@@ -24,26 +24,6 @@ constexpr double kMinRaise = 1e-4;  // [s]
 constexpr int kHermiteIterations = 6;     // Newton on the cubic for a crossing inside one step
 constexpr double kLandingSearchSlack = 0.5;  // [s] flown beyond max_flight_time to find the landing
 
-// A Φ with A = ∂a/∂v of models::BallAcceleration = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×, without
-// forming A; `speed` = ‖v‖ is shared with the acceleration of the same stage.
-Eigen::Matrix3d JacobianTimes(const Eigen::Vector3d& v, double speed, const Eigen::Vector3d& w,
-                              const models::BallCoefficients& c, const Eigen::Matrix3d& phi) {
-  Eigen::Matrix3d q = -c.k_drag * speed * phi;
-  if (speed > 0.0) q.noalias() -= (c.k_drag / speed) * v * (v.transpose() * phi);
-  const Eigen::Vector3d m = c.k_magnus * w;
-  for (int j = 0; j < 3; ++j) q.col(j) += m.cross(phi.col(j));
-  return q;
-}
-
-// models::BallAcceleration with the speed handed out for JacobianTimes.
-Eigen::Vector3d Acceleration(const Eigen::Vector3d& v, const Eigen::Vector3d& w, const models::BallCoefficients& c,
-                             double* speed) {
-  *speed = v.norm();
-  Eigen::Vector3d a = -c.k_drag * *speed * v + c.k_magnus * w.cross(v);
-  a.z() -= c.gravity;
-  return a;
-}
-
 // Cubic Hermite through the two RK4 end states (p0, v0), (p1, v1) of a step of length h, at
 // s ∈ [0, 1], and its derivative d/ds.
 Eigen::Vector3d HermiteAt(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Vector3d& p1,
@@ -144,37 +124,23 @@ bool RacketHittingState::FlyWithSensitivity(const Eigen::Vector3d& p, const Eige
   const int n = std::max(1, static_cast<int>(std::ceil(t_flight / config_.integration_dt - 1e-9)));
   const double h = t_flight / n;
   const double z_top = table_.height + c.radius;
-  Eigen::Vector3d pos = p, vel = v;
+  models::BallState ball;
+  ball.pos = p;
+  ball.vel = v;
+  ball.spin = w;
+  const Eigen::Vector3d& pos = ball.pos;
+  const Eigen::Vector3d& vel = ball.vel;
   Eigen::Matrix3d phi_p = Eigen::Matrix3d::Zero(), phi_v = Eigen::Matrix3d::Identity();
   f->net_clearance = -kInf;
   f->below_table = false;
   for (int k = 0; k < n; ++k) {
-    // Classical RK4 of (p, v) exactly as models::FlightStepRk4, and of the variational system
-    // (Φ_p, Φ_v) with the same stages, so Φ_p is the derivative of the discrete flight map.
-    double n1, n2, n3, n4;
-    const Eigen::Vector3d v1 = vel;
-    const Eigen::Vector3d a1 = Acceleration(v1, w, c, &n1);
-    const Eigen::Vector3d v2 = v1 + 0.5 * h * a1;
-    const Eigen::Vector3d a2 = Acceleration(v2, w, c, &n2);
-    const Eigen::Vector3d v3 = v1 + 0.5 * h * a2;
-    const Eigen::Vector3d a3 = Acceleration(v3, w, c, &n3);
-    const Eigen::Vector3d v4 = v1 + h * a3;
-    const Eigen::Vector3d a4 = Acceleration(v4, w, c, &n4);
-    if (sensitivity) {
-      const Eigen::Matrix3d& p1 = phi_v;
-      const Eigen::Matrix3d q1 = JacobianTimes(v1, n1, w, c, p1);
-      const Eigen::Matrix3d p2 = phi_v + 0.5 * h * q1;
-      const Eigen::Matrix3d q2 = JacobianTimes(v2, n2, w, c, p2);
-      const Eigen::Matrix3d p3 = phi_v + 0.5 * h * q2;
-      const Eigen::Matrix3d q3 = JacobianTimes(v3, n3, w, c, p3);
-      const Eigen::Matrix3d p4 = phi_v + h * q3;
-      const Eigen::Matrix3d q4 = JacobianTimes(v4, n4, w, c, p4);
-      phi_p += (h / 6.0) * (p1 + 2.0 * p2 + 2.0 * p3 + p4);
-      phi_v += (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
-    }
+    // The RK4 step of the flight model, with the variational system (Φ_p, Φ_v) carried by the
+    // same stages, so Φ_p is the derivative of the discrete flight map.
     const Eigen::Vector3d pos0 = pos, vel0 = vel;
-    pos += (h / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
-    vel += (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    if (sensitivity)
+      models::FlightStepRk4Tangent(c, h, &ball, &phi_p, &phi_v);
+    else
+      models::FlightStepRk4(c, h, &ball);
     if (pos0.x() < 0.0 && pos.x() >= 0.0) {
       const double s = HermiteCrossing(pos0, vel0, pos, vel, h, 0, 0.0);
       f->net_clearance = HermiteAt(pos0, vel0, pos, vel, h, s).z() - c.radius - table_.net_top();
