@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "models/ball_contact.h"
+#include "models/ball_flight.h"
 
 namespace ttbot::perception {
 
@@ -24,34 +25,6 @@ template <int N> using MatN = Eigen::Matrix<double, N, N>;
 
 constexpr double kCrossingTolerance = 1e-12;  // [m] on g(τ) at the impact
 constexpr int kMaxNewton = 50;
-
-// a(v) = −g e_z − k_D ‖v‖ v and, if A is not null, ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖).
-Vector3d Accel(const models::BallCoefficients& c, const Vector3d& v, Matrix3d* A) {
-  const double s = v.norm();
-  Vector3d a = -c.k_drag * s * v;
-  a.z() -= c.gravity;
-  if (A) {
-    *A = -c.k_drag * s * Matrix3d::Identity();
-    if (s > 0) *A -= (c.k_drag / s) * v * v.transpose();
-  }
-  return a;
-}
-
-// [u]ₓ, u × w = [u]ₓ w.
-Matrix3d Cross(const Vector3d& u) {
-  Matrix3d m;
-  m << 0, -u.z(), u.y(), u.z(), 0, -u.x(), -u.y(), u.x(), 0;
-  return m;
-}
-
-// a(v, ω) = −g e_z − k_D ‖v‖ v + k_M ω × v and, if A / B are not null, ∂a/∂v and ∂a/∂ω.
-Vector3d AccelSpin(const models::BallCoefficients& c, const Vector3d& v, const Vector3d& w, Matrix3d* A,
-                   Matrix3d* B) {
-  Vector3d a = Accel(c, v, A) + c.k_magnus * w.cross(v);
-  if (A) *A += c.k_magnus * Cross(w);
-  if (B) *B = -c.k_magnus * Cross(v);
-  return a;
-}
 
 // White-acceleration process noise over h with density q (and a spin random walk of density
 // q_w for N = 9).
@@ -85,9 +58,9 @@ VecN<N> Derivative(const models::BallCoefficients& c, const VecN<N>& x) {
   VecN<N> f = VecN<N>::Zero();
   f.template head<3>() = x.template segment<3>(3);
   if constexpr (N == 9)
-    f.template segment<3>(3) = AccelSpin(c, x.template segment<3>(3), x.template tail<3>(), nullptr, nullptr);
+    f.template segment<3>(3) = models::BallAcceleration(x.template segment<3>(3), x.template tail<3>(), c);
   else
-    f.template segment<3>(3) = Accel(c, x.template segment<3>(3), nullptr);
+    f.template segment<3>(3) = models::BallAcceleration(x.template segment<3>(3), Vector3d::Zero(), c);
   return f;
 }
 
@@ -149,33 +122,20 @@ BallFilter::BallFilter(const BallFilterConfig& config)
 }
 
 Vec6 BallFilter::StepRk4(const models::BallCoefficients& c, const Vec6& x, double h, Mat6* jac) {
-  // The stages of models::FlightStepRk4 (p does not enter a), with their v-derivatives
-  // dv_i = ∂v_i/∂v and da_i = ∂a_i/∂v.
-  const Vector3d v1 = x.tail<3>();
-  Matrix3d A1, A2, A3, A4;
-  const Vector3d a1 = Accel(c, v1, jac ? &A1 : nullptr);
-  const Vector3d v2 = v1 + 0.5 * h * a1;
-  const Vector3d a2 = Accel(c, v2, jac ? &A2 : nullptr);
-  const Vector3d v3 = v1 + 0.5 * h * a2;
-  const Vector3d a3 = Accel(c, v3, jac ? &A3 : nullptr);
-  const Vector3d v4 = v1 + h * a3;
-  const Vector3d a4 = Accel(c, v4, jac ? &A4 : nullptr);
-  Vec6 out;
-  out.head<3>() = x.head<3>() + (h / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
-  out.tail<3>() = v1 + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  models::BallState s;  // zero spin: no Magnus term
+  s.pos = x.head<3>();
+  s.vel = x.tail<3>();
   if (jac) {
-    const Matrix3d I = Matrix3d::Identity();
-    const Matrix3d da1 = A1;
-    const Matrix3d dv2 = I + 0.5 * h * da1;
-    const Matrix3d da2 = A2 * dv2;
-    const Matrix3d dv3 = I + 0.5 * h * da2;
-    const Matrix3d da3 = A3 * dv3;
-    const Matrix3d dv4 = I + h * da3;
-    const Matrix3d da4 = A4 * dv4;
+    models::FlightStepJacobian J;
+    models::FlightStepRk4Jacobian(c, h, &s, &J, /*spin_columns=*/false);
     jac->setIdentity();
-    jac->topRightCorner<3, 3>() = (h / 6.0) * (I + 2.0 * dv2 + 2.0 * dv3 + dv4);
-    jac->bottomRightCorner<3, 3>() = I + (h / 6.0) * (da1 + 2.0 * da2 + 2.0 * da3 + da4);
+    jac->topRightCorner<3, 3>() = J.pos_vel;
+    jac->bottomRightCorner<3, 3>() = J.vel_vel;
+  } else {
+    models::FlightStepRk4(c, h, &s);
   }
+  Vec6 out;
+  out << s.pos, s.vel;
   return out;
 }
 
@@ -190,47 +150,23 @@ Vector3d BallFilter::Rebound(const models::BallCoefficients& c, const Vector3d& 
 }
 
 Vec9 BallFilter::StepRk4Spin(const models::BallCoefficients& c, const Vec9& x, double h, Mat9* jac) {
-  // As StepRk4 with ω constant over the step; the stages also carry ∂v_i/∂ω (dw_i) and
-  // ∂a_i/∂ω = A_i dw_i + B_i.
-  const Vector3d v1 = x.segment<3>(3);
-  const Vector3d w = x.tail<3>();
-  Matrix3d A1, A2, A3, A4, B1, B2, B3, B4;
-  const bool j = jac != nullptr;
-  const Vector3d a1 = AccelSpin(c, v1, w, j ? &A1 : nullptr, j ? &B1 : nullptr);
-  const Vector3d v2 = v1 + 0.5 * h * a1;
-  const Vector3d a2 = AccelSpin(c, v2, w, j ? &A2 : nullptr, j ? &B2 : nullptr);
-  const Vector3d v3 = v1 + 0.5 * h * a2;
-  const Vector3d a3 = AccelSpin(c, v3, w, j ? &A3 : nullptr, j ? &B3 : nullptr);
-  const Vector3d v4 = v1 + h * a3;
-  const Vector3d a4 = AccelSpin(c, v4, w, j ? &A4 : nullptr, j ? &B4 : nullptr);
-  Vec9 out;
-  out.head<3>() = x.head<3>() + (h / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
-  out.segment<3>(3) = v1 + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-  out.tail<3>() = w;
+  models::BallState s;
+  s.pos = x.head<3>();
+  s.vel = x.segment<3>(3);
+  s.spin = x.tail<3>();
   if (jac) {
-    const Matrix3d I = Matrix3d::Identity();
-    // ∂/∂v
-    const Matrix3d da1 = A1;
-    const Matrix3d dv2 = I + 0.5 * h * da1;
-    const Matrix3d da2 = A2 * dv2;
-    const Matrix3d dv3 = I + 0.5 * h * da2;
-    const Matrix3d da3 = A3 * dv3;
-    const Matrix3d dv4 = I + h * da3;
-    const Matrix3d da4 = A4 * dv4;
-    // ∂/∂ω (∂v_1/∂ω = 0)
-    const Matrix3d ea1 = B1;
-    const Matrix3d ew2 = 0.5 * h * ea1;
-    const Matrix3d ea2 = A2 * ew2 + B2;
-    const Matrix3d ew3 = 0.5 * h * ea2;
-    const Matrix3d ea3 = A3 * ew3 + B3;
-    const Matrix3d ew4 = h * ea3;
-    const Matrix3d ea4 = A4 * ew4 + B4;
+    models::FlightStepJacobian J;
+    models::FlightStepRk4Jacobian(c, h, &s, &J);
     jac->setIdentity();
-    jac->block<3, 3>(0, 3) = (h / 6.0) * (I + 2.0 * dv2 + 2.0 * dv3 + dv4);
-    jac->block<3, 3>(0, 6) = (h / 6.0) * (2.0 * ew2 + 2.0 * ew3 + ew4);
-    jac->block<3, 3>(3, 3) = I + (h / 6.0) * (da1 + 2.0 * da2 + 2.0 * da3 + da4);
-    jac->block<3, 3>(3, 6) = (h / 6.0) * (ea1 + 2.0 * ea2 + 2.0 * ea3 + ea4);
+    jac->block<3, 3>(0, 3) = J.pos_vel;
+    jac->block<3, 3>(0, 6) = J.pos_spin;
+    jac->block<3, 3>(3, 3) = J.vel_vel;
+    jac->block<3, 3>(3, 6) = J.vel_spin;
+  } else {
+    models::FlightStepRk4(c, h, &s);
   }
+  Vec9 out;
+  out << s.pos, s.vel, s.spin;
   return out;
 }
 

@@ -7,12 +7,12 @@
 //   !estimate_spin:           x = (p, v) ∈ R⁶; the unmodelled Magnus force goes into the
 //                             process noise (the filter as it was before spin; same numbers).
 //
-// Process model: the world's flight model (cpp/world/ball_flight.h, same sign convention),
+// Process model: the one flight model of the world's truth (models/ball_flight.h),
 //   ṗ = v,   v̇ = a(v, ω) = −g e_z − k_D ‖v‖ v + k_M (ω × v),   ω̇ = 0   (+ noise),
 // with k_D and k_M the NOMINAL coefficients of `ball` (k_M := 0 in the 6-state filter),
 // discretised by ONE classical RK4 step per substep h (the interval between two measurements
 // is cut into n = ⌈Δt / max_step⌉ equal substeps). The transition Jacobian F is the exact
-// derivative of that RK4 map, stage by stage, with
+// derivative of that RK4 map, stage by stage (models::FlightStepRk4Jacobian), with
 //   ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]ₓ,    ∂a/∂ω = −k_M [v]ₓ
 // ([u]ₓ the cross-product matrix, u × w = [u]ₓ w; ω is constant over the step, so the stages
 // carry ∂v_i/∂ω too), so state and covariance use the same discretisation. Process noise:
@@ -35,7 +35,7 @@
 //   sliding:                            jt = μ (1+e) v_z û_t;
 //   v_t⁺ = v_t + jt,  v_z⁺ = −e v_z,  ω_x⁺ = ω_x + 3/(2r) jt_y,  ω_y⁺ = ω_y − 3/(2r) jt_x,
 //   ω_z⁺ = ω_z (thin shell I = 2/3 m r²), differentiated analytically (zero spin: rolling
-// diag(0.6, 0.6, −e) on v). Then P ← Ξ P Ξᵀ + Q_b with Q_b = diag(0, 0, 0, σ_t², σ_t², σ_n²
+// diag(0.6, 0.6, −e) on v; models::BallContactJacobian). Then P ← Ξ P Ξᵀ + Q_b with Q_b = diag(0, 0, 0, σ_t², σ_t², σ_n²
 // [, σ_ω², σ_ω², σ_ω²]) (bounce_vel_sigma_*, bounce_spin_sigma), the inflation that covers the
 // per-serve spread of restitution and friction (and, without spin, the unknown spin).
 //

@@ -8,9 +8,9 @@
 //
 // (a) Flight (boundary-value problem). Unknown v_out (3). For a flight time T, Newton on
 //       r(v_out) = x(T; p, v_out, ω_out) − (x_t, y_t, z_table + r_ball) = 0,
-//     x(T) from RK4 of world/ball_flight.h (drag, Magnus with the outgoing spin held constant,
+//     x(T) from RK4 of models/ball_flight.h (drag, Magnus with the outgoing spin held constant,
 //     or without Magnus when use_magnus = false). The 3×3 Jacobian ∂x(T)/∂v_out comes from the
-//     variational equations integrated with the same RK4 stages:
+//     variational equations integrated with the same RK4 stages (models::FlightStepRk4Tangent):
 //       Φ̇_p = Φ_v,  Φ̇_v = A(v) Φ_v,  A = ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]×.
 //     Start: the drag-free ballistic shot v = (x_target − p)/T + ½ g T e_z.
 //     Net: clearance c(T) = z(x = 0) − r_ball − net_top (gap between the ball and the net's top
@@ -19,7 +19,7 @@
 //     (T_pref, max_flight_time], keeping the bracket end that clears (search: see below). c(max_flight_time) below
 //     the margin is a clear failure (kNetNotCleared). A path that is below the table's top
 //     over the table before T, or still rising at T, is rejected the same way.
-// (b) Contact (inverse of world/ball_contact.h). The mirror law
+// (b) Contact (inverse of models/ball_contact.h). The mirror law
 //       v_out = v_in + (1 + e_r) [n · (v_r − v_in)] n
 //     gives n ∥ (v_out − v_in) and the normal racket speed s = n·v_in + ‖v_out − v_in‖/(1 + e_r).
 //     The world's contact adds a friction impulse J_t (rubber μ, sliding or rolling, and the

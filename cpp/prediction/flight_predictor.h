@@ -6,7 +6,7 @@
 // long axis towards the opponent, the robot at x < 0, y to the robot's left, z up), SI units,
 // spin ω in rad/s in the world frame, times on the clock of the ball state.
 //
-// Model (the truth simulator's family, cpp/world/ball_flight.h and ball_contact.h, with the
+// Model (the truth simulator's, models/ball_flight.h and models/ball_contact.h, with the
 // NOMINAL coefficients of `PredictionConfig::ball`; the truth draws its coefficients per serve,
 // so the model error is real):
 //   ṗ = v,   v̇ = −g e_z − k_D ‖v‖ v + k_M (ω × v),   ω̇ = 0     (k_M := 0 when !use_magnus)
