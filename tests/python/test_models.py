@@ -269,7 +269,9 @@ def test_hot_swap_over_udpm_during_rallies(rt, rally_config, shipped, tmp_path):
 
 # --- 3. fast clock: a re-push and a flood change no stroke -----------------------------------
 
-DURATION = 20.0
+# Long enough that the flood below (10^5 messages per channel, ~8 s on an idle machine) ends
+# well before the run does, also when the machine is busy (20 s of play was too short once).
+DURATION = 40.0
 SEED = 5
 
 
