@@ -49,6 +49,17 @@ inline Eigen::Vector3d BallAcceleration(const Eigen::Vector3d& vel, const Eigen:
   return a;
 }
 
+/// The spin-free model's acceleration a(v) = −g e_z − k_D ‖v‖ v (no Magnus term, whatever
+/// c.k_magnus), formed as drag − g e_z; `speed` (if not null) gets ‖v‖.
+inline Eigen::Vector3d BallAccelerationNoMagnus(const Eigen::Vector3d& vel, const BallCoefficients& c,
+                                                double* speed = nullptr) {
+  const double s = vel.norm();
+  if (speed) *speed = s;
+  Eigen::Vector3d a = -c.k_drag * s * vel;
+  a.z() -= c.gravity;
+  return a;
+}
+
 /// [u]ₓ: the matrix with [u]ₓ w = u × w.
 inline Eigen::Matrix3d CrossMatrix(const Eigen::Vector3d& u) {
   Eigen::Matrix3d m;
@@ -57,7 +68,8 @@ inline Eigen::Matrix3d CrossMatrix(const Eigen::Vector3d& u) {
 }
 
 /// ∂a/∂v = −k_D (‖v‖ I + v vᵀ/‖v‖) + k_M [ω]ₓ at (vel, spin); `speed` = ‖vel‖ (as handed out by
-/// BallAcceleration). With k_M = 0 the Magnus term is skipped (the same numbers, fewer operations).
+/// BallAcceleration). With k_M = 0 the Magnus term is skipped (the same numbers, fewer operations);
+/// so it is also the Jacobian of BallAccelerationNoMagnus when called with k_M = 0.
 inline Eigen::Matrix3d BallAccelerationJacobianVel(const Eigen::Vector3d& vel, double speed,
                                                    const Eigen::Vector3d& spin, const BallCoefficients& c) {
   Eigen::Matrix3d A = -c.k_drag * speed * Eigen::Matrix3d::Identity();
@@ -97,8 +109,8 @@ void IntegrateFlight(const BallCoefficients& c, double dt, int n_steps, BallStat
 struct FlightStepJacobian {
   Eigen::Matrix3d pos_vel;   ///< ∂p⁺/∂v
   Eigen::Matrix3d vel_vel;   ///< ∂v⁺/∂v
-  Eigen::Matrix3d pos_spin;  ///< ∂p⁺/∂ω (computed only with `spin_columns`)
-  Eigen::Matrix3d vel_spin;  ///< ∂v⁺/∂ω (computed only with `spin_columns`)
+  Eigen::Matrix3d pos_spin;  ///< ∂p⁺/∂ω (not computed for the spin-free model)
+  Eigen::Matrix3d vel_spin;  ///< ∂v⁺/∂ω (not computed for the spin-free model)
 };
 
 /// FlightStepRk4 (the same state, bit for bit) and its derivative ∂x⁺/∂x, stage by stage:
@@ -106,10 +118,11 @@ struct FlightStepJacobian {
 ///   D_{i+1} = I + c_i h A_i D_i,   E_{i+1} = c_i h (A_i E_i + B_i)   (c = ½, ½, 1),
 ///   ∂p⁺/∂v = h/6 (D_1 + 2 D_2 + 2 D_3 + D_4),   ∂v⁺/∂v = I + h/6 Σ w_i A_i D_i,
 ///   ∂p⁺/∂ω = h/6 (2 E_2 + 2 E_3 + E_4),          ∂v⁺/∂ω = h/6 Σ w_i (A_i E_i + B_i),
-/// w = (1, 2, 2, 1). `spin_columns` false leaves pos_spin and vel_spin untouched (for a
-/// spin-free model, k_M = 0, where they are zero).
+/// w = (1, 2, 2, 1). `magnus` false: the spin-free model instead, a = BallAccelerationNoMagnus
+/// (B_i = 0; pos_spin and vel_spin are left untouched), the cheaper step of a filter that does
+/// not estimate the spin.
 void FlightStepRk4Jacobian(const BallCoefficients& c, double dt, BallState* state, FlightStepJacobian* jac,
-                           bool spin_columns = true);
+                           bool magnus = true);
 
 /// FlightStepRk4 (the same state, bit for bit) carrying the tangent (Φ_p, Φ_v) = ∂(p, v)/∂θ of
 /// a parameter θ on which ω does not depend (e.g. the velocity at the start of the flight, with

@@ -60,7 +60,7 @@ VecN<N> Derivative(const models::BallCoefficients& c, const VecN<N>& x) {
   if constexpr (N == 9)
     f.template segment<3>(3) = models::BallAcceleration(x.template segment<3>(3), x.template tail<3>(), c);
   else
-    f.template segment<3>(3) = models::BallAcceleration(x.template segment<3>(3), Vector3d::Zero(), c);
+    f.template segment<3>(3) = models::BallAccelerationNoMagnus(x.template segment<3>(3), c);
   return f;
 }
 
@@ -127,7 +127,7 @@ Vec6 BallFilter::StepRk4(const models::BallCoefficients& c, const Vec6& x, doubl
   s.vel = x.tail<3>();
   if (jac) {
     models::FlightStepJacobian J;
-    models::FlightStepRk4Jacobian(c, h, &s, &J, /*spin_columns=*/false);
+    models::FlightStepRk4Jacobian(c, h, &s, &J, /*magnus=*/false);
     jac->setIdentity();
     jac->topRightCorner<3, 3>() = J.pos_vel;
     jac->bottomRightCorner<3, 3>() = J.vel_vel;

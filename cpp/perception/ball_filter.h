@@ -188,10 +188,11 @@ class BallFilter {
   int64_t ignored() const { return ignored_; }       ///< out-of-order / pre-Reset points
 
   // Building blocks, public for tests and the Python reference comparison.
-  /// One RK4 step of length h of the drag model; `jac` (if not null) gets ∂x⁺/∂x.
+  /// One RK4 step of length h of the spin-free model (drag and gravity); `jac` (if not null) gets
+  /// ∂x⁺/∂x (models::FlightStepRk4Jacobian).
   static Vec6 StepRk4(const models::BallCoefficients& c, const Vec6& x, double h, Mat6* jac);
   /// One RK4 step of length h of the spin model x = (p, v, ω) (Magnus with c.k_magnus);
-  /// `jac` (if not null) gets ∂x⁺/∂x.
+  /// `jac` (if not null) gets ∂x⁺/∂x (models::FlightStepRk4Jacobian).
   static Vec9 StepRk4Spin(const models::BallCoefficients& c, const Vec9& x, double h, Mat9* jac);
   /// Zero-spin table rebound of v (through models::ApplyBallContact) and ∂v⁺/∂v.
   static Eigen::Vector3d Rebound(const models::BallCoefficients& c, const Eigen::Vector3d& v,

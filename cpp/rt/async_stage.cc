@@ -6,6 +6,8 @@
 
 #include <climits>
 
+#include "rt/tick_scope.h"
+
 namespace ttbot::rt {
 namespace {
 
@@ -59,13 +61,18 @@ bool AsyncStage::Submit() {
 bool AsyncStage::Collect(bool wait) {
   int s = state_.load(std::memory_order_acquire);
   if (s == kIdle || s == kStop) return false;
-  while (s == kQueued) {
+  if (s == kQueued) {
     if (!wait) {
       ++late_;
       return false;
     }
-    FutexWait(&state_, s);
-    s = state_.load(std::memory_order_acquire);
+    // The fast clock's lock step: the one blocking call a tick may make, marked as such.
+    LockStepWait lock_step;
+    ++waited_;
+    do {
+      FutexWait(&state_, s);
+      s = state_.load(std::memory_order_acquire);
+    } while (s == kQueued);
   }
   state_.store(kIdle, std::memory_order_release);
   return true;

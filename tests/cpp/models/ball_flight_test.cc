@@ -125,23 +125,28 @@ TEST(BallFlightTest, StepJacobianMatchesFiniteDifferencesAndTheStepItself) {
   }
 }
 
-TEST(BallFlightTest, SpinFreeStepLeavesTheSpinColumnsAlone) {
-  BallCoefficients c;
-  c.k_magnus = 0.0;
+// The spin-free step (a filter without spin) is the full step with k_M = 0, bit for bit, and
+// leaves the ω columns alone.
+TEST(BallFlightTest, SpinFreeStepIsTheStepWithoutMagnus) {
+  const BallCoefficients c;  // k_M ≠ 0 and a spin: both ignored by the spin-free step
+  BallCoefficients c0 = c;
+  c0.k_magnus = 0.0;
   BallState s;
   s.vel = Vector3d(-6.0, 0.4, -1.5);
-  BallState a = s, b = s;
-  FlightStepJacobian with, without;
-  without.pos_spin = without.vel_spin = Matrix3d::Constant(7.0);
-  FlightStepRk4Jacobian(c, 0.004, &a, &with);
-  FlightStepRk4Jacobian(c, 0.004, &b, &without, /*spin_columns=*/false);
-  EXPECT_EQ(a.pos, b.pos);
-  EXPECT_EQ(a.vel, b.vel);
-  EXPECT_EQ(with.pos_vel, without.pos_vel);
-  EXPECT_EQ(with.vel_vel, without.vel_vel);
-  EXPECT_EQ(without.pos_spin, Matrix3d::Constant(7.0));
-  EXPECT_EQ(without.vel_spin, Matrix3d::Constant(7.0));
-  EXPECT_EQ(with.vel_spin, Matrix3d::Zero());  // k_M = 0: the spin does not enter
+  s.spin = Vector3d(10.0, -45.0, 20.0);
+  BallState full = s, spin_free = s;
+  FlightStepJacobian J_full, J_free;
+  J_free.pos_spin = J_free.vel_spin = Matrix3d::Constant(7.0);
+  FlightStepRk4Jacobian(c0, 0.004, &full, &J_full);
+  FlightStepRk4Jacobian(c, 0.004, &spin_free, &J_free, /*magnus=*/false);
+  EXPECT_EQ(spin_free.pos, full.pos);
+  EXPECT_EQ(spin_free.vel, full.vel);
+  EXPECT_EQ(J_free.pos_vel, J_full.pos_vel);
+  EXPECT_EQ(J_free.vel_vel, J_full.vel_vel);
+  EXPECT_EQ(J_free.pos_spin, Matrix3d::Constant(7.0));
+  EXPECT_EQ(J_free.vel_spin, Matrix3d::Constant(7.0));
+  EXPECT_EQ(J_full.vel_spin, Matrix3d::Zero());  // k_M = 0: the spin does not enter
+  EXPECT_EQ(BallAccelerationNoMagnus(s.vel, c), BallAcceleration(s.vel, s.spin, c0));
 }
 
 TEST(BallFlightTest, WithoutAirTheStepIsUniformlyAccelerated) {

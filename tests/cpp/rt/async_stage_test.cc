@@ -44,6 +44,7 @@ TEST(AsyncStage, AnUnfinishedJobIsLateAndCollectedAtTheNextTry) {
   ASSERT_TRUE(stage.Submit());
   EXPECT_FALSE(stage.Collect(/*wait=*/false));
   EXPECT_EQ(stage.late(), 1);
+  EXPECT_EQ(stage.waited(), 0);  // Collect(false) never waits
   EXPECT_TRUE(stage.in_flight());
   release = true;
   EXPECT_TRUE(stage.Collect(/*wait=*/true));

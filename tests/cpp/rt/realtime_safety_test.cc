@@ -1,10 +1,19 @@
 // No heap allocation and no blocking call inside a tick. First a self-check that the counters
-// do see allocations, locks and sleeps inside a TickScope; then the executive with the
-// publisher; then the whole ttbot-rt loop (world, controller, wire) on the fast clock.
+// do see allocations, locks, sleeps and blocking system calls inside a TickScope (and tell a
+// marked lock-step wait apart); then AsyncStage's hand-off on either clock; then the executive
+// with the publisher; then the whole ttbot-rt loop (world, cameras' images, controller, wire)
+// on the fast clock, where the only blocking calls are the marked lock-step waits, and on the
+// realtime clock, where there is none.
 #include "realtime_safety.h"
 
 #include <gtest/gtest.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
+#include <ctime>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -14,6 +23,7 @@
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 
+#include "rt/async_stage.h"
 #include "rt/executive.h"
 #include "rt/system.h"
 #include "rt/tick_scope.h"
@@ -39,6 +49,116 @@ TEST(RealtimeSafety, CountersSeeViolations) {
   const long before = armed.allocations();
   auto q = std::make_unique<std::vector<double>>(100);
   EXPECT_EQ(armed.allocations(), before);
+}
+
+// A futex wait of 1 us on a word that holds the expected value (it times out).
+void RawFutexWait() {
+  int word = 0;
+  const timespec timeout{0, 1000};
+  syscall(SYS_futex, &word, FUTEX_WAIT_PRIVATE, 0, &timeout, nullptr, 0);
+}
+
+TEST(RealtimeSafety, CountersSeeBlockingSystemCallsAndTellLockStepWaitsApart) {
+  Armed armed;
+  {
+    TickScope tick;
+    RawFutexWait();                                        // blocking
+    const timespec t{0, 1000};
+    syscall(SYS_nanosleep, &t, nullptr);                   // blocking
+    int word = 0;
+    syscall(SYS_futex, &word, FUTEX_WAKE_PRIVATE, 1, nullptr, nullptr, 0);  // a syscall, never blocks
+    syscall(SYS_getpid);                                   // a syscall, never blocks
+  }
+  EXPECT_EQ(armed.blocking_calls(), 2);
+  EXPECT_EQ(armed.syscalls(), 4);
+  EXPECT_EQ(armed.lock_step_waits(), 0);
+  {
+    TickScope tick;
+    LockStepWait lock_step;
+    RawFutexWait();  // the marked wait: counted apart
+  }
+  EXPECT_EQ(armed.blocking_calls(), 2);
+  EXPECT_EQ(armed.lock_step_waits(), 1);
+  {
+    TickScope tick;
+    LockStepWait lock_step;
+    const timespec t{0, 1000};
+    syscall(SYS_nanosleep, &t, nullptr);  // only a futex wait is a lock-step wait
+  }
+  EXPECT_EQ(armed.blocking_calls(), 3);
+  EXPECT_EQ(armed.lock_step_waits(), 1);
+  RawFutexWait();  // outside a tick nothing is counted
+  EXPECT_EQ(armed.blocking_calls(), 3);
+  EXPECT_EQ(armed.syscalls(), 6);
+  EXPECT_EQ(armed.lock_step_waits(), 1);
+}
+
+// A job that runs until released (or for at most 1 s, so that a Collect that wrongly waits
+// fails the test instead of hanging it), so that the tick finds it unfinished.
+struct HeldJob {
+  std::atomic<bool> release{false};
+  int output = 0;
+  AsyncStage stage{"held", [this] {
+                     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+                     while (!release.load() && std::chrono::steady_clock::now() < give_up)
+                       std::this_thread::sleep_for(std::chrono::microseconds(100));
+                     output = 7;
+                   }};
+};
+
+// Realtime clock: Collect(false) on an unfinished job neither blocks nor makes a system call.
+TEST(RealtimeSafety, AsyncStageOnTheRealtimeClockNeverBlocks) {
+  HeldJob job;
+  Armed armed;
+  {
+    TickScope tick;
+    ASSERT_TRUE(job.stage.Submit());
+    for (int k = 0; k < 3; ++k) EXPECT_FALSE(job.stage.Collect(/*wait=*/false));
+  }
+  EXPECT_EQ(armed.allocations(), 0);
+  EXPECT_EQ(armed.blocking_calls(), 0);
+  EXPECT_EQ(armed.lock_step_waits(), 0);
+  EXPECT_EQ(armed.syscalls(), 1);  // Submit's FUTEX_WAKE
+  EXPECT_EQ(job.stage.late(), 3);
+  EXPECT_EQ(job.stage.waited(), 0);
+  job.release = true;
+  EXPECT_TRUE(job.stage.Collect(/*wait=*/true));  // outside a tick
+  EXPECT_EQ(job.output, 7);
+}
+
+// Fast clock: Collect(true) on an unfinished job blocks, and that wait is a marked lock-step
+// wait, not a blocking call; a finished job is collected without one.
+TEST(RealtimeSafety, AsyncStageOnTheFastClockWaitsOnlyInTheLockStep) {
+  HeldJob job;
+  Armed armed;
+  std::thread releaser([&] {  // started outside the tick (creating a thread allocates)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    job.release = true;
+  });
+  {
+    TickScope tick;
+    ASSERT_TRUE(job.stage.Submit());
+    EXPECT_TRUE(job.stage.Collect(/*wait=*/true));
+  }
+  releaser.join();
+  EXPECT_EQ(job.output, 7);
+  EXPECT_EQ(armed.blocking_calls(), 0);
+  EXPECT_GE(armed.lock_step_waits(), 1);
+  EXPECT_EQ(job.stage.waited(), 1);
+  // A job already finished: no wait.
+  job.output = 0;
+  ASSERT_TRUE(job.stage.Submit());
+  while (job.output != 7) std::this_thread::sleep_for(std::chrono::microseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1));  // past the worker's store of kDone
+  const long waits = armed.lock_step_waits();
+  {
+    TickScope tick;
+    EXPECT_TRUE(job.stage.Collect(/*wait=*/true));
+  }
+  EXPECT_EQ(armed.lock_step_waits(), waits);
+  EXPECT_EQ(job.stage.waited(), 1);
+  EXPECT_EQ(armed.blocking_calls(), 0);
+  EXPECT_EQ(armed.allocations(), 0);
 }
 
 TEST(RealtimeSafety, PublishingFromATickNeitherAllocatesNorBlocks) {
@@ -79,11 +199,15 @@ TEST(RealtimeSafety, PublishingFromATickNeitherAllocatesNorBlocks) {
   EXPECT_EQ(pub.dropped(), 0u);
 }
 
-// Runs the loop on the fast clock under the counters; returns (allocations, blocking calls).
-std::pair<long, long> RunCounted(System* system) {
+struct Counts {
+  long allocations, blocking, lock_step_waits, syscalls;
+};
+
+// Runs the loop under the counters.
+Counts RunCounted(System* system) {
   Armed armed;
   system->Run(nullptr);
-  return {armed.allocations(), armed.blocking_calls()};
+  return {armed.allocations(), armed.blocking_calls(), armed.lock_step_waits(), armed.syscalls()};
 }
 
 SystemConfig FastConfig(double seconds) {
@@ -94,14 +218,16 @@ SystemConfig FastConfig(double seconds) {
   return config;
 }
 
-// The whole ttbot-rt loop (world physics with serves, bounces and rackets, the striking pipeline
-// replanning at every ball state, the controller, the stroke judge, every publication) on the
-// fast clock: not one allocation or blocking call inside any tick.
+// The whole ttbot-rt loop (world physics with serves, bounces and rackets, the ball cameras'
+// images and vision on their own thread, the striking pipeline replanning at every ball state,
+// the controller, the stroke judge, every publication) on the fast clock: not one allocation
+// inside any tick, and no blocking call but the lock step's waits for the cameras' work.
 TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
   System system(FastConfig(4.0));  // serves at 1 s and 3 s, bounces, landing on the floor
-  const auto [allocations, blocking] = RunCounted(&system);
-  EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(blocking, 0);
+  const Counts n = RunCounted(&system);
+  EXPECT_EQ(n.allocations, 0);
+  EXPECT_EQ(n.blocking, 0);
+  EXPECT_GT(n.lock_step_waits, 0);  // the images path did run, and waited in the lock step
   // The run did the work it is meant to show: serves, contacts, every task ticking.
   EXPECT_EQ(system.world().flight_id(), 2);
   EXPECT_GT(system.world().contacts(sim::Contact::kTable), 0);
@@ -117,12 +243,27 @@ TEST(RealtimeSafety, RalliesNeitherAllocateNorBlock) {
   SystemConfig config = FastConfig(12.0);
   config.world.opponent.enabled = true;
   System system(config);
-  const auto [allocations, blocking] = RunCounted(&system);
-  EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(blocking, 0);
+  const Counts n = RunCounted(&system);
+  EXPECT_EQ(n.allocations, 0);
+  EXPECT_EQ(n.blocking, 0);
   EXPECT_GE(system.rallies().rallies, 1);
   EXPECT_GE(system.rallies().opponent_strokes, 2);
   EXPECT_EQ(system.publisher().dropped(), 0u);
+}
+
+// The same loop on the realtime clock (wall clock, the cameras' work collected only when it is
+// done): no tick blocks at all, not even for the cameras, and none allocates.
+TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
+  SystemConfig config = FastConfig(2.5);  // a serve at 1 s, its bounce and the robot's stroke
+  config.executive.clock = "realtime";
+  System system(config);
+  const Counts n = RunCounted(&system);
+  EXPECT_EQ(n.allocations, 0);
+  EXPECT_EQ(n.blocking, 0);
+  EXPECT_EQ(n.lock_step_waits, 0);
+  EXPECT_GT(n.syscalls, 0);  // the hand-offs to the cameras' thread did run (FUTEX_WAKE)
+  EXPECT_GE(system.world().flight_id(), 1);  // a ball was served and seen in the images
+  EXPECT_GT(system.executive().task_stats(0).ticks(), 0);
 }
 
 }  // namespace
