@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "rt/tick_scope.h"
+#include "common/tick_scope.h"
 
 namespace ttbot::rt {
 
@@ -42,7 +42,7 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
     const int64_t start = clock_.NowNs();
     const int64_t exec0 = MonotonicNowNs();
     {
-      TickScope scope;
+      common::TickScope scope;
       next->fn(Tick{next->k, release, start, next->period_ns * 1e-9});
     }
     const int64_t exec_ns = MonotonicNowNs() - exec0;
