@@ -10,7 +10,7 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
 	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev \
 	nlohmann-json3-dev
-PY_PACKAGES := numpy scipy lcm pyyaml tqdm 'dask[distributed]' pytest scikit-build-core pybind11 ninja
+PY_PACKAGES := numpy scipy lcm pyyaml tqdm 'dask[distributed]' matplotlib scikit-learn pytest scikit-build-core pybind11 ninja
 BUILD_DIR := build/pip
 
 .PHONY: demo test deps venv build cpp-test py-test bench clean

@@ -1,0 +1,126 @@
+"""Exact Gaussian-process regression of one axis, and its hyperparameters by maximum marginal
+likelihood (Rasmussen and Williams 2006, Algorithm 2.1 and Sec. 5.4.1).
+
+    K = k(U, U) + sigma2 I = L L^T,   alpha = K^-1 y
+    mean(u*) = k(u*, U) alpha,   var(u*) = s2 - v^T v + sigma2,   v = L^-1 k(U, u*)      (the target's variance)
+    log p(y | theta) = -1/2 y^T alpha - sum_i log L_ii - n/2 log 2 pi                     (R&W eq. 5.8)
+    d log p / d theta_j = 1/2 tr((alpha alpha^T - K^-1) dK/dtheta_j)                      (R&W eq. 5.9)
+
+with theta = (log l_1..d, log s2, log sigma2) (kernel.py): dK/dlog l_i = K_f o D_i / l_i^2
+(D_i the squared differences of input i), dK/dlog s2 = K_f, dK/dlog sigma2 = sigma2 I.
+
+:func:`optimise` maximises log p with scipy's L-BFGS-B from several starts: the first at unit
+length scales, s2 = var(y) and sigma2 = var(y) / 10, the others drawn around it in log space
+from a seeded generator. The targets are centred by their mean (the GP's constant mean).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.optimize as sopt
+
+from ttbot.anticipation.kernel import Hyper, se_ard
+
+logger = logging.getLogger(__name__)
+
+# Bounds of the search in standardised units: length scales from a twentieth of an input's
+# spread to effectively irrelevant; the noise at least 1e-8 of var(y) so K stays well conditioned.
+LOG_LENGTH_BOUNDS = (np.log(0.05), np.log(200.0))
+LOG_SIGNAL_BOUNDS_REL = (np.log(1e-3), np.log(1e2))  # times var(y)
+LOG_NOISE_BOUNDS_REL = (np.log(1e-8), np.log(2.0))
+
+
+def log_marginal_likelihood(U: np.ndarray, y: np.ndarray, theta: np.ndarray,
+                            gradient: bool = True) -> Tuple[float, Optional[np.ndarray]]:
+    """log p(y | U, theta) and its gradient in theta (R&W eqs. 5.8, 5.9); y already centred."""
+    h = Hyper.from_theta(theta)
+    n, d = U.shape
+    Kf = se_ard(U, U, h)
+    K = Kf + h.noise_var * np.eye(n)
+    try:
+        L = np.linalg.cholesky(K)
+    except np.linalg.LinAlgError:
+        return -np.inf, (np.zeros_like(theta) if gradient else None)
+    alpha = sla.cho_solve((L, True), y)
+    lml = -0.5 * y @ alpha - np.log(np.diag(L)).sum() - 0.5 * n * np.log(2 * np.pi)
+    if not gradient:
+        return float(lml), None
+    Kinv = sla.cho_solve((L, True), np.eye(n))
+    W = np.outer(alpha, alpha) - Kinv
+    WK = W * Kf
+    grad = np.empty(d + 2)
+    # 1/2 sum_jk WK_jk (u_ji - u_ki)^2 / l_i^2 = (sum_j u_ji^2 r_j - u_i^T WK u_i) / l_i^2, r = rowsum(WK)
+    r = WK.sum(axis=1)
+    grad[:d] = ((U * U).T @ r - np.einsum("ji,ji->i", U, WK @ U)) / h.length_scale ** 2
+    grad[d] = 0.5 * WK.sum()
+    grad[d + 1] = 0.5 * h.noise_var * np.trace(W)
+    return float(lml), grad
+
+
+def bounds(d: int, y_var: float):
+    return ([LOG_LENGTH_BOUNDS] * d
+            + [(np.log(y_var) + LOG_SIGNAL_BOUNDS_REL[0], np.log(y_var) + LOG_SIGNAL_BOUNDS_REL[1])]
+            + [(np.log(y_var) + LOG_NOISE_BOUNDS_REL[0], np.log(y_var) + LOG_NOISE_BOUNDS_REL[1])])
+
+
+def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 3, seed: int = 0, max_iter: int = 200) -> Hyper:
+    """The hyperparameters of the best of `restarts` L-BFGS-B runs (y centred)."""
+    n, d = U.shape
+    if n < 2:
+        raise ValueError(f"need at least 2 samples to fit hyperparameters, got {n}")
+    y_var = float(max(np.var(y), 1e-12))
+    b = bounds(d, y_var)
+    lo, hi = np.array([x[0] for x in b]), np.array([x[1] for x in b])
+    start = np.r_[np.zeros(d), np.log(y_var), np.log(0.1 * y_var)]
+    rng = np.random.default_rng(seed)
+    best_theta, best = None, -np.inf
+    for r in range(max(1, restarts)):
+        theta0 = start if r == 0 else np.clip(start + rng.normal(0.0, 1.0, d + 2), lo, hi)
+
+        def f(t):
+            v, g = log_marginal_likelihood(U, y, t)
+            return (np.inf, np.zeros_like(t)) if not np.isfinite(v) else (-v, -g)
+
+        res = sopt.minimize(f, theta0, jac=True, method="L-BFGS-B", bounds=b, options={"maxiter": max_iter})
+        logger.debug("restart %d: log p = %.3f after %d iterations (%s)", r, -res.fun, res.nit, res.message)
+        if np.isfinite(res.fun) and -res.fun > best:
+            best, best_theta = -res.fun, res.x
+    if best_theta is None:
+        raise RuntimeError("the marginal likelihood could not be evaluated at any start (K not positive definite)")
+    return Hyper.from_theta(best_theta)
+
+
+@dataclass
+class ExactGP:
+    """A fitted exact GP of one axis (inputs standardised, y centred by `y_mean`)."""
+
+    U: np.ndarray
+    y_mean: float
+    hyper: Hyper
+    L: np.ndarray
+    alpha: np.ndarray
+
+    @classmethod
+    def fit(cls, U: np.ndarray, y: np.ndarray, hyper: Hyper, y_mean: Optional[float] = None) -> "ExactGP":
+        U = np.asarray(U, dtype=float)
+        y = np.asarray(y, dtype=float)
+        hyper.check(U.shape[1])
+        m = float(y.mean()) if y_mean is None else float(y_mean)
+        K = se_ard(U, U, hyper) + hyper.noise_var * np.eye(len(U))
+        L = np.linalg.cholesky(K)
+        return cls(U, m, hyper, L, sla.cho_solve((L, True), y - m))
+
+    def predict(self, Uq: np.ndarray, return_var: bool = True):
+        """Mean (and variance of the target, noise included) at the rows of Uq."""
+        Ks = se_ard(np.asarray(Uq, dtype=float), self.U, self.hyper)
+        mean = self.y_mean + Ks @ self.alpha
+        if not return_var:
+            return mean
+        V = sla.solve_triangular(self.L, Ks.T, lower=True)
+        var = self.hyper.signal_var - (V * V).sum(axis=0) + self.hyper.noise_var
+        return mean, np.maximum(var, 0.0)

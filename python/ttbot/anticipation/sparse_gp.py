@@ -1,0 +1,221 @@
+"""The sparse GP with a budget: the partially independent conditional (PIC) approximation, the
+"local and global" GP of Snelson and Ghahramani (2007), that the anticipation paper uses to keep
+prediction at O(B^2) as the knowledge base grows (ALGORITHMS.md part A, "Target prediction").
+
+Global part: B inducing inputs Z, shared by all data. Local part: the training set split in
+blocks; within a block the exact covariance is kept. With Q_ab = K_au K_uu^-1 K_ub:
+
+    training prior   K_ff ~ Q_ff + blockdiag(K_ff - Q_ff)                (PITC)
+    test covariance  K_*f ~ Q_*f + [block of *](K_*f - Q_*f)             (PIC: * joins its block)
+
+A query joins the block whose centre is nearest (:func:`assign_blocks`); it is then predicted
+as if it were one more member of that block. Precomputed, per axis (Lambda_b = K_bb - Q_bb +
+sigma2 I, A = K_uu + sum_b K_ub Lambda_b^-1 K_bu, t = sum_b K_ub Lambda_b^-1 y_b):
+
+    beta = A^-1 t,   w_b = Lambda_b^-1 (y_b - K_bu beta),   C_b = K_bu K_uu^-1
+
+and for a query u in block b, with k_u = k(Z, u) (B), k_b = k(U_b, u) (n_b):
+
+    c = k_b - C_b k_u,   g = Lambda_b^-1 c,   h = K_ub g
+    mean = y_mean + k_u^T beta + c^T w_b
+    var  = s2 - k_u^T K_uu^-1 k_u - c^T g + (k_u - h)^T A^-1 (k_u - h) + sigma2
+
+(the PIC predictive of Snelson and Ghahramani's eq. 8, rewritten with the Woodbury identity so
+that the only per-query work is these products: O(B^2 + B n_b + n_b^2); the variance is the
+target's, noise included). Two limits give the exact GP, and the tests hold them: one block
+holding every sample (then K_*f and K_ff are exact), and Z = the training inputs (then Q = K).
+
+How the inducing inputs and blocks are chosen (:func:`partition`): in the standardised inputs
+scaled by the two axes' geometric-mean length scale (distances as both kernels see them),
+- the inducing inputs are the B centres of k-means (k-means++ start, seeded) over the samples;
+  with B >= n they are the samples themselves;
+- the blocks are k-means clusters of mean size max_block / 2; a cluster larger than max_block
+  is halved at the median of its widest scaled input until none is. A block's centre is the mean
+  of its members. :meth:`Partition.grow` adds samples to the nearest block and halves blocks
+  that outgrow max_block, so the per-query cost stays bounded as the data grow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.cluster.vq import kmeans2
+
+from ttbot.anticipation.kernel import Hyper, se_ard_direct
+
+DEFAULT_JITTER = 1e-8  # K_uu += jitter * s2 * I
+
+
+@dataclass
+class Partition:
+    """Inducing inputs and blocks, shared by both axes (all in standardised inputs)."""
+
+    inducing: np.ndarray  # (B, d)
+    block_of: np.ndarray  # (n,) int, every block non-empty
+    centers: np.ndarray  # (n_blocks, d)
+    scale: np.ndarray  # (d,) > 0: the metric of block assignment
+    max_block: int
+
+    @property
+    def n_blocks(self) -> int:
+        return len(self.centers)
+
+    def members(self) -> List[np.ndarray]:
+        order = np.argsort(self.block_of, kind="stable")
+        counts = np.bincount(self.block_of, minlength=self.n_blocks)
+        return np.split(order, np.cumsum(counts)[:-1])
+
+    def grow(self, U_all: np.ndarray) -> "Partition":
+        """The partition of U_all, whose first len(block_of) rows are the samples partitioned so
+        far: new samples join their nearest block, and blocks over max_block are halved."""
+        n_old = len(self.block_of)
+        new = assign_blocks(U_all[n_old:], self.centers, self.scale)
+        block_of = np.r_[self.block_of, new].astype(np.int64)
+        block_of, centers = _split_large(U_all / self.scale, block_of, self.max_block)
+        return Partition(self.inducing, block_of, centers * self.scale, self.scale, self.max_block)
+
+
+def assign_blocks(U: np.ndarray, centers: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Index of the nearest centre for each row (sum of ((u - c) / scale)^2; the lowest on a tie)."""
+    if len(U) == 0:
+        return np.empty(0, dtype=np.int64)
+    diff = (U[:, None, :] - centers[None, :, :]) / scale
+    return np.argmin((diff * diff).sum(-1), axis=1).astype(np.int64)
+
+
+def _split_large(S: np.ndarray, block_of: np.ndarray, max_block: int):
+    """Halves every block of more than max_block rows (scaled inputs S) at the median of its widest
+    input, until none is; returns the relabelled blocks (empty ones dropped) and their centres."""
+    groups = [np.flatnonzero(block_of == b) for b in range(int(block_of.max()) + 1)] if len(block_of) else []
+    out: List[np.ndarray] = []
+    while groups:
+        g = groups.pop()
+        if len(g) == 0:
+            continue
+        if len(g) <= max_block:
+            out.append(g)
+            continue
+        axis = int(np.argmax(S[g].max(0) - S[g].min(0)))
+        order = g[np.argsort(S[g, axis], kind="stable")]
+        half = len(order) // 2
+        groups += [order[:half], order[half:]]
+    out.sort(key=lambda g: int(g[0]))  # a deterministic order: by first member
+    labels = np.empty(len(block_of), dtype=np.int64)
+    for b, g in enumerate(out):
+        labels[g] = b
+    centers = np.stack([S[g].mean(0) for g in out]) if out else np.empty((0, S.shape[1]))
+    return labels, centers
+
+
+def _kmeans(S: np.ndarray, k: int, seed: int) -> np.ndarray:
+    """k-means centres of the rows of S (k-means++ start); k <= len(S)."""
+    centers, _ = kmeans2(S, k, iter=20, minit="++", seed=np.random.default_rng(seed))
+    return centers
+
+
+def partition(U: np.ndarray, n_inducing: int, max_block: int, scale: np.ndarray, seed: int = 0) -> Partition:
+    """Chooses the inducing inputs and blocks (module doc)."""
+    n = len(U)
+    if n_inducing < 1 or max_block < 1:
+        raise ValueError(f"need n_inducing >= 1 and max_block >= 1, got {n_inducing}, {max_block}")
+    S = U / scale
+    inducing = U.copy() if n_inducing >= n else _kmeans(S, n_inducing, seed) * scale
+    k = max(1, int(np.ceil(2 * n / max_block)))
+    if k >= n:
+        block_of = np.arange(n, dtype=np.int64)
+    elif k == 1:
+        block_of = np.zeros(n, dtype=np.int64)
+    else:
+        block_of = assign_blocks(S, _kmeans(S, k, seed + 1), np.ones(S.shape[1]))
+    block_of, centers = _split_large(S, block_of, max_block)
+    return Partition(inducing, block_of, centers * scale, np.asarray(scale, dtype=float), int(max_block))
+
+
+def single_block(U: np.ndarray, inducing: np.ndarray) -> Partition:
+    """Every sample in one block (then PIC is the exact GP)."""
+    return Partition(inducing, np.zeros(len(U), dtype=np.int64), U.mean(0, keepdims=True),
+                     np.ones(U.shape[1]), len(U))
+
+
+def _inv_spd(K: np.ndarray) -> np.ndarray:
+    L = np.linalg.cholesky(K)
+    Kinv = sla.cho_solve((L, True), np.eye(len(K)))
+    return 0.5 * (Kinv + Kinv.T)
+
+
+@dataclass
+class PicAxis:
+    """One axis's PIC predictor, precomputed (module doc)."""
+
+    hyper: Hyper
+    y_mean: float
+    part: Partition
+    blocks: List[np.ndarray]  # sample indices per block
+    U_blocks: List[np.ndarray]
+    Kuu_inv: np.ndarray
+    A_inv: np.ndarray
+    beta: np.ndarray
+    C: List[np.ndarray]  # K_bu K_uu^-1, (n_b, B)
+    Lam_inv: List[np.ndarray]  # (n_b, n_b)
+    Kbu: List[np.ndarray]  # (n_b, B)
+    w: List[np.ndarray]  # (n_b,)
+
+    @classmethod
+    def fit(cls, U: np.ndarray, y: np.ndarray, hyper: Hyper, part: Partition, y_mean: float,
+            jitter: float = DEFAULT_JITTER) -> "PicAxis":
+        U = np.asarray(U, dtype=float)
+        yc = np.asarray(y, dtype=float) - y_mean
+        hyper.check(U.shape[1])
+        Z = part.inducing
+        Kuu = se_ard_direct(Z, Z, hyper) + jitter * hyper.signal_var * np.eye(len(Z))
+        Kuu_inv = _inv_spd(Kuu)
+        blocks = part.members()
+        A = Kuu.copy()
+        t = np.zeros(len(Z))
+        Ub, C, Lam_inv, Kbu = [], [], [], []
+        for idx in blocks:
+            Xb = U[idx]
+            Kb = se_ard_direct(Xb, Z, hyper)
+            Cb = Kb @ Kuu_inv
+            Lam = se_ard_direct(Xb, Xb, hyper) - Cb @ Kb.T + hyper.noise_var * np.eye(len(idx))
+            Li = _inv_spd(0.5 * (Lam + Lam.T))
+            A += Kb.T @ Li @ Kb
+            t += Kb.T @ (Li @ yc[idx])
+            Ub.append(Xb)
+            C.append(Cb)
+            Lam_inv.append(Li)
+            Kbu.append(Kb)
+        A_inv = _inv_spd(0.5 * (A + A.T))
+        beta = A_inv @ t
+        w = [Li @ (yc[idx] - Kb @ beta) for idx, Li, Kb in zip(blocks, Lam_inv, Kbu)]
+        return cls(hyper, float(y_mean), part, blocks, Ub, Kuu_inv, A_inv, beta, C, Lam_inv, Kbu, w)
+
+    def predict(self, Uq: np.ndarray, return_var: bool = True):
+        """Mean and variance (of the target) at the rows of Uq, each in its nearest block."""
+        Uq = np.atleast_2d(np.asarray(Uq, dtype=float))
+        q = len(Uq)
+        mean, var = np.empty(q), np.empty(q)
+        which = assign_blocks(Uq, self.part.centers, self.part.scale)
+        ku_all = se_ard_direct(Uq, self.part.inducing, self.hyper)  # (q, B)
+        h = self.hyper
+        for b in np.unique(which):
+            sel = np.flatnonzero(which == b)
+            ku = ku_all[sel]
+            kb = se_ard_direct(Uq[sel], self.U_blocks[b], h)  # (q_b, n_b)
+            c = kb - ku @ self.C[b].T
+            mean[sel] = self.y_mean + ku @ self.beta + c @ self.w[b]
+            if return_var:
+                g = c @ self.Lam_inv[b]
+                hh = g @ self.Kbu[b]  # (q_b, B)
+                r = ku - hh
+                var[sel] = (h.signal_var - np.einsum("ij,jk,ik->i", ku, self.Kuu_inv, ku)
+                            - np.einsum("ij,ij->i", c, g) + np.einsum("ij,jk,ik->i", r, self.A_inv, r)
+                            + h.noise_var)
+        return (mean, np.maximum(var, 0.0)) if return_var else mean
+
+    @property
+    def max_block(self) -> int:
+        return max(len(b) for b in self.blocks)
