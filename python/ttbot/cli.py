@@ -165,8 +165,10 @@ def _cmd_dataset_build(args) -> int:
     t0 = time.monotonic()
     cfg = paths.find_default_config()
     recorder = record.SimRecorder(str(cfg) if cfg else "", racket_source=args.racket_source)
+    from ttbot.dataset import sets
+
     m = build.build(args.out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
-                    keep_logs=args.keep_logs, recorder=recorder)
+                    keep_logs=args.keep_logs, recorder=recorder, specs=sets.default_sets(args.more_strokes))
     counts = ", ".join(f"{k} {v}" for k, v in m["counts"].items())
     print(f"{args.out}/manifest.json: {counts}; {time.monotonic() - t0:.1f} s")
     return 0
@@ -372,6 +374,8 @@ def _parser() -> argparse.ArgumentParser:
     db.add_argument("--workers", type=int, help="parallel recordings (default: CPU count)")
     db.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     db.add_argument("--keep-logs", action="store_true", help="keep the LCM logs under DIR/logs")
+    db.add_argument("--more-strokes", type=int, default=0, metavar="N",
+                    help="also record a set more_strokes of N further strokes of player A (ttbot gp update)")
     db.add_argument("--racket-source", choices=["projected", "images"], default="projected",
                     help="the opponent racket's perception: its fast vision mode (default) or rendered images (~15x slower)")
     db.set_defaults(func=_cmd_dataset_build)
@@ -392,6 +396,10 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--strokes", type=int, default=10, help="labelled strokes (default 10, as the paper)")
     tr.add_argument("--seed", type=int, default=1)
     tr.set_defaults(func=_cmd_train_racket)
+
+    from ttbot.anticipation import commands as gp_commands
+
+    gp_commands.add_parser(sub)
 
     mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
         dest="model_command", required=True, metavar="COMMAND")

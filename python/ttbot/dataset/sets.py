@@ -53,15 +53,18 @@ class SetSpec:
 JOB_DURATION_S = 60.0
 
 
-def default_sets() -> List[SetSpec]:
-    """The paper's sets, in build order (the order the manifest lists them)."""
+def default_sets(more_strokes: int = 0) -> List[SetSpec]:
+    """The paper's sets, in build order (the order the manifest lists them); with
+    `more_strokes`, a last set of that many further strokes of player A, the recordings that grow
+    the knowledge base (``ttbot gp update``; its own seed block, so the others do not change)."""
+    more = [SetSpec("more_strokes", STROKES, (Part("A", more_strokes, 7),), JOB_DURATION_S, 15.0)] if more_strokes else []
     return [
         SetSpec("knowledge_base", STROKES, (Part("A", 600, 0),), JOB_DURATION_S, 15.0),
         SetSpec("train", RALLIES, (Part("A", 220, 1),), JOB_DURATION_S, 10.0),
         SetSpec("test", RALLIES, (Part("A", 172, 2),), JOB_DURATION_S, 10.0),
         SetSpec("other_players", RALLIES,
                 tuple(Part(p, 40, 3 + i) for i, p in enumerate("BCDE")), JOB_DURATION_S, 10.0),
-    ]
+    ] + more
 
 
 def job_seed(build_seed: int, part: Part, k: int) -> int:

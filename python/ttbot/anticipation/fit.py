@@ -1,0 +1,87 @@
+"""Fitting the target predictor from a knowledge base, and growing it with new strokes.
+
+``fit``: samples of every stroke at the training instants (samples.py) -> standardise the inputs
+-> each axis's hyperparameters by maximum marginal likelihood of the exact GP (exact_gp.optimise)
+on a seeded random subset of `n_opt` samples (the exact likelihood of all samples is cubic in
+their number; the hyperparameters are a handful of numbers and a subset of ~1000 pins them
+down) -> the partition (inducing inputs and blocks, sparse_gp.partition) in the inputs scaled by
+the axes' geometric-mean length scales -> the PIC predictor of each axis.
+
+``update``: the new strokes' samples join the knowledge base. The standardisation, the
+hyperparameters and the B inducing inputs stay; each new sample joins its nearest block and
+blocks that outgrow the bound are halved, so a prediction costs the same however many strokes
+the knowledge base holds (the budget). ``refit=True`` re-optimises the hyperparameters too.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ttbot.anticipation import exact_gp
+from ttbot.anticipation.kernel import Standardiser
+from ttbot.anticipation.samples import Samples
+from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, partition
+from ttbot.anticipation.target_model import TargetModel
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class FitOptions:
+    budget: int = 100  # B, global inducing inputs
+    max_block: int = 64  # most samples in a local block
+    n_opt: int = 800  # samples of the hyperparameter fit
+    restarts: int = 3  # L-BFGS-B starts per axis
+    seed: int = 0
+    jitter: float = DEFAULT_JITTER
+
+
+def _subset(n: int, k: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.sort(rng.choice(n, size=min(k, n), replace=False))
+
+
+def hyperparameters(U: np.ndarray, Y: np.ndarray, opt: FitOptions):
+    """Both axes' hyperparameters, fitted on the same subset."""
+    rows = _subset(len(U), opt.n_opt, opt.seed)
+    out = []
+    for a in range(2):
+        y = Y[rows, a]
+        t0 = time.monotonic()
+        h = exact_gp.optimise(U[rows], y - y.mean(), restarts=opt.restarts, seed=opt.seed + a)
+        logger.info("axis %s: l = %s, s2 = %.3g, sigma2 = %.3g (%.1f s)", "XZ"[a],
+                    np.array2string(h.length_scale, precision=2), h.signal_var, h.noise_var, time.monotonic() - t0)
+        out.append(h)
+    return tuple(out)
+
+
+def block_scale(hypers) -> np.ndarray:
+    return np.sqrt(hypers[0].length_scale * hypers[1].length_scale)
+
+
+def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = None) -> TargetModel:
+    """The target model of the samples `s` (`hypers`: given, instead of fitted)."""
+    if len(s) < 2:
+        raise ValueError(f"need at least 2 training samples, got {len(s)}")
+    st = Standardiser.fit(s.X)
+    U = st(s.X)
+    if hypers is None:
+        hypers = hyperparameters(U, s.Y, opt)
+    part = partition(U, opt.budget, opt.max_block, block_scale(hypers), opt.seed)
+    return TargetModel(st, part, U, s.Y.copy(), s.Y.mean(0), tuple(hypers), opt.jitter,
+                       int(len(np.unique(s.stroke))))
+
+
+def update(model: TargetModel, s: Samples, refit: bool = False, opt: FitOptions = FitOptions()) -> TargetModel:
+    """The model with the samples `s` added (module doc)."""
+    U_all = np.vstack([model.U, model.standardiser(s.X)])
+    Y_all = np.vstack([model.Y, s.Y])
+    hypers = hyperparameters(U_all, Y_all, opt) if refit else model.hypers
+    part = model.part.grow(U_all)
+    return TargetModel(model.standardiser, part, U_all, Y_all, model.y_mean, tuple(hypers), model.jitter,
+                       model.n_strokes + int(len(np.unique(s.stroke))))

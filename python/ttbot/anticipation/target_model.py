@@ -1,0 +1,179 @@
+"""The target predictor: X and Z of the hitting point, one PIC sparse GP each (sparse_gp.py),
+sharing the standardisation, the inducing inputs and the blocks; and its file.
+
+A model file is the LCM encoding of ``gp_target_model_t`` (msgs/gp_target_model_t.lcm), the
+message ``ttbot gp push`` sends: ttbot-rt checks a file and a push alike. It holds the training
+samples and hyperparameters, not the precomputed matrices (a few MB less on the wire); both
+this module and ttbot-rt (cpp/prediction/gp_target_predictor.h) rebuild those from it, and the
+tests hold the two predictions equal to 1e-9.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import List, Optional, Tuple, Union
+
+import numpy as np
+
+from ttbot.anticipation.kernel import Hyper, Standardiser
+from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, Partition, PicAxis
+from ttbot.dataset import loader
+
+AXES = ("X", "Z")  # world y and z on the robot's hitting plane
+FEATURES_STROKE = 1  # gp_target_model_t.FEATURES_STROKE: loader.FEATURES, in order
+
+
+class ModelFileError(ValueError):
+    """A model file or message that is not a valid target model; the text names what is wrong."""
+
+
+@dataclass
+class TargetModel:
+    standardiser: Standardiser
+    part: Partition
+    U: np.ndarray  # (n, d) standardised training inputs
+    Y: np.ndarray  # (n, 2) training targets [m]
+    y_mean: np.ndarray  # (2,)
+    hypers: Tuple[Hyper, Hyper]
+    jitter: float
+    n_strokes: int
+    axes: Optional[List[PicAxis]] = None
+
+    def __post_init__(self):
+        if self.axes is None:
+            self.axes = [PicAxis.fit(self.U, self.Y[:, a], self.hypers[a], self.part, float(self.y_mean[a]), self.jitter)
+                         for a in range(2)]
+
+    @property
+    def n_inducing(self) -> int:
+        return len(self.part.inducing)
+
+    def predict(self, X: np.ndarray):
+        """Means (q, 2) and variances (q, 2) [m, m^2] at raw feature rows X (q, 15)."""
+        U = self.standardiser(np.atleast_2d(X))
+        out = [ax.predict(U) for ax in self.axes]
+        return np.stack([m for m, _ in out], 1), np.stack([v for _, v in out], 1)
+
+    # --- the message / file -------------------------------------------------------------------
+
+    def message(self, version: int = 0, utime: int = 0):
+        from ttbot import models, msgs
+
+        m = msgs.gp_target_model_t()
+        m.utime, m.kind, m.version = int(utime), msgs.model_status_t.KIND_GP, int(version)
+        m.feature_set = FEATURES_STROKE
+        n, d = self.U.shape
+        m.n_inputs, m.n_train, m.n_inducing, m.n_blocks = d, n, self.n_inducing, self.part.n_blocks
+        m.n_strokes = int(self.n_strokes)
+        m.input_mean = self.standardiser.mean.tolist()
+        m.input_scale = self.standardiser.scale.tolist()
+        m.train_u = self.U.tolist()
+        m.block_of = self.part.block_of.astype(int).tolist()
+        m.block_scale = self.part.scale.tolist()
+        m.block_center = self.part.centers.tolist()
+        m.inducing_u = self.part.inducing.tolist()
+        m.target_mean = [float(v) for v in self.y_mean]
+        m.train_y = self.Y.T.tolist()
+        m.length_scale = [h.length_scale.tolist() for h in self.hypers]
+        m.signal_var = [h.signal_var for h in self.hypers]
+        m.noise_var = [h.noise_var for h in self.hypers]
+        m.jitter = float(self.jitter)
+        m.checksum = models.checksum(canonical_payload(m))
+        return m
+
+    def save(self, path: Union[str, Path], version: int = 0, utime: int = 0) -> Path:
+        """Writes the model file atomically (a temporary file renamed over `path`)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        data = self.message(version, utime).encode()
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def from_message(cls, m) -> "TargetModel":
+        check_message(m)
+        d, n = m.n_inputs, m.n_train
+        part = Partition(np.asarray(m.inducing_u, float).reshape(m.n_inducing, d),
+                         np.asarray(m.block_of, np.int64), np.asarray(m.block_center, float).reshape(m.n_blocks, d),
+                         np.asarray(m.block_scale, float), int(np.bincount(m.block_of).max()))
+        hypers = tuple(Hyper(np.asarray(m.length_scale[a], float), float(m.signal_var[a]), float(m.noise_var[a]))
+                       for a in range(2))
+        return cls(Standardiser(np.asarray(m.input_mean, float), np.asarray(m.input_scale, float)), part,
+                   np.asarray(m.train_u, float).reshape(n, d), np.asarray(m.train_y, float).reshape(2, n).T,
+                   np.asarray(m.target_mean, float), hypers, float(m.jitter), int(m.n_strokes))
+
+    @classmethod
+    def load(cls, path: Union[str, Path]) -> "TargetModel":
+        return cls.from_message(read_message(path))
+
+
+def canonical_payload(m) -> bytes:
+    """The canonical bytes of a gp_target_model_t's payload (every field after checksum, in
+    order: int8 as a byte, int32 and doubles little-endian, arrays row-major; model_checksum.h)."""
+    i4 = lambda v: np.asarray(v, dtype="<i4").tobytes()
+    f8 = lambda v: np.asarray(v, dtype="<f8").tobytes()
+    return b"".join([
+        np.asarray([m.feature_set], dtype="i1").tobytes(),
+        i4([m.n_inputs, m.n_train, m.n_inducing, m.n_blocks, m.n_strokes]),
+        f8(m.input_mean), f8(m.input_scale), f8(m.train_u), i4(m.block_of), f8(m.block_scale),
+        f8(m.block_center), f8(m.inducing_u), f8(m.target_mean), f8(m.train_y), f8(m.length_scale),
+        f8(m.signal_var), f8(m.noise_var), f8([m.jitter]),
+    ])
+
+
+def read_message(path: Union[str, Path]):
+    from ttbot import msgs
+
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None
+    try:
+        return msgs.gp_target_model_t.decode(data)
+    except Exception as e:  # wrong fingerprint, short file
+        raise ModelFileError(f"{path}: not a gp_target_model_t file ({e})") from None
+
+
+def check_message(m) -> None:
+    """The checks ttbot-rt makes of a model (cpp/wire/gp_model_message.h), in Python."""
+    from ttbot import models
+
+    if m.feature_set != FEATURES_STROKE:
+        raise ModelFileError(f"feature_set {m.feature_set}: only FEATURES_STROKE ({FEATURES_STROKE}) is known")
+    if m.n_inputs != len(loader.FEATURES):
+        raise ModelFileError(f"n_inputs {m.n_inputs}: FEATURES_STROKE has {len(loader.FEATURES)} inputs")
+    if m.n_train < 1 or m.n_inducing < 1 or not 1 <= m.n_blocks <= m.n_train:
+        raise ModelFileError(f"sizes n_train {m.n_train}, n_inducing {m.n_inducing}, n_blocks {m.n_blocks} out of range")
+    want = models.checksum(canonical_payload(m))
+    if m.checksum != want:
+        raise ModelFileError(f"checksum {m.checksum} != payload's {want}")
+    for name in ("input_mean", "input_scale", "train_u", "block_scale", "block_center", "inducing_u", "target_mean",
+                 "train_y", "length_scale", "signal_var", "noise_var"):
+        v = np.asarray(getattr(m, name), float)
+        if not np.isfinite(v).all():
+            raise ModelFileError(f"{name} has a non-finite value at {np.argwhere(~np.isfinite(v))[0].tolist()}")
+    for name in ("input_scale", "block_scale", "length_scale", "signal_var", "noise_var"):
+        if (np.asarray(getattr(m, name), float) <= 0).any():
+            raise ModelFileError(f"{name} must be > 0")
+    if not (np.isfinite(m.jitter) and m.jitter >= 0):
+        raise ModelFileError(f"jitter {m.jitter} must be >= 0")
+    b = np.asarray(m.block_of)
+    if ((b < 0) | (b >= m.n_blocks)).any():
+        raise ModelFileError(f"block_of has values outside 0..{m.n_blocks - 1}")
+    empty = np.flatnonzero(np.bincount(b, minlength=m.n_blocks) == 0)
+    if len(empty):
+        raise ModelFileError(f"block {int(empty[0])} has no samples")
+

@@ -1,0 +1,163 @@
+"""The target predictor's GP (python/ttbot/anticipation/): against finite differences, against
+scikit-learn's exact GP, and the sparse model's exact limits; the model file's checks."""
+
+import numpy as np
+import pytest
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+from ttbot.anticipation import exact_gp, fit, samples, sparse_gp, target_model
+from ttbot.anticipation.kernel import Hyper, Standardiser
+
+
+def _data(n=240, d=5, seed=0):
+    rng = np.random.default_rng(seed)
+    U = rng.normal(size=(n, d))
+    y = np.sin(1.5 * U[:, 0]) + 0.4 * U[:, 1] ** 2 - 0.3 * U[:, 2] + 0.05 * rng.normal(size=n)
+    return U, y, rng
+
+
+HYPER = Hyper(np.array([0.9, 1.7, 3.0, 2.2, 0.8]), 1.3, 0.02)
+
+
+def test_marginal_likelihood_gradient_matches_finite_differences():
+    U, y, _ = _data()
+    theta = HYPER.theta
+    _, g = exact_gp.log_marginal_likelihood(U, y - y.mean(), theta)
+    eps = 1e-6
+    fd = np.array([(exact_gp.log_marginal_likelihood(U, y - y.mean(), theta + eps * e, False)[0]
+                    - exact_gp.log_marginal_likelihood(U, y - y.mean(), theta - eps * e, False)[0]) / (2 * eps)
+                   for e in np.eye(len(theta))])
+    np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-5)
+
+
+def test_exact_gp_equals_scikit_learn():
+    U, y, rng = _data()
+    gp = exact_gp.ExactGP.fit(U, y, HYPER)
+    kernel = (ConstantKernel(HYPER.signal_var, "fixed") * RBF(HYPER.length_scale, "fixed")
+              + WhiteKernel(HYPER.noise_var, "fixed"))
+    sk = GaussianProcessRegressor(kernel, alpha=0.0, optimizer=None).fit(U, y - gp.y_mean)
+    Uq = rng.normal(size=(60, U.shape[1]))
+    m, v = gp.predict(Uq)
+    ms, ss = sk.predict(Uq, return_std=True)
+    np.testing.assert_allclose(m, ms + gp.y_mean, atol=1e-6)
+    np.testing.assert_allclose(np.sqrt(v), ss, atol=1e-6)
+    # and the log marginal likelihood itself
+    assert exact_gp.log_marginal_likelihood(U, y - gp.y_mean, HYPER.theta, False)[0] == pytest.approx(
+        sk.log_marginal_likelihood_value_, abs=1e-6)
+
+
+def test_sparse_with_one_block_is_the_exact_gp():
+    U, y, rng = _data()
+    ex = exact_gp.ExactGP.fit(U, y, HYPER)
+    pic = sparse_gp.PicAxis.fit(U, y, HYPER, sparse_gp.single_block(U, U[:15]), ex.y_mean)
+    Uq = rng.normal(size=(40, U.shape[1]))
+    for a, b in zip(pic.predict(Uq), ex.predict(Uq)):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_sparse_with_every_sample_inducing_is_the_exact_gp():
+    U, y, rng = _data(n=150)
+    ex = exact_gp.ExactGP.fit(U, y, HYPER)
+    part = sparse_gp.partition(U, len(U), 20, np.ones(U.shape[1]))
+    assert part.n_blocks > 5 and np.array_equal(part.inducing, U)
+    pic = sparse_gp.PicAxis.fit(U, y, HYPER, part, ex.y_mean, jitter=0.0)
+    Uq = rng.normal(size=(40, U.shape[1]))
+    for a, b in zip(pic.predict(Uq), ex.predict(Uq)):
+        np.testing.assert_allclose(a, b, atol=1e-6)
+
+
+def test_sparse_approaches_the_exact_gp_as_the_budget_grows():
+    U, y, rng = _data(n=400)
+    ex = exact_gp.ExactGP.fit(U, y, HYPER)
+    Uq = rng.normal(size=(200, U.shape[1]))
+    m_ex = ex.predict(Uq, return_var=False)
+    rms = []
+    for B in (10, 40, 160):
+        pic = sparse_gp.PicAxis.fit(U, y, HYPER, sparse_gp.partition(U, B, 40, HYPER.length_scale), ex.y_mean)
+        rms.append(np.sqrt(np.mean((pic.predict(Uq, return_var=False) - m_ex) ** 2)))
+    assert rms[0] > rms[1] > rms[2]
+    assert rms[2] < 0.1 * np.std(y)
+
+
+def test_blocks_stay_within_their_bound_as_the_data_grow():
+    U, _, rng = _data(n=500)
+    part = sparse_gp.partition(U[:200], 30, 25, np.ones(5))
+    assert np.bincount(part.block_of).max() <= 25
+    grown = part.grow(U)
+    sizes = np.bincount(grown.block_of)
+    assert len(grown.block_of) == 500 and sizes.min() >= 1 and sizes.max() <= 25
+    assert np.array_equal(grown.inducing, part.inducing)  # the budget B stays
+    # a query goes to the nearest centre
+    q = rng.normal(size=(30, 5))
+    d2 = ((q[:, None, :] - grown.centers[None]) ** 2).sum(-1)
+    np.testing.assert_array_equal(sparse_gp.assign_blocks(q, grown.centers, grown.scale), d2.argmin(1))
+
+
+def test_the_fit_finds_the_irrelevant_inputs():
+    """y depends on inputs 0 and 1 only: their length scales come out far shorter than 2's and 3's."""
+    rng = np.random.default_rng(3)
+    U = rng.normal(size=(300, 4))
+    y = np.sin(2 * U[:, 0]) + 0.5 * U[:, 1] + 0.05 * rng.normal(size=300)
+    h = exact_gp.optimise(U, y - y.mean(), restarts=2, seed=1)
+    assert max(h.length_scale[:2]) * 5 < min(h.length_scale[2:])
+    assert h.noise_var == pytest.approx(0.05 ** 2, rel=0.5)
+
+
+def _small_model():
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(300, 15))
+    Y = np.c_[np.tanh(X[:, 0]) + 0.2 * X[:, 4], 0.1 * X[:, 9]] + 0.02 * rng.normal(size=(300, 2))
+    s = samples.Samples(X, Y, np.arange(300) // 10, np.zeros(300))
+    return fit.fit(s, fit.FitOptions(budget=20, max_block=16, n_opt=150, restarts=1)), rng
+
+
+def test_model_file_round_trip(tmp_path):
+    model, rng = _small_model()
+    path = model.save(tmp_path / "gp.model", version=7)
+    back = target_model.TargetModel.load(path)
+    Xq = rng.normal(size=(20, 15))
+    for a, b in zip(model.predict(Xq), back.predict(Xq)):
+        np.testing.assert_array_equal(a, b)
+    assert back.n_strokes == 30 and target_model.read_message(path).version == 7
+
+
+@pytest.mark.parametrize("field,value,reason", [
+    ("length_scale", "nan", "length_scale has a non-finite value"),
+    ("n_inputs", 14, "n_inputs 14: FEATURES_STROKE has 15 inputs"),
+    ("checksum", 12345, "checksum 12345 != payload's"),
+    ("noise_var", -1.0, "noise_var must be > 0"),
+])
+def test_a_bad_model_is_refused_naming_what_is_wrong(tmp_path, field, value, reason):
+    model, _ = _small_model()
+    m = model.message(version=1)
+    if field == "length_scale":
+        m.length_scale[1][3] = float("nan")
+    elif field == "noise_var":
+        m.noise_var[0] = value
+    else:
+        setattr(m, field, value)
+    if field != "checksum":
+        from ttbot import models
+        m.checksum = models.checksum(target_model.canonical_payload(m))  # only the named defect
+    with pytest.raises(target_model.ModelFileError, match=reason.replace("(", r"\(")):
+        target_model.TargetModel.from_message(m)
+
+
+def test_a_data_directory_without_the_sets_says_which_are_missing(tmp_path):
+    from ttbot.anticipation import cross_validation as cv
+    from ttbot.dataset import manifest as mf
+
+    with pytest.raises(FileNotFoundError, match="no manifest.json"):
+        cv.load_sets(tmp_path, ["knowledge_base"])
+    m = mf.new(1, "x: 1\n")
+    mf.write(tmp_path, m)
+    with pytest.raises(KeyError, match="missing sets knowledge_base, other_players"):
+        cv.load_sets(tmp_path, ["knowledge_base", "other_players"])
+
+
+def test_standardiser_keeps_a_constant_input():
+    X = np.c_[np.arange(5.0), np.full(5, 2.0)]
+    st = Standardiser.fit(X)
+    U = st(X)
+    assert np.allclose(U[:, 1], 0.0) and np.isclose(U[:, 0].std(), 1.0)
