@@ -161,3 +161,24 @@ def test_standardiser_keeps_a_constant_input():
     st = Standardiser.fit(X)
     U = st(X)
     assert np.allclose(U[:, 1], 0.0) and np.isclose(U[:, 0].std(), 1.0)
+
+
+def test_swing_start_follows_the_robots_detector():
+    """perception/swing_detector.h: the first frame at >= 0.5 m/s after >= 3 frames below 0.25 m/s;
+    a later rest-then-rise replaces it; a rise without the rest does not count."""
+    speed = np.array([0.1, 0.1, 0.3, 0.6, 0.9, 0.1, 0.1, 0.1, 0.7, 1.0, 0.2, 0.6])
+    # frame 3 rises after only 2 rest frames (the 0.3 resets nothing but is no rest either)
+    utime = np.arange(len(speed)) * 16_667
+    out = samples.swing_start_utime(utime, speed)
+    expected = np.full(len(speed), -1)
+    expected[8:] = utime[8]  # 3 rest frames (5, 6, 7) before frame 8; frame 11 had one rest frame only
+    np.testing.assert_array_equal(out, expected)
+
+
+def test_swing_constants_are_the_default_configs():
+    from ttbot import paths
+    import yaml
+
+    cfg = yaml.safe_load(paths.default_config().read_text())["perception"]["swing"]
+    assert (cfg["start_speed"], cfg["rest_speed"], cfg["rest_frames"]) == (
+        samples.SWING_START_SPEED, samples.SWING_REST_SPEED, samples.SWING_REST_FRAMES)

@@ -59,9 +59,10 @@ def cmd_update(args) -> int:
 def cmd_eval(args) -> int:
     opt = options(args)
     out: dict = {}
-    with progress.bar(args.folds, "cross validation", unit="fold") as bar:
-        out.update(cv.cross_validate(args.data, folds=args.folds, seed=args.seed, opt=opt, progress=bar.update))
-    print(cv.format_curve(out))
+    if not args.skip_cv:
+        with progress.bar(args.folds, "cross validation", unit="fold") as bar:
+            out.update(cv.cross_validate(args.data, folds=args.folds, seed=args.seed, opt=opt, progress=bar.update))
+        print(cv.format_curve(out))
     if not args.skip_sparse:
         sets = cv.load_sets(args.data, ["knowledge_base", *HELD_OUT_SETS])
         kb = smp.samples(sets["knowledge_base"])
@@ -79,7 +80,7 @@ def cmd_eval(args) -> int:
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=2) + "\n")
-    if args.plot:
+    if args.plot and "x_error_cm" in out:
         from ttbot.anticipation import plot
 
         plot.figure7(out, args.plot)
@@ -130,6 +131,7 @@ def add_parser(sub) -> None:
     e.add_argument("--folds", type=int, default=10)
     e.add_argument("--budgets", type=int, nargs="+", default=[50, 100, 200, 400, 800, 1600])
     e.add_argument("--skip-sparse", action="store_true", help="only the cross validation")
+    e.add_argument("--skip-cv", action="store_true", help="only sparse vs exact")
     fit_options(e)
     e.set_defaults(func=cmd_eval)
 

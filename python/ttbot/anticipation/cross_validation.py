@@ -75,8 +75,9 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
     # Per time: features and targets of every pooled stroke (NaN rows: no observation yet).
     per_time = []
     for t in times:
-        XY = [loader.design_matrix(tb, t) for tb in tables]
-        per_time.append((np.concatenate([x for x, _ in XY]), np.concatenate([y for _, y in XY])))
+        F = np.concatenate([smp.features(tb, t) for tb in tables])
+        Y = np.concatenate([tb["stroke_true_hit"][:, 1:3].astype(float) for tb in tables])
+        per_time.append((F, Y))
     shape = (len(times), n_strokes, 2)
     mean, var = np.full(shape, np.nan), np.full(shape, np.nan)
     rmean, rvar = np.full(shape, np.nan), np.full(shape, np.nan)
@@ -84,12 +85,13 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
         train_strokes = np.flatnonzero(fold_of != f)
         test = np.flatnonzero(fold_of == f)
         model = gp_fit.fit(train_all.take(np.isin(train_all.stroke, train_strokes)), opt)
-        for i, (X, Y) in enumerate(per_time):
+        for i, (F, Y) in enumerate(per_time):
+            X = F[:, :15]  # the ridge's inputs: loader.FEATURES (an instant with these has an observation)
             ok_tr = train_strokes[np.isfinite(X[train_strokes]).all(1)]
             ok_te = test[np.isfinite(X[test]).all(1)]
             if len(ok_te) == 0:
                 continue
-            mean[i, ok_te], var[i, ok_te] = model.predict(X[ok_te])
+            mean[i, ok_te], var[i, ok_te] = model.predict(F[ok_te])  # the prior before a swing is seen
             ridge = cues.ridge_fit(X[ok_tr], Y[ok_tr])
             rmean[i, ok_te] = ridge(X[ok_te])
             rvar[i, ok_te] = (ridge(X[ok_tr]) - Y[ok_tr]).var(0)

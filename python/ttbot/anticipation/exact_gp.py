@@ -9,16 +9,17 @@ likelihood (Rasmussen and Williams 2006, Algorithm 2.1 and Sec. 5.4.1).
 with theta = (log l_1..d, log s2, log sigma2) (kernel.py): dK/dlog l_i = K_f o D_i / l_i^2
 (D_i the squared differences of input i), dK/dlog s2 = K_f, dK/dlog sigma2 = sigma2 I.
 
-:func:`optimise` maximises log p with scipy's L-BFGS-B from several starts: the first at unit
-length scales, s2 = var(y) and sigma2 = var(y) / 10, the others drawn around it in log space
-from a seeded generator. The targets are centred by their mean (the GP's constant mean).
+:func:`optimise` maximises log p with scipy's L-BFGS-B from several starts (coarse to fine, see
+there): the first at unit length scales, s2 = var(y) and sigma2 = var(y) / 10, the others given
+or drawn around it in log space from a seeded generator. The targets are centred by their mean
+(the GP's constant mean).
 """
 
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -28,9 +29,9 @@ from ttbot.anticipation.kernel import Hyper, se_ard
 
 logger = logging.getLogger(__name__)
 
-# Bounds of the search in standardised units: length scales from a twentieth of an input's
+# Bounds of the search in standardised units: length scales from 0.3 of an input's
 # spread to effectively irrelevant; the noise at least 1e-8 of var(y) so K stays well conditioned.
-LOG_LENGTH_BOUNDS = (np.log(0.05), np.log(200.0))
+LOG_LENGTH_BOUNDS = (np.log(0.3), np.log(200.0))
 LOG_SIGNAL_BOUNDS_REL = (np.log(1e-3), np.log(1e2))  # times var(y)
 LOG_NOISE_BOUNDS_REL = (np.log(1e-8), np.log(2.0))
 
@@ -68,8 +69,23 @@ def bounds(d: int, y_var: float):
             + [(np.log(y_var) + LOG_NOISE_BOUNDS_REL[0], np.log(y_var) + LOG_NOISE_BOUNDS_REL[1])])
 
 
-def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 3, seed: int = 0, max_iter: int = 200) -> Hyper:
-    """The hyperparameters of the best of `restarts` L-BFGS-B runs (y centred)."""
+def _run(U, y, theta0, b, max_iter):
+    def f(t):
+        v, g = log_marginal_likelihood(U, y, t)
+        return (np.inf, np.zeros_like(t)) if not np.isfinite(v) else (-v, -g)
+
+    res = sopt.minimize(f, theta0, jac=True, method="L-BFGS-B", bounds=b, options={"maxiter": max_iter})
+    return (-res.fun if np.isfinite(res.fun) else -np.inf), res.x, res.nit
+
+
+def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 3, seed: int = 0, max_iter: int = 200,
+             starts: Sequence[np.ndarray] = (), coarse_n: int = 300) -> Hyper:
+    """The hyperparameters of the best of several L-BFGS-B runs (y centred).
+
+    The log likelihood has several local optima here (which inputs matter is a discrete
+    choice), so the search is coarse to fine: every start — the default one, the given
+    `starts` (theta vectors), and `restarts - 1` random ones — runs on a seeded subset of
+    `coarse_n` samples; the best two go on to the full set from where they ended."""
     n, d = U.shape
     if n < 2:
         raise ValueError(f"need at least 2 samples to fit hyperparameters, got {n}")
@@ -78,18 +94,21 @@ def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 3, seed: int = 0, max
     lo, hi = np.array([x[0] for x in b]), np.array([x[1] for x in b])
     start = np.r_[np.zeros(d), np.log(y_var), np.log(0.1 * y_var)]
     rng = np.random.default_rng(seed)
+    cands = [start] + [np.clip(np.asarray(s, float), lo, hi) for s in starts]
+    cands += [np.clip(start + rng.normal(0.0, 1.0, d + 2), lo, hi) for _ in range(max(0, restarts - 1))]
+    if n > coarse_n and len(cands) > 2:
+        sub = np.sort(rng.choice(n, size=coarse_n, replace=False))
+        coarse = [_run(U[sub], y[sub] - y[sub].mean(), c, b, max_iter) for c in cands]
+        for i, (v, _, it) in enumerate(coarse):
+            logger.debug("coarse start %d: log p = %.3f after %d iterations", i, v, it)
+        order = np.argsort([-v for v, _, _ in coarse])
+        cands = [coarse[i][1] for i in order[:2]]
     best_theta, best = None, -np.inf
-    for r in range(max(1, restarts)):
-        theta0 = start if r == 0 else np.clip(start + rng.normal(0.0, 1.0, d + 2), lo, hi)
-
-        def f(t):
-            v, g = log_marginal_likelihood(U, y, t)
-            return (np.inf, np.zeros_like(t)) if not np.isfinite(v) else (-v, -g)
-
-        res = sopt.minimize(f, theta0, jac=True, method="L-BFGS-B", bounds=b, options={"maxiter": max_iter})
-        logger.debug("restart %d: log p = %.3f after %d iterations (%s)", r, -res.fun, res.nit, res.message)
-        if np.isfinite(res.fun) and -res.fun > best:
-            best, best_theta = -res.fun, res.x
+    for i, c in enumerate(cands):
+        v, theta, it = _run(U, y, c, b, max_iter)
+        logger.debug("start %d: log p = %.3f after %d iterations", i, v, it)
+        if v > best:
+            best, best_theta = v, theta
     if best_theta is None:
         raise RuntimeError("the marginal likelihood could not be evaluated at any start (K not positive definite)")
     return Hyper.from_theta(best_theta)

@@ -3,8 +3,7 @@
 ``fit``: samples of every stroke at the training instants (samples.py) -> standardise the inputs
 -> each axis's hyperparameters by maximum marginal likelihood of the exact GP (exact_gp.optimise)
 on a seeded random subset of `n_opt` samples (the exact likelihood of all samples is cubic in
-their number; the hyperparameters are a handful of numbers and a subset of ~1000 pins them
-down) -> the partition (inducing inputs and blocks, sparse_gp.partition) in the inputs scaled by
+their number; see _subset) -> the partition (inducing inputs and blocks, sparse_gp.partition) in the inputs scaled by
 the axes' geometric-mean length scales -> the PIC predictor of each axis.
 
 ``update``: the new strokes' samples join the knowledge base. The standardisation, the
@@ -35,25 +34,41 @@ logger = logging.getLogger(__name__)
 class FitOptions:
     budget: int = 100  # B, global inducing inputs
     max_block: int = 64  # most samples in a local block
-    n_opt: int = 800  # samples of the hyperparameter fit
-    restarts: int = 3  # L-BFGS-B starts per axis
+    n_opt: int = 1000  # samples of the hyperparameter fit
+    restarts: int = 4  # random L-BFGS-B starts per axis, besides the default and the phase-local one
     seed: int = 0
     jitter: float = DEFAULT_JITTER
 
 
 def _subset(n: int, k: int, seed: int) -> np.ndarray:
+    """Rows for the hyperparameter fit: k of the n samples at random (seeded). Samples of one
+    stroke share their target, so two of them are not independent as the likelihood assumes;
+    a subset of one instant per stroke was tried and chose worse X hyperparameters (on a split
+    of the knowledge base: 28-30 cm mean |X error| 0.2-0.16 s before the hit against 20-21 cm),
+    and the length scales' lower bound (exact_gp.LOG_LENGTH_BOUNDS) keeps the fit from
+    explaining the shared part by a kernel narrower than the instants' spacing."""
     rng = np.random.default_rng(seed)
     return np.sort(rng.choice(n, size=min(k, n), replace=False))
 
 
+def _phase_local_starts(d: int, y_var: float):
+    """A start where the last input (the time since the swing start) has a short length scale:
+    the model then compares observations at the same phase of the stroke, as a per-time
+    predictor would; the likelihood decides whether that is better."""
+    theta = np.r_[np.zeros(d), np.log(y_var), np.log(0.1 * y_var)]
+    theta[d - 1] = np.log(0.2)
+    return [theta]
+
+
 def hyperparameters(U: np.ndarray, Y: np.ndarray, opt: FitOptions):
-    """Both axes' hyperparameters, fitted on the same subset."""
+    """Both axes' hyperparameters, fitted on the same subset (_subset)."""
     rows = _subset(len(U), opt.n_opt, opt.seed)
     out = []
     for a in range(2):
         y = Y[rows, a]
         t0 = time.monotonic()
-        h = exact_gp.optimise(U[rows], y - y.mean(), restarts=opt.restarts, seed=opt.seed + a)
+        h = exact_gp.optimise(U[rows], y - y.mean(), restarts=opt.restarts, seed=opt.seed + a,
+                              starts=_phase_local_starts(U.shape[1], float(np.var(y))))
         logger.info("axis %s: l = %s, s2 = %.3g, sigma2 = %.3g (%.1f s)", "XZ"[a],
                     np.array2string(h.length_scale, precision=2), h.signal_var, h.noise_var, time.monotonic() - t0)
         out.append(h)
@@ -79,7 +94,8 @@ def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = No
 
 def update(model: TargetModel, s: Samples, refit: bool = False, opt: FitOptions = FitOptions()) -> TargetModel:
     """The model with the samples `s` added (module doc)."""
-    U_all = np.vstack([model.U, model.standardiser(s.X)])
+    U_new = model.standardiser(s.X)
+    U_all = np.vstack([model.U, U_new])
     Y_all = np.vstack([model.Y, s.Y])
     hypers = hyperparameters(U_all, Y_all, opt) if refit else model.hypers
     part = model.part.grow(U_all)

@@ -1,11 +1,18 @@
 """Training and test samples of the target predictor from a data set (ttbot.dataset.loader).
 
 One model serves the whole stroke, so its training samples come from many instants of each
-stroke: the features (loader.FEATURES, what perception reported at the last racket frame at or
-before the instant) at every ``t`` of `times` before the opponent's hit, each paired with the
-stroke's true hitting point (X, Z). An instant before the stroke's first racket sample, or
-without a ball state yet, gives no sample. The time itself is not an input: in the loop the
-robot does not know how long it is to the hit (the contact time is the simulator's truth).
+stroke: the inputs at every ``t`` of `times` before the opponent's hit, each paired with the
+stroke's true hitting point (X, Z). The inputs (gp_target_model_t.FEATURES_STROKE_SWING) are the
+15 of loader.FEATURES — what perception reported at the last racket frame at or before the
+instant — and the time since perception saw the swing start at that frame. The time to the hit
+is not an input: in the loop the robot does not know it (the contact time is the simulator's
+truth); the time since the perceived swing start is what it knows of the stroke's phase.
+
+The swing start is found as the robot finds it (perception/swing_detector.h, its default
+config): the first racket frame whose perceived speed reaches 0.5 m/s after at least 3 frames
+below 0.25 m/s; a later such rise replaces it. An instant before the stroke's first racket
+sample, without a ball state yet, or before a swing start was seen, gives no training sample;
+at such an instant the evaluation uses the model's prior (what ttbot-rt answers then).
 """
 
 from __future__ import annotations
@@ -23,6 +30,51 @@ EVAL_TIMES = tuple(round(0.4 - k * FRAME_S, 10) for k in range(25))[:-1] + (0.0,
 # Training instants: every other frame over the same span (13), so the evaluation's odd frames
 # fall between training instants.
 TRAIN_TIMES = tuple(round(0.4 - k * 2 * FRAME_S, 10) for k in range(12)) + (0.0,)
+
+
+# perception/swing_detector.h, SwingDetectorConfig defaults (tests/python/test_gp.py holds them
+# equal to the default config's perception.swing).
+SWING_START_SPEED = 0.5  # [m/s]
+SWING_REST_SPEED = 0.25  # [m/s]
+SWING_REST_FRAMES = 3
+FEATURE_NAMES = tuple(loader.FEATURES) + ("time_since_swing",)
+
+
+def swing_start_utime(utime: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """Per racket frame of one series: the latest perceived swing start at or before it [us]
+    (-1: none yet), as perception/swing_detector.h finds it."""
+    out = np.full(len(utime), -1, dtype=np.int64)
+    rest, start = 0, -1
+    for j, (t, v) in enumerate(zip(utime, speed)):
+        if v < SWING_REST_SPEED:
+            rest += 1
+        else:
+            if v >= SWING_START_SPEED:
+                if rest >= SWING_REST_FRAMES:
+                    start = int(t)
+                rest = 0
+        out[j] = start
+    return out
+
+
+def features(table, t_before_hit: float, strokes: Optional[Sequence[int]] = None) -> np.ndarray:
+    """Inputs (n, 16) of the strokes at `t_before_hit` [s]: loader.design_matrix's 15 and the
+    time since the perceived swing start [s] (NaN: no swing seen yet, or no racket sample)."""
+    idx = np.arange(len(table["stroke_contact_utime"])) if strokes is None else np.asarray(strokes, dtype=np.int64)
+    X15, _ = loader.design_matrix(table, t_before_hit, idx)
+    since = np.full(len(idx), np.nan)
+    for k, i in enumerate(idx):
+        lo = int(table["stroke_series_start"][i])
+        hi = lo + int(table["stroke_series_len"][i])
+        ut = table["sample_utime"][lo:hi]
+        cut = int(table["stroke_contact_utime"][i]) - int(round(t_before_hit * 1e6))
+        j = int(np.searchsorted(ut, cut, side="right")) - 1
+        if j < 0:
+            continue
+        starts = swing_start_utime(ut[:j + 1], np.linalg.norm(table["sample_velocity"][lo:lo + j + 1], axis=1))
+        if starts[j] >= 0:
+            since[k] = (ut[j] - starts[j]) * 1e-6
+    return np.c_[X15, since]
 
 
 @dataclass
@@ -44,8 +96,9 @@ def samples(table, times: Sequence[float] = TRAIN_TIMES, strokes: Optional[Seque
     """Every (stroke, time) sample with complete features, stroke-major then by time."""
     idx = np.arange(len(table["stroke_contact_utime"])) if strokes is None else np.asarray(strokes, dtype=np.int64)
     Xs, Ys, S, T = [], [], [], []
+    Y_all = table["stroke_true_hit"][idx][:, 1:3].astype(float)
     for t in times:
-        X, Y = loader.design_matrix(table, t, idx)
+        X, Y = features(table, t, idx), Y_all
         ok = np.isfinite(X).all(axis=1)
         Xs.append(X[ok])
         Ys.append(Y[ok])

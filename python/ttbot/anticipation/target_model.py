@@ -24,6 +24,8 @@ from ttbot.dataset import loader
 
 AXES = ("X", "Z")  # world y and z on the robot's hitting plane
 FEATURES_STROKE = 1  # gp_target_model_t.FEATURES_STROKE: loader.FEATURES, in order
+FEATURES_STROKE_SWING = 2  # and the time since the perceived swing start (samples.FEATURE_NAMES)
+N_INPUTS = {FEATURES_STROKE: len(loader.FEATURES), FEATURES_STROKE_SWING: len(loader.FEATURES) + 1}
 
 
 class ModelFileError(ValueError):
@@ -51,11 +53,30 @@ class TargetModel:
     def n_inducing(self) -> int:
         return len(self.part.inducing)
 
+    @property
+    def feature_set(self) -> int:
+        return FEATURES_STROKE_SWING if self.U.shape[1] == N_INPUTS[FEATURES_STROKE_SWING] else FEATURES_STROKE
+
+    def prior(self):
+        """What the model answers before a swing is seen: its prior mean and variance."""
+        return self.y_mean.copy(), np.array([h.signal_var + h.noise_var for h in self.hypers])
+
     def predict(self, X: np.ndarray):
-        """Means (q, 2) and variances (q, 2) [m, m^2] at raw feature rows X (q, 15)."""
-        U = self.standardiser(np.atleast_2d(X))
-        out = [ax.predict(U) for ax in self.axes]
-        return np.stack([m for m, _ in out], 1), np.stack([v for _, v in out], 1)
+        """Means (q, 2) and variances (q, 2) [m, m^2] at raw input rows X (q, d). A row whose
+        time since the swing start is NaN (none seen yet) gets the prior; a row with another
+        input NaN (no observation) gets NaN."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        mean, var = np.full((len(X), 2), np.nan), np.full((len(X), 2), np.nan)
+        no_swing = np.zeros(len(X), bool)
+        if self.feature_set == FEATURES_STROKE_SWING:
+            no_swing = np.isnan(X[:, -1]) & np.isfinite(X[:, :-1]).all(1)
+            mean[no_swing], var[no_swing] = self.prior()
+        ok = np.isfinite(X).all(1)
+        if ok.any():
+            U = self.standardiser(X[ok])
+            out = [ax.predict(U) for ax in self.axes]
+            mean[ok], var[ok] = np.stack([m for m, _ in out], 1), np.stack([v for _, v in out], 1)
+        return mean, var
 
     # --- the message / file -------------------------------------------------------------------
 
@@ -64,7 +85,7 @@ class TargetModel:
 
         m = msgs.gp_target_model_t()
         m.utime, m.kind, m.version = int(utime), msgs.model_status_t.KIND_GP, int(version)
-        m.feature_set = FEATURES_STROKE
+        m.feature_set = self.feature_set
         n, d = self.U.shape
         m.n_inputs, m.n_train, m.n_inducing, m.n_blocks = d, n, self.n_inducing, self.part.n_blocks
         m.n_strokes = int(self.n_strokes)
@@ -151,10 +172,12 @@ def check_message(m) -> None:
     """The checks ttbot-rt makes of a model (cpp/wire/gp_model_message.h), in Python."""
     from ttbot import models
 
-    if m.feature_set != FEATURES_STROKE:
-        raise ModelFileError(f"feature_set {m.feature_set}: only FEATURES_STROKE ({FEATURES_STROKE}) is known")
-    if m.n_inputs != len(loader.FEATURES):
-        raise ModelFileError(f"n_inputs {m.n_inputs}: FEATURES_STROKE has {len(loader.FEATURES)} inputs")
+    if m.feature_set not in N_INPUTS:
+        raise ModelFileError(f"feature_set {m.feature_set}: known are FEATURES_STROKE ({FEATURES_STROKE}) "
+                             f"and FEATURES_STROKE_SWING ({FEATURES_STROKE_SWING})")
+    if m.n_inputs != N_INPUTS[m.feature_set]:
+        name = "FEATURES_STROKE" if m.feature_set == FEATURES_STROKE else "FEATURES_STROKE_SWING"
+        raise ModelFileError(f"n_inputs {m.n_inputs}: {name} has {N_INPUTS[m.feature_set]} inputs")
     if m.n_train < 1 or m.n_inducing < 1 or not 1 <= m.n_blocks <= m.n_train:
         raise ModelFileError(f"sizes n_train {m.n_train}, n_inducing {m.n_inducing}, n_blocks {m.n_blocks} out of range")
     want = models.checksum(canonical_payload(m))
