@@ -5,9 +5,10 @@
 // plane (world y), Z its height (world z); the two are predicted separately, each with a mean and
 // a variance, as in the paper.
 //
-// The robot asks its TargetPredictor at every racket frame of the decision window and hands the
-// answer to the preparation policy. NoTargetPredictor, the default until a model arrives, reports
-// none. Implementations must not allocate or block in Predict (it runs in the racket tick).
+// The robot asks its TargetPredictor at every racket frame while an incoming ball is open and
+// hands the answer to the preparation policy (prediction/gp_target_predictor.h: the GP one).
+// NoTargetPredictor, the default until a model arrives, reports none. Implementations must not
+// allocate or block in Predict (it runs in the racket tick).
 
 #include <cstdint>
 
@@ -43,6 +44,9 @@ class TargetPredictor {
   /// Writes the prediction for `obs`; false (out->valid = false) when there is none.
   virtual bool Predict(const TargetObservation& obs, TargetPrediction* out) = 0;
   virtual int64_t version() const = 0;
+  /// Whether a model stands behind the predictions (the robot publishes TT_TARGET_PREDICTION
+  /// only then).
+  virtual bool has_model() const = 0;
 };
 
 /// No model: never a prediction.
@@ -53,6 +57,7 @@ class NoTargetPredictor final : public TargetPredictor {
     return false;
   }
   int64_t version() const override { return 0; }
+  bool has_model() const override { return false; }
 };
 
 }  // namespace ttbot::prediction

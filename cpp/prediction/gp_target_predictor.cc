@@ -1,0 +1,189 @@
+#include "prediction/gp_target_predictor.h"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+
+namespace ttbot::prediction {
+namespace {
+
+[[noreturn]] void Fail(const std::string& what) { throw std::invalid_argument("GpTargetPredictor: " + what); }
+
+const char* AxisName(int a) { return a == 0 ? "X" : "Z"; }
+
+// k between the columns of P (d, np) and Q (d, nq), both already divided by the length scales.
+Eigen::MatrixXd Kernel(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q, double s2) {
+  Eigen::MatrixXd K(P.cols(), Q.cols());
+  for (Eigen::Index j = 0; j < Q.cols(); ++j)
+    for (Eigen::Index i = 0; i < P.cols(); ++i) K(i, j) = s2 * std::exp(-0.5 * (P.col(i) - Q.col(j)).squaredNorm());
+  return K;
+}
+
+// As sparse_gp._inv_spd: the inverse by a Cholesky solve of the identity, symmetrised.
+Eigen::MatrixXd InvSpd(const Eigen::MatrixXd& K, const std::string& what) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) Fail(what + " is not positive definite (its Cholesky factorisation failed)");
+  const Eigen::MatrixXd inv = llt.solve(Eigen::MatrixXd::Identity(K.rows(), K.cols()));
+  return 0.5 * (inv + inv.transpose());
+}
+
+// The columns of X^T (rows of X, one input each) divided by the length scales l.
+Eigen::MatrixXd Scaled(const Eigen::MatrixXd& rows, const Eigen::VectorXd& l) {
+  Eigen::MatrixXd out = rows.transpose();
+  for (Eigen::Index j = 0; j < out.cols(); ++j) out.col(j) = out.col(j).cwiseQuotient(l);
+  return out;
+}
+
+void CheckShape(const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::Index want_rows, Eigen::Index want_cols) {
+  if (rows != want_rows || cols != want_cols)
+    Fail(std::string(name) + " is " + std::to_string(rows) + " x " + std::to_string(cols) + ", expected " +
+         std::to_string(want_rows) + " x " + std::to_string(want_cols));
+}
+
+}  // namespace
+
+GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.version) {
+  d_ = m.n_inputs();
+  n_inducing_ = m.n_inducing();
+  const int n = m.n_train(), nb = m.n_blocks();
+  if (d_ != kStrokeFeatures)
+    Fail("n_inputs " + std::to_string(d_) + ": the stroke features are " + std::to_string(kStrokeFeatures));
+  if (n < 1 || n_inducing_ < 1 || nb < 1) Fail("needs at least one training sample, inducing input and block");
+  CheckShape("input_scale", m.input_scale.size(), 1, d_, 1);
+  CheckShape("train_u", m.train_u.rows(), m.train_u.cols(), n, d_);
+  CheckShape("block_of", m.block_of.size(), 1, n, 1);
+  CheckShape("block_scale", m.block_scale.size(), 1, d_, 1);
+  CheckShape("block_center", m.block_center.rows(), m.block_center.cols(), nb, d_);
+  CheckShape("inducing_u", m.inducing_u.rows(), m.inducing_u.cols(), n_inducing_, d_);
+  CheckShape("train_y", m.train_y.rows(), m.train_y.cols(), 2, n);
+  CheckShape("length_scale", m.length_scale.rows(), m.length_scale.cols(), 2, d_);
+  if (!(m.jitter >= 0)) Fail("jitter must be >= 0");
+  // Blocks' members in increasing sample order (sparse_gp.Partition.members).
+  std::vector<std::vector<int>> members(nb);
+  for (int i = 0; i < n; ++i) {
+    const int b = m.block_of[i];
+    if (b < 0 || b >= nb) Fail("block_of[" + std::to_string(i) + "] = " + std::to_string(b) + " is not a block");
+    members[b].push_back(i);
+  }
+  block_size_.resize(nb);
+  for (int b = 0; b < nb; ++b) {
+    if (members[b].empty()) Fail("block " + std::to_string(b) + " is empty");
+    block_size_[b] = static_cast<int>(members[b].size());
+    max_block_ = std::max(max_block_, block_size_[b]);
+  }
+  input_mean_ = m.input_mean;
+  input_scale_ = m.input_scale;
+  block_scale_ = m.block_scale;
+  block_center_ = m.block_center.transpose();
+  for (int a = 0; a < 2; ++a) Fit(m, a, members);
+  u_.resize(d_);
+  ul_.resize(d_);
+  for (Eigen::VectorXd* v : {&ku_, &r_, &t_}) v->resize(n_inducing_);
+  for (Eigen::VectorXd* v : {&kb_, &c_, &g_}) v->resize(max_block_);
+}
+
+void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std::vector<int>>& members) {
+  const std::string axis = std::string("axis ") + AxisName(a) + ": ";
+  Axis& ax = axes_[a];
+  ax.y_mean = m.target_mean[a];
+  ax.s2 = m.signal_var[a];
+  ax.noise = m.noise_var[a];
+  ax.length_scale = m.length_scale.row(a).transpose();
+  ax.z = Scaled(m.inducing_u, ax.length_scale);
+  const int B = n_inducing_;
+  Eigen::MatrixXd kuu = Kernel(ax.z, ax.z, ax.s2);
+  kuu.diagonal().array() += m.jitter * ax.s2;
+  ax.kuu_inv = InvSpd(kuu, axis + "K_uu");
+  Eigen::MatrixXd A = kuu;
+  Eigen::VectorXd t = Eigen::VectorXd::Zero(B);
+  ax.blocks.resize(members.size());
+  std::vector<Eigen::VectorXd> yc(members.size());
+  for (std::size_t b = 0; b < members.size(); ++b) {
+    Block& blk = ax.blocks[b];
+    const auto& idx = members[b];
+    const int nb = static_cast<int>(idx.size());
+    Eigen::MatrixXd rows(nb, d_);
+    yc[b].resize(nb);
+    for (int i = 0; i < nb; ++i) {
+      rows.row(i) = m.train_u.row(idx[i]);
+      yc[b][i] = m.train_y(a, idx[i]) - ax.y_mean;
+    }
+    blk.u = Scaled(rows, ax.length_scale);
+    blk.kbu = Kernel(blk.u, ax.z, ax.s2);
+    blk.c = blk.kbu * ax.kuu_inv;
+    Eigen::MatrixXd lam = Kernel(blk.u, blk.u, ax.s2) - blk.c * blk.kbu.transpose();
+    lam.diagonal().array() += ax.noise;
+    blk.lam_inv = InvSpd(0.5 * (lam + lam.transpose()), axis + "Lambda of block " + std::to_string(b));
+    A += blk.kbu.transpose() * blk.lam_inv * blk.kbu;
+    t += blk.kbu.transpose() * (blk.lam_inv * yc[b]);
+  }
+  ax.a_inv = InvSpd(0.5 * (A + A.transpose()), axis + "A = K_uu + sum K_ub Lambda_b^-1 K_bu");
+  ax.beta = ax.a_inv * t;
+  if (!ax.beta.allFinite()) Fail(axis + "beta = A^-1 t is not finite");
+  for (std::size_t b = 0; b < members.size(); ++b) {
+    Block& blk = ax.blocks[b];
+    blk.w = blk.lam_inv * (yc[b] - blk.kbu * ax.beta);
+    if (!blk.w.allFinite()) Fail(axis + "w of block " + std::to_string(b) + " is not finite");
+  }
+}
+
+int GpTargetPredictor::BlockOf(const double* u) const {
+  const Eigen::Map<const Eigen::VectorXd> uq(u, d_);
+  int best = 0;
+  double best_d2 = 0;
+  for (int b = 0; b < n_blocks(); ++b) {
+    const double d2 = (uq - block_center_.col(b)).cwiseQuotient(block_scale_).squaredNorm();
+    if (b == 0 || d2 < best_d2) {  // strictly smaller: the lowest index wins a tie
+      best = b;
+      best_d2 = d2;
+    }
+  }
+  return best;
+}
+
+void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double* var) {
+  const Block& blk = ax.blocks[b];
+  const int nb = block_size_[b];
+  ul_ = u_.cwiseQuotient(ax.length_scale);
+  for (int j = 0; j < n_inducing_; ++j) ku_[j] = ax.s2 * std::exp(-0.5 * (ax.z.col(j) - ul_).squaredNorm());
+  auto kb = kb_.head(nb), c = c_.head(nb), g = g_.head(nb);
+  for (int i = 0; i < nb; ++i) kb[i] = ax.s2 * std::exp(-0.5 * (blk.u.col(i) - ul_).squaredNorm());
+  c = kb;
+  c.noalias() -= blk.c * ku_;
+  *mean = ax.y_mean + ku_.dot(ax.beta) + c.dot(blk.w);
+  g.noalias() = blk.lam_inv * c;
+  r_ = ku_;
+  r_.noalias() -= blk.kbu.transpose() * g;  // r = k_u - K_ub g
+  t_.noalias() = ax.kuu_inv * ku_;
+  const double q_uu = ku_.dot(t_);
+  t_.noalias() = ax.a_inv * r_;
+  const double q_a = r_.dot(t_);
+  *var = std::max(0.0, ax.s2 - q_uu - c.dot(g) + q_a + ax.noise);
+}
+
+void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double var[2]) {
+  for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
+  const int b = BlockOf(u_.data());
+  for (int a = 0; a < 2; ++a) PredictAxis(axes_[a], b, &mean[a], &var[a]);
+}
+
+bool GpTargetPredictor::Predict(const TargetObservation& obs, TargetPrediction* out) {
+  *out = TargetPrediction{};
+  out->model_version = version_;
+  double x[kStrokeFeatures];
+  if (!StrokeFeatures(obs, x)) return false;
+  double mean[2], var[2];
+  PredictInputs(x, mean, var);
+  out->valid = true;
+  out->mean_x = mean[0];
+  out->mean_z = mean[1];
+  out->var_x = var[0];
+  out->var_z = var[1];
+  return true;
+}
+
+}  // namespace ttbot::prediction

@@ -1,0 +1,115 @@
+#pragma once
+// The anticipation paper's target predictor (ALGORITHMS.md part A, "Target prediction"): where
+// the opponent's stroke sends the ball on the robot's virtual hitting plane, X (world y) and Z
+// (world z), each by its own Gaussian process, from the stroke's features at one racket frame
+// (prediction/stroke_features.h).
+//
+// Each axis is a partially independent conditional (PIC) sparse GP (Snelson and Ghahramani 2007)
+// with an ARD squared-exponential kernel; both share the standardisation, the B inducing inputs
+// and the blocks of the training set. python/ttbot/anticipation/sparse_gp.py (PicAxis.fit,
+// PicAxis.predict) is the reference this reproduces, in the same order of operations:
+//
+//   construction (allocating, off the loop), per axis, with k(a, b) = s2 exp(-|a/l - b/l|^2 / 2)
+//   by explicit differences:
+//     K_uu = k(Z, Z) + jitter s2 I;  per block b:  K_bu = k(U_b, Z),  C_b = K_bu K_uu^-1,
+//     Lambda_b = K_bb - C_b K_bu^T + sigma2 I;  A = K_uu + sum_b K_ub Lambda_b^-1 K_bu,
+//     t = sum_b K_ub Lambda_b^-1 y_b;  beta = A^-1 t;  w_b = Lambda_b^-1 (y_b - K_bu beta)
+//     (every inverse an SPD one: Cholesky solve of I, symmetrised; Lambda_b and A symmetrised first)
+//   query u, standardised, in block b (nearest centre: sum ((u - c_b) / block_scale)^2, lowest b
+//   on a tie), k_u = k(Z, u), k_b = k(U_b, u):
+//     c = k_b - C_b k_u,  g = Lambda_b^-1 c,  r = k_u - K_ub g
+//     mean = y_mean + k_u^T beta + c^T w_b
+//     var  = max(0, s2 - k_u^T K_uu^-1 k_u - c^T g + r^T A^-1 r + sigma2)   (the target's variance)
+//
+// A query costs O(B^2 + B n_b + n_b^2) per axis and allocates nothing: every buffer is sized at
+// construction for B and the largest block.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "prediction/stroke_features.h"
+#include "prediction/target_predictor.h"
+
+namespace ttbot::prediction {
+
+/// The fitted model, as gp_target_model_t carries it (axis 0 = X, axis 1 = Z). All inputs but
+/// input_mean/input_scale are standardised: u = (x - input_mean) / input_scale.
+struct GpTargetModel {
+  int64_t version = 0;
+  int n_strokes = 0;                ///< knowledge-base strokes the samples come from (information)
+  Eigen::VectorXd input_mean;       ///< (d)
+  Eigen::VectorXd input_scale;      ///< (d) > 0
+  Eigen::MatrixXd train_u;          ///< (n, d): one training input per row
+  Eigen::VectorXi block_of;         ///< (n): each sample's block, 0..n_blocks-1, none empty
+  Eigen::VectorXd block_scale;      ///< (d) > 0: the metric of block assignment
+  Eigen::MatrixXd block_center;     ///< (n_blocks, d)
+  Eigen::MatrixXd inducing_u;       ///< (B, d)
+  Eigen::Vector2d target_mean = Eigen::Vector2d::Zero();  ///< y = target_mean[a] + GP_a [m]
+  Eigen::MatrixXd train_y;          ///< (2, n) training targets [m]
+  Eigen::MatrixXd length_scale;     ///< (2, d) > 0, standardised units
+  Eigen::Vector2d signal_var = Eigen::Vector2d::Ones();  ///< s2 [m^2] > 0
+  Eigen::Vector2d noise_var = Eigen::Vector2d::Ones();   ///< sigma2 [m^2] > 0
+  double jitter = 1e-8;             ///< K_uu += jitter s2 I, >= 0
+
+  int n_inputs() const { return static_cast<int>(input_mean.size()); }
+  int n_train() const { return static_cast<int>(train_u.rows()); }
+  int n_inducing() const { return static_cast<int>(inducing_u.rows()); }
+  int n_blocks() const { return static_cast<int>(block_center.rows()); }
+};
+
+class GpTargetPredictor final : public TargetPredictor {
+ public:
+  /// Precomputes both axes (allocates; milliseconds to seconds). Throws std::invalid_argument
+  /// naming the field or matrix when the model is inconsistent (sizes, n_inputs other than the
+  /// 15 stroke features, block_of out of range, an empty block) or a Cholesky factorisation fails.
+  explicit GpTargetPredictor(const GpTargetModel& model);
+
+  /// From the observation's stroke features; invalid without a racket or a ball. Allocation-free.
+  bool Predict(const TargetObservation& obs, TargetPrediction* out) override;
+  int64_t version() const override { return version_; }
+  bool has_model() const override { return true; }
+
+  /// Mean and variance of X (index 0) and Z (1) at raw (unstandardised) inputs x[0..d-1].
+  /// Allocation-free.
+  void PredictInputs(const double* x, double mean[2], double var[2]);
+  /// The block a standardised input u[0..d-1] joins (nearest centre, lowest index on a tie).
+  int BlockOf(const double* u) const;
+
+  int n_inputs() const { return d_; }
+  int n_inducing() const { return n_inducing_; }
+  int n_blocks() const { return static_cast<int>(block_size_.size()); }
+  int max_block() const { return max_block_; }
+
+ private:
+  struct Block {
+    Eigen::MatrixXd u;        // (d, n_b): members' inputs / length scales, one per column
+    Eigen::MatrixXd c;        // (n_b, B): K_bu K_uu^-1
+    Eigen::MatrixXd lam_inv;  // (n_b, n_b): Lambda_b^-1
+    Eigen::MatrixXd kbu;      // (n_b, B)
+    Eigen::VectorXd w;        // (n_b)
+  };
+  struct Axis {
+    double y_mean = 0, s2 = 1, noise = 1;
+    Eigen::VectorXd length_scale;  // (d)
+    Eigen::MatrixXd z;             // (d, B): inducing inputs / length scales
+    Eigen::MatrixXd kuu_inv, a_inv;  // (B, B)
+    Eigen::VectorXd beta;            // (B)
+    std::vector<Block> blocks;
+  };
+  void Fit(const GpTargetModel& m, int axis, const std::vector<std::vector<int>>& members);
+  void PredictAxis(const Axis& ax, int block, double* mean, double* var);
+
+  int64_t version_ = 0;
+  int d_ = 0, n_inducing_ = 0, max_block_ = 0;
+  Eigen::VectorXd input_mean_, input_scale_, block_scale_;
+  Eigen::MatrixXd block_center_;  // (d, n_blocks)
+  std::vector<int> block_size_;
+  std::array<Axis, 2> axes_;
+  // Query buffers, sized at construction.
+  Eigen::VectorXd u_, ul_, ku_, kb_, c_, g_, r_, t_;
+};
+
+}  // namespace ttbot::prediction
