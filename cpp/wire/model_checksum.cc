@@ -24,6 +24,11 @@ void ModelChecksum::Bytes(const void* data, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) crc_ = kTable[(crc_ ^ p[i]) & 0xFFu] ^ (crc_ >> 8);
 }
 
+void ModelChecksum::Int8(int8_t v) {
+  const uint8_t b = static_cast<uint8_t>(v);
+  Bytes(&b, 1);
+}
+
 void ModelChecksum::Int32(int32_t v) {
   const uint32_t u = static_cast<uint32_t>(v);
   const uint8_t b[4] = {static_cast<uint8_t>(u), static_cast<uint8_t>(u >> 8), static_cast<uint8_t>(u >> 16),

@@ -3,9 +3,9 @@
 // the payload's canonical bytes.
 //
 // Canonical bytes: the payload fields (every field after `checksum`), in message order;
-// integers as little-endian two's complement of their LCM width (int32_t: 4 bytes), doubles as
-// little-endian IEEE-754 binary64 (NaNs keep their bits), arrays row-major, their length fields
-// included. LCM's own encoding is big-endian and carries the header; this form is independent
+// integers as little-endian two's complement of their LCM width (int8_t: 1 byte, int32_t: 4
+// bytes), doubles as little-endian IEEE-754 binary64 (NaNs keep their bits), arrays row-major,
+// their length fields included. LCM's own encoding is big-endian and carries the header; this form is independent
 // of both, so a job can compute it from its own arrays (python/ttbot/models.py does, with
 // struct.pack('<...') and zlib.crc32; tests/python/test_models.py checks that the two agree).
 //
@@ -22,6 +22,7 @@ namespace ttbot::wire {
 class ModelChecksum {
  public:
   void Bytes(const void* data, std::size_t n);
+  void Int8(int8_t v);
   void Int32(int32_t v);
   void Double(double v);
   template <class It>

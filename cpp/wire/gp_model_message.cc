@@ -1,0 +1,306 @@
+#include "wire/gp_model_message.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
+#include <ttbot_msgs/model_status_t.hpp>
+
+#include "wire/model_checksum.h"
+#include "wire/model_header.h"
+
+namespace ttbot::wire {
+namespace {
+
+using Msg = ttbot_msgs::gp_target_model_t;
+
+// Offsets of the payload's leading fields in the encoding (after the common header).
+constexpr std::size_t kFeatureSetAt = kModelHeaderBytes;
+constexpr std::size_t kNInputsAt = kFeatureSetAt + 1;
+constexpr std::size_t kNTrainAt = kNInputsAt + 4;
+constexpr std::size_t kNInducingAt = kNTrainAt + 4;
+constexpr std::size_t kNBlocksAt = kNInducingAt + 4;
+constexpr std::size_t kSizesEnd = kNBlocksAt + 4 + 4;  // n_blocks, n_strokes
+
+std::string Number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string At(const char* name, std::size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+std::string At(const char* name, std::size_t i, std::size_t j) { return At(name, i) + "[" + std::to_string(j) + "]"; }
+
+// Finite, and > 0 when `positive`: false with the reason naming the element.
+bool Good(const std::string& name, double v, bool positive, std::string* reason) {
+  if (!std::isfinite(v)) {
+    *reason = name + " is " + Number(v);
+    return false;
+  }
+  if (positive && !(v > 0)) {
+    *reason = name + " is " + Number(v) + ", must be > 0";
+    return false;
+  }
+  return true;
+}
+
+bool GoodRow(const char* name, const std::vector<double>& v, bool positive, std::string* reason) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!Good(At(name, i), v[i], positive, reason)) return false;
+  return true;
+}
+
+bool GoodRows(const char* name, const std::vector<std::vector<double>>& m, bool positive, std::string* reason) {
+  for (std::size_t i = 0; i < m.size(); ++i)
+    for (std::size_t j = 0; j < m[i].size(); ++j)
+      if (!Good(At(name, i, j), m[i][j], positive, reason)) return false;
+  return true;
+}
+
+bool GoodPair(const char* name, const double (&v)[2], bool positive, std::string* reason) {
+  for (std::size_t i = 0; i < 2; ++i)
+    if (!Good(At(name, i), v[i], positive, reason)) return false;
+  return true;
+}
+
+void Rows(const std::vector<std::vector<double>>& rows, Eigen::MatrixXd* out) {
+  const Eigen::Index n = static_cast<Eigen::Index>(rows.size()), d = n ? static_cast<Eigen::Index>(rows[0].size()) : 0;
+  out->resize(n, d);
+  for (Eigen::Index i = 0; i < n; ++i) out->row(i) = Eigen::Map<const Eigen::RowVectorXd>(rows[i].data(), d);
+}
+
+std::vector<std::vector<double>> RowsOf(const Eigen::MatrixXd& m) {
+  std::vector<std::vector<double>> out(m.rows(), std::vector<double>(m.cols()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) out[i][j] = m(i, j);
+  return out;
+}
+
+std::vector<double> VectorOf(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+template <class Rows2>
+void AddRows(const Rows2& rows, ModelChecksum* c) {
+  for (const auto& row : rows) c->Doubles(row.begin(), row.end());
+}
+
+}  // namespace
+
+std::size_t GpModelEncodedBytes(int n_inputs, int n_train, int n_inducing, int n_blocks) {
+  const std::size_t d = n_inputs, n = n_train, B = n_inducing, nb = n_blocks;
+  const std::size_t doubles = 3 * d + n * d + nb * d + B * d + 2 + 2 * n + 2 * d + 2 + 2 + 1;
+  return kSizesEnd + 8 * doubles + 4 * n;
+}
+
+std::size_t GpModelMaxBytes() {
+  return GpModelEncodedBytes(prediction::kStrokeFeatures, kMaxGpTrain, kMaxGpInducing, kMaxGpTrain);
+}
+
+uint32_t GpModelChecksum(const Msg& m) {
+  ModelChecksum c;
+  c.Int8(m.feature_set);
+  for (int32_t v : {m.n_inputs, m.n_train, m.n_inducing, m.n_blocks, m.n_strokes}) c.Int32(v);
+  c.Doubles(m.input_mean.begin(), m.input_mean.end());
+  c.Doubles(m.input_scale.begin(), m.input_scale.end());
+  AddRows(m.train_u, &c);
+  for (int32_t b : m.block_of) c.Int32(b);
+  c.Doubles(m.block_scale.begin(), m.block_scale.end());
+  AddRows(m.block_center, &c);
+  AddRows(m.inducing_u, &c);
+  c.Doubles(std::begin(m.target_mean), std::end(m.target_mean));
+  AddRows(m.train_y, &c);
+  AddRows(m.length_scale, &c);
+  c.Doubles(std::begin(m.signal_var), std::end(m.signal_var));
+  c.Doubles(std::begin(m.noise_var), std::end(m.noise_var));
+  c.Double(m.jitter);
+  return c.value();
+}
+
+Msg GpModelMessage(const prediction::GpTargetModel& model, int64_t version, int64_t utime) {
+  Msg m{};
+  m.utime = utime;
+  m.kind = ttbot_msgs::model_status_t::KIND_GP;
+  m.version = version;
+  m.feature_set = Msg::FEATURES_STROKE;
+  m.n_inputs = model.n_inputs();
+  m.n_train = model.n_train();
+  m.n_inducing = model.n_inducing();
+  m.n_blocks = model.n_blocks();
+  m.n_strokes = model.n_strokes;
+  m.input_mean = VectorOf(model.input_mean);
+  m.input_scale = VectorOf(model.input_scale);
+  m.train_u = RowsOf(model.train_u);
+  m.block_of.assign(model.block_of.data(), model.block_of.data() + model.block_of.size());
+  m.block_scale = VectorOf(model.block_scale);
+  m.block_center = RowsOf(model.block_center);
+  m.inducing_u = RowsOf(model.inducing_u);
+  m.train_y = RowsOf(model.train_y);
+  m.length_scale = RowsOf(model.length_scale);
+  for (int a = 0; a < 2; ++a) {
+    m.target_mean[a] = model.target_mean[a];
+    m.signal_var[a] = model.signal_var[a];
+    m.noise_var[a] = model.noise_var[a];
+  }
+  m.jitter = model.jitter;
+  m.checksum = GpModelChecksum(m);
+  return m;
+}
+
+std::vector<uint8_t> EncodeGpModel(const Msg& msg) {
+  std::vector<uint8_t> bytes(msg.getEncodedSize());
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetModel* model, std::string* reason) {
+  // 1. The header and the declared sizes, from the raw bytes.
+  if (size < kSizesEnd) {
+    *reason = "truncated: " + std::to_string(size) + " bytes, shorter than the header and sizes (" +
+              std::to_string(kSizesEnd) + ")";
+    return false;
+  }
+  ModelHeader h;
+  PeekModelHeader(data, size, &h);
+  if (h.fingerprint != static_cast<uint64_t>(Msg::getHash())) {
+    char text[96];
+    std::snprintf(text, sizeof text, "not a gp_target_model_t (type fingerprint 0x%016llx)",
+                  static_cast<unsigned long long>(h.fingerprint));
+    *reason = text;
+    return false;
+  }
+  if (h.kind != ttbot_msgs::model_status_t::KIND_GP) {
+    *reason = "kind " + std::to_string(h.kind) + " is not KIND_GP (" +
+              std::to_string(ttbot_msgs::model_status_t::KIND_GP) + ")";
+    return false;
+  }
+  const int8_t feature_set = static_cast<int8_t>(data[kFeatureSetAt]);
+  const int32_t d = PeekInt32(data, kNInputsAt), n = PeekInt32(data, kNTrainAt);
+  const int32_t B = PeekInt32(data, kNInducingAt), nb = PeekInt32(data, kNBlocksAt);
+  if (feature_set != Msg::FEATURES_STROKE) {
+    *reason = "feature_set " + std::to_string(feature_set) + " is not FEATURES_STROKE (" +
+              std::to_string(Msg::FEATURES_STROKE) + ")";
+    return false;
+  }
+  if (d != prediction::kStrokeFeatures) {
+    *reason = "n_inputs " + std::to_string(d) + ": FEATURES_STROKE has " + std::to_string(prediction::kStrokeFeatures) +
+              " inputs";
+    return false;
+  }
+  if (n < 1 || n > kMaxGpTrain) {
+    *reason = "n_train " + std::to_string(n) + " is out of range [1, " + std::to_string(kMaxGpTrain) + "]";
+    return false;
+  }
+  if (B < 1 || B > kMaxGpInducing) {
+    *reason = "n_inducing " + std::to_string(B) + " is out of range [1, " + std::to_string(kMaxGpInducing) + "]";
+    return false;
+  }
+  if (nb < 1 || nb > n) {
+    *reason = "n_blocks " + std::to_string(nb) + " is out of range [1, n_train = " + std::to_string(n) + "]";
+    return false;
+  }
+  // 2. LCM's decode, of exactly the bytes these sizes take (so nothing is allocated for more).
+  const std::size_t expected = GpModelEncodedBytes(d, n, B, nb);
+  if (size != expected) {
+    *reason = std::string(size < expected ? "truncated" : "malformed") + ": " + std::to_string(size) +
+              " bytes, a gp_target_model_t of n_train " + std::to_string(n) + ", n_inducing " + std::to_string(B) +
+              ", n_blocks " + std::to_string(nb) + " has " + std::to_string(expected);
+    return false;
+  }
+  Msg msg;
+  const int used = msg.decode(data, 0, static_cast<int>(size));
+  if (used < 0 || static_cast<std::size_t>(used) != size) {
+    *reason = "undecodable: " + std::to_string(size) + " bytes do not hold one gp_target_model_t";
+    return false;
+  }
+  // 3. The checksum.
+  const uint32_t crc = GpModelChecksum(msg);
+  if (msg.checksum != static_cast<int64_t>(crc)) {
+    *reason = "checksum " + std::to_string(msg.checksum) + " != payload's " + std::to_string(crc);
+    return false;
+  }
+  // 4. The fields, in message order.
+  if (msg.n_strokes < 0) {
+    *reason = "n_strokes " + std::to_string(msg.n_strokes) + " is negative";
+    return false;
+  }
+  if (!GoodRow("input_mean", msg.input_mean, false, reason) || !GoodRow("input_scale", msg.input_scale, true, reason) ||
+      !GoodRows("train_u", msg.train_u, false, reason))
+    return false;
+  std::vector<int> count(nb, 0);
+  for (int i = 0; i < n; ++i) {
+    const int32_t b = msg.block_of[i];
+    if (b < 0 || b >= nb) {
+      *reason = At("block_of", i) + " is " + std::to_string(b) + ", not a block of 0.." + std::to_string(nb - 1);
+      return false;
+    }
+    ++count[b];
+  }
+  for (int b = 0; b < nb; ++b) {
+    if (count[b] == 0) {
+      *reason = "block " + std::to_string(b) + " is empty: no block_of entry names it";
+      return false;
+    }
+    if (count[b] > kMaxGpBlock) {
+      *reason = "block " + std::to_string(b) + " has " + std::to_string(count[b]) + " samples, more than " +
+                std::to_string(kMaxGpBlock);
+      return false;
+    }
+  }
+  if (!GoodRow("block_scale", msg.block_scale, true, reason) || !GoodRows("block_center", msg.block_center, false, reason) ||
+      !GoodRows("inducing_u", msg.inducing_u, false, reason) || !GoodPair("target_mean", msg.target_mean, false, reason) ||
+      !GoodRows("train_y", msg.train_y, false, reason) || !GoodRows("length_scale", msg.length_scale, true, reason) ||
+      !GoodPair("signal_var", msg.signal_var, true, reason) || !GoodPair("noise_var", msg.noise_var, true, reason) ||
+      !Good("jitter", msg.jitter, false, reason))
+    return false;
+  if (msg.jitter < 0) {
+    *reason = "jitter is " + Number(msg.jitter) + ", must be >= 0";
+    return false;
+  }
+  prediction::GpTargetModel m;
+  m.version = msg.version;
+  m.n_strokes = msg.n_strokes;
+  m.input_mean = Eigen::Map<const Eigen::VectorXd>(msg.input_mean.data(), d);
+  m.input_scale = Eigen::Map<const Eigen::VectorXd>(msg.input_scale.data(), d);
+  Rows(msg.train_u, &m.train_u);
+  m.block_of = Eigen::Map<const Eigen::VectorXi>(msg.block_of.data(), n);
+  m.block_scale = Eigen::Map<const Eigen::VectorXd>(msg.block_scale.data(), d);
+  Rows(msg.block_center, &m.block_center);
+  Rows(msg.inducing_u, &m.inducing_u);
+  Rows(msg.train_y, &m.train_y);
+  Rows(msg.length_scale, &m.length_scale);
+  for (int a = 0; a < 2; ++a) {
+    m.target_mean[a] = msg.target_mean[a];
+    m.signal_var[a] = msg.signal_var[a];
+    m.noise_var[a] = msg.noise_var[a];
+  }
+  m.jitter = msg.jitter;
+  *model = std::move(m);
+  return true;
+}
+
+bool LoadGpModelFile(const std::string& path, prediction::GpTargetModel* model, std::string* reason) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) {
+    *reason = path + ": cannot be read";
+    return false;
+  }
+  const std::streamoff size = in.tellg();
+  if (size < 0 || static_cast<std::size_t>(size) > GpModelMaxBytes()) {
+    *reason = path + ": " + std::to_string(size) + " bytes, more than the largest GP model (" +
+              std::to_string(GpModelMaxBytes()) + ")";
+    return false;
+  }
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) {
+    *reason = path + ": cannot be read";
+    return false;
+  }
+  if (DecodeGpModel(bytes.data(), bytes.size(), model, reason)) return true;
+  *reason = path + ": " + *reason;
+  return false;
+}
+
+}  // namespace ttbot::wire
