@@ -15,12 +15,28 @@ namespace {
 
 const char* AxisName(int a) { return a == 0 ? "X" : "Z"; }
 
-// k between the columns of P (d, np) and Q (d, nq), both already divided by the length scales.
+// k between the rows of P (np, d) and Q (nq, d), both already divided by the length scales.
 Eigen::MatrixXd Kernel(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q, double s2) {
-  Eigen::MatrixXd K(P.cols(), Q.cols());
-  for (Eigen::Index j = 0; j < Q.cols(); ++j)
-    for (Eigen::Index i = 0; i < P.cols(); ++i) K(i, j) = s2 * std::exp(-0.5 * (P.col(i) - Q.col(j)).squaredNorm());
+  Eigen::MatrixXd K(P.rows(), Q.rows());
+  for (Eigen::Index j = 0; j < Q.rows(); ++j)
+    for (Eigen::Index i = 0; i < P.rows(); ++i) K(i, j) = s2 * std::exp(-0.5 * (P.row(i) - Q.row(j)).squaredNorm());
   return K;
+}
+
+// out = k(rows of P, x): the squared distances summed one input at a time over all rows (explicit
+// differences, vectorised over the rows), then one vectorised exp. Allocation-free.
+template <class Out>
+void KernelVector(const Eigen::MatrixXd& P, const Eigen::VectorXd& x, double s2, Out&& out) {
+  out.setZero();
+  for (Eigen::Index i = 0; i < P.cols(); ++i) out.array() += (P.col(i).array() - x[i]).square();
+  out = s2 * (-0.5 * out.array()).exp();
+}
+
+// x^T M x for a symmetric M, from its upper triangle.
+double SymmetricQuadratic(const Eigen::MatrixXd& M, const Eigen::VectorXd& x) {
+  double s = 0;
+  for (Eigen::Index j = 0; j < x.size(); ++j) s += x[j] * (2.0 * M.col(j).head(j).dot(x.head(j)) + M(j, j) * x[j]);
+  return s;
 }
 
 // As sparse_gp._inv_spd: the inverse by a Cholesky solve of the identity, symmetrised.
@@ -31,10 +47,10 @@ Eigen::MatrixXd InvSpd(const Eigen::MatrixXd& K, const std::string& what) {
   return 0.5 * (inv + inv.transpose());
 }
 
-// The columns of X^T (rows of X, one input each) divided by the length scales l.
+// The rows of X (one input each) divided by the length scales l.
 Eigen::MatrixXd Scaled(const Eigen::MatrixXd& rows, const Eigen::VectorXd& l) {
-  Eigen::MatrixXd out = rows.transpose();
-  for (Eigen::Index j = 0; j < out.cols(); ++j) out.col(j) = out.col(j).cwiseQuotient(l);
+  Eigen::MatrixXd out = rows;
+  for (Eigen::Index i = 0; i < out.cols(); ++i) out.col(i) /= l[i];
   return out;
 }
 
@@ -82,7 +98,7 @@ GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.versio
   for (int a = 0; a < 2; ++a) Fit(m, a, members);
   u_.resize(d_);
   ul_.resize(d_);
-  for (Eigen::VectorXd* v : {&ku_, &r_, &t_}) v->resize(n_inducing_);
+  for (Eigen::VectorXd* v : {&ku_, &r_}) v->resize(n_inducing_);
   for (Eigen::VectorXd* v : {&kb_, &c_, &g_}) v->resize(max_block_);
 }
 
@@ -149,19 +165,16 @@ void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double*
   const Block& blk = ax.blocks[b];
   const int nb = block_size_[b];
   ul_ = u_.cwiseQuotient(ax.length_scale);
-  for (int j = 0; j < n_inducing_; ++j) ku_[j] = ax.s2 * std::exp(-0.5 * (ax.z.col(j) - ul_).squaredNorm());
+  KernelVector(ax.z, ul_, ax.s2, ku_);
   auto kb = kb_.head(nb), c = c_.head(nb), g = g_.head(nb);
-  for (int i = 0; i < nb; ++i) kb[i] = ax.s2 * std::exp(-0.5 * (blk.u.col(i) - ul_).squaredNorm());
+  KernelVector(blk.u, ul_, ax.s2, kb);
   c = kb;
   c.noalias() -= blk.c * ku_;
   *mean = ax.y_mean + ku_.dot(ax.beta) + c.dot(blk.w);
   g.noalias() = blk.lam_inv * c;
   r_ = ku_;
   r_.noalias() -= blk.kbu.transpose() * g;  // r = k_u - K_ub g
-  t_.noalias() = ax.kuu_inv * ku_;
-  const double q_uu = ku_.dot(t_);
-  t_.noalias() = ax.a_inv * r_;
-  const double q_a = r_.dot(t_);
+  const double q_uu = SymmetricQuadratic(ax.kuu_inv, ku_), q_a = SymmetricQuadratic(ax.a_inv, r_);
   *var = std::max(0.0, ax.s2 - q_uu - c.dot(g) + q_a + ax.noise);
 }
 

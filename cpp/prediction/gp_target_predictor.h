@@ -22,7 +22,9 @@
 //     var  = max(0, s2 - k_u^T K_uu^-1 k_u - c^T g + r^T A^-1 r + sigma2)   (the target's variance)
 //
 // A query costs O(B^2 + B n_b + n_b^2) per axis and allocates nothing: every buffer is sized at
-// construction for B and the largest block.
+// construction for B and the largest block. For speed (tens of microseconds at the paper's
+// scale), the kernel vectors are computed one input at a time over all points (vectorised), and
+// the two B x B quadratic forms read only their matrix's upper triangle.
 
 #include <array>
 #include <cstdint>
@@ -85,7 +87,7 @@ class GpTargetPredictor final : public TargetPredictor {
 
  private:
   struct Block {
-    Eigen::MatrixXd u;        // (d, n_b): members' inputs / length scales, one per column
+    Eigen::MatrixXd u;        // (n_b, d): members' inputs / length scales, one per row
     Eigen::MatrixXd c;        // (n_b, B): K_bu K_uu^-1
     Eigen::MatrixXd lam_inv;  // (n_b, n_b): Lambda_b^-1
     Eigen::MatrixXd kbu;      // (n_b, B)
@@ -94,7 +96,7 @@ class GpTargetPredictor final : public TargetPredictor {
   struct Axis {
     double y_mean = 0, s2 = 1, noise = 1;
     Eigen::VectorXd length_scale;  // (d)
-    Eigen::MatrixXd z;             // (d, B): inducing inputs / length scales
+    Eigen::MatrixXd z;             // (B, d): inducing inputs / length scales, one per row
     Eigen::MatrixXd kuu_inv, a_inv;  // (B, B)
     Eigen::VectorXd beta;            // (B)
     std::vector<Block> blocks;
@@ -109,7 +111,7 @@ class GpTargetPredictor final : public TargetPredictor {
   std::vector<int> block_size_;
   std::array<Axis, 2> axes_;
   // Query buffers, sized at construction.
-  Eigen::VectorXd u_, ul_, ku_, kb_, c_, g_, r_, t_;
+  Eigen::VectorXd u_, ul_, ku_, kb_, c_, g_, r_;
 };
 
 }  // namespace ttbot::prediction
