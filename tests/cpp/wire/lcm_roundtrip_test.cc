@@ -24,6 +24,7 @@
 #include <ttbot_msgs/control_command_t.hpp>
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/decision_t.hpp>
+#include <ttbot_msgs/gp_target_model_t.hpp>
 #include <ttbot_msgs/model_status_t.hpp>
 #include <ttbot_msgs/opponent_stroke_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
@@ -33,6 +34,7 @@
 #include <ttbot_msgs/robot_state_t.hpp>
 #include <ttbot_msgs/strike_plan_t.hpp>
 #include <ttbot_msgs/stroke_result_t.hpp>
+#include <ttbot_msgs/target_prediction_t.hpp>
 
 namespace ttbot::wire {
 namespace {
@@ -387,6 +389,75 @@ int EncodedSize(const racket_tracker_model_t& m) {
 }
 constexpr uint64_t Fingerprint(const racket_tracker_model_t*) { return 0x096de5a0a8582b6eull; }
 
+void Fill(gp_target_model_t* m) {
+  m->utime = 1'700'000'000'000'017;
+  m->kind = model_status_t::KIND_GP;
+  m->version = 1'700'000'000'700'000;
+  m->checksum = 0x1234abcd;
+  m->feature_set = gp_target_model_t::FEATURES_STROKE;
+  m->n_inputs = 3;  // small: the encoding, not the model's checks, is under test
+  m->n_train = 4;
+  m->n_inducing = 2;
+  m->n_blocks = 2;
+  m->n_strokes = 9;
+  m->input_mean = RampVec(3, 0.5);
+  m->input_scale = RampVec(3, 1.5);
+  m->train_u = {RampVec(3, -1.0), RampVec(3, -0.5), RampVec(3, 0.25), RampVec(3, 2.0)};
+  m->block_of = {0, 1, 1, 0};
+  m->block_scale = RampVec(3, 2.5);
+  m->block_center = {RampVec(3, -0.75), RampVec(3, 1.125)};
+  m->inducing_u = {RampVec(3, -0.375), RampVec(3, 0.625)};
+  m->target_mean[0] = 0.125;
+  m->target_mean[1] = 0.875;
+  m->train_y = {RampVec(4, 0.1), RampVec(4, 0.9)};
+  m->length_scale = {RampVec(3, 2.0), RampVec(3, 3.0)};
+  m->signal_var[0] = 0.05;
+  m->signal_var[1] = 0.04;
+  m->noise_var[0] = 5e-4;
+  m->noise_var[1] = 4e-4;
+  m->jitter = 1e-8;
+}
+void ExpectEqual(const gp_target_model_t& got, const gp_target_model_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(kind); EXPECT_FIELD(version); EXPECT_FIELD(checksum);
+  EXPECT_FIELD(feature_set); EXPECT_FIELD(n_inputs); EXPECT_FIELD(n_train); EXPECT_FIELD(n_inducing);
+  EXPECT_FIELD(n_blocks); EXPECT_FIELD(n_strokes); EXPECT_FIELD(input_mean); EXPECT_FIELD(input_scale);
+  EXPECT_FIELD(train_u); EXPECT_FIELD(block_of); EXPECT_FIELD(block_scale); EXPECT_FIELD(block_center);
+  EXPECT_FIELD(inducing_u); EXPECT_ARRAY(target_mean); EXPECT_FIELD(train_y); EXPECT_FIELD(length_scale);
+  EXPECT_ARRAY(signal_var); EXPECT_ARRAY(noise_var); EXPECT_FIELD(jitter);
+}
+int EncodedSize(const gp_target_model_t& m) {
+  const int d = m.n_inputs, n = m.n_train;
+  return 8 + 8 + 1 + 8 + 8 + 1 + 5 * 4 + 2 * d * 8 + n * d * 8 + n * 4 + d * 8 + m.n_blocks * d * 8 +
+         m.n_inducing * d * 8 + 2 * 8 + 2 * n * 8 + 2 * d * 8 + 2 * 8 + 2 * 8 + 8;
+}
+constexpr uint64_t Fingerprint(const gp_target_model_t*) { return 0xe6ff0782885f6950ull; }
+
+void Fill(target_prediction_t* m) {
+  m->utime = 1'700'000'000'000'018;
+  m->flight_id = 23;
+  m->racket_utime = 1'700'000'000'000'018;
+  m->ball_utime = 1'700'000'000'000'011;
+  m->time_since_swing = 0.125;
+  m->valid = true;
+  m->mean_x = -0.25;
+  m->mean_z = 1.0625;
+  m->var_x = 0.0025;
+  m->var_z = 0.0016;
+  m->model_version = 1'700'000'000'700'000;
+  m->n_inputs = 15;
+  m->inputs = RampVec(15, -1.25);
+}
+void ExpectEqual(const target_prediction_t& got, const target_prediction_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(racket_utime); EXPECT_FIELD(ball_utime);
+  EXPECT_FIELD(time_since_swing); EXPECT_FIELD(valid); EXPECT_FIELD(mean_x); EXPECT_FIELD(mean_z);
+  EXPECT_FIELD(var_x); EXPECT_FIELD(var_z); EXPECT_FIELD(model_version); EXPECT_FIELD(n_inputs);
+  EXPECT_FIELD(inputs);
+}
+int EncodedSize(const target_prediction_t& m) {
+  return 8 + 8 + 4 + 8 + 8 + 8 + 1 + 4 * 8 + 8 + 2 + m.n_inputs * 8;
+}
+constexpr uint64_t Fingerprint(const target_prediction_t*) { return 0xbc973aadf6b3a22eull; }
+
 void Fill(rally_t* m) {
   m->utime = 1'700'000'000'000'015;
   m->rally_id = 5;
@@ -427,8 +498,9 @@ class LcmRoundtrip : public ::testing::Test {};
 // compares it with the structs of msgs/.
 #define TTBOT_COVERED_MESSAGE_TYPES                                                        \
   ball_detections_t, ball_position_t, ball_state_t, ball_truth_t, control_command_t,       \
-      decision_t, loop_stats_t, model_status_t, opponent_stroke_t, racket_pose_t, racket_tracker_model_t, \
-      rally_t, robot_command_t, robot_state_t, strike_plan_t, stroke_result_t
+      decision_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, racket_pose_t,      \
+      racket_tracker_model_t, rally_t, robot_command_t, robot_state_t, strike_plan_t, stroke_result_t,     \
+      target_prediction_t
 using MessageTypes = ::testing::Types<TTBOT_COVERED_MESSAGE_TYPES>;
 
 struct TypeName {
