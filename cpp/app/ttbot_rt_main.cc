@@ -117,6 +117,9 @@ int main(int argc, char** argv) {
       if (!out) throw std::runtime_error("cannot write the summary to '" + summary_path + "'");
       out << system.SummaryJson();
     }
+  } catch (const ttbot::common::ConfigError& e) {  // a file the config names, e.g. a bad model
+    std::fprintf(stderr, "ttbot-rt: configuration error: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ttbot-rt: %s\n", e.what());
     return 1;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "kinematics/wam_dh.h"
+#include "prediction/stroke_features.h"
 #include "decision/decision_state.h"
 #include "models/wam_mjcf.h"
 #include "wire/channels.h"
@@ -34,6 +35,7 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts part
   if (config_.strike.policy == planning::PolicyKind::kOracle && !ports_.truth)
     throw std::invalid_argument("Robot: the oracle policy needs the simulator's truth (evaluation only)");
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
+  target_msg_.inputs.reserve(prediction::kStrokeFeatures);
   if (ports_.ball_cameras) {
     const int n = ports_.ball_cameras->num_cameras();
     if (n != static_cast<int>(config_.ball_cameras.size()))
@@ -130,6 +132,7 @@ bool Robot::PerceiveBall(double now, bool lockstep, prediction::BallSample* est,
                             : ttbot_msgs::ball_state_t::SOURCE_KALMAN;
   wire::FillBallState(set.t, r.state, source, incoming_.flight_id(), &state_msg_);
   publisher_->Publish(wire::kBallState, state_msg_);
+  ball_history_.Add(state_msg_.utime, r.state.pos, r.state.vel);
   est->t = set.t;
   est->pos = r.state.pos;
   est->vel = r.state.vel;
@@ -151,6 +154,7 @@ bool Robot::SenseBall(double now, prediction::BallSample* est, int* flight_id) {
   incoming_.OnBallState(now, e.flight_id, s.pos, s.vel);
   wire::FillBallState(now, s, ttbot_msgs::ball_state_t::SOURCE_TRUTH_PLUS_NOISE, incoming_.flight_id(), &state_msg_);
   publisher_->Publish(wire::kBallState, state_msg_);
+  ball_history_.Add(state_msg_.utime, s.pos, s.vel);
   *est = e.state;
   est->spin.setZero();  // not observed
   *flight_id = e.flight_id;
@@ -230,6 +234,31 @@ void Robot::OnRacketSeen(double t, const Eigen::Vector3d& center, const Eigen::V
   racket_confidence_ = confidence;
 }
 
+void Robot::PredictTarget(double frame_t, bool seen) {
+  prediction::TargetObservation obs;
+  obs.t = frame_t;
+  obs.has_racket = seen;  // this frame's pose, not an older one
+  obs.racket_center = racket_center_;
+  obs.racket_normal = racket_normal_;
+  obs.racket_velocity = racket_velocity_;
+  obs.racket_confidence = racket_confidence_;
+  const int64_t frame_utime = wire::ToUtime(frame_t);
+  BallStateHistory::Entry ball;
+  obs.has_ball = ball_history_.LatestAtOrBefore(frame_utime, &ball);
+  obs.ball_pos = ball.pos;
+  obs.ball_vel = ball.vel;
+  obs.has_swing = incoming_.has_swing();
+  obs.time_since_swing = obs.has_swing ? frame_t - incoming_.swing_t() : 0.0;
+  target_predictor_->Predict(obs, &target_);
+  if (!target_predictor_->has_model()) return;
+  double inputs[prediction::kStrokeFeatures];
+  const int n = target_.valid && prediction::StrokeFeatures(obs, inputs) ? prediction::kStrokeFeatures : 0;
+  wire::FillTargetPrediction(frame_utime, incoming_.flight_id(), seen ? frame_utime : -1, obs.has_ball ? ball.utime : -1,
+                             obs.time_since_swing, target_, inputs, n, &target_msg_);
+  publisher_->Publish(wire::kTargetPrediction, target_msg_);
+  ++target_predictions_;
+}
+
 void Robot::OnStrokeOutcome(const prediction::StrokeOutcomeReport& outcome) { planner_->OnOutcome(outcome); }
 
 void Robot::RacketCameras(bool lockstep) {
@@ -248,7 +277,7 @@ void Robot::RacketCameras(bool lockstep) {
       racket_msg_.model_version = racket_tracking_->collected_model_version();
       publisher_->Publish(wire::kOpponentRacket, racket_msg_);
     }
-    if (tracker_updates_) tracker_updates_->BetweenFrames(racket_tracking_.get(), now);
+    if (model_updates_) model_updates_->BetweenFrames({racket_tracking_.get(), &target_predictor_}, now);
     // The ball as perception has it at this frame (the filter's prediction), to keep it out of the racket.
     perception::BallEstimate ball;
     const bool have_ball = ball_pipeline_ &&
@@ -256,6 +285,7 @@ void Robot::RacketCameras(bool lockstep) {
                            now >= ball_pipeline_->filter().time() && ball_pipeline_->filter().Predict(now, &ball);
     racket_tracking_->Submit(now, have_ball ? &ball.pos : nullptr);
   } else {
+    if (model_updates_) model_updates_->BetweenFrames({nullptr, &target_predictor_}, now);
     ExternalRacketPose p;
     if (ports_.racket_pose && ports_.racket_pose->Sense(now, &p)) {
       frame = seen = true;
@@ -276,23 +306,11 @@ void Robot::RacketCameras(bool lockstep) {
   if (!frame) return;
   incoming_.OnRacketFrame(frame_t, seen, racket_velocity_.norm());
 
-  // A decision step while an incoming ball is open and the policy has not moved for it.
-  if (!incoming_.open() || planner_->decided(incoming_.flight_id())) return;
+  if (!incoming_.open()) return;
+  PredictTarget(frame_t, seen);
+  // A decision step while the policy has not moved for this ball; its context carries target_.
+  if (planner_->decided(incoming_.flight_id())) return;
   FillDecisionContext(frame_t, &context_);
-  prediction::TargetObservation obs;
-  obs.t = frame_t;
-  obs.has_racket = seen;
-  obs.racket_center = racket_center_;
-  obs.racket_normal = racket_normal_;
-  obs.racket_velocity = racket_velocity_;
-  obs.racket_confidence = racket_confidence_;
-  obs.has_ball = have_ball_;
-  obs.ball_pos = ball_pos_;
-  obs.ball_vel = ball_vel_;
-  obs.has_swing = context_.has_swing;
-  obs.time_since_swing = context_.time_since_swing;
-  target_predictor_->Predict(obs, &target_);
-  context_.target = target_;
   if (planner_->needs_truth()) {
     prediction::StrikingPoint truth;
     context_.has_true_hit = ports_.truth->TruePlaneCrossing(config_.strike.prediction.hitting_plane_x,

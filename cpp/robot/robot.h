@@ -13,7 +13,10 @@
 //                            tick (robot/racket_tracking.h, its own thread), then the next frame
 //                            set; or an external racket pose; publishes TT_OPPONENT_RACKET; then,
 //                            while an incoming ball is open (robot/incoming_ball.h: from the
-//                            opponent's swing on), the target prediction and a decision step
+//                            opponent's swing on), the target prediction at every racket frame
+//                            (TT_TARGET_PREDICTION while a model is in use: from the frame's racket
+//                            pose and the latest ball state exposed at or before it) and, until
+//                            the policy has moved, a decision step
 //   OnStrokeOutcome()        the outcome hook: to the policy and the selector
 //
 // Decision steps (TT_DECISION): at every racket frame of the decision window and at every ball
@@ -33,6 +36,7 @@
 #include <ttbot_msgs/robot_command_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 #include <ttbot_msgs/strike_plan_t.hpp>
+#include <ttbot_msgs/target_prediction_t.hpp>
 
 #include "control/inverse_dynamics_controller.h"
 #include "models/mujoco_model.h"
@@ -43,6 +47,7 @@
 #include "perception/camera_model.h"
 #include "planning/strike_planner.h"
 #include "prediction/target_predictor.h"
+#include "robot/ball_state_history.h"
 #include "robot/incoming_ball.h"
 #include "robot/ports.h"
 #include "robot/racket_tracking.h"
@@ -79,13 +84,23 @@ struct RobotPorts {
   const EvaluationTruth* truth = nullptr;
 };
 
-/// Models that arrive while the robot runs, for its racket trackers: called in the racket tick
-/// between collecting one frame set and submitting the next, while the tracker's worker is idle
-/// (rt/live_models.h swaps a pushed CRF model in there). Must not allocate or block.
-class RacketTrackerUpdates {
+/// The robot's parts a model pushed while it runs replaces (rt/live_models.h).
+struct SwappableParts {
+  RacketTracking* racket_tracking = nullptr;  ///< null with an external racket pose
+  std::unique_ptr<prediction::TargetPredictor>* target_predictor = nullptr;  ///< never null
+};
+
+/// Models that arrive while the robot runs, swapped in where each is idle: called once per racket
+/// tick, with the racket tracking between collecting one frame set and submitting the next (its
+/// worker idle), or at the tick's start with an external racket pose; in both cases before the
+/// tick's target prediction, which runs on the loop's thread (so the predictor is idle then too).
+/// One hook for every kind: the swap is an exchange of pointers (a tracker's, or the target
+/// predictor's unique_ptr with the built one's), the old model handed back to be freed off the
+/// loop. Must not allocate, free or block.
+class ModelUpdates {
  public:
-  virtual ~RacketTrackerUpdates() = default;
-  virtual void BetweenFrames(RacketTracking* tracking, double now) = 0;
+  virtual ~ModelUpdates() = default;
+  virtual void BetweenFrames(const SwappableParts& parts, double now) = 0;
 };
 
 /// The robot's exchangeable parts, injected (planning/configured_parts.h makes the ones a config
@@ -118,8 +133,11 @@ class Robot {
   int64_t decisions_published() const { return decisions_; }
   /// The racket tracking (null with an external racket pose).
   const RacketTracking* racket_tracking() const { return racket_tracking_.get(); }
-  /// Where pushed tracker models come from (null: none; not owned).
-  void set_tracker_updates(RacketTrackerUpdates* updates) { tracker_updates_ = updates; }
+  /// Where pushed models come from (null: none; not owned).
+  void set_model_updates(ModelUpdates* updates) { model_updates_ = updates; }
+  /// The target predictor in use (NoTargetPredictor until a model is loaded or pushed).
+  const prediction::TargetPredictor& target_predictor() const { return *target_predictor_; }
+  int64_t target_predictions_published() const { return target_predictions_; }
   /// The ball pipeline (null with an external ball state).
   const perception::BallPipeline* ball_pipeline() const { return ball_pipeline_.get(); }
 
@@ -130,6 +148,8 @@ class Robot {
   // The decision context at t: everything but the ball-path fields the planner fills in.
   void FillDecisionContext(double t, decision::DecisionInput* in) const;
   void PublishDecision();
+  // The target prediction at a racket frame of an open incoming ball, published while a model is in use.
+  void PredictTarget(double frame_t, bool seen);
   void OnRacketSeen(double t, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                     const Eigen::Vector3d& velocity, double confidence);
 
@@ -141,7 +161,7 @@ class Robot {
   std::unique_ptr<planning::StrikePlanner> planner_;
   std::unique_ptr<perception::BallPipeline> ball_pipeline_;
   std::unique_ptr<RacketTracking> racket_tracking_;
-  RacketTrackerUpdates* tracker_updates_ = nullptr;
+  ModelUpdates* model_updates_ = nullptr;
   std::unique_ptr<prediction::TargetPredictor> target_predictor_;
   IncomingBall incoming_;
   // What the decision context is made of, as last perceived.
@@ -151,7 +171,9 @@ class Robot {
                   racket_velocity_ = Eigen::Vector3d::Zero();
   bool have_ball_ = false;
   Eigen::Vector3d ball_pos_ = Eigen::Vector3d::Zero(), ball_vel_ = Eigen::Vector3d::Zero();
+  BallStateHistory ball_history_;  // as published on TT_BALL_STATE, for the target prediction's pairing
   prediction::TargetPrediction target_;
+  int64_t target_predictions_ = 0;
   decision::DecisionInput context_;
   int64_t decisions_ = 0;
   std::vector<int64_t> frame_seq_;
@@ -164,6 +186,7 @@ class Robot {
   ttbot_msgs::strike_plan_t plan_msg_{};
   ttbot_msgs::racket_pose_t racket_msg_{};
   ttbot_msgs::decision_t decision_msg_{};
+  ttbot_msgs::target_prediction_t target_msg_{};
 };
 
 }  // namespace ttbot::robot

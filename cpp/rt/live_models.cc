@@ -1,5 +1,6 @@
 #include "rt/live_models.h"
 
+#include "rt/gp_kind.h"
 #include "rt/racket_tracker_kind.h"
 #include "wire/channels.h"
 #include "wire/robot_messages.h"
@@ -11,16 +12,42 @@ LiveModels::LiveModels(const std::string& url, const std::vector<models::CameraC
     : publisher_(publisher) {
   std::vector<wire::ModelKind> kinds;
   kinds.push_back(RacketTrackerKind(opponent_cameras, racket && racket->uses_trackers()));
-  // The learning issues register theirs here: GP target predictor, reaction policy, striking database.
+  kinds.push_back(GpKind());
+  // The learning issues register theirs here: reaction policy, striking database.
   listener_ = std::make_unique<wire::ModelListener>(url, std::move(kinds));
   racket_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_RACKET_TRACKER);
+  gp_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_GP);
   status_.reason.reserve(sizeof(wire::ModelRefusal::reason) + 32);
 }
 
-void LiveModels::BetweenFrames(robot::RacketTracking* racket, double now) {
+void LiveModels::BetweenFrames(const robot::SwappableParts& parts, double now) {
   const int64_t utime = wire::ToUtime(now);
   PublishRefusals(utime, publisher_);
-  SwapRacketTracker(racket, utime, publisher_);
+  SwapRacketTracker(parts.racket_tracking, utime, publisher_);
+  SwapTargetPredictor(parts.target_predictor, utime, publisher_);
+}
+
+void LiveModels::SwapTargetPredictor(std::unique_ptr<prediction::TargetPredictor>* predictor, int64_t utime,
+                                     wire::Publisher* publisher) {
+  if (!predictor) return;
+  wire::BuiltModel* m = listener_->Take(gp_kind_);
+  if (!m) return;
+  auto* built = static_cast<GpBuild*>(m);  // this kind's build makes only these
+  const int64_t version = built->version;
+  predictor->swap(built->predictor);  // pointers only; m now holds the old predictor
+  listener_->Retire(gp_kind_, m, version);
+  PublishAccepted(ttbot_msgs::model_status_t::KIND_GP, version, utime, publisher);
+}
+
+void LiveModels::PublishAccepted(int8_t kind, int64_t version, int64_t utime, wire::Publisher* publisher) {
+  accepted_.fetch_add(1, std::memory_order_relaxed);
+  status_.utime = utime;
+  status_.kind = kind;
+  status_.version = version;
+  status_.accepted = true;
+  status_.reason.clear();
+  status_.active_version = version;
+  publisher->Publish(wire::kModelStatus, status_);
 }
 
 void LiveModels::SwapRacketTracker(robot::RacketTracking* racket, int64_t utime, wire::Publisher* publisher) {
@@ -34,14 +61,7 @@ void LiveModels::SwapRacketTracker(robot::RacketTracking* racket, int64_t utime,
   const bool swapped = racket->SwapTrackers(&built->trackers, version);
   listener_->Retire(racket_kind_, m, racket->model_version());  // m now holds the old trackers
   if (!swapped) return;
-  accepted_.fetch_add(1, std::memory_order_relaxed);
-  status_.utime = utime;
-  status_.kind = ttbot_msgs::model_status_t::KIND_RACKET_TRACKER;
-  status_.version = version;
-  status_.accepted = true;
-  status_.reason.clear();
-  status_.active_version = version;
-  publisher->Publish(wire::kModelStatus, status_);
+  PublishAccepted(ttbot_msgs::model_status_t::KIND_RACKET_TRACKER, version, utime, publisher);
 }
 
 void LiveModels::PublishRefusals(int64_t utime, wire::Publisher* publisher) {

@@ -5,8 +5,8 @@
 //   listener thread (wire/model_listener.h)      loop, racket tick
 //   ---------------------------------------      ------------------------------------------
 //   message on TT_MODEL_<KIND>                   Collect the frame set in flight
-//   size, header, version, decode, validate,     SwapRacketTracker: a model built since?
-//   build (allocates)  ──ModelSlot──────────▶      swap pointers, publish "accepted"
+//   size, header, version, decode, validate,     SwapRacketTracker, SwapTargetPredictor: a
+//   build (allocates)  ──ModelSlot──────────▶      model built since? swap pointers, publish "accepted"
 //   refusal ──SpscRing─────────────────────▶     PublishRefusals: "refused", with the reason
 //   free the swapped-out model  ◀──────────────    (old model handed back)
 //                                                 Submit the next frame set (new model)
@@ -15,8 +15,13 @@
 // frame set exposed at t: its TT_OPPONENT_RACKET (stamped t, published one racket frame later)
 // carries the new model_version.
 //
-// Kinds registered: racket_tracker (rt/racket_tracker_kind.h). Adding one: its ModelKind in
-// the constructor and a Swap<Kind> at the point of the loop where its model is idle.
+// The GP target predictor swaps at the same point of the racket tick (robot::ModelUpdates), before
+// the tick's target prediction: every TT_TARGET_PREDICTION the accepting tick and later ones make
+// carries the new model_version (with the CRF trackers the accepting tick predicts for the frame
+// exposed one racket frame earlier, so that message is stamped 1/60 s before the status).
+//
+// Kinds registered: racket_tracker (rt/racket_tracker_kind.h), gp (rt/gp_kind.h). Adding one:
+// its ModelKind in the constructor and a Swap<Kind> at the point of the loop where its model is idle.
 
 #include <atomic>
 #include <memory>
@@ -35,7 +40,7 @@
 
 namespace ttbot::rt {
 
-class LiveModels final : public robot::RacketTrackerUpdates {
+class LiveModels final : public robot::ModelUpdates {
  public:
   /// Refusals published per call of PublishRefusals: a flood of bad model messages must not
   /// crowd the publisher's queue (the excess is counted and reported on stderr only).
@@ -46,12 +51,18 @@ class LiveModels final : public robot::RacketTrackerUpdates {
   LiveModels(const std::string& url, const std::vector<models::CameraConfig>& opponent_cameras,
              const robot::RacketTracking* racket, wire::Publisher* publisher);
 
-  /// The robot's racket tick, between Collect and Submit: SwapRacketTracker, then PublishRefusals.
-  void BetweenFrames(robot::RacketTracking* racket, double now) override;
+  /// The robot's racket tick (robot::ModelUpdates): PublishRefusals, SwapRacketTracker,
+  /// SwapTargetPredictor.
+  void BetweenFrames(const robot::SwappableParts& parts, double now) override;
 
   /// Racket tick, between Collect and Submit: swaps in a racket tracker model built since the
   /// last call and publishes its TT_MODEL_STATUS (accepted). Realtime safe.
   void SwapRacketTracker(robot::RacketTracking* racket, int64_t utime, wire::Publisher* publisher);
+  /// Racket tick, before the target prediction: swaps in a GP target predictor built since the
+  /// last call (an exchange of unique_ptrs; the old predictor goes back to the listener to be
+  /// freed) and publishes its TT_MODEL_STATUS (accepted). Realtime safe.
+  void SwapTargetPredictor(std::unique_ptr<prediction::TargetPredictor>* predictor, int64_t utime,
+                           wire::Publisher* publisher);
   /// Publishes up to kRefusalsPerTick refusals on TT_MODEL_STATUS. Realtime safe.
   void PublishRefusals(int64_t utime, wire::Publisher* publisher);
 
@@ -68,7 +79,10 @@ class LiveModels final : public robot::RacketTrackerUpdates {
  private:
   std::unique_ptr<wire::ModelListener> listener_;
   wire::Publisher* publisher_;
+  void PublishAccepted(int8_t kind, int64_t version, int64_t utime, wire::Publisher* publisher);
+
   int racket_kind_ = -1;
+  int gp_kind_ = -1;
   ttbot_msgs::model_status_t status_;  // reason reserved once: assigning it never allocates
   std::atomic<int64_t> accepted_{0};
 };

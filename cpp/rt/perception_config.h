@@ -13,6 +13,9 @@
 // "truth_plus_noise" (sensing.racket_*).
 // calibration_dir: OpenCV FileStorage YAML per camera, <dir>/<camera name>.yaml (perception/calibration_io.h);
 // "" takes the calibrations from the rig's geometry (world.cameras), i.e. perfect ones.
+// target_model: the GP target predictor's model file loaded at start (wire/gp_model_message.h; a
+// bad file is a configuration error naming the reason); "": no target prediction until a model
+// is pushed on TT_MODEL_GP.
 
 #include <array>
 #include <string>
@@ -50,6 +53,7 @@ struct PerceptionConfig {
   perception::BallPipelineConfig ball;
   RacketPerceptionConfig racket;
   perception::SwingDetectorConfig swing;
+  std::string target_model;  ///< GP target predictor model file ("": none until one is pushed)
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -63,6 +67,8 @@ struct PerceptionConfig {
     a->Visit("ball", &ball, "ball pipeline: association, triangulation, filter");
     a->Visit("racket", &racket, "the opponent's racket: racket pixels per camera, 3-D pose");
     a->Visit("swing", &swing, "when the opponent's swing starts, from the perceived racket speed");
+    a->Visit("target_model", &target_model,
+             "GP target predictor model file, a gp_target_model_t's LCM encoding (\"\": none until one is pushed on TT_MODEL_GP)");
   }
 };
 

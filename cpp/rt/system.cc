@@ -9,10 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/yaml_archive.h"
 #include "perception/calibration_io.h"
+#include "prediction/gp_target_predictor.h"
 #include "planning/configured_parts.h"
 #include "rt/sim_messages.h"
 #include "wire/channels.h"
+#include "wire/gp_model_message.h"
 #include "wire/robot_messages.h"
 
 namespace ttbot::rt {
@@ -33,6 +36,19 @@ void ApplySchedulingPolicy(const ExecutiveConfig& c) {
     CPU_SET(c.cpu, &set);
     if (sched_setaffinity(0, sizeof(set), &set) != 0)
       std::fprintf(stderr, "ttbot-rt: cannot pin to CPU %d\n", c.cpu);
+  }
+}
+
+// The target predictor at start: the model file of perception.target_model, or none.
+std::unique_ptr<prediction::TargetPredictor> StartTargetPredictor(const std::string& path) {
+  if (path.empty()) return std::make_unique<prediction::NoTargetPredictor>();  // until a model arrives
+  prediction::GpTargetModel model;
+  std::string reason;
+  if (!wire::LoadGpModelFile(path, &model, &reason)) throw common::ConfigError("perception.target_model: " + reason);
+  try {
+    return std::make_unique<prediction::GpTargetPredictor>(model);
+  } catch (const std::invalid_argument& e) {
+    throw common::ConfigError("perception.target_model: " + path + ": " + e.what());
   }
 }
 
@@ -67,12 +83,12 @@ System::System(const SystemConfig& config, const RunOptions& options)
   robot::RobotParts parts;
   parts.policy = planning::MakeConfiguredPolicy(config_.strike);
   parts.selector = planning::MakeConfiguredSelector(config_.strike);
-  parts.target_predictor = std::make_unique<prediction::NoTargetPredictor>();  // until a model arrives
+  parts.target_predictor = StartTargetPredictor(config_.perception.target_model);
   robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
   // Models pushed over LCM, on their own thread, swapped in by the robot's racket tick.
   models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
                                          robot_->racket_tracking(), publisher_.get());
-  robot_->set_tracker_updates(models_.get());
+  robot_->set_model_updates(models_.get());
 
   const auto& e = config_.executive;
   executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });

@@ -22,11 +22,13 @@ inline constexpr const char kRobotRacket[] = "TT_ROBOT_RACKET";
 inline constexpr const char kRobotState[] = "TT_ROBOT_STATE";
 inline constexpr const char kRobotCommand[] = "TT_ROBOT_COMMAND";
 inline constexpr const char kDecision[] = "TT_DECISION";
+inline constexpr const char kTargetPrediction[] = "TT_TARGET_PREDICTION";
 inline constexpr const char kStrikePlan[] = "TT_STRIKE_PLAN";
 inline constexpr const char kStrokeResult[] = "TT_STROKE_RESULT";
 inline constexpr const char kLoopStats[] = "TT_LOOP_STATS";
 inline constexpr const char kControl[] = "TT_CONTROL";
 inline constexpr const char kModelRacketTracker[] = "TT_MODEL_RACKET_TRACKER";
+inline constexpr const char kModelGp[] = "TT_MODEL_GP";
 inline constexpr const char kModelStatus[] = "TT_MODEL_STATUS";
 
 inline constexpr ChannelInfo kChannels[] = {
@@ -42,11 +44,13 @@ inline constexpr ChannelInfo kChannels[] = {
     {kRobotState, "robot_state_t", "arm state at the control rate"},
     {kRobotCommand, "robot_command_t", "torques commanded to the arm and the reference they track"},
     {kDecision, "decision_t", "preparation decision steps: state, action, exploration, policy version"},
+    {kTargetPrediction, "target_prediction_t", "GP target prediction (mean, variance of X and Z) at every racket frame of an incoming ball"},
     {kStrikePlan, "strike_plan_t", "every striking decision"},
     {kStrokeResult, "stroke_result_t", "outcome of each robot stroke"},
     {kLoopStats, "loop_stats_t", "executive statistics per task"},
     {kControl, "control_command_t", "operator commands to ttbot-rt (start, stop, serve, shutdown)"},
     {kModelRacketTracker, "racket_tracker_model_t", "racket CRF tracker model pushed to ttbot-rt (ttbot model push)"},
+    {kModelGp, "gp_target_model_t", "GP target predictor model pushed to ttbot-rt (ttbot model push gp)"},
     {kModelStatus, "model_status_t", "ttbot-rt's answer to each model message: accepted or refused, and why"},
 };
 

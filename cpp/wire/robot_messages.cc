@@ -75,4 +75,22 @@ void FillRacketPose(const perception::RacketPoseEstimate& e, ttbot_msgs::racket_
   m->camera_mask = static_cast<int16_t>(e.camera_mask);
 }
 
+void FillTargetPrediction(int64_t utime, int32_t flight_id, int64_t racket_utime, int64_t ball_utime,
+                          double time_since_swing, const prediction::TargetPrediction& p, const double* inputs, int n,
+                          ttbot_msgs::target_prediction_t* m) {
+  m->utime = utime;
+  m->flight_id = flight_id;
+  m->racket_utime = racket_utime;
+  m->ball_utime = ball_utime;
+  m->time_since_swing = time_since_swing;
+  m->valid = p.valid;
+  m->mean_x = p.mean_x;
+  m->mean_z = p.mean_z;
+  m->var_x = p.var_x;
+  m->var_z = p.var_z;
+  m->model_version = p.model_version;
+  m->n_inputs = static_cast<int16_t>(n);
+  m->inputs.assign(inputs, inputs + n);  // within the capacity reserved by the caller
+}
+
 }  // namespace ttbot::wire

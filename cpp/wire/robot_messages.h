@@ -13,11 +13,13 @@
 #include <ttbot_msgs/robot_command_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 #include <ttbot_msgs/strike_plan_t.hpp>
+#include <ttbot_msgs/target_prediction_t.hpp>
 
 #include "perception/ball_detection.h"
 #include "perception/ball_pipeline.h"
 #include "perception/racket_pose_estimator.h"
 #include "planning/strike_planner.h"
+#include "prediction/target_predictor.h"
 
 namespace ttbot::wire {
 
@@ -40,6 +42,12 @@ void FillBallState(double t, const perception::BallEstimate& s, int8_t source, i
                    ttbot_msgs::ball_state_t* m);
 /// A plan of the striking pipeline.
 void FillStrikePlan(double t, const planning::StrikePlan& plan, ttbot_msgs::strike_plan_t* m);
+/// The target prediction at the racket frame exposed at `utime` [us], from the racket pose and
+/// ball state of those utimes (-1: none) and the n raw inputs (n = 0 when there was none);
+/// m->inputs must have capacity for n.
+void FillTargetPrediction(int64_t utime, int32_t flight_id, int64_t racket_utime, int64_t ball_utime,
+                          double time_since_swing, const prediction::TargetPrediction& p, const double* inputs, int n,
+                          ttbot_msgs::target_prediction_t* m);
 /// The opponent's racket as perception estimated it.
 void FillRacketPose(const perception::RacketPoseEstimate& e, ttbot_msgs::racket_pose_t* m);
 

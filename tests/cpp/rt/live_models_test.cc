@@ -6,12 +6,18 @@
 //   - a re-push of the same model (newer version, same content) changes nothing but that field:
 //     every other published byte (strokes, racket poses, ball truth) equals a run without it;
 //   - refused models leave the one in use (its version on every pose) and are answered on
-//     TT_MODEL_STATUS with their reasons.
+//     TT_MODEL_STATUS with their reasons;
+//   - a GP target model pushed mid-run (racket pose from truth plus noise: the hook's other path)
+//     makes the robot publish TT_TARGET_PREDICTION, every one with its version, each the
+//     predictor's answer for the inputs it carries, which are the racket pose of its racket_utime
+//     and the latest TT_BALL_STATE at or before the racket frame (extract.py's pairing); refused
+//     GP models leave it in use.
 #include "rt/live_models.h"
 
 #include <gtest/gtest.h>
 #include <lcm/eventlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -20,11 +26,15 @@
 #include <thread>
 #include <vector>
 
+#include <ttbot_msgs/ball_state_t.hpp>
 #include <ttbot_msgs/model_status_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
+#include <ttbot_msgs/target_prediction_t.hpp>
 
 #include "rt/system.h"
 #include "wire/channels.h"
+#include "support/random_gp_model.h"
+#include "wire/gp_model_message.h"
 #include "wire/racket_tracker_model_message.h"
 
 namespace ttbot::rt {
@@ -77,28 +87,40 @@ std::vector<uint8_t> ModelBytes(const perception::RacketTrackerModel& m, int64_t
 
 // Runs the loop; `pushes` are published on the model channel while it runs, one after another
 // (each once the previous one was handled, and a valid one swapped in), from when the loop has
-// published `after_messages` messages (~2000 per simulated second).
+// published `after_messages` messages (~2000 per simulated second). With duration_s 0 the run
+// lasts until `then_messages` more messages have been published after the last push (so that a
+// loop far ahead of its publisher on a busy machine cannot end before the pushes are swapped in).
 std::vector<Event> RunLogged(const SystemConfig& config, const std::string& name,
-                             std::vector<std::vector<uint8_t>> pushes, uint64_t after_messages = 3000) {
+                             std::vector<std::vector<uint8_t>> pushes, uint64_t after_messages = 3000,
+                             int8_t kind = ttbot_msgs::model_status_t::KIND_RACKET_TRACKER,
+                             uint64_t then_messages = 0) {
   RunOptions options;
   options.log_path = ::testing::TempDir() + "/" + name + ".lcmlog";
   System system(config, options);
-  std::thread pusher([&] {
+  std::atomic<bool> stop{false};
+  auto push_all = [&] {
     if (pushes.empty()) return;
     while (system.publisher().published() < after_messages) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     wire::ModelListener& listener = system.models().listener();
+    const int k = listener.IndexOf(kind);
     for (const auto& p : pushes) {
-      const int64_t handled = listener.handled(0), refused = listener.stats(0).refused();
+      const int64_t handled = listener.handled(k), refused = listener.stats(k).refused();
       const int64_t accepted = system.models().accepted();
-      lcm_publish(listener.lcm(), wire::kModelRacketTracker, p.data(), static_cast<unsigned>(p.size()));
-      while (listener.handled(0) == handled) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      if (listener.stats(0).refused() > refused) continue;
+      lcm_publish(listener.lcm(), listener.kind(k).channel, p.data(), static_cast<unsigned>(p.size()));
+      while (listener.handled(k) == handled) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      if (listener.stats(k).refused() > refused) continue;
       // Built: until the loop has swapped it in (bounded: the run may end first).
       for (int i = 0; i < 3000 && system.models().accepted() == accepted; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
+  };
+  std::thread pusher([&] {
+    push_all();
+    const uint64_t end = system.publisher().published() + then_messages;
+    while (system.publisher().published() < end) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stop.store(true);
   });
-  system.Run(nullptr);
+  system.Run(config.executive.duration_s > 0 ? nullptr : &stop);
   pusher.join();
   return ReadLog(options.log_path);
 }
@@ -216,6 +238,97 @@ TEST(LiveModels, RefusedModelsLeaveTheModelInUse) {
   for (const auto& e : log)
     if (e.channel == wire::kOpponentRacket) last_version = Decode<ttbot_msgs::racket_pose_t>(e).model_version;
   EXPECT_EQ(last_version, 5);
+}
+
+TEST(LiveModels, APushedGpModelPredictsAtEveryRacketFrameAndRefusedOnesLeaveItInUse) {
+  SystemConfig config = RallyConfig(0.0);  // until 8000 messages (~4 s) after the last push
+  config.perception.racket.source = RacketSource::kTruthPlusNoise;
+  test_support::RandomGpOptions o;
+  o.n = 300;
+  o.n_inducing = 30;
+  o.n_blocks = 6;
+  const prediction::GpTargetModel model = test_support::RandomGpModel(o);
+  const auto good = wire::GpModelMessage(model, 5, 0);
+  auto nan_msg = wire::GpModelMessage(model, 9, 0);
+  nan_msg.length_scale[1][3] = std::nan("");
+  nan_msg.checksum = wire::GpModelChecksum(nan_msg);
+  auto bad_sum = wire::EncodeGpModel(wire::GpModelMessage(model, 10, 0));
+  bad_sum[30] ^= 1;  // a bit of the checksum field
+  const auto log = RunLogged(config, "gp",
+                             {wire::EncodeGpModel(good), wire::EncodeGpModel(nan_msg), bad_sum,
+                              wire::EncodeGpModel(wire::GpModelMessage(model, 4, 0))},
+                             3000, ttbot_msgs::model_status_t::KIND_GP, 8000);
+  std::vector<ttbot_msgs::model_status_t> st;
+  for (const auto& e : log)
+    if (e.channel == wire::kModelStatus) st.push_back(Decode<ttbot_msgs::model_status_t>(e));
+  ASSERT_EQ(st.size(), 4u);
+  EXPECT_TRUE(st[0].accepted) << st[0].reason;
+  EXPECT_EQ(st[0].kind, int{ttbot_msgs::model_status_t::KIND_GP});
+  EXPECT_EQ(st[0].version, 5);
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_FALSE(st[i].accepted);
+    EXPECT_EQ(st[i].active_version, 5);
+    std::printf("refused GP version %lld: %s\n", static_cast<long long>(st[i].version), st[i].reason.c_str());
+  }
+  EXPECT_EQ(st[1].reason, "length_scale[1][3] is nan");
+  EXPECT_EQ(st[2].reason.rfind("checksum ", 0), 0u) << st[2].reason;
+  EXPECT_EQ(st[3].reason, "version 4 is not newer than 5");
+
+  // Every prediction: the pushed model's, for the inputs it carries, paired as the data sets pair them.
+  prediction::GpTargetPredictor reference(model);
+  std::vector<ttbot_msgs::ball_state_t> balls;
+  std::map<int64_t, ttbot_msgs::racket_pose_t> rackets;
+  int valid = 0, total = 0;
+  int64_t first = -1;
+  for (const auto& e : log) {
+    if (e.channel == wire::kBallState) balls.push_back(Decode<ttbot_msgs::ball_state_t>(e));
+    if (e.channel == wire::kOpponentRacket) {
+      const auto r = Decode<ttbot_msgs::racket_pose_t>(e);
+      rackets[r.utime] = r;
+    }
+    if (e.channel != wire::kTargetPrediction) continue;
+    const auto p = Decode<ttbot_msgs::target_prediction_t>(e);
+    ++total;
+    if (first < 0) first = p.utime;
+    EXPECT_EQ(p.model_version, 5);
+    EXPECT_GT(p.flight_id, 0);
+    if (!p.valid) {
+      EXPECT_EQ(p.n_inputs, 0);
+      continue;
+    }
+    ++valid;
+    ASSERT_EQ(p.n_inputs, 15);
+    ASSERT_EQ(p.racket_utime, p.utime);
+    ASSERT_TRUE(rackets.count(p.racket_utime)) << p.racket_utime;
+    const auto& r = rackets[p.racket_utime];
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(p.inputs[i], r.center[i]);
+      EXPECT_EQ(p.inputs[3 + i], r.velocity[i]);
+      EXPECT_EQ(p.inputs[6 + i], r.normal[i]);
+    }
+    // The latest ball state published with utime <= the racket frame's (all published so far:
+    // the log is in publication order and a prediction comes after the states it may use).
+    const ttbot_msgs::ball_state_t* latest = nullptr;
+    for (const auto& b : balls)
+      if (b.utime <= p.utime && (!latest || b.utime >= latest->utime)) latest = &b;
+    ASSERT_NE(latest, nullptr);
+    EXPECT_EQ(p.ball_utime, latest->utime);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(p.inputs[9 + i], latest->pos[i]);
+      EXPECT_EQ(p.inputs[12 + i], latest->vel[i]);
+    }
+    double mean[2], var[2];
+    reference.PredictInputs(p.inputs.data(), mean, var);
+    EXPECT_EQ(p.mean_x, mean[0]);
+    EXPECT_EQ(p.mean_z, mean[1]);
+    EXPECT_EQ(p.var_x, var[0]);
+    EXPECT_EQ(p.var_z, var[1]);
+    EXPECT_GE(p.time_since_swing, 0.0);
+  }
+  std::printf("GP accepted at %.3f s; %d target predictions (%d valid), the first at %.3f s\n", st[0].utime * 1e-6,
+              total, valid, first * 1e-6);
+  EXPECT_GE(first, st[0].utime - 20000);  // none before the model (NoTargetPredictor publishes nothing)
+  EXPECT_GT(valid, 30);
 }
 
 }  // namespace
