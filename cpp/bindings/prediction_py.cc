@@ -12,7 +12,9 @@
 #include "bindings/py_archive.h"
 #include "common/yaml_archive.h"
 #include "prediction/flight_predictor.h"
+#include "prediction/gp_target_predictor.h"
 #include "prediction/striking_points.h"
+#include "wire/gp_model_message.h"
 
 namespace py = pybind11;
 
@@ -107,9 +109,62 @@ py::array_t<double> PointsArray(const StrikingPointSet& set) {
   return out;
 }
 
+// A model decoded and validated as ttbot-rt does (a push or a file), then built; ValueError with
+// ttbot-rt's refusal reason.
+std::unique_ptr<prediction::GpTargetPredictor> BuildGp(bool ok, const prediction::GpTargetModel& model,
+                                                       const std::string& reason) {
+  if (!ok) throw py::value_error(reason);
+  try {
+    return std::make_unique<prediction::GpTargetPredictor>(model);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string("invalid model: ") + e.what());
+  }
+}
+
 }  // namespace
 
 void InitPrediction(py::module_& m) {
+  using prediction::GpTargetPredictor;
+  py::class_<GpTargetPredictor>(m, "GpTargetPredictor",
+                                "The GP target predictor ttbot-rt runs (prediction/gp_target_predictor.h)")
+      .def_static("from_bytes",
+                  [](const py::bytes& data) {
+                    const std::string b = data;
+                    prediction::GpTargetModel model;
+                    std::string reason;
+                    const bool ok = wire::DecodeGpModel(reinterpret_cast<const uint8_t*>(b.data()), b.size(), &model,
+                                                        &reason);
+                    return BuildGp(ok, model, reason);
+                  },
+                  py::arg("data"), "From an encoded gp_target_model_t, with ttbot-rt's checks (ValueError: the reason)")
+      .def_static("from_file",
+                  [](const std::string& path) {
+                    prediction::GpTargetModel model;
+                    std::string reason;
+                    const bool ok = wire::LoadGpModelFile(path, &model, &reason);
+                    return BuildGp(ok, model, reason);
+                  },
+                  py::arg("path"), "From a model file, with ttbot-rt's checks (ValueError: the reason)")
+      .def("predict",
+           [](GpTargetPredictor& p, const py::array_t<double, py::array::c_style | py::array::forcecast>& X) {
+             if (X.ndim() != 2 || X.shape(1) != p.n_inputs())
+               throw py::value_error("X must be (q, " + std::to_string(p.n_inputs()) + ")");
+             const py::ssize_t q = X.shape(0);
+             py::array_t<double> mean({q, py::ssize_t{2}}), var({q, py::ssize_t{2}});
+             auto x = X.unchecked<2>();
+             auto mu = mean.mutable_unchecked<2>();
+             auto v = var.mutable_unchecked<2>();
+             for (py::ssize_t i = 0; i < q; ++i) p.PredictInputs(x.data(i, 0), mu.mutable_data(i, 0), v.mutable_data(i, 0));
+             return py::make_tuple(mean, var);
+           },
+           py::arg("X"),
+           "Mean (q, 2) and variance (q, 2) of X and Z (the target's, noise included) at raw inputs X (q, 15)")
+      .def_property_readonly("version", &GpTargetPredictor::version)
+      .def_property_readonly("n_inputs", &GpTargetPredictor::n_inputs)
+      .def_property_readonly("n_inducing", &GpTargetPredictor::n_inducing)
+      .def_property_readonly("n_blocks", &GpTargetPredictor::n_blocks)
+      .def_property_readonly("max_block", &GpTargetPredictor::max_block);
+
   m.def("prediction_config_defaults", [] { return ToPyDict(PredictionConfig{}); },
         "PredictionConfig defaults as a dict.");
   m.def("prediction_config_fields", [] { return FieldDocs(PredictionConfig{}); },

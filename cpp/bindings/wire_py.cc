@@ -4,6 +4,7 @@
 
 #include "bindings/py_archive.h"
 #include "wire/channels.h"
+#include "wire/gp_model_message.h"
 #include "wire/model_checksum.h"
 #include "wire/racket_tracker_model_message.h"
 
@@ -44,6 +45,19 @@ void InitWire(py::module_& m) {
         py::arg("data"),
         "Decodes and validates an encoded racket_tracker_model_t as ttbot-rt does (declared sizes,\n"
         "checksum, finite numbers, ranges); ValueError with ttbot-rt's refusal reason");
+  m.def("gp_model_checksum",
+        [](const py::bytes& data) {
+          const std::string b = data;
+          ttbot_msgs::gp_target_model_t msg;
+          const int used = msg.decode(b.data(), 0, static_cast<int>(b.size()));
+          if (used < 0 || static_cast<std::size_t>(used) != b.size())
+            throw py::value_error("not one encoded gp_target_model_t");
+          return wire::GpModelChecksum(msg);
+        },
+        py::arg("data"),
+        "CRC-32 of an encoded gp_target_model_t's canonical payload, computed by C++ (the message's\n"
+        "checksum field is not read); for holding ttbot.models' own computation against it");
+  m.def("gp_model_max_bytes", &wire::GpModelMaxBytes, "Largest valid gp_target_model_t encoding [bytes]");
   m.def("crc32", [](const py::bytes& data) {
           const std::string b = data;
           return wire::Crc32(b.data(), b.size());

@@ -12,13 +12,17 @@ header — ``utime``, ``kind``, ``version``, ``checksum`` — and ttbot-rt answe
         print(status.reason)
 
 The checksum is the CRC-32 (``zlib.crc32``) of the payload's canonical bytes: every field after
-``checksum`` in message order, integers as little-endian int32, doubles as little-endian IEEE-754
-binary64, arrays row-major (``cpp/wire/model_checksum.h``; computed here independently of the
+``checksum`` in message order, int8 as one byte, int32 little-endian, doubles as little-endian
+IEEE-754 binary64, arrays row-major (``cpp/wire/model_checksum.h``; computed here independently of the
 C++ code, and tests/python/test_models.py holds the two against each other).
 
 Versions must strictly increase per kind; the model ttbot-rt loads at start is version 0, and a
 re-push of a version is refused as "not newer". :func:`push` stamps a new version from the wall
 clock (microseconds since the epoch) unless given one.
+
+Kinds: ``racket_tracker`` (its file: train-racket's YAML) and ``gp``, the target predictor (its
+file: a ``gp_target_model_t``'s LCM encoding, as ``ttbot.anticipation`` writes it; ttbot-rt loads
+one at start from ``perception.target_model``).
 """
 
 from __future__ import annotations
@@ -30,6 +34,8 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, Optional, Union
+
+import numpy as np
 
 from ttbot import msgs
 
@@ -78,6 +84,21 @@ def racket_tracker_payload(m: "msgs.racket_tracker_model_t") -> bytes:
     ])
 
 
+def gp_payload(m: "msgs.gp_target_model_t") -> bytes:
+    """The canonical bytes of a gp_target_model_t's payload (the fields after checksum)."""
+    def f8(values) -> bytes:
+        return np.asarray(values, dtype="<f8").reshape(-1).tobytes()
+
+    return b"".join([
+        struct.pack("<b", m.feature_set),
+        np.asarray([m.n_inputs, m.n_train, m.n_inducing, m.n_blocks, m.n_strokes], dtype="<i4").tobytes(),
+        f8(m.input_mean), f8(m.input_scale), f8(m.train_u),
+        np.asarray(m.block_of, dtype="<i4").reshape(-1).tobytes(),
+        f8(m.block_scale), f8(m.block_center), f8(m.inducing_u), f8(m.target_mean), f8(m.train_y),
+        f8(m.length_scale), f8(m.signal_var), f8(m.noise_var), f8([m.jitter]),
+    ])
+
+
 def checksum(payload: bytes) -> int:
     """CRC-32 (IEEE 802.3, as zlib) of canonical payload bytes, in [0, 2**32)."""
     return zlib.crc32(payload) & 0xFFFFFFFF
@@ -106,6 +127,21 @@ def _load_racket_tracker(path: Path) -> dict:
     return _core.load_racket_tracker_model(str(path))  # the checks of a model file; ConfigError names the key
 
 
+def _gp_message(model: dict) -> "msgs.gp_target_model_t":
+    m = msgs.gp_target_model_t.decode(model["message"].encode())  # a copy: the header is stamped on it
+    m.kind = msgs.model_status_t.KIND_GP
+    return m
+
+
+def _load_gp(path: Path) -> dict:
+    """A model file: the message's LCM encoding (ttbot-rt checks the rest when it arrives)."""
+    data = Path(path).read_bytes()
+    try:
+        return {"message": msgs.gp_target_model_t.decode(data)}
+    except (ValueError, struct.error) as e:
+        raise ValueError(f"{path}: not an encoded gp_target_model_t ({e})") from None
+
+
 @dataclass(frozen=True)
 class Kind:
     """How one kind of model goes on the wire."""
@@ -131,6 +167,7 @@ class Kind:
 KINDS: Dict[str, Kind] = {
     "racket_tracker": Kind("racket_tracker", "racket_tracker_model_t", msgs.model_status_t.KIND_RACKET_TRACKER,
                            _racket_tracker_message, racket_tracker_payload, _load_racket_tracker),
+    "gp": Kind("gp", "gp_target_model_t", msgs.model_status_t.KIND_GP, _gp_message, gp_payload, _load_gp),
 }
 
 
