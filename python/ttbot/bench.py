@@ -2,7 +2,8 @@
 
 Steps, in this order (all in-process LCM, ``memq://``):
 
-1. ``ttbot-bench`` without its timer baseline: latency and throughput of every stage;
+1. ``ttbot-bench`` without its timer baseline: latency and throughput of every stage, and the GP
+   target predictor's query (stage ``gp_query``, one core) against its goal (p99 <= 20 us);
 2. ``ttbot-rt --clock fast --duration FAST``, a few times: the realtime factor (goal: at least
    150x), judged on the median run, since one 60 s run lasts well under a second of wall time and
    on this kind of machine (a shared VM) its factor varies by ±20 % from run to run;
@@ -40,6 +41,8 @@ REALTIME_FACTOR_GOAL = 150.0  # fast clock: simulated seconds per wall second
 CONTROL_TASK = "control"  # the 500 Hz task the realtime goal is about
 CONTROL_P99_GOAL_MS = 0.3
 TIMER_BENCHES = ("timer_sleep", "timer_sleep_spin")
+GP_QUERY = "gp_query"  # one GP target prediction: X and Z, mean and variance
+GP_QUERY_P99_GOAL_US = 20.0
 
 
 @dataclass
@@ -119,6 +122,20 @@ def format_fast(summaries: List[dict]) -> str:
     return "\n".join(lines)
 
 
+def gp_query_verdict(stages: dict) -> Optional[dict]:
+    """The gp_query stage's p50 / p99 against its goal (None when the stage did not run)."""
+    b = next((b for b in stages.get("benchmarks", []) if b["name"] == GP_QUERY), None)
+    if b is None:
+        return None
+    return {"p50_us": b["p50"], "p99_us": b["p99"], "goal": f"p99 <= {GP_QUERY_P99_GOAL_US:g} us",
+            "met": bool(b["p99"] <= GP_QUERY_P99_GOAL_US)}
+
+
+def format_gp_query(v: dict) -> str:
+    return (f"GP target query (one core): p50 {v['p50_us']:.2f} us, p99 {v['p99_us']:.2f} us; "
+            f"goal {v['goal']}: {_verdict(v['met'])}")
+
+
 def realtime_verdict(summary: dict) -> dict:
     task = summary["tasks"].get(CONTROL_TASK, {})
     p99 = task.get("period_error_p99_ms", float("nan"))
@@ -158,12 +175,17 @@ def run_bench(opts: BenchOptions) -> dict:
     config = Path(opts.config) if opts.config else paths.default_config()
     result = {"config": str(config), "goals": {
         "realtime_factor_min": REALTIME_FACTOR_GOAL,
-        "control_period_error_p99_ms_max": CONTROL_P99_GOAL_MS, "control_missed": 0}}
+        "control_period_error_p99_ms_max": CONTROL_P99_GOAL_MS, "control_missed": 0,
+        "gp_query_p99_us_max": GP_QUERY_P99_GOAL_US}}
     with tempfile.TemporaryDirectory(prefix="ttbot-bench-") as tmp:
         tmp = Path(tmp)
         print("== 1. stages of the realtime core (ttbot-bench)", flush=True)
         result["stages"] = run_ttbot_bench(bench, ["--only", ",".join(micro_names(bench))],
                                            tmp / "stages.json")
+        gp = gp_query_verdict(result["stages"])
+        if gp is not None:
+            result["gp_query"] = gp
+            print(format_gp_query(gp), flush=True)
 
         print(f"\n== 2. whole loop, fast clock, {opts.fast_seconds:g} s simulated, "
               f"{opts.fast_repeats} runs", flush=True)
