@@ -3,7 +3,8 @@
 // marked lock-step wait apart); then AsyncStage's hand-off on either clock; then the executive
 // with the publisher; then the whole ttbot-rt loop (world, cameras' images, controller, wire)
 // on the fast clock, where the only blocking calls are the marked lock-step waits, and on the
-// realtime clock, where there is none; then the loop swapping in a model pushed over LCM.
+// realtime clock, where there is none; then the loop swapping in models pushed over LCM; and the
+// GP target predictor's query on its own.
 #include "realtime_safety.h"
 
 #include <gtest/gtest.h>
@@ -13,7 +14,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <ctime>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -29,7 +32,10 @@
 #include "common/tick_scope.h"
 #include "wire/channels.h"
 #include "wire/publisher.h"
+#include "wire/gp_model_message.h"
 #include "wire/racket_tracker_model_message.h"
+#include "prediction/gp_target_predictor.h"
+#include "support/random_gp_model.h"
 
 namespace ttbot::rt {
 
@@ -243,18 +249,66 @@ TEST(RealtimeSafety, WholeLoopNeitherAllocatesNorBlocks) {
   EXPECT_GE(system.strokes().hit, 1);
 }
 
+// A GP target model of random data (its predictions mean nothing; its cost is real).
+prediction::GpTargetModel RandomGp(int n, int inducing, int blocks) {
+  test_support::RandomGpOptions o;
+  o.n = n;
+  o.n_inducing = inducing;
+  o.n_blocks = blocks;
+  return test_support::RandomGpModel(o);
+}
+
+std::vector<uint8_t> GpBytes(const prediction::GpTargetModel& m, int64_t version) {
+  return wire::EncodeGpModel(wire::GpModelMessage(m, version, 0));
+}
+
 // The same with rallies: the opponent's planning (prediction, aim) and swing, the referee and the
-// robot's strokes against its balls.
+// robot's strokes against its balls, and a GP target model loaded at start (a prediction published
+// at every racket frame of an incoming ball).
 TEST(RealtimeSafety, RalliesNeitherAllocateNorBlock) {
   SystemConfig config = FastConfig(12.0);
   config.world.opponent.enabled = true;
+  config.perception.target_model = ::testing::TempDir() + "/realtime_safety_gp.model";
+  {
+    const auto b = GpBytes(RandomGp(400, 40, 8), 3);
+    std::ofstream(config.perception.target_model, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), b.size());
+  }
   System system(config);
   const Counts n = RunCounted(&system);
   EXPECT_EQ(n.allocations, 0);
   EXPECT_EQ(n.blocking, 0);
   EXPECT_GE(system.rallies().rallies, 1);
   EXPECT_GE(system.rallies().opponent_strokes, 2);
+  EXPECT_GT(system.robot().target_predictions_published(), 20);
+  EXPECT_EQ(system.robot().target_predictor().version(), 3);  // the file's message version
   EXPECT_EQ(system.publisher().dropped(), 0u);
+}
+
+// The GP target predictor's query (both axes, mean and variance), many times inside a tick: no
+// allocation, no blocking call.
+TEST(RealtimeSafety, GpTargetPredictionNeitherAllocatesNorBlocks) {
+  prediction::GpTargetPredictor p(RandomGp(600, 50, 12));
+  prediction::TargetObservation obs;
+  obs.has_racket = obs.has_ball = true;
+  prediction::TargetPrediction out;
+  double x[15], mean[2], var[2], sum = 0;
+  Armed armed;
+  {
+    TickScope tick;
+    for (int q = 0; q < 200; ++q) {
+      obs.racket_center = {1.0 + 0.01 * q, 0.1, 1.0};
+      obs.ball_vel = {3.0, -0.01 * q, 0.5};
+      EXPECT_TRUE(p.Predict(obs, &out));
+      sum += out.mean_x + out.var_z;
+      for (int i = 0; i < 15; ++i) x[i] = 0.1 * (q % 7) - 0.05 * i;
+      p.PredictInputs(x, mean, var);
+      sum += mean[1] + var[0];
+    }
+  }
+  EXPECT_TRUE(std::isfinite(sum));
+  EXPECT_EQ(armed.allocations(), 0);
+  EXPECT_EQ(armed.blocking_calls(), 0);
+  EXPECT_EQ(armed.syscalls(), 0);
 }
 
 // The same loop on the realtime clock (wall clock, the cameras' work collected only when it is
@@ -272,9 +326,9 @@ TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
   EXPECT_GT(system.executive().task_stats(0).ticks(), 0);
 }
 
-// A CRF model pushed over LCM mid-run (rt/live_models.h): decoded, validated and built on the
-// listener thread, swapped in by the racket tick, the old trackers freed off the loop — no
-// allocation or blocking call in any tick, the swap included.
+// A CRF model and a GP target model pushed over LCM mid-run (rt/live_models.h): decoded,
+// validated and built on the listener thread, swapped in by the racket tick, the old trackers and
+// predictor freed off the loop — no allocation or blocking call in any tick, the swaps included.
 TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
   SystemConfig config = FastConfig(4.0);
   config.world.opponent.enabled = true;
@@ -283,14 +337,17 @@ TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
       perception::LoadRacketTrackerModel(perception::DefaultRacketTrackerModelPath()), 3, 0);
   std::vector<uint8_t> bytes(msg.getEncodedSize());
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const std::vector<uint8_t> gp = GpBytes(RandomGp(400, 40, 8), 4);
   std::thread pusher([&] {
     while (system.publisher().published() < 2000) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     lcm_publish(system.models().listener().lcm(), wire::kModelRacketTracker, bytes.data(),
                 static_cast<unsigned>(bytes.size()));
+    lcm_publish(system.models().listener().lcm(), wire::kModelGp, gp.data(), static_cast<unsigned>(gp.size()));
   });
   const Counts n = RunCounted(&system);
   pusher.join();
-  EXPECT_EQ(system.models().accepted(), 1);
+  EXPECT_EQ(system.models().accepted(), 2);
+  EXPECT_EQ(system.robot().target_predictor().version(), 4);
   EXPECT_EQ(n.allocations, 0);
   EXPECT_EQ(n.blocking, 0);
 }
