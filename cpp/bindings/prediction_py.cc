@@ -158,7 +158,7 @@ void InitPrediction(py::module_& m) {
              return py::make_tuple(mean, var);
            },
            py::arg("X"),
-           "Mean (q, 2) and variance (q, 2) of X and Z (the target's, noise included) at raw inputs X (q, 15)")
+           "Mean (q, 2) and variance (q, 2) of X and Z (the target's, noise included) at raw inputs X (q, d): d = 15 (FEATURES_STROKE) or 16 (FEATURES_STROKE_SWING; a NaN time since the swing start gives the prior)")
       .def_property_readonly("version", &GpTargetPredictor::version)
       .def_property_readonly("n_inputs", &GpTargetPredictor::n_inputs)
       .def_property_readonly("n_inducing", &GpTargetPredictor::n_inducing)

@@ -62,12 +62,14 @@ void CheckShape(const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::I
 
 }  // namespace
 
-GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.version) {
+GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.version), feature_set_(m.feature_set) {
   d_ = m.n_inputs();
   n_inducing_ = m.n_inducing();
   const int n = m.n_train(), nb = m.n_blocks();
-  if (d_ != kStrokeFeatures)
-    Fail("n_inputs " + std::to_string(d_) + ": the stroke features are " + std::to_string(kStrokeFeatures));
+  if (FeatureSetInputs(feature_set_) == 0) Fail("feature_set " + std::to_string(feature_set_) + " is not known");
+  if (d_ != FeatureSetInputs(feature_set_))
+    Fail("n_inputs " + std::to_string(d_) + ": feature set " + std::to_string(feature_set_) + " has " +
+         std::to_string(FeatureSetInputs(feature_set_)) + " inputs");
   if (n < 1 || n_inducing_ < 1 || nb < 1) Fail("needs at least one training sample, inducing input and block");
   CheckShape("input_scale", m.input_scale.size(), 1, d_, 1);
   CheckShape("train_u", m.train_u.rows(), m.train_u.cols(), n, d_);
@@ -179,6 +181,13 @@ void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double*
 }
 
 void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double var[2]) {
+  if (feature_set_ == kFeaturesStrokeSwing && std::isnan(x[kStrokeFeatures])) {
+    for (int a = 0; a < 2; ++a) {  // no swing seen yet: nothing to compare with but the prior
+      mean[a] = axes_[a].y_mean;
+      var[a] = axes_[a].s2 + axes_[a].noise;
+    }
+    return;
+  }
   for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
   const int b = BlockOf(u_.data());
   for (int a = 0; a < 2; ++a) PredictAxis(axes_[a], b, &mean[a], &var[a]);
@@ -187,8 +196,8 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
 bool GpTargetPredictor::Predict(const TargetObservation& obs, TargetPrediction* out) {
   *out = TargetPrediction{};
   out->model_version = version_;
-  double x[kStrokeFeatures];
-  if (!StrokeFeatures(obs, x)) return false;
+  double x[kMaxTargetInputs];
+  if (TargetInputs(obs, feature_set_, x) == 0) return false;
   double mean[2], var[2];
   PredictInputs(x, mean, var);
   out->valid = true;

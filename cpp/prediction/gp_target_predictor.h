@@ -41,6 +41,7 @@ namespace ttbot::prediction {
 /// input_mean/input_scale are standardised: u = (x - input_mean) / input_scale.
 struct GpTargetModel {
   int64_t version = 0;
+  int feature_set = kFeaturesStroke;  ///< kFeatures* of stroke_features.h: what the inputs are
   int n_strokes = 0;                ///< knowledge-base strokes the samples come from (information)
   Eigen::VectorXd input_mean;       ///< (d)
   Eigen::VectorXd input_scale;      ///< (d) > 0
@@ -65,22 +66,28 @@ struct GpTargetModel {
 class GpTargetPredictor final : public TargetPredictor {
  public:
   /// Precomputes both axes (allocates; milliseconds to seconds). Throws std::invalid_argument
-  /// naming the field or matrix when the model is inconsistent (sizes, n_inputs other than the
-  /// 15 stroke features, block_of out of range, an empty block) or a Cholesky factorisation fails.
+  /// naming the field or matrix when the model is inconsistent (sizes, n_inputs other than its
+  /// feature set's, block_of out of range, an empty block) or a Cholesky factorisation fails.
   explicit GpTargetPredictor(const GpTargetModel& model);
 
-  /// From the observation's stroke features; invalid without a racket or a ball. Allocation-free.
+  /// From the observation's inputs (stroke_features.h); invalid without a racket or a ball; the
+  /// prior (target_mean, s2 + sigma2) before a swing is seen with FEATURES_STROKE_SWING.
+  /// Allocation-free.
   bool Predict(const TargetObservation& obs, TargetPrediction* out) override;
   int64_t version() const override { return version_; }
   bool has_model() const override { return true; }
+  int Inputs(const TargetObservation& obs, double* out) const override {
+    return TargetInputs(obs, feature_set_, out);
+  }
 
-  /// Mean and variance of X (index 0) and Z (1) at raw (unstandardised) inputs x[0..d-1].
-  /// Allocation-free.
+  /// Mean and variance of X (index 0) and Z (1) at raw (unstandardised) inputs x[0..d-1]; with
+  /// FEATURES_STROKE_SWING and x[15] NaN (no swing seen), the prior. Allocation-free.
   void PredictInputs(const double* x, double mean[2], double var[2]);
   /// The block a standardised input u[0..d-1] joins (nearest centre, lowest index on a tie).
   int BlockOf(const double* u) const;
 
   int n_inputs() const { return d_; }
+  int feature_set() const { return feature_set_; }
   int n_inducing() const { return n_inducing_; }
   int n_blocks() const { return static_cast<int>(block_size_.size()); }
   int max_block() const { return max_block_; }
@@ -105,6 +112,7 @@ class GpTargetPredictor final : public TargetPredictor {
   void PredictAxis(const Axis& ax, int block, double* mean, double* var);
 
   int64_t version_ = 0;
+  int feature_set_ = kFeaturesStroke;
   int d_ = 0, n_inducing_ = 0, max_block_ = 0;
   Eigen::VectorXd input_mean_, input_scale_, block_scale_;
   Eigen::MatrixXd block_center_;  // (d, n_blocks)

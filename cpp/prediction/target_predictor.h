@@ -47,6 +47,9 @@ class TargetPredictor {
   /// Whether a model stands behind the predictions (the robot publishes TT_TARGET_PREDICTION
   /// only then).
   virtual bool has_model() const = 0;
+  /// The model's inputs for `obs` written to out[0..n-1] (n <= kMaxTargetInputs of
+  /// stroke_features.h), for TT_TARGET_PREDICTION; 0 when it has none. Allocation-free.
+  virtual int Inputs(const TargetObservation&, double*) const { return 0; }
 };
 
 /// No model: never a prediction.

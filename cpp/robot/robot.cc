@@ -35,7 +35,7 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts part
   if (config_.strike.policy == planning::PolicyKind::kOracle && !ports_.truth)
     throw std::invalid_argument("Robot: the oracle policy needs the simulator's truth (evaluation only)");
   plan_msg_.reason.reserve(64);  // assigned in ticks: reserved here so that it never allocates
-  target_msg_.inputs.reserve(prediction::kStrokeFeatures);
+  target_msg_.inputs.reserve(prediction::kMaxTargetInputs);
   if (ports_.ball_cameras) {
     const int n = ports_.ball_cameras->num_cameras();
     if (n != static_cast<int>(config_.ball_cameras.size()))
@@ -251,8 +251,8 @@ void Robot::PredictTarget(double frame_t, bool seen) {
   obs.time_since_swing = obs.has_swing ? frame_t - incoming_.swing_t() : 0.0;
   target_predictor_->Predict(obs, &target_);
   if (!target_predictor_->has_model()) return;
-  double inputs[prediction::kStrokeFeatures];
-  const int n = target_.valid && prediction::StrokeFeatures(obs, inputs) ? prediction::kStrokeFeatures : 0;
+  double inputs[prediction::kMaxTargetInputs];
+  const int n = target_.valid ? target_predictor_->Inputs(obs, inputs) : 0;
   wire::FillTargetPrediction(frame_utime, incoming_.flight_id(), seen ? frame_utime : -1, obs.has_ball ? ball.utime : -1,
                              obs.time_since_swing, target_, inputs, n, &target_msg_);
   publisher_->Publish(wire::kTargetPrediction, target_msg_);

@@ -95,7 +95,7 @@ std::size_t GpModelEncodedBytes(int n_inputs, int n_train, int n_inducing, int n
 }
 
 std::size_t GpModelMaxBytes() {
-  return GpModelEncodedBytes(prediction::kStrokeFeatures, kMaxGpTrain, kMaxGpInducing, kMaxGpTrain);
+  return GpModelEncodedBytes(prediction::kMaxTargetInputs, kMaxGpTrain, kMaxGpInducing, kMaxGpTrain);
 }
 
 uint32_t GpModelChecksum(const Msg& m) {
@@ -123,7 +123,7 @@ Msg GpModelMessage(const prediction::GpTargetModel& model, int64_t version, int6
   m.utime = utime;
   m.kind = ttbot_msgs::model_status_t::KIND_GP;
   m.version = version;
-  m.feature_set = Msg::FEATURES_STROKE;
+  m.feature_set = static_cast<int8_t>(model.feature_set);
   m.n_inputs = model.n_inputs();
   m.n_train = model.n_train();
   m.n_inducing = model.n_inducing();
@@ -178,14 +178,18 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
   const int8_t feature_set = static_cast<int8_t>(data[kFeatureSetAt]);
   const int32_t d = PeekInt32(data, kNInputsAt), n = PeekInt32(data, kNTrainAt);
   const int32_t B = PeekInt32(data, kNInducingAt), nb = PeekInt32(data, kNBlocksAt);
-  if (feature_set != Msg::FEATURES_STROKE) {
-    *reason = "feature_set " + std::to_string(feature_set) + " is not FEATURES_STROKE (" +
-              std::to_string(Msg::FEATURES_STROKE) + ")";
+  static_assert(Msg::FEATURES_STROKE == prediction::kFeaturesStroke &&
+                Msg::FEATURES_STROKE_SWING == prediction::kFeaturesStrokeSwing);
+  if (prediction::FeatureSetInputs(feature_set) == 0) {
+    *reason = "feature_set " + std::to_string(feature_set) + " is neither FEATURES_STROKE (" +
+              std::to_string(Msg::FEATURES_STROKE) + ") nor FEATURES_STROKE_SWING (" +
+              std::to_string(Msg::FEATURES_STROKE_SWING) + ")";
     return false;
   }
-  if (d != prediction::kStrokeFeatures) {
-    *reason = "n_inputs " + std::to_string(d) + ": FEATURES_STROKE has " + std::to_string(prediction::kStrokeFeatures) +
-              " inputs";
+  if (d != prediction::FeatureSetInputs(feature_set)) {
+    *reason = "n_inputs " + std::to_string(d) + ": " +
+              (feature_set == Msg::FEATURES_STROKE ? "FEATURES_STROKE" : "FEATURES_STROKE_SWING") + " has " +
+              std::to_string(prediction::FeatureSetInputs(feature_set)) + " inputs";
     return false;
   }
   if (n < 1 || n > kMaxGpTrain) {
@@ -260,6 +264,7 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
   }
   prediction::GpTargetModel m;
   m.version = msg.version;
+  m.feature_set = msg.feature_set;
   m.n_strokes = msg.n_strokes;
   m.input_mean = Eigen::Map<const Eigen::VectorXd>(msg.input_mean.data(), d);
   m.input_scale = Eigen::Map<const Eigen::VectorXd>(msg.input_scale.data(), d);

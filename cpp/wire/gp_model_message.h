@@ -7,7 +7,7 @@
 // refusal's reason (it names the field) —
 //   1. the declared sizes, read from the raw bytes at their fixed offsets (model_header.h) before
 //      anything is decoded, so that a huge declared array never allocates: feature_set
-//      FEATURES_STROKE with n_inputs 15, n_train 1..kMaxGpTrain, n_inducing 1..kMaxGpInducing,
+//      FEATURES_STROKE with n_inputs 15 or FEATURES_STROKE_SWING with 16, n_train 1..kMaxGpTrain, n_inducing 1..kMaxGpInducing,
 //      n_blocks 1..n_train;
 //   2. the LCM decode, which must consume the message exactly (a truncated body or trailing
 //      bytes are refused);

@@ -139,7 +139,7 @@ def test_a_bad_model_is_refused_naming_what_is_wrong(tmp_path, field, value, rea
         setattr(m, field, value)
     if field != "checksum":
         from ttbot import models
-        m.checksum = models.checksum(target_model.canonical_payload(m))  # only the named defect
+        m.checksum = models.checksum(models.gp_payload(m))  # only the named defect
     with pytest.raises(target_model.ModelFileError, match=reason.replace("(", r"\(")):
         target_model.TargetModel.from_message(m)
 

@@ -102,7 +102,7 @@ class TargetModel:
         m.signal_var = [h.signal_var for h in self.hypers]
         m.noise_var = [h.noise_var for h in self.hypers]
         m.jitter = float(self.jitter)
-        m.checksum = models.checksum(canonical_payload(m))
+        m.checksum = models.checksum(models.gp_payload(m))
         return m
 
     def save(self, path: Union[str, Path], version: int = 0, utime: int = 0) -> Path:
@@ -140,20 +140,6 @@ class TargetModel:
         return cls.from_message(read_message(path))
 
 
-def canonical_payload(m) -> bytes:
-    """The canonical bytes of a gp_target_model_t's payload (every field after checksum, in
-    order: int8 as a byte, int32 and doubles little-endian, arrays row-major; model_checksum.h)."""
-    i4 = lambda v: np.asarray(v, dtype="<i4").tobytes()
-    f8 = lambda v: np.asarray(v, dtype="<f8").tobytes()
-    return b"".join([
-        np.asarray([m.feature_set], dtype="i1").tobytes(),
-        i4([m.n_inputs, m.n_train, m.n_inducing, m.n_blocks, m.n_strokes]),
-        f8(m.input_mean), f8(m.input_scale), f8(m.train_u), i4(m.block_of), f8(m.block_scale),
-        f8(m.block_center), f8(m.inducing_u), f8(m.target_mean), f8(m.train_y), f8(m.length_scale),
-        f8(m.signal_var), f8(m.noise_var), f8([m.jitter]),
-    ])
-
-
 def read_message(path: Union[str, Path]):
     from ttbot import msgs
 
@@ -180,7 +166,7 @@ def check_message(m) -> None:
         raise ModelFileError(f"n_inputs {m.n_inputs}: {name} has {N_INPUTS[m.feature_set]} inputs")
     if m.n_train < 1 or m.n_inducing < 1 or not 1 <= m.n_blocks <= m.n_train:
         raise ModelFileError(f"sizes n_train {m.n_train}, n_inducing {m.n_inducing}, n_blocks {m.n_blocks} out of range")
-    want = models.checksum(canonical_payload(m))
+    want = models.checksum(models.gp_payload(m))
     if m.checksum != want:
         raise ModelFileError(f"checksum {m.checksum} != payload's {want}")
     for name in ("input_mean", "input_scale", "train_u", "block_scale", "block_center", "inducing_u", "target_mean",

@@ -148,8 +148,8 @@ TEST(GpModelMessage, BadMessagesAreRefusedNamingTheField) {
   EXPECT_EQ(Refusal(Resealed(m)), "n_inputs 14: FEATURES_STROKE has 15 inputs");
 
   m = good;
-  m.feature_set = 2;
-  EXPECT_EQ(Refusal(Resealed(m)), "feature_set 2 is not FEATURES_STROKE (1)");
+  m.feature_set = 3;
+  EXPECT_EQ(Refusal(Resealed(m)), "feature_set 3 is neither FEATURES_STROKE (1) nor FEATURES_STROKE_SWING (2)");
 
   m = good;
   m.length_scale[1][3] = std::nan("");
