@@ -93,8 +93,9 @@ GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.versio
   }
   input_mean_ = m.input_mean;
   input_scale_ = m.input_scale;
-  block_scale_ = m.block_scale;
-  block_center_ = m.block_center.transpose();
+  inv_block_scale_ = m.block_scale.cwiseInverse();
+  block_center_ = m.block_center;
+  block_d2_.resize(nb);
   for (int a = 0; a < 2; ++a) Fit(m, a, members);
   u_.resize(d_);
   ul_.resize(d_);
@@ -147,18 +148,13 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
   }
 }
 
-int GpTargetPredictor::BlockOf(const double* u) const {
-  const Eigen::Map<const Eigen::VectorXd> uq(u, d_);
-  int best = 0;
-  double best_d2 = 0;
-  for (int b = 0; b < n_blocks(); ++b) {
-    const double d2 = (uq - block_center_.col(b)).cwiseQuotient(block_scale_).squaredNorm();
-    if (b == 0 || d2 < best_d2) {  // strictly smaller: the lowest index wins a tie
-      best = b;
-      best_d2 = d2;
-    }
-  }
-  return best;
+int GpTargetPredictor::BlockOf(const double* u) {
+  // One input at a time over all centres (vectorised); lowest index on a tie (minCoeff keeps the first).
+  block_d2_.setZero();
+  for (int i = 0; i < d_; ++i) block_d2_.array() += ((block_center_.col(i).array() - u[i]) * inv_block_scale_[i]).square();
+  Eigen::Index best = 0;
+  block_d2_.minCoeff(&best);
+  return static_cast<int>(best);
 }
 
 void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double* var) {

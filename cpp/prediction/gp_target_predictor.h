@@ -16,7 +16,7 @@
 //     t = sum_b K_ub Lambda_b^-1 y_b;  beta = A^-1 t;  w_b = Lambda_b^-1 (y_b - K_bu beta)
 //     (every inverse an SPD one: Cholesky solve of I, symmetrised; Lambda_b and A symmetrised first)
 //   query u, standardised, in block b (nearest centre: sum ((u - c_b) / block_scale)^2, lowest b
-//   on a tie), k_u = k(Z, u), k_b = k(U_b, u):
+//   on a tie; computed with 1 / block_scale, a rounding apart), k_u = k(Z, u), k_b = k(U_b, u):
 //     c = k_b - C_b k_u,  g = Lambda_b^-1 c,  r = k_u - K_ub g
 //     mean = y_mean + k_u^T beta + c^T w_b
 //     var  = max(0, s2 - k_u^T K_uu^-1 k_u - c^T g + r^T A^-1 r + sigma2)   (the target's variance)
@@ -78,7 +78,8 @@ class GpTargetPredictor final : public TargetPredictor {
   /// Allocation-free.
   void PredictInputs(const double* x, double mean[2], double var[2]);
   /// The block a standardised input u[0..d-1] joins (nearest centre, lowest index on a tie).
-  int BlockOf(const double* u) const;
+  /// Allocation-free.
+  int BlockOf(const double* u);
 
   int n_inputs() const { return d_; }
   int n_inducing() const { return n_inducing_; }
@@ -106,12 +107,13 @@ class GpTargetPredictor final : public TargetPredictor {
 
   int64_t version_ = 0;
   int d_ = 0, n_inducing_ = 0, max_block_ = 0;
-  Eigen::VectorXd input_mean_, input_scale_, block_scale_;
-  Eigen::MatrixXd block_center_;  // (d, n_blocks)
+  Eigen::VectorXd input_mean_, input_scale_, inv_block_scale_;
+  Eigen::MatrixXd block_center_;  // (n_blocks, d)
   std::vector<int> block_size_;
   std::array<Axis, 2> axes_;
   // Query buffers, sized at construction.
   Eigen::VectorXd u_, ul_, ku_, kb_, c_, g_, r_;
+  Eigen::VectorXd block_d2_;  // (n_blocks): BlockOf's squared distances
 };
 
 }  // namespace ttbot::prediction
