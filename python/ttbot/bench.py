@@ -53,6 +53,7 @@ class BenchOptions:
     timer_seconds: float = 10.0  # per timer-baseline variant
     json: Optional[Path] = None  # None: out/bench-<time>.json
     skip_realtime: bool = False
+    skip_gp: bool = False  # the GP fit and scikit-learn comparison (step 1b)
     config: Optional[Path] = None  # None: the package's default config
 
 
@@ -186,6 +187,12 @@ def run_bench(opts: BenchOptions) -> dict:
         if gp is not None:
             result["gp_query"] = gp
             print(format_gp_query(gp), flush=True)
+        if not opts.skip_gp:
+            from ttbot.anticipation import bench as gp_bench
+
+            print("\n== 1b. GP target predictor: fit, C++ query against scikit-learn's", flush=True)
+            result["gp"] = gp_bench.run()
+            print(gp_bench.format_result(result["gp"]), flush=True)
 
         print(f"\n== 2. whole loop, fast clock, {opts.fast_seconds:g} s simulated, "
               f"{opts.fast_repeats} runs", flush=True)

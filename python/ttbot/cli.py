@@ -104,7 +104,7 @@ def _cmd_bench(args) -> int:
     return bench.run_cli(bench.BenchOptions(
         fast_seconds=args.fast_seconds, fast_repeats=args.fast_repeats,
         realtime_seconds=args.realtime_seconds,
-        timer_seconds=args.timer_seconds, json=args.json, skip_realtime=args.skip_realtime))
+        timer_seconds=args.timer_seconds, json=args.json, skip_realtime=args.skip_realtime, skip_gp=args.skip_gp))
 
 
 def _cmd_eval_launcher(args) -> int:
@@ -364,6 +364,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="combined results (default out/bench-<time>.json)")
     b.add_argument("--skip-realtime", action="store_true",
                    help="skip the timer baseline and the realtime run")
+    b.add_argument("--skip-gp", action="store_true",
+                   help="skip the GP fit and the comparison with scikit-learn (about 2 minutes)")
     b.set_defaults(func=_cmd_bench)
 
     d = sub.add_parser("dataset", help="anticipation data sets from recorded rallies").add_subparsers(

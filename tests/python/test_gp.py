@@ -182,3 +182,27 @@ def test_swing_constants_are_the_default_configs():
     cfg = yaml.safe_load(paths.default_config().read_text())["perception"]["swing"]
     assert (cfg["start_speed"], cfg["rest_speed"], cfg["rest_frames"]) == (
         samples.SWING_START_SPEED, samples.SWING_REST_SPEED, samples.SWING_REST_FRAMES)
+
+
+def test_cpp_predictor_equals_python_with_the_swing_input(tmp_path):
+    """A FEATURES_STROKE_SWING model (16 inputs): ttbot-rt's predictor (through _core) equals the
+    Python model to 1e-9, and both answer with the prior where no swing was seen (NaN)."""
+    from ttbot import _core
+
+    rng = np.random.default_rng(8)
+    X = np.c_[rng.normal(size=(400, 15)), rng.uniform(0.0, 0.45, 400)]
+    Y = np.c_[np.tanh(X[:, 0] + 3 * X[:, 15]), 0.1 * X[:, 9]] + 0.02 * rng.normal(size=(400, 2))
+    model = fit.fit(samples.Samples(X, Y, np.arange(400) // 8, np.zeros(400)),
+                    fit.FitOptions(budget=25, max_block=20, n_opt=150, restarts=1))
+    assert model.feature_set == target_model.FEATURES_STROKE_SWING
+    path = model.save(tmp_path / "swing.model", version=3)
+    cpp = _core.GpTargetPredictor.from_file(str(path))
+    Xq = np.c_[rng.normal(size=(60, 15)), rng.uniform(0.0, 0.45, 60)]
+    Xq[::7, 15] = np.nan
+    (m_py, v_py), (m_cpp, v_cpp) = model.predict(Xq), cpp.predict(Xq)
+    np.testing.assert_allclose(m_cpp, m_py, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(v_cpp, v_py, rtol=0, atol=1e-9)
+    prior_m, prior_v = model.prior()
+    np.testing.assert_array_equal(m_py[::7], np.tile(prior_m, (len(m_py[::7]), 1)))
+    np.testing.assert_array_equal(v_py[::7], np.tile(prior_v, (len(v_py[::7]), 1)))
+    assert np.abs(m_py[1:7, 0] - prior_m[0]).max() > 0.05  # elsewhere it is not the prior

@@ -89,11 +89,10 @@ def cmd_eval(args) -> int:
 
 
 def cmd_push(args) -> int:
-    from ttbot import models
-
-    args.kind = "gp"
+    """``ttbot gp push FILE``: ``ttbot model push gp FILE``."""
     from ttbot.cli import _cmd_model_push
 
+    args.kind = "gp"
     return _cmd_model_push(args)
 
 
@@ -137,7 +136,8 @@ def add_parser(sub) -> None:
 
     p = g.add_parser("push", help="push a model file to a running ttbot-rt (TT_MODEL_GP)")
     p.add_argument("file", type=Path, metavar="FILE")
-    p.add_argument("--lcm-url", default=None, help="LCM URL (default: LCM's default)")
+    p.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0",
+                   help="LCM URL of the running ttbot-rt (default: its default config's)")
     p.add_argument("--version", type=int, help="model version (default: wall-clock microseconds)")
     p.add_argument("--timeout", type=float, default=5.0)
     p.set_defaults(func=cmd_push)
