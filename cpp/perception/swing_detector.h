@@ -37,18 +37,24 @@ class SwingDetector {
     }
     const bool start = speed >= c_.start_speed && rest_ >= c_.rest_frames;
     if (speed >= c_.start_speed) rest_ = 0;
-    if (start) start_t_ = t;
+    if (start) {
+      start_t_ = t;
+      seen_ = true;
+    }
     return start;
   }
   /// The frame has no racket estimate: neither rest nor motion.
   void Miss() {}
 
   double start_t() const { return start_t_; }
+  /// Whether a swing start was seen at all (start_t() is then the latest one).
+  bool has_start() const { return seen_; }
 
  private:
   SwingDetectorConfig c_;
   int rest_ = 0;
   double start_t_ = 0.0;
+  bool seen_ = false;
 };
 
 }  // namespace ttbot::perception

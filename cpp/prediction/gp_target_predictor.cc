@@ -101,7 +101,7 @@ GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.versio
   for (int a = 0; a < 2; ++a) Fit(m, a, members);
   u_.resize(d_);
   ul_.resize(d_);
-  for (Eigen::VectorXd* v : {&ku_, &r_}) v->resize(n_inducing_);
+  for (Eigen::VectorXd* v : {&ku_, &wu_, &r_}) v->resize(n_inducing_);
   for (Eigen::VectorXd* v : {&kb_, &c_, &g_}) v->resize(max_block_);
 }
 
@@ -116,8 +116,12 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
   const int B = n_inducing_;
   Eigen::MatrixXd kuu = Kernel(ax.z, ax.z, ax.s2);
   kuu.diagonal().array() += m.jitter * ax.s2;
-  ax.kuu_inv = InvSpd(kuu, axis + "K_uu");
-  Eigen::MatrixXd A = kuu;
+  // Whitened by L = chol(K_uu) (V_b = L^-1 K_ub): A = L (I + sum V_b Lambda_b^-1 V_b^T) L^T, and
+  // the bracket is as well conditioned as the noise allows, where A itself is not (~1e10).
+  const Eigen::LLT<Eigen::MatrixXd> llt(kuu);
+  if (llt.info() != Eigen::Success) Fail(axis + "K_uu is not positive definite");
+  ax.linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(B, B));
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(B, B);
   Eigen::VectorXd t = Eigen::VectorXd::Zero(B);
   ax.blocks.resize(members.size());
   std::vector<Eigen::VectorXd> yc(members.size());
@@ -132,20 +136,19 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
       yc[b][i] = m.train_y(a, idx[i]) - ax.y_mean;
     }
     blk.u = Scaled(rows, ax.length_scale);
-    blk.kbu = Kernel(blk.u, ax.z, ax.s2);
-    blk.c = blk.kbu * ax.kuu_inv;
-    Eigen::MatrixXd lam = Kernel(blk.u, blk.u, ax.s2) - blk.c * blk.kbu.transpose();
+    blk.vt = Kernel(blk.u, ax.z, ax.s2) * ax.linv.transpose();  // V_b^T = K_bu L^-T
+    Eigen::MatrixXd lam = Kernel(blk.u, blk.u, ax.s2) - blk.vt * blk.vt.transpose();  // K_bb - Q_bb
     lam.diagonal().array() += ax.noise;
     blk.lam_inv = InvSpd(0.5 * (lam + lam.transpose()), axis + "Lambda of block " + std::to_string(b));
-    A += blk.kbu.transpose() * blk.lam_inv * blk.kbu;
-    t += blk.kbu.transpose() * (blk.lam_inv * yc[b]);
+    A += blk.vt.transpose() * blk.lam_inv * blk.vt;
+    t += blk.vt.transpose() * (blk.lam_inv * yc[b]);
   }
-  ax.a_inv = InvSpd(0.5 * (A + A.transpose()), axis + "A = K_uu + sum K_ub Lambda_b^-1 K_bu");
+  ax.a_inv = InvSpd(0.5 * (A + A.transpose()), axis + "I + sum V_b Lambda_b^-1 V_b^T");
   ax.beta = ax.a_inv * t;
-  if (!ax.beta.allFinite()) Fail(axis + "beta = A^-1 t is not finite");
+  if (!ax.beta.allFinite()) Fail(axis + "beta is not finite");
   for (std::size_t b = 0; b < members.size(); ++b) {
     Block& blk = ax.blocks[b];
-    blk.w = blk.lam_inv * (yc[b] - blk.kbu * ax.beta);
+    blk.w = blk.lam_inv * (yc[b] - blk.vt * ax.beta);
     if (!blk.w.allFinite()) Fail(axis + "w of block " + std::to_string(b) + " is not finite");
   }
 }
@@ -164,16 +167,17 @@ void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double*
   const int nb = block_size_[b];
   ul_ = u_.cwiseQuotient(ax.length_scale);
   KernelVector(ax.z, ul_, ax.s2, ku_);
+  wu_.noalias() = ax.linv.triangularView<Eigen::Lower>() * ku_;  // L^-1 k_u
   auto kb = kb_.head(nb), c = c_.head(nb), g = g_.head(nb);
   KernelVector(blk.u, ul_, ax.s2, kb);
   c = kb;
-  c.noalias() -= blk.c * ku_;
-  *mean = ax.y_mean + ku_.dot(ax.beta) + c.dot(blk.w);
+  c.noalias() -= blk.vt * wu_;  // k_b - K_bu K_uu^-1 k_u
+  *mean = ax.y_mean + wu_.dot(ax.beta) + c.dot(blk.w);
   g.noalias() = blk.lam_inv * c;
-  r_ = ku_;
-  r_.noalias() -= blk.kbu.transpose() * g;  // r = k_u - K_ub g
-  const double q_uu = SymmetricQuadratic(ax.kuu_inv, ku_), q_a = SymmetricQuadratic(ax.a_inv, r_);
-  *var = std::max(0.0, ax.s2 - q_uu - c.dot(g) + q_a + ax.noise);
+  r_ = wu_;
+  r_.noalias() -= blk.vt.transpose() * g;  // L^-1 (k_u - K_ub g)
+  const double q_a = SymmetricQuadratic(ax.a_inv, r_);
+  *var = std::max(0.0, ax.s2 - wu_.squaredNorm() - c.dot(g) + q_a + ax.noise);
 }
 
 void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double var[2]) {

@@ -10,16 +10,19 @@
 // PicAxis.predict) is the reference this reproduces, in the same order of operations:
 //
 //   construction (allocating, off the loop), per axis, with k(a, b) = s2 exp(-|a/l - b/l|^2 / 2)
-//   by explicit differences:
-//     K_uu = k(Z, Z) + jitter s2 I;  per block b:  K_bu = k(U_b, Z),  C_b = K_bu K_uu^-1,
-//     Lambda_b = K_bb - C_b K_bu^T + sigma2 I;  A = K_uu + sum_b K_ub Lambda_b^-1 K_bu,
-//     t = sum_b K_ub Lambda_b^-1 y_b;  beta = A^-1 t;  w_b = Lambda_b^-1 (y_b - K_bu beta)
-//     (every inverse an SPD one: Cholesky solve of I, symmetrised; Lambda_b and A symmetrised first)
+//   by explicit differences, whitened by L = chol(K_uu):
+//     K_uu = k(Z, Z) + jitter s2 I = L L^T;  per block b:  V_b^T = k(U_b, Z) L^-T,
+//     Lambda_b = K_bb - V_b^T V_b + sigma2 I;  M = I + sum_b V_b Lambda_b^-1 V_b^T,
+//     beta = M^-1 sum_b V_b Lambda_b^-1 y_b;  w_b = Lambda_b^-1 (y_b - V_b^T beta)
+//     (every inverse an SPD one: Cholesky solve of I, symmetrised; Lambda_b and M symmetrised first)
 //   query u, standardised, in block b (nearest centre: sum ((u - c_b) / block_scale)^2, lowest b
-//   on a tie; computed with 1 / block_scale, a rounding apart), k_u = k(Z, u), k_b = k(U_b, u):
-//     c = k_b - C_b k_u,  g = Lambda_b^-1 c,  r = k_u - K_ub g
-//     mean = y_mean + k_u^T beta + c^T w_b
-//     var  = max(0, s2 - k_u^T K_uu^-1 k_u - c^T g + r^T A^-1 r + sigma2)   (the target's variance)
+//   on a tie), k_u = k(Z, u), k_b = k(U_b, u), a = L^-1 k_u:
+//     c = k_b - V_b^T a,  g = Lambda_b^-1 c,  r = a - V_b g
+//     mean = y_mean + a^T beta + c^T w_b
+//     var  = max(0, s2 - a^T a - c^T g + r^T M^-1 r + sigma2)   (the target's variance)
+// M is A = K_uu + sum K_ub Lambda_b^-1 K_bu of sparse_gp.py whitened (A = L M L^T): A's condition
+// number reaches ~1e10 at this problem's noise, M's stays near n s2 / sigma2, so the two
+// implementations agree to 1e-9 where explicit inverses of A would not.
 //
 // A query costs O(B^2 + B n_b + n_b^2) per axis and allocates nothing: every buffer is sized at
 // construction for B and the largest block. For speed (tens of microseconds at the paper's
@@ -96,17 +99,17 @@ class GpTargetPredictor final : public TargetPredictor {
  private:
   struct Block {
     Eigen::MatrixXd u;        // (n_b, d): members' inputs / length scales, one per row
-    Eigen::MatrixXd c;        // (n_b, B): K_bu K_uu^-1
+    Eigen::MatrixXd vt;       // (n_b, B): V_b^T = K_bu L^-T
     Eigen::MatrixXd lam_inv;  // (n_b, n_b): Lambda_b^-1
-    Eigen::MatrixXd kbu;      // (n_b, B)
     Eigen::VectorXd w;        // (n_b)
   };
   struct Axis {
     double y_mean = 0, s2 = 1, noise = 1;
     Eigen::VectorXd length_scale;  // (d)
     Eigen::MatrixXd z;             // (B, d): inducing inputs / length scales, one per row
-    Eigen::MatrixXd kuu_inv, a_inv;  // (B, B)
-    Eigen::VectorXd beta;            // (B)
+    Eigen::MatrixXd linv;          // (B, B): L^-1, L = chol(K_uu), lower triangular
+    Eigen::MatrixXd a_inv;         // (B, B): (I + sum V_b Lambda_b^-1 V_b^T)^-1
+    Eigen::VectorXd beta;          // (B): a_inv sum V_b Lambda_b^-1 y_b
     std::vector<Block> blocks;
   };
   void Fit(const GpTargetModel& m, int axis, const std::vector<std::vector<int>>& members);
@@ -120,7 +123,7 @@ class GpTargetPredictor final : public TargetPredictor {
   std::vector<int> block_size_;
   std::array<Axis, 2> axes_;
   // Query buffers, sized at construction.
-  Eigen::VectorXd u_, ul_, ku_, kb_, c_, g_, r_;
+  Eigen::VectorXd u_, ul_, ku_, wu_, kb_, c_, g_, r_;
   Eigen::VectorXd block_d2_;  // (n_blocks): BlockOf's squared distances
 };
 

@@ -27,8 +27,8 @@ struct TargetObservation {
   bool has_ball = false;
   Eigen::Vector3d ball_pos = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Vector3d ball_vel = Eigen::Vector3d::Zero();  ///< [m/s]
-  bool has_swing = false;
-  double time_since_swing = 0.0;  ///< since perception saw the swing start [s]
+  bool has_swing = false;          ///< perception has seen a swing start
+  double time_since_swing = 0.0;  ///< since the latest swing start perception saw [s]
 };
 
 struct TargetPrediction {

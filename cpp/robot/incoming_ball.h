@@ -66,6 +66,10 @@ class IncomingBall {
   bool open() const { return open_; }
   bool has_swing() const { return has_swing_; }
   double swing_t() const { return swing_t_; }
+  /// The detector's latest swing start, whatever the window made of it (the target predictor's
+  /// phase input: python/ttbot/anticipation/samples.py finds the same one in a racket series).
+  bool swing_seen() const { return swing_.has_start(); }
+  double latest_swing_t() const { return swing_.start_t(); }
   /// When its track was first perceived coming towards the robot; +∞ before.
   double flight_start_t() const { return bound_ ? flight_start_t_ : std::numeric_limits<double>::infinity(); }
 

@@ -247,8 +247,10 @@ void Robot::PredictTarget(double frame_t, bool seen) {
   obs.has_ball = ball_history_.LatestAtOrBefore(frame_utime, &ball);
   obs.ball_pos = ball.pos;
   obs.ball_vel = ball.vel;
-  obs.has_swing = incoming_.has_swing();
-  obs.time_since_swing = obs.has_swing ? frame_t - incoming_.swing_t() : 0.0;
+  // The latest perceived swing start, as the training samples have it (not the window's, which
+  // keeps an earlier start once its ball is bound: 42 % of a rally run's predictions differed).
+  obs.has_swing = incoming_.swing_seen();
+  obs.time_since_swing = obs.has_swing ? frame_t - incoming_.latest_swing_t() : 0.0;
   target_predictor_->Predict(obs, &target_);
   if (!target_predictor_->has_model()) return;
   double inputs[prediction::kMaxTargetInputs];

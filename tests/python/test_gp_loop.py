@@ -69,16 +69,20 @@ def test_target_predictions_reproduce_from_the_logged_perception(loop_run):
     speed = np.array([np.linalg.norm(rackets[u].velocity) for u in r_utime])
     start = dict(zip(r_utime.tolist(), samples.swing_start_utime(r_utime, speed).tolist()))
 
-    X, got_mean, got_var = [], [], []
+    X, got_mean, got_var, swing_mismatch = [], [], [], []
     for p in valid:
         r, b = rackets[p.racket_utime], balls[p.ball_utime]
         x = np.r_[r.center, r.velocity, r.normal, b.pos, b.vel, p.time_since_swing]
         np.testing.assert_array_equal(np.asarray(p.inputs), x)  # exactly the logged perception
         assert p.utime == p.racket_utime and b.utime <= r.utime  # the ball state at or before the frame
-        assert p.time_since_swing == pytest.approx((r.utime - start[r.utime]) * 1e-6, abs=1e-9)
+        if start[r.utime] < 0 or abs(p.time_since_swing - (r.utime - start[r.utime]) * 1e-6) > 1e-9:
+            swing_mismatch.append((p.flight_id, p.time_since_swing, (r.utime - start[r.utime]) * 1e-6))
         X.append(x)
         got_mean.append([p.mean_x, p.mean_z])
         got_var.append([p.var_x, p.var_z])
+    # The training samples' swing start (samples.swing_start_utime: the latest rest-then-rise) is
+    # the robot's.
+    assert not swing_mismatch, f"{len(swing_mismatch)} of {len(valid)}: {swing_mismatch[:5]}"
     mean, var = model.predict(np.array(X))
     np.testing.assert_allclose(np.array(got_mean), mean, rtol=0, atol=1e-9)
     np.testing.assert_allclose(np.array(got_var), var, rtol=0, atol=1e-9)

@@ -22,7 +22,14 @@ and for a query u in block b, with k_u = k(Z, u) (B), k_b = k(U_b, u) (n_b):
 
 (the PIC predictive of Snelson and Ghahramani's eq. 8, rewritten with the Woodbury identity so
 that the only per-query work is these products: O(B^2 + B n_b + n_b^2); the variance is the
-target's, noise included). Two limits give the exact GP, and the tests hold them: one block
+target's, noise included). As computed, everything is whitened by L = chol(K_uu), because A's
+condition number reaches ~1e10 here: V_b = L^-1 K_ub, M = L^-1 A L^-T = I + sum V_b Lambda_b^-1
+V_b^T, and with a = L^-1 k_u, beta' = L^T beta = M^-1 sum V_b Lambda_b^-1 y_b:
+
+    c = k_b - V_b^T a,   g = Lambda_b^-1 c,   r = a - V_b g
+    mean = y_mean + a^T beta' + c^T w_b,   var = s2 - a^T a - c^T g + r^T M^-1 r + sigma2
+
+(cpp/prediction/gp_target_predictor.h does the same, in the same order). Two limits give the exact GP, and the tests hold them: one block
 holding every sample (then K_*f and K_ff are exact), and Z = the training inputs (then Q = K).
 
 How the inducing inputs and blocks are chosen (:func:`partition`): in the standardised inputs
@@ -46,7 +53,7 @@ from scipy.cluster.vq import kmeans2
 
 from ttbot.anticipation.kernel import Hyper, se_ard_direct
 
-DEFAULT_JITTER = 1e-8  # K_uu += jitter * s2 * I
+DEFAULT_JITTER = 1e-6  # K_uu += jitter * s2 * I (cond(K_uu) <~ 1e6: C++ and Python agree to 1e-9)
 
 
 @dataclass
@@ -148,19 +155,18 @@ def _inv_spd(K: np.ndarray) -> np.ndarray:
 
 @dataclass
 class PicAxis:
-    """One axis's PIC predictor, precomputed (module doc)."""
+    """One axis's PIC predictor, precomputed in the whitened form (module doc)."""
 
     hyper: Hyper
     y_mean: float
     part: Partition
     blocks: List[np.ndarray]  # sample indices per block
     U_blocks: List[np.ndarray]
-    Kuu_inv: np.ndarray
-    A_inv: np.ndarray
-    beta: np.ndarray
-    C: List[np.ndarray]  # K_bu K_uu^-1, (n_b, B)
+    L_inv: np.ndarray  # (B, B): L^-1, L = chol(K_uu)
+    M_inv: np.ndarray  # (B, B): (I + sum V_b Lambda_b^-1 V_b^T)^-1
+    beta: np.ndarray  # (B,)
+    Vt: List[np.ndarray]  # V_b^T = K_bu L^-T, (n_b, B)
     Lam_inv: List[np.ndarray]  # (n_b, n_b)
-    Kbu: List[np.ndarray]  # (n_b, B)
     w: List[np.ndarray]  # (n_b,)
 
     @classmethod
@@ -170,28 +176,27 @@ class PicAxis:
         yc = np.asarray(y, dtype=float) - y_mean
         hyper.check(U.shape[1])
         Z = part.inducing
-        Kuu = se_ard_direct(Z, Z, hyper) + jitter * hyper.signal_var * np.eye(len(Z))
-        Kuu_inv = _inv_spd(Kuu)
+        B = len(Z)
+        Kuu = se_ard_direct(Z, Z, hyper) + jitter * hyper.signal_var * np.eye(B)
+        L_inv = sla.solve_triangular(np.linalg.cholesky(Kuu), np.eye(B), lower=True)
         blocks = part.members()
-        A = Kuu.copy()
-        t = np.zeros(len(Z))
-        Ub, C, Lam_inv, Kbu = [], [], [], []
+        M = np.eye(B)
+        t = np.zeros(B)
+        Ub, Vt, Lam_inv = [], [], []
         for idx in blocks:
             Xb = U[idx]
-            Kb = se_ard_direct(Xb, Z, hyper)
-            Cb = Kb @ Kuu_inv
-            Lam = se_ard_direct(Xb, Xb, hyper) - Cb @ Kb.T + hyper.noise_var * np.eye(len(idx))
+            V = se_ard_direct(Xb, Z, hyper) @ L_inv.T
+            Lam = se_ard_direct(Xb, Xb, hyper) - V @ V.T + hyper.noise_var * np.eye(len(idx))
             Li = _inv_spd(0.5 * (Lam + Lam.T))
-            A += Kb.T @ Li @ Kb
-            t += Kb.T @ (Li @ yc[idx])
+            M += V.T @ Li @ V
+            t += V.T @ (Li @ yc[idx])
             Ub.append(Xb)
-            C.append(Cb)
+            Vt.append(V)
             Lam_inv.append(Li)
-            Kbu.append(Kb)
-        A_inv = _inv_spd(0.5 * (A + A.T))
-        beta = A_inv @ t
-        w = [Li @ (yc[idx] - Kb @ beta) for idx, Li, Kb in zip(blocks, Lam_inv, Kbu)]
-        return cls(hyper, float(y_mean), part, blocks, Ub, Kuu_inv, A_inv, beta, C, Lam_inv, Kbu, w)
+        M_inv = _inv_spd(0.5 * (M + M.T))
+        beta = M_inv @ t
+        w = [Li @ (yc[idx] - V @ beta) for idx, Li, V in zip(blocks, Lam_inv, Vt)]
+        return cls(hyper, float(y_mean), part, blocks, Ub, L_inv, M_inv, beta, Vt, Lam_inv, w)
 
     def predict(self, Uq: np.ndarray, return_var: bool = True):
         """Mean and variance (of the target) at the rows of Uq, each in its nearest block."""
@@ -199,21 +204,18 @@ class PicAxis:
         q = len(Uq)
         mean, var = np.empty(q), np.empty(q)
         which = assign_blocks(Uq, self.part.centers, self.part.scale)
-        ku_all = se_ard_direct(Uq, self.part.inducing, self.hyper)  # (q, B)
+        a_all = se_ard_direct(Uq, self.part.inducing, self.hyper) @ self.L_inv.T  # (q, B): L^-1 k_u
         h = self.hyper
         for b in np.unique(which):
             sel = np.flatnonzero(which == b)
-            ku = ku_all[sel]
-            kb = se_ard_direct(Uq[sel], self.U_blocks[b], h)  # (q_b, n_b)
-            c = kb - ku @ self.C[b].T
-            mean[sel] = self.y_mean + ku @ self.beta + c @ self.w[b]
+            a = a_all[sel]
+            c = se_ard_direct(Uq[sel], self.U_blocks[b], h) - a @ self.Vt[b].T  # (q_b, n_b)
+            mean[sel] = self.y_mean + a @ self.beta + c @ self.w[b]
             if return_var:
                 g = c @ self.Lam_inv[b]
-                hh = g @ self.Kbu[b]  # (q_b, B)
-                r = ku - hh
-                var[sel] = (h.signal_var - np.einsum("ij,jk,ik->i", ku, self.Kuu_inv, ku)
-                            - np.einsum("ij,ij->i", c, g) + np.einsum("ij,jk,ik->i", r, self.A_inv, r)
-                            + h.noise_var)
+                r = a - g @ self.Vt[b]
+                var[sel] = (h.signal_var - np.einsum("ij,ij->i", a, a) - np.einsum("ij,ij->i", c, g)
+                            + np.einsum("ij,jk,ik->i", r, self.M_inv, r) + h.noise_var)
         return (mean, np.maximum(var, 0.0)) if return_var else mean
 
     @property

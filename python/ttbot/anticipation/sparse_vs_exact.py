@@ -102,7 +102,7 @@ def _exact_query_time(model: TargetModel, Xq: np.ndarray, exact_max_n: int) -> D
 
 
 def scaling(model: TargetModel, more: smp.Samples, held_out: smp.Samples, sizes: Sequence[int] = (600, 1200, 2400),
-            exact_max_n: int = 16000) -> List[dict]:
+            exact_max_n: int = 8000) -> List[dict]:
     """Query times as the knowledge base grows to each size (in strokes) with `more`'s strokes."""
     out = []
     strokes = np.unique(more.stroke)
