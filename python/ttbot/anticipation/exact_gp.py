@@ -32,7 +32,10 @@ logger = logging.getLogger(__name__)
 # Bounds of the search in standardised units: length scales from 0.3 of an input's
 # spread to effectively irrelevant; the noise at least 1e-8 of var(y) so K stays well conditioned.
 LOG_LENGTH_BOUNDS = (np.log(0.3), np.log(200.0))
-LOG_SIGNAL_BOUNDS_REL = (np.log(1e-3), np.log(1e2))  # times var(y)
+# The signal variance at most twice var(y): with more, the fit found s2 = 15 m^2 for targets of
+# var(y) ~ 0.1 m^2 (a near-linear trend), whose mean runs metres off on strokes unlike the
+# knowledge base's (other players: 77 cm mean |X error|, 7.6 m at worst).
+LOG_SIGNAL_BOUNDS_REL = (np.log(1e-3), np.log(2.0))  # times var(y)
 LOG_NOISE_BOUNDS_REL = (np.log(1e-8), np.log(2.0))
 
 

@@ -74,6 +74,11 @@ def se_ard(A: np.ndarray, B: np.ndarray, h: Hyper) -> np.ndarray:
 
 def se_ard_direct(A: np.ndarray, B: np.ndarray, h: Hyper) -> np.ndarray:
     """k(A, B) by explicit differences: no cancellation in |a|^2 + |b|^2 - 2ab, for the exact
-    comparisons (prediction against the C++ code, against scikit-learn). O(len(A) len(B) d) memory."""
-    diff = (A[:, None, :] - B[None, :, :]) / h.length_scale
-    return h.signal_var * np.exp(-0.5 * (diff * diff).sum(-1))
+    comparisons (prediction against the C++ code, against scikit-learn). In row chunks of A, so the
+    differences never take more than ~128 MB."""
+    out = np.empty((len(A), len(B)))
+    step = max(1, int(16_000_000 // max(1, len(B) * A.shape[1])))
+    for i in range(0, len(A), step):
+        diff = (A[i:i + step, None, :] - B[None, :, :]) / h.length_scale
+        out[i:i + step] = h.signal_var * np.exp(-0.5 * (diff * diff).sum(-1))
+    return out

@@ -7,7 +7,7 @@ strokes (the test and other players' sets) at every time of samples.EVAL_TIMES.
 
 - budget sweep: for each B, RMS of (sparse mean - exact mean) per axis, mean |X error| of each,
   and the time of one query (mean and variance of both axes, one query at a time, as in the
-  loop; median over the queries);
+  loop; median over the queries, in Python); the last row, B = N, is the exact GP itself;
 - scaling: the knowledge base grown by ``fit.update`` with new strokes (the ``more_strokes``
   set) to 600, 1200 and 2400 strokes; the sparse model's query time (fixed B and block bound)
   against the exact GP's, whose query is a triangular solve with its n x n Cholesky factor. The
@@ -64,7 +64,7 @@ def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[in
     exact = _Exact(model)
     m_ex, _ = exact.predict(held_out.X)
     rows = []
-    for B in list(budgets) + [len(model.U)]:
+    for B in [b for b in budgets if b < len(model.U)]:
         part = partition(model.U, int(B), max_block, gp_fit.block_scale(model.hypers), seed)
         sparse = TargetModel(model.standardiser, part, model.U, model.Y, model.y_mean, model.hypers, model.jitter,
                              model.n_strokes)
@@ -75,9 +75,14 @@ def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[in
                      "query_us": 1e6 * _query_time(sparse.predict, held_out.X)})
         logger.info("B = %d: RMS vs exact %s cm, %.0f us per query", rows[-1]["B"], rows[-1]["rms_vs_exact_cm"],
                     rows[-1]["query_us"])
+    # B = N: the inducing inputs are the samples, and PIC is the exact GP (test_gp.py holds it);
+    # its row is the exact GP's, not recomputed through an N x N whitening.
+    exact_us = 1e6 * _query_time(exact.predict, held_out.X)
+    rows.append({"B": int(len(model.U)), "whole_set": True, "rms_vs_exact_cm": [0.0, 0.0],
+                 "x_error_cm": float(100 * np.abs(m_ex[:, 0] - held_out.Y[:, 0]).mean()), "query_us": exact_us})
     return {"n_train": int(len(model.U)), "max_block": int(max_block),
             "exact_x_error_cm": float(100 * np.abs(m_ex[:, 0] - held_out.Y[:, 0]).mean()),
-            "exact_query_us": 1e6 * _query_time(exact.predict, held_out.X), "sweep": rows}
+            "exact_query_us": exact_us, "sweep": rows}
 
 
 def _exact_query_time(model: TargetModel, Xq: np.ndarray, exact_max_n: int) -> Dict[str, object]:
