@@ -38,21 +38,13 @@ def synthetic_samples(seed: int = 0):
                    np.zeros(n))
 
 
-def _per_query_s(predict, Xq) -> float:
-    ts = []
-    for x in Xq:
-        t0 = time.perf_counter()
-        predict(x[None, :])
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
-
-
 def run(queries: int = 200, sklearn_queries: int = 30) -> dict:
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
     from ttbot import _core
     from ttbot.anticipation import fit
+    from ttbot.anticipation.sparse_vs_exact import query_time
 
     s = synthetic_samples()
     t0 = time.monotonic()
@@ -62,7 +54,7 @@ def run(queries: int = 200, sklearn_queries: int = 30) -> dict:
         cpp = _core.GpTargetPredictor.from_file(str(model.save(Path(d) / "bench.model")))
     rng = np.random.default_rng(1)
     Xq = s.X[rng.choice(len(s.X), queries, replace=False)] + rng.normal(0.0, 0.1, (queries, s.X.shape[1]))
-    cpp_s = _per_query_s(cpp.predict, Xq)
+    cpp_s = query_time(cpp.predict, Xq)
 
     regs = []
     t0 = time.monotonic()
@@ -75,7 +67,7 @@ def run(queries: int = 200, sklearn_queries: int = 30) -> dict:
         u = model.standardiser(x)
         return [r.predict(u, return_std=True) for r in regs]
 
-    sk_s = _per_query_s(sk_predict, Xq[:sklearn_queries])
+    sk_s = query_time(sk_predict, Xq[:sklearn_queries])
     return {"n_train": int(len(model.U)), "n_inputs": int(model.U.shape[1]), "budget": model.n_inducing,
             "n_blocks": model.part.n_blocks, "largest_block": int(model.axes[0].max_block),
             "fit_s": fit_s, "fit_goal_s": FIT_GOAL_S, "fit_met": bool(fit_s <= FIT_GOAL_S),

@@ -72,7 +72,8 @@ def cmd_eval(args) -> int:
         scale = None
         try:
             more = smp.samples(cv.load_sets(args.data, [MORE_STROKES_SET])[MORE_STROKES_SET])
-            scale = sve.scaling(model, more, held)
+            scale = sve.scaling(model, more, held,
+                                base_exact_query_us=out["sparse_vs_exact"]["exact_query_us"])
             out["scaling"] = scale
         except KeyError as e:
             logger.warning("no scaling figure: %s", e)

@@ -74,8 +74,9 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
     fold_of[np.random.default_rng(seed).permutation(n_strokes)] = np.arange(n_strokes) % folds
     # Per time: features and targets of every pooled stroke (NaN rows: no observation yet).
     per_time = []
+    since = [smp.swing_since(tb) for tb in tables]
     for t in times:
-        F = np.concatenate([smp.features(tb, t) for tb in tables])
+        F = np.concatenate([smp.features(tb, t, since=sn) for tb, sn in zip(tables, since)])
         Y = np.concatenate([tb["stroke_true_hit"][:, 1:3].astype(float) for tb in tables])
         per_time.append((F, Y))
     shape = (len(times), n_strokes, 2)

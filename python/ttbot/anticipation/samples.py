@@ -57,24 +57,37 @@ def swing_start_utime(utime: np.ndarray, speed: np.ndarray) -> np.ndarray:
     return out
 
 
-def features(table, t_before_hit: float, strokes: Optional[Sequence[int]] = None) -> np.ndarray:
+def swing_since(table) -> np.ndarray:
+    """Per sample row: the time since the latest perceived swing start in its stroke's series [s]
+    (NaN: none yet). The detector at a sample sees only the samples before it, so one pass per
+    series serves every instant."""
+    out = np.full(len(table["sample_utime"]), np.nan)
+    for lo, m in zip(table["stroke_series_start"].astype(int), table["stroke_series_len"].astype(int)):
+        ut = table["sample_utime"][lo:lo + m]
+        start = swing_start_utime(ut, np.linalg.norm(table["sample_velocity"][lo:lo + m], axis=1))
+        seen = start >= 0
+        out[lo:lo + m][seen] = (ut[seen] - start[seen]) * 1e-6
+    return out
+
+
+def features(table, t_before_hit: float, strokes: Optional[Sequence[int]] = None,
+             since: Optional[np.ndarray] = None) -> np.ndarray:
     """Inputs (n, 16) of the strokes at `t_before_hit` [s]: loader.design_matrix's 15 and the
-    time since the perceived swing start [s] (NaN: no swing seen yet, or no racket sample)."""
+    time since the perceived swing start [s] (NaN: no swing seen yet, or no racket sample).
+    `since`: swing_since(table), when the caller asks for many instants of one table."""
     idx = np.arange(len(table["stroke_contact_utime"])) if strokes is None else np.asarray(strokes, dtype=np.int64)
+    if since is None:
+        since = swing_since(table)
     X15, _ = loader.design_matrix(table, t_before_hit, idx)
-    since = np.full(len(idx), np.nan)
+    out = np.full(len(idx), np.nan)
+    cut = loader._cut_utime(table["stroke_contact_utime"][idx], t_before_hit)  # as design_matrix cuts
     for k, i in enumerate(idx):
         lo = int(table["stroke_series_start"][i])
-        hi = lo + int(table["stroke_series_len"][i])
-        ut = table["sample_utime"][lo:hi]
-        cut = int(table["stroke_contact_utime"][i]) - int(round(t_before_hit * 1e6))
-        j = int(np.searchsorted(ut, cut, side="right")) - 1
-        if j < 0:
-            continue
-        starts = swing_start_utime(ut[:j + 1], np.linalg.norm(table["sample_velocity"][lo:lo + j + 1], axis=1))
-        if starts[j] >= 0:
-            since[k] = (ut[j] - starts[j]) * 1e-6
-    return np.c_[X15, since]
+        ut = table["sample_utime"][lo:lo + int(table["stroke_series_len"][i])]
+        j = int(np.searchsorted(ut, cut[k], side="right")) - 1
+        if j >= 0:
+            out[k] = since[lo + j]
+    return np.c_[X15, out]
 
 
 @dataclass
@@ -97,8 +110,9 @@ def samples(table, times: Sequence[float] = TRAIN_TIMES, strokes: Optional[Seque
     idx = np.arange(len(table["stroke_contact_utime"])) if strokes is None else np.asarray(strokes, dtype=np.int64)
     Xs, Ys, S, T = [], [], [], []
     Y_all = table["stroke_true_hit"][idx][:, 1:3].astype(float)
+    since = swing_since(table)
     for t in times:
-        X, Y = features(table, t, idx), Y_all
+        X, Y = features(table, t, idx, since), Y_all
         ok = np.isfinite(X).all(axis=1)
         Xs.append(X[ok])
         Ys.append(Y[ok])

@@ -35,8 +35,8 @@ from ttbot.anticipation.target_model import TargetModel
 logger = logging.getLogger(__name__)
 
 
-def _query_time(predict, Xq: np.ndarray, repeat: int = 200) -> float:
-    """Median seconds of one single-row query."""
+def query_time(predict, Xq: np.ndarray, repeat: int = 200) -> float:
+    """Median seconds of one single-row query, over up to `repeat` rows of Xq spread evenly."""
     rows = Xq[np.linspace(0, len(Xq) - 1, min(repeat, len(Xq))).astype(int)]
     ts = []
     for x in rows:
@@ -72,12 +72,12 @@ def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[in
         rows.append({"B": int(min(B, len(model.U))), "whole_set": bool(B >= len(model.U)),
                      "rms_vs_exact_cm": (100 * np.sqrt(((m_sp - m_ex) ** 2).mean(0))).tolist(),
                      "x_error_cm": float(100 * np.abs(m_sp[:, 0] - held_out.Y[:, 0]).mean()),
-                     "query_us": 1e6 * _query_time(sparse.predict, held_out.X)})
+                     "query_us": 1e6 * query_time(sparse.predict, held_out.X)})
         logger.info("B = %d: RMS vs exact %s cm, %.0f us per query", rows[-1]["B"], rows[-1]["rms_vs_exact_cm"],
                     rows[-1]["query_us"])
     # B = N: the inducing inputs are the samples, and PIC is the exact GP (test_gp.py holds it);
     # its row is the exact GP's, not recomputed through an N x N whitening.
-    exact_us = 1e6 * _query_time(exact.predict, held_out.X)
+    exact_us = 1e6 * query_time(exact.predict, held_out.X)
     rows.append({"B": int(len(model.U)), "whole_set": True, "rms_vs_exact_cm": [0.0, 0.0],
                  "x_error_cm": float(100 * np.abs(m_ex[:, 0] - held_out.Y[:, 0]).mean()), "query_us": exact_us})
     return {"n_train": int(len(model.U)), "max_block": int(max_block),
@@ -88,7 +88,7 @@ def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[in
 def _exact_query_time(model: TargetModel, Xq: np.ndarray, exact_max_n: int) -> Dict[str, object]:
     n = len(model.U)
     if n <= exact_max_n:
-        return {"exact_query_us": 1e6 * _query_time(_Exact(model).predict, Xq, 100), "exact_factor": "true"}
+        return {"exact_query_us": 1e6 * query_time(_Exact(model).predict, Xq, 100), "exact_factor": "true"}
     # Stand-in factor of the same size: a well-conditioned lower-triangular matrix (see module doc).
     rng = np.random.default_rng(0)
     L = np.tril(rng.normal(0.0, 1.0 / n, (n, n)))
@@ -103,12 +103,14 @@ def _exact_query_time(model: TargetModel, Xq: np.ndarray, exact_max_n: int) -> D
             _ = k @ alphas[a]
             v = sla.solve_triangular(L, k, lower=True, check_finite=False)
             _ = v @ v
-    return {"exact_query_us": 1e6 * _query_time(predict, Xq, 100), "exact_factor": "stand-in of the same size"}
+    return {"exact_query_us": 1e6 * query_time(predict, Xq, 100), "exact_factor": "stand-in of the same size"}
 
 
 def scaling(model: TargetModel, more: smp.Samples, held_out: smp.Samples, sizes: Sequence[int] = (600, 1200, 2400),
-            exact_max_n: int = 8000) -> List[dict]:
-    """Query times as the knowledge base grows to each size (in strokes) with `more`'s strokes."""
+            exact_max_n: int = 8000, base_exact_query_us: Optional[float] = None) -> List[dict]:
+    """Query times as the knowledge base grows to each size (in strokes) with `more`'s strokes.
+    `base_exact_query_us`: the exact GP's query time at `model` itself, when already measured
+    (budget_sweep's), so its N x N factor is not computed a second time."""
     out = []
     strokes = np.unique(more.stroke)
     for size in sizes:
@@ -121,8 +123,11 @@ def scaling(model: TargetModel, more: smp.Samples, held_out: smp.Samples, sizes:
         grown = gp_fit.update(model, more.take(np.isin(more.stroke, strokes[:extra]))) if extra else model
         row = {"strokes": int(grown.n_strokes), "n_train": int(len(grown.U)), "n_blocks": int(grown.part.n_blocks),
                "largest_block": int(grown.axes[0].max_block),
-               "sparse_query_us": 1e6 * _query_time(grown.predict, held_out.X)}
-        row.update(_exact_query_time(grown, held_out.X, exact_max_n))
+               "sparse_query_us": 1e6 * query_time(grown.predict, held_out.X)}
+        if extra == 0 and base_exact_query_us is not None:
+            row.update(exact_query_us=base_exact_query_us, exact_factor="true")
+        else:
+            row.update(_exact_query_time(grown, held_out.X, exact_max_n))
         logger.info("%d strokes: sparse %.0f us, exact %.0f us (%s)", size, row["sparse_query_us"],
                     row["exact_query_us"], row["exact_factor"])
         out.append(row)
