@@ -206,3 +206,11 @@ def test_cpp_predictor_equals_python_with_the_swing_input(tmp_path):
     np.testing.assert_array_equal(m_py[::7], np.tile(prior_m, (len(m_py[::7]), 1)))
     np.testing.assert_array_equal(v_py[::7], np.tile(prior_v, (len(v_py[::7]), 1)))
     assert np.abs(m_py[1:7, 0] - prior_m[0]).max() > 0.05  # elsewhere it is not the prior
+
+
+def test_wilson_interval_of_the_coverage():
+    from ttbot.anticipation.cross_validation import wilson95
+
+    lo, hi = wilson95(95, 100)  # the textbook case: 0.888 to 0.978
+    assert lo == pytest.approx(0.8882, abs=2e-4) and hi == pytest.approx(0.9785, abs=2e-4)
+    assert wilson95(0, 10)[0] == pytest.approx(0.0, abs=1e-12) and wilson95(10, 10)[1] == pytest.approx(1.0, abs=1e-12)

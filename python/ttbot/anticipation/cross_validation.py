@@ -14,7 +14,8 @@ every 1/60 s). Reported per time:
 - x_error_cm, z_error_cm: mean |prediction - true hitting point| of the GP;
 - ridge_x_error_cm, ridge_z_error_cm: the same of the ridge;
 - middle_pose_x_error_cm: mean |X| (the distance from the middle preparation pose, X = 0);
-- coverage_95 (X), coverage_95_z: share of targets within mean +- 1.96 sd;
+- coverage_95 (X), coverage_95_z: share of targets within mean +- 1.96 sd, and its Wilson 95 %
+  interval over the held-out strokes (coverage_95_interval, coverage_95_z_interval);
 - nlpd, ridge_nlpd: mean negative log predictive density per axis (X and Z averaged) [nats].
 """
 
@@ -103,6 +104,16 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
     return summarise(times, Y, mean, var, rmean, rvar, players, folds, seed, opt)
 
 
+def wilson95(k: int, n: int):
+    """Wilson score 95 % interval of a rate of k in n."""
+    if n == 0:
+        return [float("nan"), float("nan")]
+    p, z2 = k / n, Z95 ** 2
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = Z95 * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return [float(centre - half), float(centre + half)]
+
+
 def _curve(values: np.ndarray, ok: np.ndarray) -> List[float]:
     return [float(np.mean(v[o])) if o.any() else float("nan") for v, o in zip(values, ok)]
 
@@ -126,6 +137,8 @@ def summarise(times, Y, mean, var, rmean, rvar, players, folds, seed, opt) -> di
         "middle_pose_x_error_cm": [100 * v for v in _curve(np.abs(Y[..., 0]), ok)],
         "coverage_95": _curve(inside[..., 0], ok),
         "coverage_95_z": _curve(inside[..., 1], ok),
+        "coverage_95_interval": [wilson95(int(i[o, 0].sum()), int(o.sum())) for i, o in zip(inside, ok)],
+        "coverage_95_z_interval": [wilson95(int(i[o, 1].sum()), int(o.sum())) for i, o in zip(inside, ok)],
         "nlpd": _curve(nlpd, ok),
         "ridge_nlpd": _curve(rnlpd, ok),
         "nlpd_overall": float(nlpd[ok].mean()),
