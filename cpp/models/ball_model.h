@@ -62,4 +62,25 @@ struct BallCoefficients {
   }
 };
 
+/// The coefficients as a flat array (opponent_stroke_t.ball_coefficients, the data sets' stroke
+/// rows): gravity, radius, mass, k_drag, k_magnus, then restitution and friction of the table,
+/// the racket, the net and the floor.
+inline constexpr int kBallCoefficientCount = 13;
+inline void BallCoefficientsToArray(const BallCoefficients& c, double* out) {
+  const double v[kBallCoefficientCount] = {c.gravity, c.radius, c.mass, c.k_drag, c.k_magnus,
+                                           c.table_restitution, c.table_friction, c.racket_restitution,
+                                           c.racket_friction, c.net_restitution, c.net_friction,
+                                           c.floor_restitution, c.floor_friction};
+  for (int i = 0; i < kBallCoefficientCount; ++i) out[i] = v[i];
+}
+inline BallCoefficients BallCoefficientsFromArray(const double* v) {
+  BallCoefficients c;
+  double* fields[kBallCoefficientCount] = {&c.gravity, &c.radius, &c.mass, &c.k_drag, &c.k_magnus,
+                                           &c.table_restitution, &c.table_friction, &c.racket_restitution,
+                                           &c.racket_friction, &c.net_restitution, &c.net_friction,
+                                           &c.floor_restitution, &c.floor_friction};
+  for (int i = 0; i < kBallCoefficientCount; ++i) *fields[i] = v[i];
+  return c;
+}
+
 }  // namespace ttbot::models

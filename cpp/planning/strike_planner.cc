@@ -22,6 +22,10 @@ namespace {
 // A ready arm without a hit target goes back to awaiting this long after the last striking
 // point it was given (the ball went by, or was never strikable) [s].
 constexpr double kReadyTimeout = 0.15;
+// A ready arm whose move was made before its ball was perceived waits at most this long after the
+// move's start for it: the swing starts ~0.5 s before the opponent's contact and the ball needs
+// up to ~1.7 s from there to the hitting plane (the data sets' slowest) [s].
+constexpr double kAwaitBallAfterMove = 2.0;
 
 }  // namespace
 
@@ -58,15 +62,34 @@ void StrikePlanner::StartFlight(int track_id, double t) {
   track_id_ = track_id;
   flight_start_t_ = t;
   refused_ = false;
+  cancelled_ = false;
   have_seed_ = false;
   last_strike_t_ = -1e9;
 }
 
 const JointState& StrikePlanner::Desired(double t) {
-  if (sequencer_.phase() == Phase::kReady && !sequencer_.has_hit_target() &&
-      t > std::max(last_strike_t_, flight_start_t_ + config_.sequencer.preparation_duration_s) + kReadyTimeout)
-    sequencer_.CancelHit(t);
+  if (scheduled_ && !scheduled_started_ && t >= scheduled_t_ && sequencer_.phase() == Phase::kAwaiting) {
+    sequencer_.StartPreparation(scheduled_pose_, t);
+    prepared_t_ = t;
+    await_ball_ = true;
+    scheduled_started_ = true;
+  }
+  if (sequencer_.phase() == Phase::kReady && !sequencer_.has_hit_target()) {
+    double since = std::max(last_strike_t_, flight_start_t_ + config_.sequencer.preparation_duration_s);
+    // A move made before its ball was perceived (during the opponent's swing: what anticipation
+    // is for) waits for that ball's first striking point, not for the last ball's timeout.
+    if (await_ball_) since = std::max(since, prepared_t_ + kAwaitBallAfterMove);
+    if (t > since + kReadyTimeout) sequencer_.CancelHit(t);
+  }
   return sequencer_.Desired(t);
+}
+
+void StrikePlanner::SchedulePreparation(decision::PreparationPose pose, double t) {
+  if (pose == decision::PreparationPose::kNone) throw std::invalid_argument("SchedulePreparation: no pose");
+  if (scheduled_) throw std::logic_error("SchedulePreparation: one forced move per planner");
+  scheduled_ = true;
+  scheduled_pose_ = pose;
+  scheduled_t_ = t;
 }
 
 void StrikePlanner::Step(decision::DecisionInput* in, double start_t) {
@@ -75,6 +98,7 @@ void StrikePlanner::Step(decision::DecisionInput* in, double start_t) {
     decided_ = false;
   }
   step_taken_ = false;
+  if (scheduled_) decided_ = true;  // a forced move stands for every decision
   if (decided_) return;
   step_.input = *in;
   step_.decision = policy_->Decide(*in);
@@ -84,6 +108,8 @@ void StrikePlanner::Step(decision::DecisionInput* in, double start_t) {
   // policy is asked again (the move starts late, as it would on the robot).
   if (step_.decision.move && sequencer_.phase() == Phase::kAwaiting) {
     sequencer_.StartPreparation(step_.decision.pose, start_t);
+    prepared_t_ = start_t;
+    await_ball_ = in->from_racket_frame;
     decided_ = true;
     step_.applied = true;
   }
@@ -124,6 +150,7 @@ bool StrikePlanner::OnBallState(const BallSample& state, int track_id, decision:
   StrikingPoint h;
   const bool have_h = selector_->Select(*points_, &h);
   if (have_h) last_strike_t_ = h.t;
+  if (have_h && state.vel.x() < 0.0) await_ball_ = false;  // the awaited ball is here
 
   // Only a ball coming towards the robot calls for a preparation (not one on its way to the
   // opponent, e.g. a rally's feed or the robot's own return).
@@ -136,7 +163,7 @@ bool StrikePlanner::OnBallState(const BallSample& state, int track_id, decision:
     if (truth_hit) decision->true_hit = *truth_hit;
     Step(decision, state.t);
   }
-  if (!decided(flight_id_) || refused_ || !have_h) return false;
+  if (!decided(flight_id_) || cancelled_ || !have_h) return false;
   const Phase phase = sequencer_.phase();
   if (phase != Phase::kPreparing && phase != Phase::kReady && phase != Phase::kHitting) return false;
   if (h.t - state.t <= config_.sequencer.freeze_before_hit_s) return false;
@@ -190,13 +217,19 @@ bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
   plan_.feasible = check.feasible;
   plan_.safe = check.safe;
   if (!check.safe) {
-    // Refused: no hit for this ball; the arm returns to the awaiting pose.
+    // Refused: never executed. A hitting movement under way is cancelled (the arm returns to the
+    // awaiting pose) and this ball gets no further plans. Before it starts, only the target is
+    // dropped: a plan from the first, still uncertain ball states of a ball the arm prepared for
+    // early may be unsafe where a later one is not (a move made during the opponent's swing
+    // plans from the ball's first states on).
     plan_.reason = PlanIssueName(check.reason);
     refused_ = true;
-    if (sequencer_.phase() == Phase::kPreparing)
-      sequencer_.ClearHitTarget();  // the preparation completes; then the ready timeout returns
-    else
+    if (sequencer_.phase() == Phase::kHitting) {
       sequencer_.CancelHit(t);
+      cancelled_ = true;
+    } else {
+      sequencer_.ClearHitTarget();  // if no safe plan comes, the ready timeout returns the arm
+    }
     return true;
   }
   if (!check.feasible) plan_.reason = PlanIssueName(check.reason);

@@ -15,8 +15,9 @@
 // Replanning: every ball state until freeze_before_hit_s before the hit; each replan is one
 // StrikePlan (published on TT_STRIKE_PLAN by the caller). A plan whose IK or hitting state
 // fails is reported and not used (the previous target stays). An unsafe plan (joint limits,
-// table) is refused: the hit is cancelled, the arm returns to the awaiting pose (the safe
-// state) and this incoming ball gets no further plans. An infeasible plan (too fast) is still
+// table) is refused and never executed: during the hitting movement the hit is cancelled, the
+// arm returns to the awaiting pose (the safe state) and this incoming ball gets no further
+// plans; before it, the target is dropped and a later, safe plan may still be used. An infeasible plan (too fast) is still
 // executed: the torque limits decide in physics.
 //
 // Allocation-free after construction; single-threaded (the realtime loop).
@@ -131,6 +132,11 @@ class StrikePlanner {
   bool DecideAt(double now, decision::DecisionInput* in);
   /// The outcome hook: forwarded to the policy and the selector.
   void OnOutcome(const prediction::StrokeOutcomeReport& outcome);
+  /// An experiment's reaction, forced (the anticipation paper's outcomes of every preparation pose
+  /// and reaction time, Sec. IV; rt/outcome_episode.h): the move to `pose` starts at the first
+  /// control tick at or after t (Desired), and the policy is not asked: every incoming ball counts
+  /// as decided. Once per planner.
+  void SchedulePreparation(decision::PreparationPose pose, double t);
 
   /// The desired joint state at time t (control rate; advance t monotonically).
   /// A ready arm that got no hitting state goes back to the awaiting pose shortly after the
@@ -181,10 +187,17 @@ class StrikePlanner {
   double flight_start_t_ = 0.0;  // first state of the track [s]
   int decision_flight_ = -1;     // the robot's flight id the decision below is for
   bool decided_ = false;
+  double prepared_t_ = -1e9;     // when the last move to a preparation pose started [s]
+  bool await_ball_ = false;      // that move came before its ball gave a striking point
+  bool scheduled_ = false;       // SchedulePreparation: a forced move
+  bool scheduled_started_ = false;
+  decision::PreparationPose scheduled_pose_ = decision::PreparationPose::kNone;
+  double scheduled_t_ = 0.0;
   DecisionStep step_;
   bool step_taken_ = false;
   decision::DecisionInput standalone_;  // the context of the robot-less OnBallState
-  bool refused_ = false;
+  bool refused_ = false;    // an unsafe plan was refused for the current flight
+  bool cancelled_ = false;  // ... while its hitting movement ran: no further plans
   bool have_seed_ = false;
   JointVector ik_seed_ = JointVector::Zero();
   double last_strike_t_ = -1e9;  // hit time of the last selected striking point [s]

@@ -125,6 +125,9 @@ class Robot {
   /// The outcome hook: how the stroke for robot flight outcome.flight_id ended.
   void OnStrokeOutcome(const prediction::StrokeOutcomeReport& outcome);
 
+  /// An experiment's forced reaction (planning::StrikePlanner::SchedulePreparation).
+  void SchedulePreparation(decision::PreparationPose pose, double t) { planner_->SchedulePreparation(pose, t); }
+
   const planning::StrikePlanner& planner() const { return *planner_; }
   const control::ControllerOutput& control_output() const { return controller_->output(); }
   /// Largest |torque| / limit commanded so far.

@@ -57,6 +57,9 @@ void FillOpponentStroke(double t, const sim::StrokeRecord& r, ttbot_msgs::oppone
   m->true_hit_utime = m->has_true_hit ? ToUtime(r.true_hit_t) : 0;
   CopyVec3(r.ball_pos, m->ball_pos);
   CopyVec3(r.ball_vel, m->ball_vel);
+  m->ball_utime = ToUtime(r.ball_t);
+  CopyVec3(r.ball_spin, m->ball_spin);
+  models::BallCoefficientsToArray(r.coefficients, m->ball_coefficients);
 }
 
 void FillRally(double t, const sim::RallyRecord& r, int player_index, ttbot_msgs::rally_t* m) {

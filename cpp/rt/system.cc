@@ -61,7 +61,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
   const double dt = 1.0 / config_.executive.physics_hz;
   world_ = std::make_unique<sim::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
   publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
-  commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
+  if (options_.listen) commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
   judge_ = std::make_unique<sim::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   if (config_.world.opponent.enabled) {
     referee_ = std::make_unique<sim::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
@@ -86,7 +86,8 @@ System::System(const SystemConfig& config, const RunOptions& options)
   parts.target_predictor = StartTargetPredictor(config_.perception.target_model);
   robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
   // Models pushed over LCM, on their own thread, swapped in by the robot's racket tick.
-  models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
+  if (options_.listen)
+    models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
                                          robot_->racket_tracking(), publisher_.get());
   robot_->set_model_updates(models_.get());
 
@@ -111,7 +112,10 @@ System::System(const SystemConfig& config, const RunOptions& options)
   loop_stats_.exec_time_mean_ms.resize(n);
   loop_stats_.exec_time_max_ms.resize(n);
   loop_stats_.missed.resize(n);
-  models_->SizeInputs(&loop_stats_);  // TT_CONTROL, then every model channel
+  if (models_)
+    models_->SizeInputs(&loop_stats_);  // TT_CONTROL, then every model channel
+  else
+    loop_stats_.n_inputs = 0;  // no listeners: no inputs
 }
 
 void System::MakePorts() {
@@ -165,9 +169,10 @@ void System::Run(const std::atomic<bool>* stop) {
   last_status_wall_ns_ = run_wall_start_ns_;
   std::atomic<bool> stop_now{false};
   executive_.Run(config_.executive.duration_s, &stop_now, [&] {
-    if ((stop && stop->load()) || commands_->shutdown_requested()) stop_now.store(true);
-    for (int n = commands_->TakeServeRequests(); n > 0; --n) world_->ServeNow();
-    world_->set_serving(commands_->running() && !referee_);  // rallies: the opponent plays, the launcher rests
+    if ((stop && stop->load()) || (commands_ && commands_->shutdown_requested()) || episode_done_) stop_now.store(true);
+    for (int n = commands_ ? commands_->TakeServeRequests() : 0; n > 0; --n) world_->ServeNow();
+    // Rallies: the opponent plays, the launcher rests; an episode brings its own ball.
+    world_->set_serving((!commands_ || commands_->running()) && !referee_ && !episode_on_);
     if (lockstep()) publisher_->WaitBelow(publisher_->capacity() / 2);
     if (options_.status_interval_s > 0) {
       const int64_t now = MonotonicNowNs();
@@ -185,6 +190,46 @@ void System::Run(const std::atomic<bool>* stop) {
   FillLoopStats(&loop_stats_);
   publisher_->Publish(wire::kLoopStats, loop_stats_);
   publisher_->Flush();
+  if (episode_on_) {
+    episode_result_.end_t = world_->time();
+    episode_result_.max_torque_ratio = robot_->max_abs_torque_ratio();
+  }
+}
+
+void System::SetEpisode(const OutcomeEpisode& e) {
+  if (referee_) throw std::invalid_argument("System::SetEpisode: an outcome episode needs world.opponent.enabled false");
+  if (!(e.ball_t >= 0.0) || (e.move && !(e.move_t >= 0.0)))
+    throw std::invalid_argument("System::SetEpisode: ball_t and move_t must be >= 0 (times of the run)");
+  if (e.move && e.pose == decision::PreparationPose::kNone) throw std::invalid_argument("System::SetEpisode: no pose");
+  if (!e.ball.pos.allFinite() || !e.ball.vel.allFinite() || !e.ball.spin.allFinite())
+    throw std::invalid_argument("System::SetEpisode: the ball state is not finite");
+  episode_on_ = true;
+  episode_ = e;
+  episode_result_ = OutcomeEpisodeResult{};
+  world_->set_serving(false);
+  world_->set_robot_racket_solid(e.robot_racket_solid);
+  if (e.move) robot_->SchedulePreparation(e.pose, e.move_t);
+}
+
+void System::EpisodeBeforeStep() {
+  // The ball enters at the step that starts at ball_t (the recording's state is the end of a step).
+  if (episode_ball_in_ || world_->time() < episode_.ball_t - 0.5 * world_->dt()) return;
+  world_->SetBall(episode_.ball, episode_.coefficients);
+  episode_ball_in_ = true;
+  episode_flight_ = world_->flight_id();
+}
+
+void System::EpisodeAfterStep(const Eigen::Vector3d& before) {
+  if (!episode_ball_in_ || episode_result_.crossed || world_->flight_id() != episode_flight_) return;
+  const double plane = config_.strike.prediction.hitting_plane_x;
+  const Eigen::Vector3d& now = world_->ball().state.pos;
+  if (!(before.x() >= plane && now.x() < plane)) return;
+  // Linear between the steps: the ball moves ~5 mm per 1 ms step, so the curvature's error is ~1 um.
+  const double f = (before.x() - plane) / (before.x() - now.x());
+  episode_result_.crossed = true;
+  episode_result_.cross_t = world_->time() - (1.0 - f) * world_->dt();
+  episode_result_.cross_pos = before + f * (now - before);
+  if (!episode_.robot_racket_solid) episode_done_ = true;  // the replay check ends at its crossing
 }
 
 void System::Control(const Tick&) {
@@ -221,7 +266,10 @@ void System::RacketCameras(const Tick&) {
 int System::IncomingBall() const { return referee_ ? referee_->incoming_id() : world_->ball().flight_id; }
 void System::Physics(const Tick&) {
   if (referee_) referee_->BeforeStep(world_.get());
+  if (episode_on_) EpisodeBeforeStep();
+  const Eigen::Vector3d ball_before = world_->ball().state.pos;
   world_->Step();
+  if (episode_on_) EpisodeAfterStep(ball_before);
   if (referee_) {
     referee_->AfterStep(*world_, strokes_.returned);
     PublishOpponent();
@@ -305,6 +353,17 @@ void System::FinishStroke() {
   report.reward_vel = o.reward_vel;
   report.landing = o.landing;
   robot_->OnStrokeOutcome(report);
+  if (episode_on_ && episode_ball_in_ && judged_flight_ == episode_flight_) {
+    OutcomeEpisodeResult& r = episode_result_;
+    r.judged = true;
+    r.hit = o.hit;
+    r.over_net = o.over_net;
+    r.returned = o.returned;
+    r.reward = o.reward;
+    r.min_distance = o.min_distance;
+    r.refused = robot_->planner().refused();
+    if (episode_.robot_racket_solid) episode_done_ = true;
+  }
 }
 
 void System::FillLoopStats(ttbot_msgs::loop_stats_t* msg) const {
@@ -325,7 +384,7 @@ void System::FillLoopStats(ttbot_msgs::loop_stats_t* msg) const {
     msg->missed[i] = st.missed();
   }
   msg->dropped_messages = static_cast<int64_t>(publisher_->dropped());
-  models_->FillInputs(commands_->stats(), msg);
+  if (models_) models_->FillInputs(commands_->stats(), msg);
 }
 
 void System::Stats(const Tick&) {

@@ -18,6 +18,7 @@
 // clock, back-pressure on the publisher so that no message is ever dropped there.
 
 #include <atomic>
+#include <stdexcept>
 #include <array>
 #include <memory>
 #include <string>
@@ -32,6 +33,7 @@
 #include "robot/robot.h"
 #include "rt/executive.h"
 #include "rt/live_models.h"
+#include "rt/outcome_episode.h"
 #include "rt/sim_ports.h"
 #include "rt/system_config.h"
 #include "sim/opponent/rally_referee.h"
@@ -65,6 +67,9 @@ struct RallyTotals {
 struct RunOptions {
   std::string log_path;          ///< LCM event log of everything published; "" for none
   double status_interval_s = 0;  ///< > 0: one status line on stderr per interval (wall clock)
+  /// false: no TT_CONTROL or model listener (their threads poll with a 50 ms timeout, which a
+  /// run's end waits for: the outcome episodes, thousands of short runs, go without them)
+  bool listen = true;
 };
 
 class System {
@@ -74,6 +79,12 @@ class System {
 
   /// Runs for config.executive.duration_s (0: until stopped) or until *stop or a shutdown command.
   void Run(const std::atomic<bool>* stop);
+
+  /// Makes the next Run one outcome episode (rt/outcome_episode.h): call before Run. Needs the
+  /// launcher's world (no opponent); the launcher does not serve. Throws std::invalid_argument.
+  void SetEpisode(const OutcomeEpisode& episode);
+  /// What the episode's run gave (valid after Run).
+  const OutcomeEpisodeResult& episode_result() const { return episode_result_; }
 
   /// Summary of the last run as JSON: sim_time_s, wall_time_s, tasks{...}, messages, world.
   std::string SummaryJson() const;
@@ -88,7 +99,11 @@ class System {
   const StrokeTotals& strokes() const { return strokes_; }
   const RallyTotals& rallies() const { return rallies_; }
   const planning::StrikePlanner& planner() const { return robot_->planner(); }
-  LiveModels& models() { return *models_; }
+  /// The live models (RunOptions::listen; throws std::logic_error without them).
+  LiveModels& models() {
+    if (!models_) throw std::logic_error("System::models: a run without listeners (RunOptions::listen false)");
+    return *models_;
+  }
 
  private:
   void Control(const Tick& tick);
@@ -103,6 +118,8 @@ class System {
   int IncomingBall() const;
   void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
   bool lockstep() const { return executive_.mode() == ClockMode::kFast; }
+  void EpisodeBeforeStep();
+  void EpisodeAfterStep(const Eigen::Vector3d& ball_before);
 
   SystemConfig config_;
   RunOptions options_;
@@ -134,6 +151,11 @@ class System {
   double judge_open_t_ = 0.0;   // when it started [s]
   bool judge_open_ = false;     // a result is still to be published for judged_flight_
   int64_t contacts_seen_[6] = {0, 0, 0, 0, 0, 0};
+  // An outcome episode (SetEpisode), if this run is one.
+  bool episode_on_ = false, episode_ball_in_ = false, episode_done_ = false;
+  OutcomeEpisode episode_;
+  OutcomeEpisodeResult episode_result_;
+  int episode_flight_ = 0;  // the world's flight id of the episode's ball
   int64_t last_status_wall_ns_ = 0;
   int64_t run_wall_start_ns_ = 0;
 };

@@ -402,6 +402,9 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot.anticipation import commands as gp_commands
 
     gp_commands.add_parser(sub)
+    from ttbot.anticipation import reaction_commands
+
+    reaction_commands.add_parser(sub)
 
     mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
         dest="model_command", required=True, metavar="COMMAND")

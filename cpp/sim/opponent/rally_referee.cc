@@ -65,6 +65,9 @@ void RallyReferee::AfterStep(const sim::World& w, int64_t robot_returns) {
       stroke_.flight_id = w.flight_id();
       stroke_.ball_pos = w.ball().state.pos;
       stroke_.ball_vel = w.ball().state.vel;
+      stroke_.ball_t = t;
+      stroke_.ball_spin = w.ball().state.spin;
+      stroke_.coefficients = w.ball().coefficients;
       int bounces = 0;
       stroke_.has_true_hit = w.TruthPlaneCrossing(robot_plane_x_, 2.0, &stroke_.true_hit_t, &stroke_.true_hit,
                                                   &stroke_.true_hit_vel, &bounces) &&

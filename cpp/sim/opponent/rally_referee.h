@@ -32,6 +32,10 @@ struct StrokeRecord {
   double true_hit_t = 0.0;
   Eigen::Vector3d true_hit = Eigen::Vector3d::Zero(), true_hit_vel = Eigen::Vector3d::Zero();
   Eigen::Vector3d ball_pos = Eigen::Vector3d::Zero(), ball_vel = Eigen::Vector3d::Zero();
+  // The rest of the ball's truth at ball_t (the end of the contact's physics step), to fly it again.
+  double ball_t = 0.0;
+  Eigen::Vector3d ball_spin = Eigen::Vector3d::Zero();
+  models::BallCoefficients coefficients;
 };
 
 struct RallyRecord {

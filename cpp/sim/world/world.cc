@@ -185,7 +185,8 @@ void World::Step() {
       rackets[i].id = i;
     }
     ContactEvent events[8];
-    const int n = ball_sim_.Step(dt_, rackets, 2, events, 8);
+    const int n = robot_racket_solid_ ? ball_sim_.Step(dt_, rackets, 2, events, 8)
+                                      : ball_sim_.Step(dt_, rackets + 1, 1, events, 8);
     for (int i = 0; i < n; ++i) {
       const Contact c = ContactOf(events[i]);
       ++contact_counts_[static_cast<int>(c)];

@@ -82,6 +82,9 @@ class World {
   void ServeNow();
   /// Enables or pauses the launcher's periodic serves.
   void set_serving(bool on) { serving_ = on; }
+  /// false: the ball flies through the robot's racket (the robot "out of the way": the outcome
+  /// episodes' replay check, rt/outcome_episode.h). Default true.
+  void set_robot_racket_solid(bool solid) { robot_racket_solid_ = solid; }
   /// Puts the ball in a given state as a new flight (tests, scripted scenes).
   void SetBall(const BallState& state, const BallCoefficients& coefficients);
 
@@ -117,6 +120,7 @@ class World {
   BallLauncher launcher_;
   sim::Serve next_serve_;
   bool serving_ = true;
+  bool robot_racket_solid_ = true;
   int64_t steps_ = 0;
   ArmState arm_;
   RacketState robot_racket_;

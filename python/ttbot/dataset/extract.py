@@ -4,12 +4,14 @@ its rallies.
 A stroke is usable for learning when its racket met the ball (``hit``) and the ball then
 crosses the robot's virtual hitting plane (``has_true_hit``); its target is the true hitting
 point ``true_hit`` (world x, y, z on the plane). Its observed series is what perception
-reported before contact, as the anticipation paper's predictor sees it:
+reported around the stroke, as the anticipation paper's predictor and reaction policy see it:
 
-- every TT_OPPONENT_RACKET message (60 Hz, truth + noise) with
-  ``start_utime - SERIES_LEAD_US <= utime <= contact_utime``, and
-- with each racket sample, the latest TT_BALL_STATE at or before its utime (the ball state
-  before contact); ``ball_utime`` says which one (-1 and NaN when none precedes the sample).
+- every TT_OPPONENT_RACKET message (60 Hz) with
+  ``start_utime - SERIES_LEAD_US <= utime <= contact_utime + SERIES_TAIL_US`` (the predictor
+  uses the samples up to the contact; the reaction policy's decision window goes on after it),
+- with each racket sample, the latest TT_BALL_STATE at or before its utime (before contact the
+  ball on its way to the opponent, after it the incoming ball); ``ball_utime`` says which one
+  (-1 and NaN when none precedes the sample).
 
 Times are the messages' own ``utime`` (not the log's receive time), so a replay gives the same
 series. Rallies come from TT_RALLY (one per finished rally); a rally still running when the log
@@ -31,6 +33,7 @@ from ttbot import logs
 from ttbot.dataset import table as tbl
 
 SERIES_LEAD_US = 200_000  # the series starts 0.2 s before the swing does
+SERIES_TAIL_US = 300_000  # and ends 0.3 s after the contact (the reaction policy's window, issue 11)
 
 RACKET_CHANNEL = "TT_OPPONENT_RACKET"
 BALL_CHANNEL = "TT_BALL_STATE"
@@ -78,7 +81,7 @@ def extract_log(path: Union[str, Path], seed: int) -> tbl.Table:
     start = 0
     for s in strokes:
         lo = int(np.searchsorted(r_utime, s.start_utime - SERIES_LEAD_US, side="left"))
-        hi = int(np.searchsorted(r_utime, s.contact_utime, side="right"))
+        hi = int(np.searchsorted(r_utime, s.contact_utime + SERIES_TAIL_US, side="right"))
         for name in tbl.STROKE_FIELDS:
             if name not in ("seed", "series_start", "series_len"):
                 srows[name].append(getattr(s, name))

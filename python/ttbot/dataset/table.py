@@ -37,6 +37,9 @@ STROKE_FIELDS = {
     "first_target": ("f8", (2,)), "target": ("f8", (2,)), "target_region": ("i1", ()),
     "true_hit": ("f8", (3,)), "true_hit_vel": ("f8", (3,)), "true_hit_utime": ("i8", ()),
     "ball_pos": ("f8", (3,)), "ball_vel": ("f8", (3,)),
+    # the ball's whole truth just after the contact (opponent_stroke_t): what the anticipation
+    # outcomes fly again; ball_pos/ball_vel are this state at ball_utime
+    "ball_utime": ("i8", ()), "ball_spin": ("f8", (3,)), "ball_coefficients": ("f8", (13,)),
     "series_start": ("i8", ()), "series_len": ("i8", ()),
 }
 SAMPLE_FIELDS = {
@@ -158,5 +161,6 @@ def load(path: PathLike) -> Table:
         table = {k: z[k] for k in z.files}
     missing = [f"{g}_{f}" for g, fields in GROUPS.items() for f in fields if f"{g}_{f}" not in table]
     if missing:
-        raise ValueError(f"{path}: not a ttbot data set file (missing {', '.join(missing[:5])})")
+        raise ValueError(f"{path}: not a ttbot data set file of this version (missing {', '.join(missing[:5])}; "
+                         f"a set built before these fields existed must be built again)")
     return table

@@ -346,6 +346,9 @@ void Fill(opponent_stroke_t* m) {
   m->true_hit_utime = 1'700'000'001'100'000;
   Ramp(&m->ball_pos, 1.7);
   Ramp(&m->ball_vel, -7.5);
+  m->ball_utime = 1'700'000'000'401'000;
+  Ramp(&m->ball_spin, 12.5);
+  Ramp(&m->ball_coefficients, 0.25);
 }
 void ExpectEqual(const opponent_stroke_t& got, const opponent_stroke_t& want) {
   EXPECT_FIELD(utime); EXPECT_FIELD(stroke_id); EXPECT_FIELD(rally_id); EXPECT_FIELD(flight_id);
@@ -354,13 +357,14 @@ void ExpectEqual(const opponent_stroke_t& got, const opponent_stroke_t& want) {
   EXPECT_FIELD(change_utime); EXPECT_ARRAY(first_target); EXPECT_ARRAY(target);
   EXPECT_FIELD(target_region); EXPECT_FIELD(hit); EXPECT_FIELD(has_true_hit);
   EXPECT_ARRAY(true_hit); EXPECT_ARRAY(true_hit_vel); EXPECT_FIELD(true_hit_utime);
-  EXPECT_ARRAY(ball_pos); EXPECT_ARRAY(ball_vel);
+  EXPECT_ARRAY(ball_pos); EXPECT_ARRAY(ball_vel); EXPECT_FIELD(ball_utime); EXPECT_ARRAY(ball_spin);
+  EXPECT_ARRAY(ball_coefficients);
 }
 int EncodedSize(const opponent_stroke_t& m) {
   return 8 + 8 + 3 * 4 + 1 + (4 + static_cast<int>(m.player.size()) + 1) + 3 * 8 + 1 + 8 + 2 * 2 * 8 + 1 + 1 + 1 +
-         2 * 3 * 8 + 8 + 2 * 3 * 8;
+         2 * 3 * 8 + 8 + 2 * 3 * 8 + 8 + 3 * 8 + 13 * 8;
 }
-constexpr uint64_t Fingerprint(const opponent_stroke_t*) { return 0x62b36221f1623da7ull; }
+constexpr uint64_t Fingerprint(const opponent_stroke_t*) { return 0x010036cc295eb55aull; }
 
 void Fill(racket_tracker_model_t* m) {
   m->utime = 1'700'000'000'000'014;
