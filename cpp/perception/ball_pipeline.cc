@@ -15,6 +15,12 @@ bool BallPipeline::PredictPixel(int camera, double t, Eigen::Vector2d* pixel) co
   return triangulator_.camera(camera).Project(e.pos, pixel);
 }
 
+void BallPipeline::PredictPixels(double t, int n, Eigen::Vector2d* pixels, bool* ok) const {
+  BallEstimate e;
+  const bool have = filter_.status() == BallFilter::Status::kTracking && t >= filter_.time() && filter_.Predict(t, &e);
+  for (int c = 0; c < n; ++c) ok[c] = have && triangulator_.camera(c).Project(e.pos, &pixels[c]);
+}
+
 bool BallPipeline::Choose(double t, const CameraCandidates* candidates) {
   const int nc = triangulator_.n_cameras();
   Eigen::Vector3d predicted;

@@ -117,6 +117,9 @@ class BallPipeline {
 
   /// The filter's prediction for time t projected into camera c (for the detectors' ROI hints).
   bool PredictPixel(int camera, double t, Eigen::Vector2d* pixel) const;
+  /// PredictPixel for cameras 0..n-1 at one time: the filter is predicted once, not once per
+  /// camera (the same pixels; the robot's hints for every camera's next exposure).
+  void PredictPixels(double t, int n, Eigen::Vector2d* pixels, bool* ok) const;
 
   const BallFilter& filter() const { return filter_; }
   const FrameSetResult& last() const { return result_; }

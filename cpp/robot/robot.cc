@@ -109,7 +109,7 @@ bool Robot::PerceiveBall(double now, bool lockstep, prediction::BallSample* est,
   // Where each camera should see the ball at the next exposure (its region of interest).
   std::array<Eigen::Vector2d, perception::BallPipeline::kMaxCameras> hints;
   std::array<bool, perception::BallPipeline::kMaxCameras> hinted{};
-  for (int c = 0; c < nc; ++c) hinted[c] = ball_pipeline_->PredictPixel(c, now, &hints[c]);
+  ball_pipeline_->PredictPixels(now, nc, hints.data(), hinted.data());
   cams.Expose(now, hints.data(), hinted.data());
   if (!got) return false;
 

@@ -57,6 +57,8 @@ def _synthetic(seed, player="A", n_rallies=4):
             m.true_hit_vel = rng.normal(size=3).tolist()
             m.true_hit_utime = t + 1_000_000
             m.ball_pos, m.ball_vel = rng.normal(size=3).tolist(), rng.normal(size=3).tolist()
+            m.ball_utime, m.ball_spin = m.contact_utime + 1_000, rng.normal(size=3).tolist()
+            m.ball_coefficients = rng.uniform(0.0, 1.0, 13).tolist()
             m.utime = m.contact_utime + 1_000
             strokes.append(m)
             t += STROKE_GAP
@@ -149,8 +151,12 @@ def test_extraction_gives_exactly_the_usable_strokes_and_their_series(tmp_path):
         np.testing.assert_array_equal(t["stroke_target"][i], s.target)
         assert t["stroke_late_change"][i] == s.late_change and t["stroke_player"][i] == "A"
         rows = tbl.series(t, i)
-        want = [j for j, u in enumerate(r_utime) if s.start_utime - 200_000 <= u <= s.contact_utime]
-        assert len(want) in (41, 42) or i == 0  # 700 ms at 60 Hz
+        want = [j for j, u in enumerate(r_utime)
+                if s.start_utime - 200_000 <= u <= s.contact_utime + extract.SERIES_TAIL_US]
+        assert len(want) in (59, 60) or i == 0  # 700 ms before the contact and 300 ms after it, at 60 Hz
+        assert t["stroke_ball_utime"][i] == s.ball_utime
+        np.testing.assert_array_equal(t["stroke_ball_spin"][i], s.ball_spin)
+        np.testing.assert_array_equal(t["stroke_ball_coefficients"][i], s.ball_coefficients)
         np.testing.assert_array_equal(t["sample_utime"][rows], r_utime[want])
         np.testing.assert_array_equal(t["sample_center"][rows], [rackets[j].center for j in want])
         np.testing.assert_array_equal(t["sample_normal"][rows], [rackets[j].normal for j in want])
@@ -418,10 +424,15 @@ def test_a_real_recording_builds_a_small_deterministic_set(tmp_path, dask_schedu
     kb = loader.load_set(tmp_path / "a", "knowledge_base")
     assert tbl.n_rows(kb, "stroke") == 6
     assert (kb["stroke_series_len"] > 0).all() and (kb["stroke_player"] == "A").all()
-    # The series ends at contact and the true hit lies on the robot's hitting plane.
+    # The series ends SERIES_TAIL_US after the contact and the true hit lies on the robot's hitting plane.
     last = kb["stroke_series_start"] + kb["stroke_series_len"] - 1
-    assert (kb["sample_utime"][last] <= kb["stroke_contact_utime"]).all()
-    assert (kb["stroke_contact_utime"] - kb["sample_utime"][last] <= 17_000).all()  # 60 Hz
+    end = kb["stroke_contact_utime"] + extract.SERIES_TAIL_US
+    assert (kb["sample_utime"][last] <= end).all()
+    assert (end - kb["sample_utime"][last] <= 17_000).all()  # 60 Hz
+    # The ball's state after the contact is the end of a physics step (1 ms), near the planned contact.
+    assert (kb["stroke_ball_utime"] % 1000 == 0).all()
+    assert ((kb["stroke_ball_utime"] >= kb["stroke_contact_utime"] - 10_000)
+            & (kb["stroke_ball_utime"] <= kb["stroke_contact_utime"] + 20_000)).all()
     assert np.ptp(kb["stroke_true_hit"][:, 0]) < 1e-6
     X, Y = loader.design_matrix(kb, 0.05)
     assert np.isfinite(X[:, :9]).all() and np.isfinite(Y).all()

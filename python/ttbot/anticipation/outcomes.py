@@ -211,8 +211,8 @@ def _npz_bytes(arrays: Dict[str, np.ndarray]) -> bytes:
 
 
 def _check_settings(out: Path, settings: Settings, data_manifest: dict) -> None:
-    meta = {"format": FORMAT, "settings": asdict(settings), "data_seed": data_manifest["seed"],
-            "data_files": data_manifest["files"]}
+    meta = {"format": FORMAT, "settings": asdict(settings), "data_seed": data_manifest.get("seed"),
+            "data_files": data_manifest.get("files", {})}
     f = out / "outcomes.json"
     if f.is_file():
         old = json.loads(f.read_text())
@@ -230,15 +230,22 @@ def compute(data: Path, out: Path, settings: Settings = Settings(), sets: Sequen
     most (the --quick setting). Returns the jobs' summaries of this run."""
     from ttbot.anticipation import cross_validation as cv
 
-    settings.check()
-    data, out = Path(data), Path(out)
+    data = Path(data)
     tables = cv.load_sets(data, list(sets))
-    _check_settings(out, settings, mf.read(data))
+    return compute_tables(tables, out, settings, mf.read(data), workers, scheduler, limit)
+
+
+def compute_tables(tables: Dict[str, tbl.Table], out: Path, settings: Settings = Settings(),
+                   data_manifest: Optional[dict] = None, workers: Optional[int] = None,
+                   scheduler: Optional[str] = None, limit: Optional[int] = None) -> List[dict]:
+    """compute() on tables in memory; `data_manifest` (their data set's) keys the settings file."""
+    settings.check()
+    out = Path(out)
+    _check_settings(out, settings, data_manifest or {})
     config = str(paths.find_default_config())
     jobs = []
-    for name in sets:
+    for name, table in tables.items():
         (out / name).mkdir(parents=True, exist_ok=True)
-        table = tables[name]
         if limit is not None:
             table = tbl.select(table, np.arange(min(limit, tbl.n_rows(table, "stroke"))), np.arange(0))
         jobs += stroke_jobs(table, name, settings, config, out)
