@@ -63,6 +63,7 @@ void StrikePlanner::StartFlight(int track_id, double t) {
   flight_start_t_ = t;
   refused_ = false;
   cancelled_ = false;
+  have_incoming_ = false;
   have_seed_ = false;
   last_strike_t_ = -1e9;
 }
@@ -71,14 +72,15 @@ const JointState& StrikePlanner::Desired(double t) {
   if (scheduled_ && !scheduled_started_ && t >= scheduled_t_ && sequencer_.phase() == Phase::kAwaiting) {
     sequencer_.StartPreparation(scheduled_pose_, t);
     prepared_t_ = t;
-    await_ball_ = true;
+    await_ball_ = !have_incoming_;
     scheduled_started_ = true;
   }
   if (sequencer_.phase() == Phase::kReady && !sequencer_.has_hit_target()) {
     double since = std::max(last_strike_t_, flight_start_t_ + config_.sequencer.preparation_duration_s);
     // A move made before its ball was perceived (during the opponent's swing: what anticipation
     // is for) waits for that ball's first striking point, not for the last ball's timeout.
-    if (await_ball_) since = std::max(since, prepared_t_ + kAwaitBallAfterMove);
+    if (await_ball_ && !(have_incoming_ && last_strike_t_ > prepared_t_))
+      since = std::max(since, prepared_t_ + kAwaitBallAfterMove);
     if (t > since + kReadyTimeout) sequencer_.CancelHit(t);
   }
   return sequencer_.Desired(t);
@@ -109,7 +111,7 @@ void StrikePlanner::Step(decision::DecisionInput* in, double start_t) {
   if (step_.decision.move && sequencer_.phase() == Phase::kAwaiting) {
     sequencer_.StartPreparation(step_.decision.pose, start_t);
     prepared_t_ = start_t;
-    await_ball_ = in->from_racket_frame;
+    await_ball_ = !have_incoming_;  // a move during the opponent's swing, before its ball is seen
     decided_ = true;
     step_.applied = true;
   }
@@ -150,7 +152,7 @@ bool StrikePlanner::OnBallState(const BallSample& state, int track_id, decision:
   StrikingPoint h;
   const bool have_h = selector_->Select(*points_, &h);
   if (have_h) last_strike_t_ = h.t;
-  if (have_h && state.vel.x() < 0.0) await_ball_ = false;  // the awaited ball is here
+  if (state.vel.x() < 0.0) have_incoming_ = true;
 
   // Only a ball coming towards the robot calls for a preparation (not one on its way to the
   // opponent, e.g. a rally's feed or the robot's own return).
@@ -217,18 +219,21 @@ bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
   plan_.feasible = check.feasible;
   plan_.safe = check.safe;
   if (!check.safe) {
-    // Refused: never executed. A hitting movement under way is cancelled (the arm returns to the
-    // awaiting pose) and this ball gets no further plans. Before it starts, only the target is
-    // dropped: a plan from the first, still uncertain ball states of a ball the arm prepared for
-    // early may be unsafe where a later one is not (a move made during the opponent's swing
-    // plans from the ball's first states on).
+    // Refused: never executed, and this ball gets no further plans (a hitting movement under way
+    // is cancelled: the arm returns to the awaiting pose). Except for a preparation made before
+    // the ball was seen (during the opponent's swing), before its hitting movement: it plans from
+    // the ball's first, still uncertain states, where a plan may be unsafe and a later one not;
+    // there only the target is dropped.
     plan_.reason = PlanIssueName(check.reason);
     refused_ = true;
-    if (sequencer_.phase() == Phase::kHitting) {
-      sequencer_.CancelHit(t);
-      cancelled_ = true;
-    } else {
+    if (await_ball_ && sequencer_.phase() != Phase::kHitting) {
       sequencer_.ClearHitTarget();  // if no safe plan comes, the ready timeout returns the arm
+    } else {
+      cancelled_ = true;
+      if (sequencer_.phase() == Phase::kPreparing)
+        sequencer_.ClearHitTarget();  // the preparation completes; then the ready timeout returns
+      else
+        sequencer_.CancelHit(t);
     }
     return true;
   }

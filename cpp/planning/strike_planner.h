@@ -15,9 +15,9 @@
 // Replanning: every ball state until freeze_before_hit_s before the hit; each replan is one
 // StrikePlan (published on TT_STRIKE_PLAN by the caller). A plan whose IK or hitting state
 // fails is reported and not used (the previous target stays). An unsafe plan (joint limits,
-// table) is refused and never executed: during the hitting movement the hit is cancelled, the
-// arm returns to the awaiting pose (the safe state) and this incoming ball gets no further
-// plans; before it, the target is dropped and a later, safe plan may still be used. An infeasible plan (too fast) is still
+// table) is refused: the hit is cancelled, the arm returns to the awaiting pose (the safe state)
+// and this incoming ball gets no further plans; but a preparation made before its ball was seen
+// only drops the target until its hitting movement starts (a later, safe plan may still be used). An infeasible plan (too fast) is still
 // executed: the torque limits decide in physics.
 //
 // Allocation-free after construction; single-threaded (the realtime loop).
@@ -188,7 +188,8 @@ class StrikePlanner {
   int decision_flight_ = -1;     // the robot's flight id the decision below is for
   bool decided_ = false;
   double prepared_t_ = -1e9;     // when the last move to a preparation pose started [s]
-  bool await_ball_ = false;      // that move came before its ball gave a striking point
+  bool await_ball_ = false;      // that move came before its ball was seen coming
+  bool have_incoming_ = false;   // the current track has come towards the robot
   bool scheduled_ = false;       // SchedulePreparation: a forced move
   bool scheduled_started_ = false;
   decision::PreparationPose scheduled_pose_ = decision::PreparationPose::kNone;

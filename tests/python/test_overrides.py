@@ -19,28 +19,29 @@ LAUNCHER = ("executive:\n  clock: fast\n  duration_s: {duration}\n  seed: {seed}
             "    azimuth_mean_deg: {az}\n    azimuth_spread_deg: {spread}\n    serve_interval: 2.5\n"
             "    serve_interval_spread: 0.0\n    first_serve_time: 0.5\nstrike:\n{strike}")
 FAST_VISION = "perception:\n  ball_source: projected\n  racket:\n    source: {racket}\n"
+MEMQ = "lcm:\n  url: memq://\n"  # the sweeps keep their wire in the process (added with the outcome episodes)
 
 CASES = {
     # ttbot eval launcher / reaction-curve: a reaction time of exactly 0.0 must stay a float
     "eval oracle react 0.0": (
         evaluate.overrides("backhand", "oracle", 3, 7, 0.0),
         LAUNCHER.format(duration=7.95, seed=7, az=7.5, spread=1.5, strike="  policy: oracle\n  react_after_s: 0.0\n")
-        + FAST_VISION.format(racket="projected")),
+        + FAST_VISION.format(racket="projected") + MEMQ),
     "eval fixed pose": (
         evaluate.overrides("forehand", "forehand", 30, 1001, None),
         LAUNCHER.format(duration=75.45, seed=1001, az=-7.5, spread=1.5, strike="  policy: fixed\n  pose: forehand\n")
-        + FAST_VISION.format(racket="projected")),
+        + FAST_VISION.format(racket="projected") + MEMQ),
     "rallies": (
         rallies.overrides("B", 60.0, 1),
         "executive:\n  clock: fast\n  duration_s: 60.0\n  seed: 1\nworld:\n  opponent:\n    enabled: true\n"
-        "    player: B\nstrike:\n  policy: fixed\n  pose: middle\n" + FAST_VISION.format(racket="projected")),
+        "    player: B\nstrike:\n  policy: fixed\n  pose: middle\n" + FAST_VISION.format(racket="projected") + MEMQ),
     "dataset base": (
         record.SimRecorder(racket_source="images").base_overrides(),
-        "executive:\n  clock: fast\nworld:\n  opponent:\n    enabled: true\n" + FAST_VISION.format(racket="images")),
+        "executive:\n  clock: fast\nworld:\n  opponent:\n    enabled: true\n" + FAST_VISION.format(racket="images") + MEMQ),
     "dataset job": (
         record.SimRecorder().overrides(record.Job("train", "C", 123, 60.0, 0, "unused.lcmlog")),
         "executive:\n  clock: fast\n  duration_s: 60.0\n  seed: 123\nworld:\n  opponent:\n    enabled: true\n"
-        "    player: C\n" + FAST_VISION.format(racket="projected")),
+        "    player: C\n" + FAST_VISION.format(racket="projected") + MEMQ),
     "run opponent and pose": (
         run._overrides(run.RunOptions(opponent="A", pose="backhand")),
         "world:\n  opponent:\n    enabled: true\n    player: A\nstrike:\n  policy: fixed\n  pose: backhand\n"),
@@ -48,11 +49,11 @@ CASES = {
 }
 
 # ttbot eval perception wrote its dicts as JSON; the references are those dicts.
-_BALL = {"executive": {"clock": "fast", "duration_s": 10.45, "seed": 2},
+_BALL = {"executive": {"clock": "fast", "duration_s": 10.45, "seed": 2}, "lcm": {"url": "memq://"},
          "world": {"launcher": {"azimuth_mean_deg": 0.0, "azimuth_spread_deg": 12.0, "serve_interval": 2.5,
                                 "serve_interval_spread": 0.0, "first_serve_time": 0.5}},
          "strike": {"policy": "oracle"}}
-_LOOP = {"executive": {"clock": "fast", "duration_s": 12.95, "seed": 2},
+_LOOP = {"executive": {"clock": "fast", "duration_s": 12.95, "seed": 2}, "lcm": {"url": "memq://"},
          "world": {"launcher": {"azimuth_mean_deg": -7.5, "azimuth_spread_deg": 1.5, "serve_interval": 2.5,
                                 "serve_interval_spread": 0.0, "first_serve_time": 0.5}},
          "strike": {"policy": "fixed", "pose": "forehand"}}
