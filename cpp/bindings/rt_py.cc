@@ -61,11 +61,11 @@ rt::OutcomeEpisode EpisodeFromDict(const py::dict& d, int64_t* seed) {
 py::dict ResultToDict(const rt::OutcomeEpisodeResult& r) {
   py::dict d;
   d["judged"] = r.judged;
-  d["hit"] = r.hit;
-  d["over_net"] = r.over_net;
-  d["returned"] = r.returned;
-  d["reward"] = r.reward;
-  d["min_distance"] = r.min_distance;
+  d["hit"] = r.outcome.hit;
+  d["over_net"] = r.outcome.over_net;
+  d["returned"] = r.outcome.returned;
+  d["reward"] = r.outcome.reward;
+  d["min_distance"] = r.outcome.min_distance;
   d["refused"] = r.refused;
   d["end_t"] = r.end_t;
   d["max_torque_ratio"] = r.max_torque_ratio;

@@ -66,20 +66,18 @@ struct BallCoefficients {
 /// rows): gravity, radius, mass, k_drag, k_magnus, then restitution and friction of the table,
 /// the racket, the net and the floor.
 inline constexpr int kBallCoefficientCount = 13;
+inline constexpr double BallCoefficients::*kBallCoefficientFields[kBallCoefficientCount] = {
+    &BallCoefficients::gravity,           &BallCoefficients::radius,         &BallCoefficients::mass,
+    &BallCoefficients::k_drag,            &BallCoefficients::k_magnus,       &BallCoefficients::table_restitution,
+    &BallCoefficients::table_friction,    &BallCoefficients::racket_restitution,
+    &BallCoefficients::racket_friction,   &BallCoefficients::net_restitution, &BallCoefficients::net_friction,
+    &BallCoefficients::floor_restitution, &BallCoefficients::floor_friction};
 inline void BallCoefficientsToArray(const BallCoefficients& c, double* out) {
-  const double v[kBallCoefficientCount] = {c.gravity, c.radius, c.mass, c.k_drag, c.k_magnus,
-                                           c.table_restitution, c.table_friction, c.racket_restitution,
-                                           c.racket_friction, c.net_restitution, c.net_friction,
-                                           c.floor_restitution, c.floor_friction};
-  for (int i = 0; i < kBallCoefficientCount; ++i) out[i] = v[i];
+  for (int i = 0; i < kBallCoefficientCount; ++i) out[i] = c.*kBallCoefficientFields[i];
 }
 inline BallCoefficients BallCoefficientsFromArray(const double* v) {
   BallCoefficients c;
-  double* fields[kBallCoefficientCount] = {&c.gravity, &c.radius, &c.mass, &c.k_drag, &c.k_magnus,
-                                           &c.table_restitution, &c.table_friction, &c.racket_restitution,
-                                           &c.racket_friction, &c.net_restitution, &c.net_friction,
-                                           &c.floor_restitution, &c.floor_friction};
-  for (int i = 0; i < kBallCoefficientCount; ++i) *fields[i] = v[i];
+  for (int i = 0; i < kBallCoefficientCount; ++i) c.*kBallCoefficientFields[i] = v[i];
   return c;
 }
 

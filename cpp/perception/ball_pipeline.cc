@@ -9,16 +9,22 @@ namespace ttbot::perception {
 BallPipeline::BallPipeline(const CameraModel* cameras, int n_cameras, const BallPipelineConfig& config)
     : config_(config), triangulator_(cameras, n_cameras, config.triangulation), filter_(config.filter) {}
 
-bool BallPipeline::PredictPixel(int camera, double t, Eigen::Vector2d* pixel) const {
+bool BallPipeline::PredictedPosition(double t, Eigen::Vector3d* pos) const {
   BallEstimate e;
   if (filter_.status() != BallFilter::Status::kTracking || t < filter_.time() || !filter_.Predict(t, &e)) return false;
-  return triangulator_.camera(camera).Project(e.pos, pixel);
+  *pos = e.pos;
+  return true;
+}
+
+bool BallPipeline::PredictPixel(int camera, double t, Eigen::Vector2d* pixel) const {
+  Eigen::Vector3d pos;
+  return PredictedPosition(t, &pos) && triangulator_.camera(camera).Project(pos, pixel);
 }
 
 void BallPipeline::PredictPixels(double t, int n, Eigen::Vector2d* pixels, bool* ok) const {
-  BallEstimate e;
-  const bool have = filter_.status() == BallFilter::Status::kTracking && t >= filter_.time() && filter_.Predict(t, &e);
-  for (int c = 0; c < n; ++c) ok[c] = have && triangulator_.camera(c).Project(e.pos, &pixels[c]);
+  Eigen::Vector3d pos;
+  const bool have = PredictedPosition(t, &pos);
+  for (int c = 0; c < n; ++c) ok[c] = have && triangulator_.camera(c).Project(pos, &pixels[c]);
 }
 
 bool BallPipeline::Choose(double t, const CameraCandidates* candidates) {

@@ -128,6 +128,8 @@ class BallPipeline {
   int64_t slow_tracks() const { return slow_tracks_; }        ///< tracks dropped as too slow
 
  private:
+  // The filter's position at t (tracking, t not before the filter's time), for the pixel hints.
+  bool PredictedPosition(double t, Eigen::Vector3d* pos) const;
   bool Choose(double t, const CameraCandidates* candidates);
   bool SearchCombinations(const CameraCandidates* candidates);
   void UpdateFlight(double t);

@@ -70,9 +70,7 @@ void StrikePlanner::StartFlight(int track_id, double t) {
 
 const JointState& StrikePlanner::Desired(double t) {
   if (scheduled_ && !scheduled_started_ && t >= scheduled_t_ && sequencer_.phase() == Phase::kAwaiting) {
-    sequencer_.StartPreparation(scheduled_pose_, t);
-    prepared_t_ = t;
-    await_ball_ = !have_incoming_;
+    StartPreparation(scheduled_pose_, t);
     scheduled_started_ = true;
   }
   if (sequencer_.phase() == Phase::kReady && !sequencer_.has_hit_target()) {
@@ -84,6 +82,12 @@ const JointState& StrikePlanner::Desired(double t) {
     if (t > since + kReadyTimeout) sequencer_.CancelHit(t);
   }
   return sequencer_.Desired(t);
+}
+
+void StrikePlanner::StartPreparation(decision::PreparationPose pose, double t) {
+  sequencer_.StartPreparation(pose, t);
+  prepared_t_ = t;
+  await_ball_ = !have_incoming_;  // a move during the opponent's swing, before its ball is seen
 }
 
 void StrikePlanner::SchedulePreparation(decision::PreparationPose pose, double t) {
@@ -109,9 +113,7 @@ void StrikePlanner::Step(decision::DecisionInput* in, double start_t) {
   // The sequencer takes a pose only from the awaiting phase; until the arm is back there the
   // policy is asked again (the move starts late, as it would on the robot).
   if (step_.decision.move && sequencer_.phase() == Phase::kAwaiting) {
-    sequencer_.StartPreparation(step_.decision.pose, start_t);
-    prepared_t_ = start_t;
-    await_ball_ = !have_incoming_;  // a move during the opponent's swing, before its ball is seen
+    StartPreparation(step_.decision.pose, start_t);
     decided_ = true;
     step_.applied = true;
   }

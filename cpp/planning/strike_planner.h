@@ -165,6 +165,8 @@ class StrikePlanner {
 
  private:
   void StartFlight(int track_id, double t);
+  // The move to a preparation pose (a decision's or a forced one), with what the ready timeout needs.
+  void StartPreparation(decision::PreparationPose pose, double t);
   // Asks the policy (input complete); `start_t`: when a move starts.
   void Step(decision::DecisionInput* in, double start_t);
   bool Replan(const prediction::StrikingPoint& h, const prediction::BallSample& state);

@@ -23,6 +23,7 @@
 
 #include "decision/preparation_pose.h"
 #include "models/ball_model.h"
+#include "sim/world/stroke_judge.h"
 
 namespace ttbot::rt {
 
@@ -39,11 +40,9 @@ struct OutcomeEpisode {
 };
 
 struct OutcomeEpisodeResult {
-  bool judged = false;  ///< the stroke judge decided (else the run hit its duration)
-  bool hit = false, over_net = false, returned = false;
-  double reward = 0.0;
-  double min_distance = 0.0;  ///< closest racket-ball distance [m] (+inf: never sampled)
-  bool refused = false;       ///< the planner refused an unsafe plan for this ball
+  bool judged = false;       ///< the stroke judge decided (else the run hit its duration)
+  sim::StrokeOutcome outcome;  ///< the judge's verdict (valid when judged)
+  bool refused = false;      ///< the planner refused an unsafe plan for this ball
   double end_t = 0.0;         ///< when the run ended [s]
   double max_torque_ratio = 0.0;
   /// The ball's first crossing of the hitting plane towards the robot (truth, interpolated

@@ -219,16 +219,14 @@ void System::EpisodeBeforeStep() {
   episode_flight_ = world_->flight_id();
 }
 
-void System::EpisodeAfterStep(const Eigen::Vector3d& before) {
+void System::EpisodeAfterStep(const models::BallState& before) {
   if (!episode_ball_in_ || episode_result_.crossed || world_->flight_id() != episode_flight_) return;
-  const double plane = config_.strike.prediction.hitting_plane_x;
-  const Eigen::Vector3d& now = world_->ball().state.pos;
-  if (!(before.x() >= plane && now.x() < plane)) return;
-  // Linear between the steps: the ball moves ~5 mm per 1 ms step, so the curvature's error is ~1 um.
-  const double f = (before.x() - plane) / (before.x() - now.x());
+  const models::BallState& now = world_->ball().state;
+  double a = 0.0;
+  if (!sim::CrossesPlane(before, now, config_.strike.prediction.hitting_plane_x, &a)) return;
   episode_result_.crossed = true;
-  episode_result_.cross_t = world_->time() - (1.0 - f) * world_->dt();
-  episode_result_.cross_pos = before + f * (now - before);
+  episode_result_.cross_t = world_->time() - (1.0 - a) * world_->dt();
+  episode_result_.cross_pos = before.pos + a * (now.pos - before.pos);
   if (!episode_.robot_racket_solid) episode_done_ = true;  // the replay check ends at its crossing
 }
 
@@ -267,7 +265,7 @@ int System::IncomingBall() const { return referee_ ? referee_->incoming_id() : w
 void System::Physics(const Tick&) {
   if (referee_) referee_->BeforeStep(world_.get());
   if (episode_on_) EpisodeBeforeStep();
-  const Eigen::Vector3d ball_before = world_->ball().state.pos;
+  const models::BallState ball_before = world_->ball().state;
   world_->Step();
   if (episode_on_) EpisodeAfterStep(ball_before);
   if (referee_) {
@@ -354,14 +352,9 @@ void System::FinishStroke() {
   report.landing = o.landing;
   robot_->OnStrokeOutcome(report);
   if (episode_on_ && episode_ball_in_ && judged_flight_ == episode_flight_) {
-    OutcomeEpisodeResult& r = episode_result_;
-    r.judged = true;
-    r.hit = o.hit;
-    r.over_net = o.over_net;
-    r.returned = o.returned;
-    r.reward = o.reward;
-    r.min_distance = o.min_distance;
-    r.refused = robot_->planner().refused();
+    episode_result_.judged = true;
+    episode_result_.outcome = o;
+    episode_result_.refused = robot_->planner().refused();
     if (episode_.robot_racket_solid) episode_done_ = true;
   }
 }

@@ -119,7 +119,7 @@ class System {
   void FillLoopStats(ttbot_msgs::loop_stats_t* msg) const;
   bool lockstep() const { return executive_.mode() == ClockMode::kFast; }
   void EpisodeBeforeStep();
-  void EpisodeAfterStep(const Eigen::Vector3d& ball_before);
+  void EpisodeAfterStep(const models::BallState& ball_before);
 
   SystemConfig config_;
   RunOptions options_;

@@ -68,11 +68,11 @@ def launcher_overrides(region: str, pose: str, serves: int, seed: int, react_at:
     strike = {"policy": "oracle"} if pose == "oracle" else {"policy": "fixed", "pose": pose}
     if react_at is not None:
         strike["react_after_s"] = react_at
-    return {"executive": {"clock": "fast", "duration_s": duration, "seed": seed}, "lcm": {"url": "memq://"},
-            "world": {"launcher": {"azimuth_mean_deg": az, "azimuth_spread_deg": spread,
-                                   "serve_interval": SERVE_INTERVAL_S, "serve_interval_spread": 0.0,
-                                   "first_serve_time": FIRST_SERVE_S}},
-            "strike": strike}
+    return ov.merge({"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
+                     "world": {"launcher": {"azimuth_mean_deg": az, "azimuth_spread_deg": spread,
+                                            "serve_interval": SERVE_INTERVAL_S, "serve_interval_spread": 0.0,
+                                            "first_serve_time": FIRST_SERVE_S}},
+                     "strike": strike}, ov.in_process_wire())
 
 
 def overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional[float]) -> dict:

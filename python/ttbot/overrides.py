@@ -39,6 +39,12 @@ def dump(overrides: Mapping) -> str:
     return yaml.safe_dump(dict(overrides), default_flow_style=False, sort_keys=False)
 
 
+def in_process_wire() -> dict:
+    """The wire of a sweep's run: ``memq://``. A sweep writes its log itself, so nothing needs to
+    leave the process, and nothing may reach the machine's interfaces (the network rule)."""
+    return {"lcm": {"url": "memq://"}}
+
+
 def fast_vision(ball_source: str = "projected", racket_source: str = "projected") -> dict:
     """Perception through the fast vision modes (the pipelines on projected detections instead of
     rendered images, ~15x faster): what sweeps run."""

@@ -63,8 +63,7 @@ EDGE_ON_DEG = 10.0  # a camera sees the blade "edge-on" when its ray lies within
 def _run(config: str, overrides: dict, log: Optional[Path]) -> dict:
     from ttbot import _core
 
-    # memq://: the run logs what it publishes itself; nothing reaches the machine's interfaces.
-    overrides = ov.merge(overrides, {"lcm": {"url": "memq://"}})
+    overrides = ov.merge(overrides, ov.in_process_wire())
     return json.loads(_core.run_system(config, ov.dump(overrides), str(log) if log else ""))
 
 

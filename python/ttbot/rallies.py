@@ -73,9 +73,9 @@ def format_rally_figures(f: dict, title: str = "rallies") -> str:
 
 def overrides(player: str, duration: float, seed: int, pose: str = "middle") -> dict:
     """Config overrides of one survey run; a survey is a sweep: the fast vision modes."""
-    return ov.merge({"executive": {"clock": "fast", "duration_s": duration, "seed": seed}, "lcm": {"url": "memq://"},
-                     "world": {"opponent": {"enabled": True, "player": player}},
-                     "strike": {"policy": "fixed", "pose": pose}}, ov.fast_vision())
+    return ov.merge(ov.merge({"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
+                              "world": {"opponent": {"enabled": True, "player": player}},
+                              "strike": {"policy": "fixed", "pose": pose}}, ov.fast_vision()), ov.in_process_wire())
 
 
 def _record(job: dict) -> dict:

@@ -35,15 +35,6 @@ def recording(tmp_path_factory):
     return t
 
 
-def _check_episode(job: dict):
-    from ttbot import _core
-
-    ball_t = oc._ball_t_us(job["contact_us"], 300_000)
-    text = ov.dump(ov.merge(oc.overrides(oc.Settings(), strike=False), {"executive": {"duration_s": ball_t * 1e-6 + 2.5}}))
-    return _core.simulate_episodes(str(paths.find_default_config()), text,
-                                   [oc._episode(job, ball_t, 7, None, 0, solid=False)])[0]
-
-
 def test_the_replayed_ball_crosses_the_plane_at_the_recorded_true_hit(recording):
     """Issue 11's replay check: with the robot out of the way the ball flown again from its
     recorded state after the contact crosses the hitting plane within 1 mm of true_hit, at the
@@ -51,10 +42,10 @@ def test_the_replayed_ball_crosses_the_plane_at_the_recorded_true_hit(recording)
     jobs = oc.stroke_jobs(recording, "train", oc.Settings(), str(paths.find_default_config()), Path("/nonexistent"))
     errors = []
     for job, t_true in zip(jobs, recording["stroke_true_hit_utime"]):
-        r = _check_episode(job)
+        ball_t = oc._ball_t_us(job["contact_us"], 300_000)
+        r = oc.replay_check(job, ball_t, 7, oc.Settings())
         assert r["crossed"], job["true_hit"]
         errors.append(np.linalg.norm(np.asarray(r["cross_pos"]) - np.asarray(job["true_hit"])))
-        ball_t = oc._ball_t_us(job["contact_us"], 300_000)
         # The recorded crossing time, on the episode's clock.
         assert r["cross_t"] == pytest.approx((int(t_true) - job["contact_us"] + ball_t) * 1e-6, abs=2e-6)
     assert max(errors) < 1e-3

@@ -132,9 +132,8 @@ bool World::TruthPlaneCrossing(double plane_x, double horizon_s, double* t, Eige
     for (int k = 0; k < n; ++k) bounces += events[k].kind == ContactEvent::kTable && events[k].pos.x() < 0.0;
     if (robot_half_bounces) *robot_half_bounces = bounces;
     const BallState& cur = sim.state();
-    if (prev.pos.x() > plane_x && cur.pos.x() <= plane_x && cur.vel.x() < 0) {
-      // Linear interpolation inside the 1 ms step (the path's curvature there is ~5 um).
-      const double a = (prev.pos.x() - plane_x) / (prev.pos.x() - cur.pos.x());
+    double a = 0.0;
+    if (CrossesPlane(prev, cur, plane_x, &a)) {
       *t = time() + tau + a * dt_;
       *pos = prev.pos + a * (cur.pos - prev.pos);
       *vel = prev.vel + a * (cur.vel - prev.vel);

@@ -27,6 +27,15 @@ namespace ttbot::sim {
 
 using Vector7d = kinematics::JointVector;
 
+/// Whether the ball's path over one step, from `prev` to `cur`, crosses x = plane_x towards the
+/// robot (−x); then *a ∈ (0, 1] is where inside the step, linearly (the path's curvature over a
+/// 1 ms step is ~5 um). The rule of TruthPlaneCrossing and of the outcome episodes' replay check.
+inline bool CrossesPlane(const BallState& prev, const BallState& cur, double plane_x, double* a) {
+  if (!(prev.pos.x() > plane_x && cur.pos.x() <= plane_x && cur.vel.x() < 0)) return false;
+  *a = (prev.pos.x() - plane_x) / (prev.pos.x() - cur.pos.x());
+  return true;
+}
+
 struct ArmState {
   Vector7d q = Vector7d::Zero();   ///< [rad]
   Vector7d qd = Vector7d::Zero();  ///< [rad/s]

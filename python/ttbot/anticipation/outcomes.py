@@ -41,10 +41,8 @@ per stroke (``replay_error_m``).
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import logging
-import zipfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
@@ -140,19 +138,35 @@ def overrides(settings: Settings, strike: bool = True) -> dict:
     """Config overrides of the episodes: fast clock, in-process wire, the launcher's world without
     its serves (the episode brings the ball), the opponent's racket left out of perception (a
     forced move needs no decision)."""
-    o = {"executive": {"clock": "fast", "duration_s": 0.0, "lock_memory": False},
-         "lcm": {"url": "memq://"},
-         "world": {"opponent": {"enabled": False}},
-         "perception": {"ball_source": settings.ball_source, "racket": {"source": "truth_plus_noise"}}}
+    o = ov.merge({"executive": {"clock": "fast", "duration_s": 0.0, "lock_memory": False},
+                  "world": {"opponent": {"enabled": False}},
+                  "perception": {"ball_source": settings.ball_source, "racket": {"source": "truth_plus_noise"}}},
+                 ov.in_process_wire())
     if not strike:
         o["strike"] = {"enabled": False}
     return o
+
+
+def _config_text(settings: Settings, ball_t_us: int, strike: bool = True) -> str:
+    """The episodes' overrides as text, running at most JUDGE_S after the ball enters."""
+    return ov.dump(ov.merge(overrides(settings, strike),
+                            {"executive": {"duration_s": (ball_t_us + int(round(JUDGE_S * 1e6))) * 1e-6}}))
 
 
 def _episode(job: dict, ball_t_us: int, seed: int, pose: Optional[str], move_us: int, solid: bool = True) -> dict:
     return {"ball_t": ball_t_us * 1e-6, "pos": job["pos"], "vel": job["vel"], "spin": job["spin"],
             "coefficients": job["coefficients"], "pose": pose, "move_t": move_us * 1e-6, "seed": seed,
             "robot_racket_solid": solid}
+
+
+def replay_check(job: dict, ball_t_us: int, seed: int, settings: Settings) -> dict:
+    """The replay check's episode: the robot out of the way (strike off, the ball flying through
+    its racket), run until the ball crosses the hitting plane (``crossed``, ``cross_t``,
+    ``cross_pos``)."""
+    from ttbot import _core
+
+    return _core.simulate_episodes(job["config"], _config_text(settings, ball_t_us, strike=False),
+                                   [_episode(job, ball_t_us, seed, None, 0, solid=False)])[0]
 
 
 def run_stroke(job: dict) -> dict:
@@ -164,20 +178,15 @@ def run_stroke(job: dict) -> dict:
     contact = int(job["contact_us"])
     lead = int(round(LEAD_S * 1e6)) + max(0, int(-tau.min()) if len(tau) else 0)
     ball_t = _ball_t_us(contact, lead)
-    duration = (ball_t + int(round(JUDGE_S * 1e6))) * 1e-6
     seeds = [rep_seed(s.seed, job["stroke_seed"], job["stroke_id"], r) for r in range(s.reps)]
 
-    def config(strike: bool) -> str:
-        return ov.dump(ov.merge(overrides(s, strike), {"executive": {"duration_s": duration}}))
-
-    # The replay check: the robot out of the way, the ball's crossing of the hitting plane.
-    check = _core.simulate_episodes(job["config"], config(False), [_episode(job, ball_t, seeds[0], None, 0, solid=False)])[0]
+    check = replay_check(job, ball_t, seeds[0], s)
     replay_error = float(np.linalg.norm(np.asarray(check["cross_pos"]) - np.asarray(job["true_hit"]))) \
         if check["crossed"] else float("inf")
 
     episodes = [_episode(job, ball_t, seeds[r], pose, ball_t + int(t))
                 for t in tau for pose in POSES for r in range(s.reps)]
-    results = _core.simulate_episodes(job["config"], config(True), episodes) if episodes else []
+    results = _core.simulate_episodes(job["config"], _config_text(s, ball_t), episodes) if episodes else []
     shape = (len(tau), len(POSES), s.reps)
 
     def field(name, dtype):
@@ -192,22 +201,10 @@ def run_stroke(job: dict) -> dict:
         "stroke_seed": np.int64(job["stroke_seed"]), "stroke_id": np.int64(job["stroke_id"]),
         "rally_id": np.int64(job["rally_id"]),
     }
-    tbl.write_atomic(job["path"], _npz_bytes(arrays))
+    # The data sets' writer (fixed zip timestamps): the same outcomes give the same bytes.
+    tbl.write_atomic(job["path"], tbl.to_bytes(arrays))
     return {"path": job["path"], "replay_error_m": replay_error, "episodes": len(episodes),
             "returned": int(arrays["returned"].sum())}
-
-
-def _npz_bytes(arrays: Dict[str, np.ndarray]) -> bytes:
-    # Fixed zip timestamps, as the data sets' files (ttbot.dataset.table): the same outcomes give
-    # the same bytes.
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, a in arrays.items():
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            b = io.BytesIO()
-            np.save(b, np.asarray(a), allow_pickle=False)
-            z.writestr(info, b.getvalue())
-    return buf.getvalue()
 
 
 def _check_settings(out: Path, settings: Settings, data_manifest: dict) -> None:
@@ -275,8 +272,9 @@ class StrokeOutcomes:
 def load_stroke(path: Path) -> StrokeOutcomes:
     with np.load(path) as z:
         return StrokeOutcomes(tau_s=z["tau_s"], frame_utime=z["frame_utime"], returned=z["returned"],
-                              replay_error_m=float(z["replay_error_m"]), stroke_seed=int(z["stroke_seed"]),
-                              stroke_id=int(z["stroke_id"]), rally_id=int(z["rally_id"]))
+                              # scalars: stored as one-element arrays (tbl.to_bytes writes ndim >= 1)
+                              replay_error_m=float(z["replay_error_m"].item()), stroke_seed=int(z["stroke_seed"].item()),
+                              stroke_id=int(z["stroke_id"].item()), rally_id=int(z["rally_id"].item()))
 
 
 def load_set(out: Path, set_name: str, table: tbl.Table) -> List[StrokeOutcomes]:

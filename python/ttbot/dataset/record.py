@@ -67,10 +67,8 @@ class SimRecorder:
 
     def base_overrides(self) -> dict:
         """What every job shares (its merged config's hash goes into the manifest)."""
-        # memq://: the log is written by the run itself, so nothing needs to leave the process
-        # (and nothing may reach the machine's interfaces: the network rule).
-        return ov.merge({"executive": {"clock": "fast"}, "lcm": {"url": "memq://"}, "world": {"opponent": {"enabled": True}}},
-                        ov.fast_vision(self.ball_source, self.racket_source))
+        return ov.merge(ov.merge({"executive": {"clock": "fast"}, "world": {"opponent": {"enabled": True}}},
+                                 ov.fast_vision(self.ball_source, self.racket_source)), ov.in_process_wire())
 
     def overrides(self, job: Job) -> dict:
         return ov.merge(self.base_overrides(), {"executive": {"duration_s": job.duration_s, "seed": job.seed},
