@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -96,32 +97,35 @@ std::vector<Event> RunLogged(const SystemConfig& config, const std::string& name
                              uint64_t then_messages = 0) {
   RunOptions options;
   options.log_path = ::testing::TempDir() + "/" + name + ".lcmlog";
-  System system(config, options);
+  auto system = std::make_unique<System>(config, options);
   std::atomic<bool> stop{false};
   auto push_all = [&] {
     if (pushes.empty()) return;
-    while (system.publisher().published() < after_messages) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    wire::ModelListener& listener = system.models().listener();
+    while (system->publisher().published() < after_messages) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    wire::ModelListener& listener = system->models().listener();
     const int k = listener.IndexOf(kind);
     for (const auto& p : pushes) {
       const int64_t handled = listener.handled(k), refused = listener.stats(k).refused();
-      const int64_t accepted = system.models().accepted();
+      const int64_t accepted = system->models().accepted();
       lcm_publish(listener.lcm(), listener.kind(k).channel, p.data(), static_cast<unsigned>(p.size()));
       while (listener.handled(k) == handled) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       if (listener.stats(k).refused() > refused) continue;
       // Built: until the loop has swapped it in (bounded: the run may end first).
-      for (int i = 0; i < 3000 && system.models().accepted() == accepted; ++i)
+      for (int i = 0; i < 3000 && system->models().accepted() == accepted; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   };
   std::thread pusher([&] {
     push_all();
-    const uint64_t end = system.publisher().published() + then_messages;
-    while (system.publisher().published() < end) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const uint64_t end = system->publisher().published() + then_messages;
+    while (system->publisher().published() < end) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     stop.store(true);
   });
-  system.Run(config.executive.duration_s > 0 ? nullptr : &stop);
+  system->Run(config.executive.duration_s > 0 ? nullptr : &stop);
   pusher.join();
+  // The log is complete once its publisher has closed it (before, its last events may still sit
+  // in the writer's buffer, cut at a point that moves with every message's size).
+  system.reset();
   return ReadLog(options.log_path);
 }
 
