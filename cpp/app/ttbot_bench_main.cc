@@ -39,6 +39,7 @@
 #include <ttbot_msgs/robot_state_t.hpp>
 
 #include "app/bench_gp.h"
+#include "app/bench_policy.h"
 #include "app/bench_measure.h"
 #include "app/bench_perception.h"
 #include "app/bench_planning.h"
@@ -426,6 +427,7 @@ constexpr Bench kBenches[] = {
     {"detect_ball", "BallDetector::Detect through served flights, no hints (ROI and acquisition)"},
     {"ball_frameset", "4 x BallDetector::Detect (hinted) + BallPipeline::Process, one 4-camera frame set"},
     {"gp_query", "GpTargetPredictor: one query (X and Z, mean and variance), n 7800 x 15 inputs, B 100, blocks <= 64"},
+    {"policy_step", "LspiPolicy::Decide: one racket-frame step of the learned policy, 7 state entries, K 200"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
@@ -511,6 +513,7 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "replan") return BenchReplan(s);
   if (n == "opponent_update") return BenchOpponent(s);
   if (n == "gp_query") return BenchGpQuery(s);
+  if (n == "policy_step") return BenchPolicyStep(s);
   if (n == "render_opponent_camera") return BenchRenderOpponentCamera(s);
   if (n == "racket_crf_update") return BenchRacketCrfUpdate(s);
   if (n == "racket_frameset") return BenchRacketFrameset(s);

@@ -10,6 +10,7 @@ void InitWorld(pybind11::module_& m);
 void InitRt(pybind11::module_& m);
 void InitPerception(pybind11::module_& m);
 void InitPrediction(pybind11::module_& m);
+void InitDecision(pybind11::module_& m);
 void InitIk(pybind11::module_& m);
 void InitHitting(pybind11::module_& m);
 void InitTrajectory(pybind11::module_& m);
@@ -26,6 +27,7 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitRt(m);
   ttbot::bindings::InitPerception(m);
   ttbot::bindings::InitPrediction(m);
+  ttbot::bindings::InitDecision(m);
   ttbot::bindings::InitIk(m);
   ttbot::bindings::InitHitting(m);
   ttbot::bindings::InitTrajectory(m);

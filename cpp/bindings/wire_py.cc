@@ -6,11 +6,27 @@
 #include "wire/channels.h"
 #include "wire/gp_model_message.h"
 #include "wire/model_checksum.h"
+#include "wire/policy_model_message.h"
 #include "wire/racket_tracker_model_message.h"
 
 namespace py = pybind11;
 
 namespace ttbot::bindings {
+namespace {
+
+// The C++ checksum of an encoded message of type Msg (its checksum field not read).
+template <class Msg, uint32_t (*Checksum)(const Msg&)>
+uint32_t MessageChecksum(const py::bytes& data) {
+  const std::string b = data;
+  Msg msg;
+  const int used = msg.decode(b.data(), 0, static_cast<int>(b.size()));
+  if (used < 0 || static_cast<std::size_t>(used) != b.size())
+    throw py::value_error(std::string("not one encoded ") + Msg::getTypeName());
+  return Checksum(msg);
+}
+
+}  // namespace
+
 void InitWire(py::module_& m) {
   // A plain dict (not a bound struct) so callers can iterate, pickle and print it freely;
   // the type name is the LCM struct in package ttbot_msgs (Python: ttbot.msgs.<type>).
@@ -45,18 +61,11 @@ void InitWire(py::module_& m) {
         py::arg("data"),
         "Decodes and validates an encoded racket_tracker_model_t as ttbot-rt does (declared sizes,\n"
         "checksum, finite numbers, ranges); ValueError with ttbot-rt's refusal reason");
-  m.def("gp_model_checksum",
-        [](const py::bytes& data) {
-          const std::string b = data;
-          ttbot_msgs::gp_target_model_t msg;
-          const int used = msg.decode(b.data(), 0, static_cast<int>(b.size()));
-          if (used < 0 || static_cast<std::size_t>(used) != b.size())
-            throw py::value_error("not one encoded gp_target_model_t");
-          return wire::GpModelChecksum(msg);
-        },
-        py::arg("data"),
+  m.def("gp_model_checksum", &MessageChecksum<ttbot_msgs::gp_target_model_t, &wire::GpModelChecksum>, py::arg("data"),
         "CRC-32 of an encoded gp_target_model_t's canonical payload, computed by C++ (the message's\n"
         "checksum field is not read); for holding ttbot.models' own computation against it");
+  m.def("policy_model_checksum", &MessageChecksum<ttbot_msgs::policy_model_t, &wire::PolicyModelChecksum>,
+        py::arg("data"), "The same for an encoded policy_model_t");
   m.def("gp_model_max_bytes", &wire::GpModelMaxBytes, "Largest valid gp_target_model_t encoding [bytes]");
   m.def("crc32", [](const py::bytes& data) {
           const std::string b = data;

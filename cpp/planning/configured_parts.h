@@ -1,18 +1,30 @@
 #pragma once
 // The preparation policy and striking-point selector that a StrikeConfig names (strike.policy,
 // strike.pose, strike.react_after_s): built at the program's edge (rt/, tools, tests) and injected
-// into the robot, which never builds them itself. Learned ones arrive as models instead.
+// into the robot, which never builds them itself. A learned policy is built from its model, which
+// the edge loads (strike.policy_model, wire/policy_model_message.h); pushed ones arrive as models.
 
+#include <cstdint>
 #include <memory>
+#include <stdexcept>
 
+#include "decision/lspi_policy.h"
 #include "decision/preparation_policy.h"
 #include "planning/strike_planner.h"
 #include "prediction/striking_points.h"
 
 namespace ttbot::planning {
 
-inline std::unique_ptr<decision::PreparationPolicy> MakeConfiguredPolicy(const StrikeConfig& c) {
+/// `learned`, `seed`: the model and exploration seed of strike.policy learned (else unused).
+/// Throws std::invalid_argument for a learned policy without a model, or a model LspiPolicy refuses.
+inline std::unique_ptr<decision::PreparationPolicy> MakeConfiguredPolicy(const StrikeConfig& c,
+                                                                         const decision::LspiPolicyModel* learned = nullptr,
+                                                                         uint64_t seed = 0) {
   if (c.policy == PolicyKind::kOracle) return std::make_unique<decision::OraclePolicy>(c.regions, c.react_after_s);
+  if (c.policy == PolicyKind::kLearned) {
+    if (!learned) throw std::invalid_argument("strike.policy learned needs its model (strike.policy_model)");
+    return std::make_unique<decision::LspiPolicy>(*learned, seed);
+  }
   return std::make_unique<decision::FixedPosePolicy>(c.pose, c.react_after_s);
 }
 

@@ -40,16 +40,19 @@
 
 namespace ttbot::planning {
 
-/// The preparation policies the config can name (the learned ones arrive as models).
-enum class PolicyKind { kFixed, kOracle };
+/// The preparation policies the config can name. kLearned is the reaction policy of a model file
+/// (policy_model; decision/lspi_policy.h); a learned policy pushed while running replaces any kind.
+enum class PolicyKind { kFixed, kOracle, kLearned };
 inline const auto& EnumNames(PolicyKind) {
-  static constexpr std::array<common::EnumName<PolicyKind>, 2> k = {{{PolicyKind::kFixed, "fixed"}, {PolicyKind::kOracle, "oracle"}}};
+  static constexpr std::array<common::EnumName<PolicyKind>, 3> k = {
+      {{PolicyKind::kFixed, "fixed"}, {PolicyKind::kOracle, "oracle"}, {PolicyKind::kLearned, "learned"}}};
   return k;
 }
 
 struct StrikeConfig {
   bool enabled = true;             ///< false: the arm holds the awaiting pose
-  PolicyKind policy = PolicyKind::kFixed;  ///< fixed: always `pose`; oracle: the region of the true hit
+  PolicyKind policy = PolicyKind::kFixed;  ///< fixed: always `pose`; oracle: the region of the true hit; learned: policy_model
+  std::string policy_model;        ///< the learned policy's model file, a policy_model_t's LCM encoding (rt/ loads it)
   decision::PreparationPose pose = decision::PreparationPose::kForehand;  ///< of the fixed policy (the default launcher serves to the forehand)
   double react_after_s = 0.05;     ///< the move to the preparation pose starts this long after a flight starts [s]
   decision::RegionConfig regions;
@@ -64,7 +67,9 @@ struct StrikeConfig {
   template <class A> void Serialize(A* a) {
     using common::Limits;
     a->Visit("enabled", &enabled, "plan and execute strokes (false: hold the awaiting pose)");
-    a->Visit("policy", &policy, "preparation-pose decision: fixed pose or oracle");
+    a->Visit("policy", &policy, "preparation-pose decision: fixed pose, oracle, or learned (from policy_model)");
+    a->Visit("policy_model", &policy_model,
+             "learned policy's model file, a policy_model_t's LCM encoding (only with policy: learned)");
     a->Visit("pose", &pose, "pose of the fixed policy: forehand, middle or backhand");
     a->Visit("react_after_s", &react_after_s, "start of the move to the preparation pose after the flight starts [s]",
              Limits::Range(0.0, 5.0));
@@ -148,6 +153,10 @@ class StrikePlanner {
   const DecisionStep& last_decision() const { return step_; }
   bool decision_taken() const { return step_taken_; }
   const decision::PreparationPolicy& policy() const { return *policy_; }
+  /// The policy's owner, for a learned policy's swap between ticks (robot::ModelUpdates): an
+  /// exchange of pointers. The per-flight decision state stays the planner's, so a swap within a
+  /// decision window hands the rest of that window to the new policy.
+  std::unique_ptr<decision::PreparationPolicy>* policy_slot() { return &policy_; }
   /// True once an unsafe plan was refused for the current flight.
   bool refused() const { return refused_; }
   const prediction::FlightPrediction& prediction() const { return *prediction_; }

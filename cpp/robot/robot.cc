@@ -279,7 +279,8 @@ void Robot::RacketCameras(bool lockstep) {
       racket_msg_.model_version = racket_tracking_->collected_model_version();
       publisher_->Publish(wire::kOpponentRacket, racket_msg_);
     }
-    if (model_updates_) model_updates_->BetweenFrames({racket_tracking_.get(), &target_predictor_}, now);
+    if (model_updates_)
+      model_updates_->BetweenFrames({racket_tracking_.get(), &target_predictor_, planner_->policy_slot()}, now);
     // The ball as perception has it at this frame (the filter's prediction), to keep it out of the racket.
     perception::BallEstimate ball;
     const bool have_ball = ball_pipeline_ &&
@@ -287,7 +288,7 @@ void Robot::RacketCameras(bool lockstep) {
                            now >= ball_pipeline_->filter().time() && ball_pipeline_->filter().Predict(now, &ball);
     racket_tracking_->Submit(now, have_ball ? &ball.pos : nullptr);
   } else {
-    if (model_updates_) model_updates_->BetweenFrames({nullptr, &target_predictor_}, now);
+    if (model_updates_) model_updates_->BetweenFrames({nullptr, &target_predictor_, planner_->policy_slot()}, now);
     ExternalRacketPose p;
     if (ports_.racket_pose && ports_.racket_pose->Sense(now, &p)) {
       frame = seen = true;

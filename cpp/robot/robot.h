@@ -88,12 +88,14 @@ struct RobotPorts {
 struct SwappableParts {
   RacketTracking* racket_tracking = nullptr;  ///< null with an external racket pose
   std::unique_ptr<prediction::TargetPredictor>* target_predictor = nullptr;  ///< never null
+  std::unique_ptr<decision::PreparationPolicy>* policy = nullptr;  ///< the planner's; never null
 };
 
 /// Models that arrive while the robot runs, swapped in where each is idle: called once per racket
 /// tick, with the racket tracking between collecting one frame set and submitting the next (its
 /// worker idle), or at the tick's start with an external racket pose; in both cases before the
-/// tick's target prediction, which runs on the loop's thread (so the predictor is idle then too).
+/// tick's target prediction and decision step, which run on the loop's thread (so the predictor
+/// and the preparation policy are idle then too).
 /// One hook for every kind: the swap is an exchange of pointers (a tracker's, or the target
 /// predictor's unique_ptr with the built one's), the old model handed back to be freed off the
 /// loop. Must not allocate, free or block.

@@ -1,6 +1,7 @@
 #include "rt/live_models.h"
 
 #include "rt/gp_kind.h"
+#include "rt/policy_kind.h"
 #include "rt/racket_tracker_kind.h"
 #include "wire/channels.h"
 #include "wire/robot_messages.h"
@@ -8,15 +9,17 @@
 namespace ttbot::rt {
 
 LiveModels::LiveModels(const std::string& url, const std::vector<models::CameraConfig>& opponent_cameras,
-                       const robot::RacketTracking* racket, wire::Publisher* publisher)
+                       const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed)
     : publisher_(publisher) {
   std::vector<wire::ModelKind> kinds;
   kinds.push_back(RacketTrackerKind(opponent_cameras, racket && racket->uses_trackers()));
   kinds.push_back(GpKind());
-  // The learning issues register theirs here: reaction policy, striking database.
+  kinds.push_back(PolicyModelKind(seed));
+  // The learning issues register theirs here: striking database.
   listener_ = std::make_unique<wire::ModelListener>(url, std::move(kinds));
   racket_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_RACKET_TRACKER);
   gp_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_GP);
+  policy_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_POLICY);
   status_.reason.reserve(sizeof(wire::ModelRefusal::reason) + 32);
 }
 
@@ -25,18 +28,30 @@ void LiveModels::BetweenFrames(const robot::SwappableParts& parts, double now) {
   PublishRefusals(utime, publisher_);
   SwapRacketTracker(parts.racket_tracking, utime, publisher_);
   SwapTargetPredictor(parts.target_predictor, utime, publisher_);
+  SwapPolicy(parts.policy, utime, publisher_);
+}
+
+template <class Build, class T>
+void LiveModels::SwapOwned(int k, int8_t kind, std::unique_ptr<T> Build::*field, std::unique_ptr<T>* owner,
+                           int64_t utime, wire::Publisher* publisher) {
+  if (!owner) return;
+  wire::BuiltModel* m = listener_->Take(k);
+  if (!m) return;
+  auto* built = static_cast<Build*>(m);  // this kind's build makes only these
+  const int64_t version = built->version;
+  owner->swap(built->*field);  // pointers only; m now holds the old object
+  listener_->Retire(k, m, version);
+  PublishAccepted(kind, version, utime, publisher);
 }
 
 void LiveModels::SwapTargetPredictor(std::unique_ptr<prediction::TargetPredictor>* predictor, int64_t utime,
                                      wire::Publisher* publisher) {
-  if (!predictor) return;
-  wire::BuiltModel* m = listener_->Take(gp_kind_);
-  if (!m) return;
-  auto* built = static_cast<GpBuild*>(m);  // this kind's build makes only these
-  const int64_t version = built->version;
-  predictor->swap(built->predictor);  // pointers only; m now holds the old predictor
-  listener_->Retire(gp_kind_, m, version);
-  PublishAccepted(ttbot_msgs::model_status_t::KIND_GP, version, utime, publisher);
+  SwapOwned(gp_kind_, ttbot_msgs::model_status_t::KIND_GP, &GpBuild::predictor, predictor, utime, publisher);
+}
+
+void LiveModels::SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime,
+                            wire::Publisher* publisher) {
+  SwapOwned(policy_kind_, ttbot_msgs::model_status_t::KIND_POLICY, &PolicyBuild::policy, policy, utime, publisher);
 }
 
 void LiveModels::PublishAccepted(int8_t kind, int64_t version, int64_t utime, wire::Publisher* publisher) {

@@ -20,8 +20,12 @@
 // carries the new model_version (with the CRF trackers the accepting tick predicts for the frame
 // exposed one racket frame earlier, so that message is stamped 1/60 s before the status).
 //
-// Kinds registered: racket_tracker (rt/racket_tracker_kind.h), gp (rt/gp_kind.h). Adding one:
-// its ModelKind in the constructor and a Swap<Kind> at the point of the loop where its model is idle.
+// The learned reaction policy swaps at the same point too (the planner's policy pointer), before
+// the tick's decision step: every TT_DECISION from the accepting tick on carries its version.
+//
+// Kinds registered: racket_tracker (rt/racket_tracker_kind.h), gp (rt/gp_kind.h), policy
+// (rt/policy_kind.h). Adding one: its ModelKind in the constructor and a Swap<Kind> at the point
+// of the loop where its model is idle.
 
 #include <atomic>
 #include <memory>
@@ -47,12 +51,13 @@ class LiveModels final : public robot::ModelUpdates {
   static constexpr int kRefusalsPerTick = 4;
 
   /// Subscribes to every model channel on its own LCM instance of `url` (wire/model_listener.h).
-  /// `opponent_cameras`: the rig's (their image sizes); `racket`: null without racket perception.
+  /// `opponent_cameras`: the rig's (their image sizes); `racket`: null without racket perception;
+  /// `seed`: the run's (the exploration streams of pushed policies, rt/policy_kind.h).
   LiveModels(const std::string& url, const std::vector<models::CameraConfig>& opponent_cameras,
-             const robot::RacketTracking* racket, wire::Publisher* publisher);
+             const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed);
 
   /// The robot's racket tick (robot::ModelUpdates): PublishRefusals, SwapRacketTracker,
-  /// SwapTargetPredictor.
+  /// SwapTargetPredictor, SwapPolicy.
   void BetweenFrames(const robot::SwappableParts& parts, double now) override;
 
   /// Racket tick, between Collect and Submit: swaps in a racket tracker model built since the
@@ -63,6 +68,10 @@ class LiveModels final : public robot::ModelUpdates {
   /// freed) and publishes its TT_MODEL_STATUS (accepted). Realtime safe.
   void SwapTargetPredictor(std::unique_ptr<prediction::TargetPredictor>* predictor, int64_t utime,
                            wire::Publisher* publisher);
+  /// Racket tick, before the decision step: swaps in a reaction policy built since the last call
+  /// (the planner's policy pointer; the old policy goes back to the listener to be freed) and
+  /// publishes its TT_MODEL_STATUS (accepted). Realtime safe.
+  void SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime, wire::Publisher* publisher);
   /// Publishes up to kRefusalsPerTick refusals on TT_MODEL_STATUS. Realtime safe.
   void PublishRefusals(int64_t utime, wire::Publisher* publisher);
 
@@ -80,9 +89,14 @@ class LiveModels final : public robot::ModelUpdates {
   std::unique_ptr<wire::ModelListener> listener_;
   wire::Publisher* publisher_;
   void PublishAccepted(int8_t kind, int64_t version, int64_t utime, wire::Publisher* publisher);
+  // Kind k's built object owning a T in `field`: exchanged with *owner, retired, announced.
+  template <class Build, class T>
+  void SwapOwned(int k, int8_t kind, std::unique_ptr<T> Build::*field, std::unique_ptr<T>* owner, int64_t utime,
+                 wire::Publisher* publisher);
 
   int racket_kind_ = -1;
   int gp_kind_ = -1;
+  int policy_kind_ = -1;
   ttbot_msgs::model_status_t status_;  // reason reserved once: assigning it never allocates
   std::atomic<int64_t> accepted_{0};
 };

@@ -13,9 +13,11 @@
 #include "perception/calibration_io.h"
 #include "prediction/gp_target_predictor.h"
 #include "planning/configured_parts.h"
+#include "rt/policy_kind.h"
 #include "rt/sim_messages.h"
 #include "wire/channels.h"
 #include "wire/gp_model_message.h"
+#include "wire/policy_model_message.h"
 #include "wire/robot_messages.h"
 
 namespace ttbot::rt {
@@ -52,6 +54,27 @@ std::unique_ptr<prediction::TargetPredictor> StartTargetPredictor(const std::str
   }
 }
 
+// The preparation policy at start: the one strike.policy names; a learned one from the model file
+// of strike.policy_model.
+std::unique_ptr<decision::PreparationPolicy> StartPolicy(const planning::StrikeConfig& c, uint64_t seed) {
+  if (c.policy != planning::PolicyKind::kLearned) {
+    if (!c.policy_model.empty())
+      throw common::ConfigError("strike.policy_model: set, but strike.policy is not learned (it would be unused)");
+    return planning::MakeConfiguredPolicy(c);
+  }
+  if (c.policy_model.empty())
+    throw common::ConfigError("strike.policy_model: strike.policy learned needs a policy_model_t file");
+  decision::LspiPolicyModel model;
+  std::string reason;
+  if (!wire::LoadPolicyModelFile(c.policy_model, &model, &reason))
+    throw common::ConfigError("strike.policy_model: " + reason);
+  try {
+    return planning::MakeConfiguredPolicy(c, &model, PolicySeed(seed, model.version));
+  } catch (const std::invalid_argument& e) {
+    throw common::ConfigError("strike.policy_model: " + c.policy_model + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 System::System(const SystemConfig& config, const RunOptions& options)
@@ -81,13 +104,14 @@ System::System(const SystemConfig& config, const RunOptions& options)
   if (config_.strike.policy == planning::PolicyKind::kOracle) ports.truth = truth_.get();  // evaluation only
   // The robot's parts that the config names, injected: the robot never builds them itself.
   robot::RobotParts parts;
-  parts.policy = planning::MakeConfiguredPolicy(config_.strike);
+  parts.policy = StartPolicy(config_.strike, static_cast<uint64_t>(config_.executive.seed));
   parts.selector = planning::MakeConfiguredSelector(config_.strike);
   parts.target_predictor = StartTargetPredictor(config_.perception.target_model);
   robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
   // Models pushed over LCM, on their own thread, swapped in by the robot's racket tick.
   models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
-                                         robot_->racket_tracking(), publisher_.get());
+                                         robot_->racket_tracking(), publisher_.get(),
+                                         static_cast<uint64_t>(config_.executive.seed));
   robot_->set_model_updates(models_.get());
 
   const auto& e = config_.executive;

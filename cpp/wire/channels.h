@@ -29,6 +29,7 @@ inline constexpr const char kLoopStats[] = "TT_LOOP_STATS";
 inline constexpr const char kControl[] = "TT_CONTROL";
 inline constexpr const char kModelRacketTracker[] = "TT_MODEL_RACKET_TRACKER";
 inline constexpr const char kModelGp[] = "TT_MODEL_GP";
+inline constexpr const char kModelPolicy[] = "TT_MODEL_POLICY";
 inline constexpr const char kModelStatus[] = "TT_MODEL_STATUS";
 
 inline constexpr ChannelInfo kChannels[] = {
@@ -51,6 +52,7 @@ inline constexpr ChannelInfo kChannels[] = {
     {kControl, "control_command_t", "operator commands to ttbot-rt (start, stop, serve, shutdown)"},
     {kModelRacketTracker, "racket_tracker_model_t", "racket CRF tracker model pushed to ttbot-rt (ttbot model push)"},
     {kModelGp, "gp_target_model_t", "GP target predictor model pushed to ttbot-rt (ttbot model push gp)"},
+    {kModelPolicy, "policy_model_t", "learned reaction policy pushed to ttbot-rt (ttbot model push policy)"},
     {kModelStatus, "model_status_t", "ttbot-rt's answer to each model message: accepted or refused, and why"},
 };
 

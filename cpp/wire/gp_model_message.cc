@@ -1,13 +1,11 @@
 #include "wire/gp_model_message.h"
 
-#include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <iterator>
 
 #include <ttbot_msgs/model_status_t.hpp>
 
 #include "wire/model_checksum.h"
+#include "wire/model_fields.h"
 #include "wire/model_header.h"
 
 namespace ttbot::wire {
@@ -23,63 +21,11 @@ constexpr std::size_t kNInducingAt = kNTrainAt + 4;
 constexpr std::size_t kNBlocksAt = kNInducingAt + 4;
 constexpr std::size_t kSizesEnd = kNBlocksAt + 4 + 4;  // n_blocks, n_strokes
 
-std::string Number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
-std::string At(const char* name, std::size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
-std::string At(const char* name, std::size_t i, std::size_t j) { return At(name, i) + "[" + std::to_string(j) + "]"; }
-
-// Finite, and > 0 when `positive`: false with the reason naming the element.
-bool Good(const std::string& name, double v, bool positive, std::string* reason) {
-  if (!std::isfinite(v)) {
-    *reason = name + " is " + Number(v);
-    return false;
-  }
-  if (positive && !(v > 0)) {
-    *reason = name + " is " + Number(v) + ", must be > 0";
-    return false;
-  }
-  return true;
-}
-
-bool GoodRow(const char* name, const std::vector<double>& v, bool positive, std::string* reason) {
-  for (std::size_t i = 0; i < v.size(); ++i)
-    if (!Good(At(name, i), v[i], positive, reason)) return false;
-  return true;
-}
-
-bool GoodRows(const char* name, const std::vector<std::vector<double>>& m, bool positive, std::string* reason) {
-  for (std::size_t i = 0; i < m.size(); ++i)
-    for (std::size_t j = 0; j < m[i].size(); ++j)
-      if (!Good(At(name, i, j), m[i][j], positive, reason)) return false;
-  return true;
-}
-
 bool GoodPair(const char* name, const double (&v)[2], bool positive, std::string* reason) {
   for (std::size_t i = 0; i < 2; ++i)
-    if (!Good(At(name, i), v[i], positive, reason)) return false;
+    if (!GoodField(FieldAt(name, i), v[i], positive, reason)) return false;
   return true;
 }
-
-void Rows(const std::vector<std::vector<double>>& rows, Eigen::MatrixXd* out) {
-  const Eigen::Index n = static_cast<Eigen::Index>(rows.size()), d = n ? static_cast<Eigen::Index>(rows[0].size()) : 0;
-  out->resize(n, d);
-  for (Eigen::Index i = 0; i < n; ++i) out->row(i) = Eigen::Map<const Eigen::RowVectorXd>(rows[i].data(), d);
-}
-
-std::vector<std::vector<double>> RowsOf(const Eigen::MatrixXd& m) {
-  std::vector<std::vector<double>> out(m.rows(), std::vector<double>(m.cols()));
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) out[i][j] = m(i, j);
-  return out;
-}
-
-std::vector<double> VectorOf(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 template <class Rows2>
 void AddRows(const Rows2& rows, ModelChecksum* c) {
@@ -129,15 +75,15 @@ Msg GpModelMessage(const prediction::GpTargetModel& model, int64_t version, int6
   m.n_inducing = model.n_inducing();
   m.n_blocks = model.n_blocks();
   m.n_strokes = model.n_strokes;
-  m.input_mean = VectorOf(model.input_mean);
-  m.input_scale = VectorOf(model.input_scale);
-  m.train_u = RowsOf(model.train_u);
+  m.input_mean = VectorValues(model.input_mean);
+  m.input_scale = VectorValues(model.input_scale);
+  m.train_u = MatrixRows(model.train_u);
   m.block_of.assign(model.block_of.data(), model.block_of.data() + model.block_of.size());
-  m.block_scale = VectorOf(model.block_scale);
-  m.block_center = RowsOf(model.block_center);
-  m.inducing_u = RowsOf(model.inducing_u);
-  m.train_y = RowsOf(model.train_y);
-  m.length_scale = RowsOf(model.length_scale);
+  m.block_scale = VectorValues(model.block_scale);
+  m.block_center = MatrixRows(model.block_center);
+  m.inducing_u = MatrixRows(model.inducing_u);
+  m.train_y = MatrixRows(model.train_y);
+  m.length_scale = MatrixRows(model.length_scale);
   for (int a = 0; a < 2; ++a) {
     m.target_mean[a] = model.target_mean[a];
     m.signal_var[a] = model.signal_var[a];
@@ -148,33 +94,13 @@ Msg GpModelMessage(const prediction::GpTargetModel& model, int64_t version, int6
   return m;
 }
 
-std::vector<uint8_t> EncodeGpModel(const Msg& msg) {
-  std::vector<uint8_t> bytes(msg.getEncodedSize());
-  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  return bytes;
-}
+std::vector<uint8_t> EncodeGpModel(const Msg& msg) { return EncodeMessage(msg); }
 
 bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetModel* model, std::string* reason) {
   // 1. The header and the declared sizes, from the raw bytes.
-  if (size < kSizesEnd) {
-    *reason = "truncated: " + std::to_string(size) + " bytes, shorter than the header and sizes (" +
-              std::to_string(kSizesEnd) + ")";
+  if (!GoodModelHeader(data, size, kSizesEnd, static_cast<uint64_t>(Msg::getHash()), "gp_target_model_t",
+                       ttbot_msgs::model_status_t::KIND_GP, "KIND_GP", reason))
     return false;
-  }
-  ModelHeader h;
-  PeekModelHeader(data, size, &h);
-  if (h.fingerprint != static_cast<uint64_t>(Msg::getHash())) {
-    char text[96];
-    std::snprintf(text, sizeof text, "not a gp_target_model_t (type fingerprint 0x%016llx)",
-                  static_cast<unsigned long long>(h.fingerprint));
-    *reason = text;
-    return false;
-  }
-  if (h.kind != ttbot_msgs::model_status_t::KIND_GP) {
-    *reason = "kind " + std::to_string(h.kind) + " is not KIND_GP (" +
-              std::to_string(ttbot_msgs::model_status_t::KIND_GP) + ")";
-    return false;
-  }
   const int8_t feature_set = static_cast<int8_t>(data[kFeatureSetAt]);
   const int32_t d = PeekInt32(data, kNInputsAt), n = PeekInt32(data, kNTrainAt);
   const int32_t B = PeekInt32(data, kNInducingAt), nb = PeekInt32(data, kNBlocksAt);
@@ -213,11 +139,7 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
     return false;
   }
   Msg msg;
-  const int used = msg.decode(data, 0, static_cast<int>(size));
-  if (used < 0 || static_cast<std::size_t>(used) != size) {
-    *reason = "undecodable: " + std::to_string(size) + " bytes do not hold one gp_target_model_t";
-    return false;
-  }
+  if (!DecodeExactly(data, size, &msg, reason)) return false;
   // 3. The checksum.
   const uint32_t crc = GpModelChecksum(msg);
   if (msg.checksum != static_cast<int64_t>(crc)) {
@@ -229,14 +151,14 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
     *reason = "n_strokes " + std::to_string(msg.n_strokes) + " is negative";
     return false;
   }
-  if (!GoodRow("input_mean", msg.input_mean, false, reason) || !GoodRow("input_scale", msg.input_scale, true, reason) ||
-      !GoodRows("train_u", msg.train_u, false, reason))
+  if (!GoodFields("input_mean", msg.input_mean, false, reason) ||
+      !GoodFields("input_scale", msg.input_scale, true, reason) || !GoodFieldRows("train_u", msg.train_u, false, reason))
     return false;
   std::vector<int> count(nb, 0);
   for (int i = 0; i < n; ++i) {
     const int32_t b = msg.block_of[i];
     if (b < 0 || b >= nb) {
-      *reason = At("block_of", i) + " is " + std::to_string(b) + ", not a block of 0.." + std::to_string(nb - 1);
+      *reason = FieldAt("block_of", i) + " is " + std::to_string(b) + ", not a block of 0.." + std::to_string(nb - 1);
       return false;
     }
     ++count[b];
@@ -252,14 +174,16 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
       return false;
     }
   }
-  if (!GoodRow("block_scale", msg.block_scale, true, reason) || !GoodRows("block_center", msg.block_center, false, reason) ||
-      !GoodRows("inducing_u", msg.inducing_u, false, reason) || !GoodPair("target_mean", msg.target_mean, false, reason) ||
-      !GoodRows("train_y", msg.train_y, false, reason) || !GoodRows("length_scale", msg.length_scale, true, reason) ||
+  if (!GoodFields("block_scale", msg.block_scale, true, reason) ||
+      !GoodFieldRows("block_center", msg.block_center, false, reason) ||
+      !GoodFieldRows("inducing_u", msg.inducing_u, false, reason) ||
+      !GoodPair("target_mean", msg.target_mean, false, reason) || !GoodFieldRows("train_y", msg.train_y, false, reason) ||
+      !GoodFieldRows("length_scale", msg.length_scale, true, reason) ||
       !GoodPair("signal_var", msg.signal_var, true, reason) || !GoodPair("noise_var", msg.noise_var, true, reason) ||
-      !Good("jitter", msg.jitter, false, reason))
+      !GoodField("jitter", msg.jitter, false, reason))
     return false;
   if (msg.jitter < 0) {
-    *reason = "jitter is " + Number(msg.jitter) + ", must be >= 0";
+    *reason = "jitter is " + FieldNumber(msg.jitter) + ", must be >= 0";
     return false;
   }
   prediction::GpTargetModel m;
@@ -268,13 +192,13 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
   m.n_strokes = msg.n_strokes;
   m.input_mean = Eigen::Map<const Eigen::VectorXd>(msg.input_mean.data(), d);
   m.input_scale = Eigen::Map<const Eigen::VectorXd>(msg.input_scale.data(), d);
-  Rows(msg.train_u, &m.train_u);
+  RowsToMatrix(msg.train_u, &m.train_u);
   m.block_of = Eigen::Map<const Eigen::VectorXi>(msg.block_of.data(), n);
   m.block_scale = Eigen::Map<const Eigen::VectorXd>(msg.block_scale.data(), d);
-  Rows(msg.block_center, &m.block_center);
-  Rows(msg.inducing_u, &m.inducing_u);
-  Rows(msg.train_y, &m.train_y);
-  Rows(msg.length_scale, &m.length_scale);
+  RowsToMatrix(msg.block_center, &m.block_center);
+  RowsToMatrix(msg.inducing_u, &m.inducing_u);
+  RowsToMatrix(msg.train_y, &m.train_y);
+  RowsToMatrix(msg.length_scale, &m.length_scale);
   for (int a = 0; a < 2; ++a) {
     m.target_mean[a] = msg.target_mean[a];
     m.signal_var[a] = msg.signal_var[a];
@@ -286,23 +210,8 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
 }
 
 bool LoadGpModelFile(const std::string& path, prediction::GpTargetModel* model, std::string* reason) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) {
-    *reason = path + ": cannot be read";
-    return false;
-  }
-  const std::streamoff size = in.tellg();
-  if (size < 0 || static_cast<std::size_t>(size) > GpModelMaxBytes()) {
-    *reason = path + ": " + std::to_string(size) + " bytes, more than the largest GP model (" +
-              std::to_string(GpModelMaxBytes()) + ")";
-    return false;
-  }
-  std::vector<uint8_t> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) {
-    *reason = path + ": cannot be read";
-    return false;
-  }
+  std::vector<uint8_t> bytes;
+  if (!ReadModelFile(path, GpModelMaxBytes(), "GP model", &bytes, reason)) return false;
   if (DecodeGpModel(bytes.data(), bytes.size(), model, reason)) return true;
   *reason = path + ": " + *reason;
   return false;

@@ -3,7 +3,8 @@
 Steps, in this order (all in-process LCM, ``memq://``):
 
 1. ``ttbot-bench`` without its timer baseline: latency and throughput of every stage, and the GP
-   target predictor's query (stage ``gp_query``, one core) against its goal (p99 <= 20 us);
+   target predictor's query (stage ``gp_query``, one core) against its goal (p99 <= 20 us) and the
+   learned reaction policy's decision step (stage ``policy_step``) against its (p99 <= 10 us);
 2. ``ttbot-rt --clock fast --duration FAST``, a few times: the realtime factor (goal: at least
    150x), judged on the median run, since one 60 s run lasts well under a second of wall time and
    on this kind of machine (a shared VM) its factor varies by ±20 % from run to run;
@@ -43,6 +44,11 @@ CONTROL_P99_GOAL_MS = 0.3
 TIMER_BENCHES = ("timer_sleep", "timer_sleep_spin")
 GP_QUERY = "gp_query"  # one GP target prediction: X and Z, mean and variance
 GP_QUERY_P99_GOAL_US = 20.0
+POLICY_STEP = "policy_step"  # one decision step of the learned reaction policy
+POLICY_STEP_P99_GOAL_US = 10.0
+#: Stages with a goal of their own: name -> (what it is, p99 goal [us]).
+STAGE_GOALS = {GP_QUERY: ("GP target query", GP_QUERY_P99_GOAL_US),
+               POLICY_STEP: ("learned policy step", POLICY_STEP_P99_GOAL_US)}
 
 
 @dataclass
@@ -123,17 +129,17 @@ def format_fast(summaries: List[dict]) -> str:
     return "\n".join(lines)
 
 
-def gp_query_verdict(stages: dict) -> Optional[dict]:
-    """The gp_query stage's p50 / p99 against its goal (None when the stage did not run)."""
-    b = next((b for b in stages.get("benchmarks", []) if b["name"] == GP_QUERY), None)
+def stage_verdict(stages: dict, name: str) -> Optional[dict]:
+    """A STAGE_GOALS stage's p50 / p99 against its goal (None when the stage did not run)."""
+    b = next((b for b in stages.get("benchmarks", []) if b["name"] == name), None)
     if b is None:
         return None
-    return {"p50_us": b["p50"], "p99_us": b["p99"], "goal": f"p99 <= {GP_QUERY_P99_GOAL_US:g} us",
-            "met": bool(b["p99"] <= GP_QUERY_P99_GOAL_US)}
+    goal = STAGE_GOALS[name][1]
+    return {"p50_us": b["p50"], "p99_us": b["p99"], "goal": f"p99 <= {goal:g} us", "met": bool(b["p99"] <= goal)}
 
 
-def format_gp_query(v: dict) -> str:
-    return (f"GP target query (one core): p50 {v['p50_us']:.2f} us, p99 {v['p99_us']:.2f} us; "
+def format_stage(name: str, v: dict) -> str:
+    return (f"{STAGE_GOALS[name][0]} (one core): p50 {v['p50_us']:.2f} us, p99 {v['p99_us']:.2f} us; "
             f"goal {v['goal']}: {_verdict(v['met'])}")
 
 
@@ -177,16 +183,17 @@ def run_bench(opts: BenchOptions) -> dict:
     result = {"config": str(config), "goals": {
         "realtime_factor_min": REALTIME_FACTOR_GOAL,
         "control_period_error_p99_ms_max": CONTROL_P99_GOAL_MS, "control_missed": 0,
-        "gp_query_p99_us_max": GP_QUERY_P99_GOAL_US}}
+        "gp_query_p99_us_max": GP_QUERY_P99_GOAL_US, "policy_step_p99_us_max": POLICY_STEP_P99_GOAL_US}}
     with tempfile.TemporaryDirectory(prefix="ttbot-bench-") as tmp:
         tmp = Path(tmp)
         print("== 1. stages of the realtime core (ttbot-bench)", flush=True)
         result["stages"] = run_ttbot_bench(bench, ["--only", ",".join(micro_names(bench))],
                                            tmp / "stages.json")
-        gp = gp_query_verdict(result["stages"])
-        if gp is not None:
-            result["gp_query"] = gp
-            print(format_gp_query(gp), flush=True)
+        for name in STAGE_GOALS:
+            v = stage_verdict(result["stages"], name)
+            if v is not None:
+                result[name] = v
+                print(format_stage(name, v), flush=True)
         if not opts.skip_gp:
             from ttbot.anticipation import bench as gp_bench
 

@@ -409,7 +409,8 @@ def _parser() -> argparse.ArgumentParser:
                                     "1 refused, 2 bad file, 3 no answer)")
     mp.add_argument("kind", metavar="KIND", choices=_model_kinds(), help="model kind: " + ", ".join(_model_kinds()))
     mp.add_argument("file", type=Path, metavar="FILE",
-                    help="model file (racket_tracker: train-racket's YAML; gp: an encoded gp_target_model_t)")
+                    help="model file (racket_tracker: train-racket's YAML; gp: an encoded gp_target_model_t; "
+                         "policy: an encoded policy_model_t)")
     mp.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0",
                     help="LCM URL of the running ttbot-rt (default: its default config's)")
     mp.add_argument("--version", type=int, help="model version (default: wall-clock microseconds)")

@@ -20,9 +20,11 @@ Versions must strictly increase per kind; the model ttbot-rt loads at start is v
 re-push of a version is refused as "not newer". :func:`push` stamps a new version from the wall
 clock (microseconds since the epoch) unless given one.
 
-Kinds: ``racket_tracker`` (its file: train-racket's YAML) and ``gp``, the target predictor (its
+Kinds: ``racket_tracker`` (its file: train-racket's YAML); ``gp``, the target predictor (its
 file: a ``gp_target_model_t``'s LCM encoding, as ``ttbot.anticipation`` writes it; ttbot-rt loads
-one at start from ``perception.target_model``).
+one at start from ``perception.target_model``); ``policy``, the learned reaction policy (its file:
+a ``policy_model_t``'s LCM encoding, ``ttbot.anticipation.policy_model``; ttbot-rt loads one at
+start from ``strike.policy_model`` with ``strike.policy: learned``).
 """
 
 from __future__ import annotations
@@ -84,18 +86,29 @@ def racket_tracker_payload(m: "msgs.racket_tracker_model_t") -> bytes:
     ])
 
 
+def _f8(values) -> bytes:
+    return np.asarray(values, dtype="<f8").reshape(-1).tobytes()
+
+
 def gp_payload(m: "msgs.gp_target_model_t") -> bytes:
     """The canonical bytes of a gp_target_model_t's payload (the fields after checksum)."""
-    def f8(values) -> bytes:
-        return np.asarray(values, dtype="<f8").reshape(-1).tobytes()
-
     return b"".join([
         struct.pack("<b", m.feature_set),
         np.asarray([m.n_inputs, m.n_train, m.n_inducing, m.n_blocks, m.n_strokes], dtype="<i4").tobytes(),
-        f8(m.input_mean), f8(m.input_scale), f8(m.train_u),
+        _f8(m.input_mean), _f8(m.input_scale), _f8(m.train_u),
         np.asarray(m.block_of, dtype="<i4").reshape(-1).tobytes(),
-        f8(m.block_scale), f8(m.block_center), f8(m.inducing_u), f8(m.target_mean), f8(m.train_y),
-        f8(m.length_scale), f8(m.signal_var), f8(m.noise_var), f8([m.jitter]),
+        _f8(m.block_scale), _f8(m.block_center), _f8(m.inducing_u), _f8(m.target_mean), _f8(m.train_y),
+        _f8(m.length_scale), _f8(m.signal_var), _f8(m.noise_var), _f8([m.jitter]),
+    ])
+
+
+def policy_payload(m: "msgs.policy_model_t") -> bytes:
+    """The canonical bytes of a policy_model_t's payload (the fields after checksum)."""
+    return b"".join([
+        np.asarray([m.n_state, m.n_centres, m.n_weights], dtype="<i4").tobytes(),
+        np.asarray(m.state_index, dtype="<i4").reshape(-1).tobytes(),
+        _f8(m.offset), _f8(m.scale), _f8(m.centres), _f8([m.sigma_s]), _f8(m.weights), _f8([m.epsilon]),
+        struct.pack("<i", m.n_samples),
     ])
 
 
@@ -127,21 +140,6 @@ def _load_racket_tracker(path: Path) -> dict:
     return _core.load_racket_tracker_model(str(path))  # the checks of a model file; ConfigError names the key
 
 
-def _gp_message(model: dict) -> "msgs.gp_target_model_t":
-    m = msgs.gp_target_model_t.decode(model["message"].encode())  # a copy: the header is stamped on it
-    m.kind = msgs.model_status_t.KIND_GP
-    return m
-
-
-def _load_gp(path: Path) -> dict:
-    """A model file: the message's LCM encoding (ttbot-rt checks the rest when it arrives)."""
-    data = Path(path).read_bytes()
-    try:
-        return {"message": msgs.gp_target_model_t.decode(data)}
-    except (ValueError, struct.error) as e:
-        raise ValueError(f"{path}: not an encoded gp_target_model_t ({e})") from None
-
-
 @dataclass(frozen=True)
 class Kind:
     """How one kind of model goes on the wire."""
@@ -163,11 +161,30 @@ class Kind:
         return names[0]
 
 
+def _encoded_file_kind(name: str, msg_type, kind_value: int, payload: Callable[[object], bytes]) -> Kind:
+    """A kind whose file is its message's LCM encoding (gp, policy): the model dict holds the
+    decoded message; ttbot-rt checks the rest when it arrives."""
+    def message(model: dict):
+        m = msg_type.decode(model["message"].encode())  # a copy: the header is stamped on it
+        m.kind = kind_value
+        return m
+
+    def load(path: Path) -> dict:
+        data = Path(path).read_bytes()
+        try:
+            return {"message": msg_type.decode(data)}
+        except (ValueError, struct.error) as e:
+            raise ValueError(f"{path}: not an encoded {msg_type.__name__} ({e})") from None
+
+    return Kind(name, msg_type.__name__, kind_value, message, payload, load)
+
+
 #: The kinds ttbot-rt accepts (cpp/rt/live_models.cc registers the same ones).
 KINDS: Dict[str, Kind] = {
     "racket_tracker": Kind("racket_tracker", "racket_tracker_model_t", msgs.model_status_t.KIND_RACKET_TRACKER,
                            _racket_tracker_message, racket_tracker_payload, _load_racket_tracker),
-    "gp": Kind("gp", "gp_target_model_t", msgs.model_status_t.KIND_GP, _gp_message, gp_payload, _load_gp),
+    "gp": _encoded_file_kind("gp", msgs.gp_target_model_t, msgs.model_status_t.KIND_GP, gp_payload),
+    "policy": _encoded_file_kind("policy", msgs.policy_model_t, msgs.model_status_t.KIND_POLICY, policy_payload),
 }
 
 

@@ -10,15 +10,15 @@ tests hold the two predictions equal to 1e-9.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import List, Optional, Tuple, Union
 
 import numpy as np
 
+from ttbot.anticipation import model_file
 from ttbot.anticipation.kernel import Hyper, Standardiser
+from ttbot.anticipation.model_file import ModelFileError
 from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, Partition, PicAxis
 from ttbot.dataset import loader
 
@@ -26,10 +26,6 @@ AXES = ("X", "Z")  # world y and z on the robot's hitting plane
 FEATURES_STROKE = 1  # gp_target_model_t.FEATURES_STROKE: loader.FEATURES, in order
 FEATURES_STROKE_SWING = 2  # and the time since the perceived swing start (samples.FEATURE_NAMES)
 N_INPUTS = {FEATURES_STROKE: len(loader.FEATURES), FEATURES_STROKE_SWING: len(loader.FEATURES) + 1}
-
-
-class ModelFileError(ValueError):
-    """A model file or message that is not a valid target model; the text names what is wrong."""
 
 
 @dataclass
@@ -107,20 +103,7 @@ class TargetModel:
 
     def save(self, path: Union[str, Path], version: int = 0, utime: int = 0) -> Path:
         """Writes the model file atomically (a temporary file renamed over `path`)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        data = self.message(version, utime).encode()
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+        return model_file.write_atomic(path, self.message(version, utime).encode())
 
     @classmethod
     def from_message(cls, m) -> "TargetModel":
@@ -143,15 +126,7 @@ class TargetModel:
 def read_message(path: Union[str, Path]):
     from ttbot import msgs
 
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise ModelFileError(f"{path}: cannot read ({e.strerror})") from None
-    try:
-        return msgs.gp_target_model_t.decode(data)
-    except Exception as e:  # wrong fingerprint, short file
-        raise ModelFileError(f"{path}: not a gp_target_model_t file ({e})") from None
+    return model_file.read_message(path, msgs.gp_target_model_t)
 
 
 def check_message(m) -> None:

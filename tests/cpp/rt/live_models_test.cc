@@ -11,7 +11,10 @@
 //     makes the robot publish TT_TARGET_PREDICTION, every one with its version, each the
 //     predictor's answer for the inputs it carries, which are the racket pose of its racket_utime
 //     and the latest TT_BALL_STATE at or before the racket frame (extract.py's pairing); refused
-//     GP models leave it in use.
+//     GP models leave it in use;
+//   - a reaction policy pushed mid-run decides every TT_DECISION from the accepting tick on: each
+//     carries its version, and each racket-frame step's action is the greedy action of the pushed
+//     Q function at the state it carries (ball-state steps wait); refused policies leave it in use.
 #include "rt/live_models.h"
 
 #include <gtest/gtest.h>
@@ -27,14 +30,18 @@
 #include <vector>
 
 #include <ttbot_msgs/ball_state_t.hpp>
+#include <ttbot_msgs/decision_t.hpp>
 #include <ttbot_msgs/model_status_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 #include <ttbot_msgs/target_prediction_t.hpp>
 
 #include "rt/system.h"
 #include "wire/channels.h"
+#include "decision/lspi_policy.h"
 #include "support/random_gp_model.h"
+#include "support/random_policy_model.h"
 #include "wire/gp_model_message.h"
+#include "wire/policy_model_message.h"
 #include "wire/racket_tracker_model_message.h"
 
 namespace ttbot::rt {
@@ -65,6 +72,26 @@ Msg Decode(const Event& e) {
   Msg m;
   EXPECT_GE(m.decode(e.data.data(), 0, static_cast<int>(e.data.size())), 0) << e.channel;
   return m;
+}
+
+std::vector<ttbot_msgs::model_status_t> Statuses(const std::vector<Event>& log) {
+  std::vector<ttbot_msgs::model_status_t> out;
+  for (const auto& e : log)
+    if (e.channel == wire::kModelStatus) out.push_back(Decode<ttbot_msgs::model_status_t>(e));
+  return out;
+}
+
+// Statuses of four pushes: the first accepted as version 5 of `kind`, the others refused with it in use.
+void ExpectFirstOfFourAccepted(const std::vector<ttbot_msgs::model_status_t>& st, int8_t kind) {
+  ASSERT_EQ(st.size(), 4u);
+  EXPECT_TRUE(st[0].accepted) << st[0].reason;
+  EXPECT_EQ(st[0].kind, int{kind});
+  EXPECT_EQ(st[0].version, 5);
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_FALSE(st[i].accepted);
+    EXPECT_EQ(st[i].active_version, 5);
+    std::printf("refused version %lld: %s\n", static_cast<long long>(st[i].version), st[i].reason.c_str());
+  }
 }
 
 SystemConfig RallyConfig(double seconds) {
@@ -258,18 +285,8 @@ TEST(LiveModels, APushedGpModelPredictsAtEveryRacketFrameAndRefusedOnesLeaveItIn
                              {wire::EncodeGpModel(good), wire::EncodeGpModel(nan_msg), bad_sum,
                               wire::EncodeGpModel(wire::GpModelMessage(model, 4, 0))},
                              3000, ttbot_msgs::model_status_t::KIND_GP, 8000);
-  std::vector<ttbot_msgs::model_status_t> st;
-  for (const auto& e : log)
-    if (e.channel == wire::kModelStatus) st.push_back(Decode<ttbot_msgs::model_status_t>(e));
-  ASSERT_EQ(st.size(), 4u);
-  EXPECT_TRUE(st[0].accepted) << st[0].reason;
-  EXPECT_EQ(st[0].kind, int{ttbot_msgs::model_status_t::KIND_GP});
-  EXPECT_EQ(st[0].version, 5);
-  for (int i = 1; i < 4; ++i) {
-    EXPECT_FALSE(st[i].accepted);
-    EXPECT_EQ(st[i].active_version, 5);
-    std::printf("refused GP version %lld: %s\n", static_cast<long long>(st[i].version), st[i].reason.c_str());
-  }
+  const auto st = Statuses(log);
+  ASSERT_NO_FATAL_FAILURE(ExpectFirstOfFourAccepted(st, ttbot_msgs::model_status_t::KIND_GP));
   EXPECT_EQ(st[1].reason, "length_scale[1][3] is nan");
   EXPECT_EQ(st[2].reason.rfind("checksum ", 0), 0u) << st[2].reason;
   EXPECT_EQ(st[3].reason, "version 4 is not newer than 5");
@@ -329,6 +346,60 @@ TEST(LiveModels, APushedGpModelPredictsAtEveryRacketFrameAndRefusedOnesLeaveItIn
               total, valid, first * 1e-6);
   EXPECT_GE(first, st[0].utime - 20000);  // none before the model (NoTargetPredictor publishes nothing)
   EXPECT_GT(valid, 30);
+}
+
+TEST(LiveModels, APushedPolicyDecidesFromTheAcceptingTickOnAndRefusedOnesLeaveItInUse) {
+  SystemConfig config = RallyConfig(0.0);  // until 8000 messages (~4 s) after the last push
+  config.perception.racket.source = RacketSource::kTruthPlusNoise;
+  const decision::LspiPolicyModel model = test_support::RandomPolicyModel(30);
+  const auto good = wire::PolicyModelMessage(model, 5, 0);
+  auto nan_msg = wire::PolicyModelMessage(model, 9, 0);
+  nan_msg.weights[4] = std::nan("");
+  nan_msg.checksum = wire::PolicyModelChecksum(nan_msg);
+  auto short_basis = wire::PolicyModelMessage(model, 10, 0);
+  short_basis.n_weights -= 1;
+  short_basis.weights.pop_back();
+  short_basis.checksum = wire::PolicyModelChecksum(short_basis);
+  const auto log = RunLogged(config, "policy",
+                             {wire::EncodePolicyModel(good), wire::EncodePolicyModel(nan_msg),
+                              wire::EncodePolicyModel(short_basis),
+                              wire::EncodePolicyModel(wire::PolicyModelMessage(model, 4, 0))},
+                             3000, ttbot_msgs::model_status_t::KIND_POLICY, 8000);
+  const auto st = Statuses(log);
+  ASSERT_NO_FATAL_FAILURE(ExpectFirstOfFourAccepted(st, ttbot_msgs::model_status_t::KIND_POLICY));
+  EXPECT_EQ(st[1].reason, "weights[4] is nan");
+  EXPECT_EQ(st[2].reason, "n_weights 121: a basis of n_centres 30 has 4 n_centres + 2 = 122");
+  EXPECT_EQ(st[3].reason, "version 4 is not newer than 5");
+
+  decision::LspiPolicy reference(model, 0);
+  int racket_steps = 0, moves = 0, before = 0;
+  for (const auto& e : log) {
+    if (e.channel != wire::kDecision) continue;
+    const auto d = Decode<ttbot_msgs::decision_t>(e);
+    if (d.utime < st[0].utime) {
+      EXPECT_EQ(d.policy_version, 0);
+      ++before;
+      continue;
+    }
+    if (d.utime == st[0].utime) continue;  // the accepting tick: a ball-state step may come first
+    EXPECT_EQ(d.policy_version, 5);
+    EXPECT_FALSE(d.explore);
+    ASSERT_EQ(d.n_state, decision::kDecisionStateSize);
+    if (d.step_source == ttbot_msgs::decision_t::SOURCE_BALL_STATE) {
+      EXPECT_EQ(d.action, 0);
+      continue;
+    }
+    ++racket_steps;
+    double q[decision::kNumActions];
+    reference.QValues(d.state.data(), q);
+    EXPECT_EQ(d.action, decision::LspiPolicy::Greedy(q)) << "at " << d.utime;
+    moves += d.action != 0;
+  }
+  std::printf("policy accepted at %.3f s; %d decisions before, %d racket-frame steps after (%d moves)\n",
+              st[0].utime * 1e-6, before, racket_steps, moves);
+  EXPECT_GT(before, 0);
+  EXPECT_GT(racket_steps, 5);
+  EXPECT_GT(moves, 0);
 }
 
 }  // namespace

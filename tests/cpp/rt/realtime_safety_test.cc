@@ -4,7 +4,7 @@
 // with the publisher; then the whole ttbot-rt loop (world, cameras' images, controller, wire)
 // on the fast clock, where the only blocking calls are the marked lock-step waits, and on the
 // realtime clock, where there is none; then the loop swapping in models pushed over LCM; and the
-// GP target predictor's query on its own.
+// GP target predictor's query and the learned reaction policy's decision step on their own.
 #include "realtime_safety.h"
 
 #include <gtest/gtest.h>
@@ -35,7 +35,10 @@
 #include "wire/gp_model_message.h"
 #include "wire/racket_tracker_model_message.h"
 #include "prediction/gp_target_predictor.h"
+#include "decision/lspi_policy.h"
 #include "support/random_gp_model.h"
+#include "support/random_policy_model.h"
+#include "wire/policy_model_message.h"
 
 namespace ttbot::rt {
 
@@ -311,6 +314,30 @@ TEST(RealtimeSafety, GpTargetPredictionNeitherAllocatesNorBlocks) {
   EXPECT_EQ(armed.syscalls(), 0);
 }
 
+// The learned reaction policy's decision step (Q^ of 4 actions over 200 RBFs, epsilon-greedy),
+// many times inside a tick: no allocation, no blocking call.
+TEST(RealtimeSafety, LearnedPolicyStepNeitherAllocatesNorBlocks) {
+  const decision::LspiPolicyModel m = test_support::RandomPolicyModel(200, 0.2);
+  decision::LspiPolicy p(m, 5);
+  decision::DecisionInput in;
+  in.from_racket_frame = true;
+  in.has_swing = true;
+  int moves = 0;
+  Armed armed;
+  {
+    TickScope tick;
+    for (int q = 0; q < 200; ++q) {
+      in.time_since_swing = 0.005 * q;
+      in.target.mean_x = 0.01 * (q % 50) - 0.25;
+      moves += p.Decide(in).move;
+    }
+  }
+  EXPECT_GT(moves, 0);
+  EXPECT_EQ(armed.allocations(), 0);
+  EXPECT_EQ(armed.blocking_calls(), 0);
+  EXPECT_EQ(armed.syscalls(), 0);
+}
+
 // The same loop on the realtime clock (wall clock, the cameras' work collected only when it is
 // done): no tick blocks at all, not even for the cameras, and none allocates.
 TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
@@ -326,9 +353,10 @@ TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
   EXPECT_GT(system.executive().task_stats(0).ticks(), 0);
 }
 
-// A CRF model and a GP target model pushed over LCM mid-run (rt/live_models.h): decoded,
-// validated and built on the listener thread, swapped in by the racket tick, the old trackers and
-// predictor freed off the loop — no allocation or blocking call in any tick, the swaps included.
+// A CRF model, a GP target model and a reaction policy pushed over LCM mid-run (rt/live_models.h):
+// decoded, validated and built on the listener thread, swapped in by the racket tick, the old
+// trackers, predictor and policy freed off the loop — no allocation or blocking call in any tick,
+// the swaps included.
 TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
   SystemConfig config = FastConfig(4.0);
   config.world.opponent.enabled = true;
@@ -338,16 +366,20 @@ TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
   std::vector<uint8_t> bytes(msg.getEncodedSize());
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   const std::vector<uint8_t> gp = GpBytes(RandomGp(400, 40, 8), 4);
+  const std::vector<uint8_t> policy =
+      wire::EncodePolicyModel(wire::PolicyModelMessage(test_support::RandomPolicyModel(100, 0.1), 6, 0));
   std::thread pusher([&] {
     while (system.publisher().published() < 2000) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    lcm_publish(system.models().listener().lcm(), wire::kModelRacketTracker, bytes.data(),
-                static_cast<unsigned>(bytes.size()));
-    lcm_publish(system.models().listener().lcm(), wire::kModelGp, gp.data(), static_cast<unsigned>(gp.size()));
+    lcm_t* lcm = system.models().listener().lcm();
+    lcm_publish(lcm, wire::kModelRacketTracker, bytes.data(), static_cast<unsigned>(bytes.size()));
+    lcm_publish(lcm, wire::kModelGp, gp.data(), static_cast<unsigned>(gp.size()));
+    lcm_publish(lcm, wire::kModelPolicy, policy.data(), static_cast<unsigned>(policy.size()));
   });
   const Counts n = RunCounted(&system);
   pusher.join();
-  EXPECT_EQ(system.models().accepted(), 2);
+  EXPECT_EQ(system.models().accepted(), 3);
   EXPECT_EQ(system.robot().target_predictor().version(), 4);
+  EXPECT_EQ(system.planner().policy().version(), 6);
   EXPECT_EQ(n.allocations, 0);
   EXPECT_EQ(n.blocking, 0);
 }

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "support/allocation_counter.h"
+#include "support/canonical_bytes.h"
 #include "support/random_gp_model.h"
 #include "wire/model_checksum.h"
 #include "wire/model_header.h"
@@ -50,25 +51,7 @@ std::vector<uint8_t> Resealed(Msg m) {
   return EncodeGpModel(m);
 }
 
-// The canonical payload bytes, written out from the definition (model_checksum.h).
-struct Canonical {
-  std::vector<uint8_t> bytes;
-  void Int8(int8_t v) { bytes.push_back(static_cast<uint8_t>(v)); }
-  void Int32(int32_t v) {
-    for (int k = 0; k < 4; ++k) bytes.push_back(static_cast<uint8_t>(static_cast<uint32_t>(v) >> (8 * k)));
-  }
-  void Double(double v) {
-    uint64_t u;
-    std::memcpy(&u, &v, 8);
-    for (int k = 0; k < 8; ++k) bytes.push_back(static_cast<uint8_t>(u >> (8 * k)));
-  }
-  void Doubles(const std::vector<double>& v) {
-    for (double x : v) Double(x);
-  }
-  void Rows(const std::vector<std::vector<double>>& m) {
-    for (const auto& r : m) Doubles(r);
-  }
-};
+using test_support::Canonical;
 
 TEST(GpModelMessage, RoundTripsAndItsChecksumIsTheCanonicalBytesCrc) {
   const prediction::GpTargetModel model = Model();
