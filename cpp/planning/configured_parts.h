@@ -17,9 +17,8 @@ namespace ttbot::planning {
 
 /// `learned`, `seed`: the model and exploration seed of strike.policy learned (else unused).
 /// Throws std::invalid_argument for a learned policy without a model, or a model LspiPolicy refuses.
-inline std::unique_ptr<decision::PreparationPolicy> MakeConfiguredPolicy(const StrikeConfig& c,
-                                                                         const decision::LspiPolicyModel* learned = nullptr,
-                                                                         uint64_t seed = 0) {
+inline std::unique_ptr<decision::PreparationPolicy> MakeConfiguredPolicy(
+    const StrikeConfig& c, const decision::LspiPolicyModel* learned = nullptr, uint64_t seed = 0) {
   if (c.policy == PolicyKind::kOracle) return std::make_unique<decision::OraclePolicy>(c.regions, c.react_after_s);
   if (c.policy == PolicyKind::kLearned) {
     if (!learned) throw std::invalid_argument("strike.policy learned needs its model (strike.policy_model)");

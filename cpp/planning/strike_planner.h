@@ -51,7 +51,8 @@ inline const auto& EnumNames(PolicyKind) {
 
 struct StrikeConfig {
   bool enabled = true;             ///< false: the arm holds the awaiting pose
-  PolicyKind policy = PolicyKind::kFixed;  ///< fixed: always `pose`; oracle: the region of the true hit; learned: policy_model
+  /// fixed: always `pose`; oracle: the region of the true hit; learned: the model of policy_model
+  PolicyKind policy = PolicyKind::kFixed;
   std::string policy_model;        ///< the learned policy's model file, a policy_model_t's LCM encoding (rt/ loads it)
   decision::PreparationPose pose = decision::PreparationPose::kForehand;  ///< of the fixed policy (the default launcher serves to the forehand)
   double react_after_s = 0.05;     ///< the move to the preparation pose starts this long after a flight starts [s]

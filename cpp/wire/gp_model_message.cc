@@ -152,7 +152,8 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
     return false;
   }
   if (!GoodFields("input_mean", msg.input_mean, false, reason) ||
-      !GoodFields("input_scale", msg.input_scale, true, reason) || !GoodFieldRows("train_u", msg.train_u, false, reason))
+      !GoodFields("input_scale", msg.input_scale, true, reason) ||
+      !GoodFieldRows("train_u", msg.train_u, false, reason))
     return false;
   std::vector<int> count(nb, 0);
   for (int i = 0; i < n; ++i) {
@@ -177,7 +178,8 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
   if (!GoodFields("block_scale", msg.block_scale, true, reason) ||
       !GoodFieldRows("block_center", msg.block_center, false, reason) ||
       !GoodFieldRows("inducing_u", msg.inducing_u, false, reason) ||
-      !GoodPair("target_mean", msg.target_mean, false, reason) || !GoodFieldRows("train_y", msg.train_y, false, reason) ||
+      !GoodPair("target_mean", msg.target_mean, false, reason) ||
+      !GoodFieldRows("train_y", msg.train_y, false, reason) ||
       !GoodFieldRows("length_scale", msg.length_scale, true, reason) ||
       !GoodPair("signal_var", msg.signal_var, true, reason) || !GoodPair("noise_var", msg.noise_var, true, reason) ||
       !GoodField("jitter", msg.jitter, false, reason))

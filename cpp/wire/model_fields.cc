@@ -82,7 +82,9 @@ std::vector<std::vector<double>> MatrixRows(const Eigen::MatrixXd& m) {
   return out;
 }
 
-std::vector<double> VectorValues(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+std::vector<double> VectorValues(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
 
 bool ReadModelFile(const std::string& path, std::size_t max_bytes, const char* what, std::vector<uint8_t>* bytes,
                    std::string* reason) {

@@ -44,30 +44,29 @@ def assert_replays(preds, model_file, version):
     np.testing.assert_array_equal(var, [[m.var_x, m.var_z] for m in valid])
 
 
-@needs_netns
-def test_push_a_gp_model_file_and_start_with_one(rt, fitted, tmp_path):  # noqa: F811
-    v = 2_000_000
-    model_file = tmp_path / "target.gp"
-    model_file.write_bytes(models.encode("gp", {"message": fitted["message"]}, version=v - 10))
-    config = tmp_path / "cfg.yaml"
-    config.write_text(json.dumps(CONFIG))
-    log = tmp_path / "push.lcmlog"
-    cmd = [str(rt), "--config", str(config), "--clock", "realtime", "--duration", "0", "--lcm-url", URL,
+def push_during_run(rt, config, log, kind, model_file, version):
+    """Starts ttbot-rt on the realtime clock in a private namespace with `config` (a dict), pushes
+    `model_file` as `kind` with `version` through the CLI, then again with version - 1, lets it run
+    4 s with the model and stops it; checks that it exited cleanly, that the first push was
+    accepted (exit 0) and the second refused as not newer (exit 1, the reason on stderr)."""
+    path = log.with_suffix(".yaml")
+    path.write_text(json.dumps(config))
+    cmd = [str(rt), "--config", str(path), "--clock", "realtime", "--duration", "0", "--lcm-url", URL,
            "--log", str(log), "--status-interval", "0.2", "--seed", "4"]
 
-    def cli(version):
-        return ns.run([sys.executable, "-m", "ttbot", "model", "push", "gp", str(model_file), "--lcm-url", URL,
-                       "--version", str(version)], capture_output=True, text=True, env=_child_env(), timeout=60)
+    def cli(v):
+        return ns.run([sys.executable, "-m", "ttbot", "model", "push", kind, str(model_file), "--lcm-url", URL,
+                       "--version", str(v)], capture_output=True, text=True, env=_child_env(), timeout=60)
 
     with netns.private_namespace() as ns:
         proc = start_in_namespace(ns, cmd)
         try:
             time.sleep(1.0)
-            accepted = cli(v)
-            older = cli(v - 1)
+            accepted = cli(version)
+            older = cli(version - 1)
             time.sleep(4.0)  # strokes with the model in use
             proc.terminate()
-            out, err = proc.communicate(timeout=20)
+            _, err = proc.communicate(timeout=20)
         finally:
             if proc.poll() is None:
                 proc.kill()
@@ -76,7 +75,16 @@ def test_push_a_gp_model_file_and_start_with_one(rt, fitted, tmp_path):  # noqa:
     assert accepted.returncode == 0, accepted.stderr
     assert "accepted" in accepted.stdout
     assert older.returncode == 1
-    assert f"version {v - 1} is not newer than {v}" in older.stderr, older.stderr
+    assert f"version {version - 1} is not newer than {version}" in older.stderr, older.stderr
+
+
+@needs_netns
+def test_push_a_gp_model_file_and_start_with_one(rt, fitted, tmp_path):  # noqa: F811
+    v = 2_000_000
+    model_file = tmp_path / "target.gp"
+    model_file.write_bytes(models.encode("gp", {"message": fitted["message"]}, version=v - 10))
+    log = tmp_path / "push.lcmlog"
+    push_during_run(rt, CONFIG, log, "gp", model_file, v)
     statuses = [msgs.model_status_t.decode(d) for _, _, c, d in raw_events(log) if c == "TT_MODEL_STATUS"]
     accept = next(s for s in statuses if s.accepted)
     assert accept.kind == msgs.model_status_t.KIND_GP and accept.version == v

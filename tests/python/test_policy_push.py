@@ -8,19 +8,13 @@ namespace, realtime clock, rallies, the racket from truth plus noise):
   The policy: test_policy_core's hand-made one, which waits for a while before each move.
 """
 
-import json
-import sys
-import time
-
 import numpy as np
 import pytest
 
-from ttbot import msgs, netns
-from test_netns import _child_env
+from ttbot import msgs
+from test_gp_push import push_during_run
 from test_policy_core import RALLIES, timed  # noqa: F401 (the fixture: a policy that waits, then moves)
-from test_system import raw_events, start_in_namespace
-
-URL = netns.UDPM_URL
+from test_system import raw_events
 
 needs_netns = pytest.mark.usefixtures("netns_required")
 
@@ -29,34 +23,8 @@ needs_netns = pytest.mark.usefixtures("netns_required")
 def test_push_a_policy_file(rt, timed, tmp_path):  # noqa: F811
     v = 3_000_000
     model_file = timed.save(tmp_path / "reaction.policy", version=v - 10)
-    config = tmp_path / "cfg.yaml"
-    config.write_text(json.dumps(RALLIES))
     log = tmp_path / "push.lcmlog"
-    cmd = [str(rt), "--config", str(config), "--clock", "realtime", "--duration", "0", "--lcm-url", URL,
-           "--log", str(log), "--status-interval", "0.2", "--seed", "4"]
-
-    def cli(version):
-        return ns.run([sys.executable, "-m", "ttbot", "model", "push", "policy", str(model_file), "--lcm-url", URL,
-                       "--version", str(version)], capture_output=True, text=True, env=_child_env(), timeout=60)
-
-    with netns.private_namespace() as ns:
-        proc = start_in_namespace(ns, cmd)
-        try:
-            time.sleep(1.0)
-            accepted = cli(v)
-            older = cli(v - 1)
-            time.sleep(4.0)  # strokes with the policy in use
-            proc.terminate()
-            out, err = proc.communicate(timeout=20)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-    assert proc.returncode == 0, err
-    assert accepted.returncode == 0, accepted.stderr
-    assert "accepted" in accepted.stdout
-    assert older.returncode == 1
-    assert f"version {v - 1} is not newer than {v}" in older.stderr, older.stderr
+    push_during_run(rt, RALLIES, log, "policy", model_file, v)
     events = raw_events(log)
     statuses = [msgs.model_status_t.decode(d) for _, _, c, d in events if c == "TT_MODEL_STATUS"]
     accept = next(s for s in statuses if s.accepted)

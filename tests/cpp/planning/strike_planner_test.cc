@@ -144,7 +144,7 @@ TEST(StrikePlanner, AnUnknownPolicyNameIsAConfigError) {
     common::LoadYamlString("strike:\n  policy: psychic\n", "test", &sc);
     FAIL() << "expected a ConfigError";
   } catch (const common::ConfigError& e) {
-    EXPECT_STREQ(e.what(), "test: strike.policy: 'psychic' is not one of {fixed, oracle}");
+    EXPECT_STREQ(e.what(), "test: strike.policy: 'psychic' is not one of {fixed, oracle, learned}");
   }
   common::LoadYamlString("strike:\n  policy: oracle\n  pose: backhand\n", "test", &sc);
   EXPECT_EQ(sc.strike.policy, PolicyKind::kOracle);

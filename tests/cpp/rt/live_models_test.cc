@@ -351,7 +351,7 @@ TEST(LiveModels, APushedGpModelPredictsAtEveryRacketFrameAndRefusedOnesLeaveItIn
 TEST(LiveModels, APushedPolicyDecidesFromTheAcceptingTickOnAndRefusedOnesLeaveItInUse) {
   SystemConfig config = RallyConfig(0.0);  // until 8000 messages (~4 s) after the last push
   config.perception.racket.source = RacketSource::kTruthPlusNoise;
-  const decision::LspiPolicyModel model = test_support::RandomPolicyModel(30);
+  const decision::LspiPolicyModel model = test_support::TimedPolicyModel();
   const auto good = wire::PolicyModelMessage(model, 5, 0);
   auto nan_msg = wire::PolicyModelMessage(model, 9, 0);
   nan_msg.weights[4] = std::nan("");
@@ -368,7 +368,7 @@ TEST(LiveModels, APushedPolicyDecidesFromTheAcceptingTickOnAndRefusedOnesLeaveIt
   const auto st = Statuses(log);
   ASSERT_NO_FATAL_FAILURE(ExpectFirstOfFourAccepted(st, ttbot_msgs::model_status_t::KIND_POLICY));
   EXPECT_EQ(st[1].reason, "weights[4] is nan");
-  EXPECT_EQ(st[2].reason, "n_weights 121: a basis of n_centres 30 has 4 n_centres + 2 = 122");
+  EXPECT_EQ(st[2].reason, "n_weights 61: a basis of n_centres 15 has 4 n_centres + 2 = 62");
   EXPECT_EQ(st[3].reason, "version 4 is not newer than 5");
 
   decision::LspiPolicy reference(model, 0);
@@ -398,7 +398,7 @@ TEST(LiveModels, APushedPolicyDecidesFromTheAcceptingTickOnAndRefusedOnesLeaveIt
   std::printf("policy accepted at %.3f s; %d decisions before, %d racket-frame steps after (%d moves)\n",
               st[0].utime * 1e-6, before, racket_steps, moves);
   EXPECT_GT(before, 0);
-  EXPECT_GT(racket_steps, 5);
+  EXPECT_GT(racket_steps, 2 * moves);  // waits before each move
   EXPECT_GT(moves, 0);
 }
 

@@ -44,6 +44,28 @@ inline decision::LspiPolicyModel RandomPolicyModel(int n_centres, double epsilon
   return m;
 }
 
+/// A hand-made policy over the time since the swing (decision-state entry 0): it waits while that
+/// is below ~0.25 s, then moves to the forehand (tests/python/test_policy_core.py builds one alike), so
+/// that every decision window has a run of waits before its move.
+inline decision::LspiPolicyModel TimedPolicyModel() {
+  const int K = 15;
+  decision::LspiPolicyModel m;
+  m.version = 42;
+  m.state_index = {0};
+  m.offset = Eigen::VectorXd::Zero(1);
+  m.scale = Eigen::VectorXd::Ones(1);
+  m.centres = Eigen::VectorXd::LinSpaced(K, 0.0, 0.7);
+  m.sigma_s = 0.05;
+  m.weights = Eigen::VectorXd::Zero(decision::kNumActions * K + 2);
+  for (int k = 0; k < K; ++k) {
+    m.weights[k] = m.centres(k, 0) < 0.25 ? 1.0 : 0.0;  // wait
+    m.weights[K + k] = 0.5;                             // forehand
+  }
+  m.weights[decision::kNumActions * K] = -1.0;
+  m.weights[decision::kNumActions * K + 1] = 1.0;
+  return m;
+}
+
 /// A decision state (kDecisionStateSize entries) whose model state is near the model's centres.
 inline std::vector<double> RandomDecisionState(const decision::LspiPolicyModel& m, std::mt19937_64* rng) {
   std::normal_distribution<double> normal(0.0, 1.0);

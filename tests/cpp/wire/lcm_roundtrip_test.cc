@@ -27,6 +27,7 @@
 #include <ttbot_msgs/gp_target_model_t.hpp>
 #include <ttbot_msgs/model_status_t.hpp>
 #include <ttbot_msgs/opponent_stroke_t.hpp>
+#include <ttbot_msgs/policy_model_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 #include <ttbot_msgs/racket_tracker_model_t.hpp>
 #include <ttbot_msgs/rally_t.hpp>
@@ -432,6 +433,35 @@ int EncodedSize(const gp_target_model_t& m) {
 }
 constexpr uint64_t Fingerprint(const gp_target_model_t*) { return 0xe6ff0782885f6950ull; }
 
+void Fill(policy_model_t* m) {
+  m->utime = 1'700'000'000'000'019;
+  m->kind = model_status_t::KIND_POLICY;
+  m->version = 1'700'000'000'800'000;
+  m->checksum = 0x2345bcde;
+  m->n_state = 3;  // small: the encoding, not the model's checks, is under test
+  m->n_centres = 2;
+  m->n_weights = 10;
+  m->state_index = {0, 3, 25};
+  m->offset = RampVec(3, 0.25);
+  m->scale = RampVec(3, 1.5);
+  m->centres = {RampVec(3, -0.5), RampVec(3, 0.75)};
+  m->sigma_s = 0.875;
+  m->weights = RampVec(10, -1.0);
+  m->epsilon = 0.0625;
+  m->n_samples = 320002;
+}
+void ExpectEqual(const policy_model_t& got, const policy_model_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(kind); EXPECT_FIELD(version); EXPECT_FIELD(checksum);
+  EXPECT_FIELD(n_state); EXPECT_FIELD(n_centres); EXPECT_FIELD(n_weights); EXPECT_FIELD(state_index);
+  EXPECT_FIELD(offset); EXPECT_FIELD(scale); EXPECT_FIELD(centres); EXPECT_FIELD(sigma_s);
+  EXPECT_FIELD(weights); EXPECT_FIELD(epsilon); EXPECT_FIELD(n_samples);
+}
+int EncodedSize(const policy_model_t& m) {
+  const int n = m.n_state, K = m.n_centres;
+  return 8 + 8 + 1 + 8 + 8 + 3 * 4 + n * 4 + 2 * n * 8 + K * n * 8 + 8 + m.n_weights * 8 + 8 + 4;
+}
+constexpr uint64_t Fingerprint(const policy_model_t*) { return 0x74b6842a417a5a4bull; }
+
 void Fill(target_prediction_t* m) {
   m->utime = 1'700'000'000'000'018;
   m->flight_id = 23;
@@ -498,9 +528,9 @@ class LcmRoundtrip : public ::testing::Test {};
 // compares it with the structs of msgs/.
 #define TTBOT_COVERED_MESSAGE_TYPES                                                        \
   ball_detections_t, ball_position_t, ball_state_t, ball_truth_t, control_command_t,       \
-      decision_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, racket_pose_t,      \
-      racket_tracker_model_t, rally_t, robot_command_t, robot_state_t, strike_plan_t, stroke_result_t,     \
-      target_prediction_t
+      decision_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, policy_model_t,     \
+      racket_pose_t, racket_tracker_model_t, rally_t, robot_command_t, robot_state_t, strike_plan_t,       \
+      stroke_result_t, target_prediction_t
 using MessageTypes = ::testing::Types<TTBOT_COVERED_MESSAGE_TYPES>;
 
 struct TypeName {

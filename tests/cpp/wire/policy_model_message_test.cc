@@ -195,7 +195,8 @@ TEST(PolicyModelMessage, DeclaredSizesOutOfRangeAreRefusedBeforeAnyAllocation) {
   reason.reserve(256);
   const long before = test_support::Allocations();
   EXPECT_FALSE(DecodePolicyModel(big.data(), big.size(), &m, &reason));
-  EXPECT_EQ(reason, "truncated: " + std::to_string(good.size()) + " bytes, a policy_model_t of n_state 7, n_centres 4000 has " +
+  EXPECT_EQ(reason, "truncated: " + std::to_string(good.size()) +
+                        " bytes, a policy_model_t of n_state 7, n_centres 4000 has " +
                         std::to_string(PolicyModelEncodedBytes(7, 4000)));
   EXPECT_LT(test_support::Allocations() - before, 50);
 }
