@@ -20,6 +20,10 @@ update's denominator is near zero); :meth:`check` compares with a direct solve.
 
 Initialisation (step 1): A~ and b~ are those of D under the greedy policy of the given w (the
 LSPI result), so the first :meth:`solve` is LSPI's next iterate: w itself once LSPI converged.
+
+Speed: an update and a solve are a few d x d matrix-vector products, ~0.6 ms at d = 802 with one
+BLAS thread; on a 2-core machine busy with simulations OpenBLAS's own threads made them ~10x
+slower (lspi_bench.py), so online jobs there run with OPENBLAS_NUM_THREADS=1.
 """
 
 from __future__ import annotations
