@@ -54,6 +54,7 @@ rt::OutcomeEpisode EpisodeFromDict(const py::dict& d, int64_t* seed) {
     e.move_t = d["move_t"].cast<double>();
   }
   if (d.contains("robot_racket_solid")) e.robot_racket_solid = d["robot_racket_solid"].cast<bool>();
+  if (d.contains("fly_alone")) e.fly_alone = d["fly_alone"].cast<bool>();
   *seed = d["seed"].cast<int64_t>();
   return e;
 }
@@ -65,6 +66,8 @@ py::dict ResultToDict(const rt::OutcomeEpisodeResult& r) {
   d["over_net"] = r.outcome.over_net;
   d["returned"] = r.outcome.returned;
   d["reward"] = r.outcome.reward;
+  d["landed"] = r.outcome.landed;
+  d["landing"] = std::vector<double>{r.outcome.landing.x(), r.outcome.landing.y()};
   d["min_distance"] = r.outcome.min_distance;
   d["refused"] = r.refused;
   d["end_t"] = r.end_t;
@@ -129,6 +132,7 @@ void InitRt(py::module_& m) {
             config.executive.seed = seeds[i];
             rt::RunOptions options;
             options.listen = false;  // nothing to listen to in an episode
+            options.publish = false;  // nor anyone to publish to (the log, if asked, still gets everything)
             if (!log_dir.empty()) options.log_path = log_dir + "/episode_" + std::to_string(i) + ".lcmlog";
             rt::System system(config, options);
             system.SetEpisode(cases[i]);
@@ -145,7 +149,8 @@ void InitRt(py::module_& m) {
       "episode is a dict: ball_t [s], pos, vel, spin (3 each), coefficients (13, in the order of\n"
       "opponent_stroke_t.ball_coefficients), pose ('forehand'|'middle'|'backhand', or None: no\n"
       "forced move), move_t [s], seed (executive.seed of its run), optional robot_racket_solid\n"
-      "(default True; False: the ball flies through the robot's racket). Returns one dict per episode:\n"
+      "(default True; False: the ball flies through the robot's racket), optional fly_alone (default\n"
+      "True: the ball flies on alone once the verdict is settled). Returns one dict per episode:\n"
       "judged, hit, over_net, returned, reward, min_distance, refused, end_t, max_torque_ratio,\n"
       "crossed, cross_t, cross_pos. log_dir: each episode's LCM log as log_dir/episode_<i>.lcmlog.");
 }

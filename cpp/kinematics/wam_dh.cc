@@ -2,10 +2,14 @@
 
 namespace ttbot::kinematics {
 
-Eigen::Isometry3d DhTransform(const DhRow& row, double theta) {
-  // Written out rather than composed: this is the hot path of IK.
+namespace {
+
+// T_i = Rot_z(θ) Trans_z(d) Trans_x(a) Rot_x(α), written out: the hot path of IK and of the plan
+// checks. cos α and sin α are the table's constants, passed in so that the forward kinematics
+// computes them once (the same std::cos/std::sin values, so the result is bit for bit that of
+// DhTransform).
+Eigen::Isometry3d DhTransform(const DhRow& row, double ca, double sa, double theta) {
   const double ct = std::cos(theta), st = std::sin(theta);
-  const double ca = std::cos(row.alpha), sa = std::sin(row.alpha);
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.matrix().topLeftCorner<3, 4>() << ct, -st * ca, st * sa, row.a * ct,  //
       st, ct * ca, -ct * sa, row.a * st,                                   //
@@ -13,10 +17,33 @@ Eigen::Isometry3d DhTransform(const DhRow& row, double theta) {
   return t;
 }
 
+struct AlphaTrig {
+  double c[kWamDof], s[kWamDof];
+  AlphaTrig() {
+    for (int i = 0; i < kWamDof; ++i) {
+      c[i] = std::cos(kWamDhTable[i].alpha);
+      s[i] = std::sin(kWamDhTable[i].alpha);
+    }
+  }
+};
+
+const AlphaTrig& WamAlphaTrig() {
+  static const AlphaTrig trig;
+  return trig;
+}
+
+}  // namespace
+
+Eigen::Isometry3d DhTransform(const DhRow& row, double theta) {
+  return DhTransform(row, std::cos(row.alpha), std::sin(row.alpha), theta);
+}
+
 void WamForwardKinematics(const JointVector& q, const Eigen::Isometry3d& base,
                           const Eigen::Isometry3d& tool, WamFrames* out) {
+  const AlphaTrig& trig = WamAlphaTrig();
   out->frame[0] = base;
-  for (int i = 0; i < kWamDof; ++i) out->frame[i + 1] = out->frame[i] * DhTransform(kWamDhTable[i], q[i]);
+  for (int i = 0; i < kWamDof; ++i)
+    out->frame[i + 1] = out->frame[i] * DhTransform(kWamDhTable[i], trig.c[i], trig.s[i], q[i]);
   out->tool = out->frame[kWamDof] * tool;
 }
 

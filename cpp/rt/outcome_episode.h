@@ -37,6 +37,12 @@ struct OutcomeEpisode {
   /// false: the ball flies through the robot's racket (with strike.enabled false, the robot is
   /// out of the way: the replay check).
   bool robot_racket_solid = true;
+  /// true: once nothing the robot does can change the verdict (after a hit, past the reward
+  /// window and flying away; after a miss, well past the hitting plane and the reward window),
+  /// the ball flies on alone to the verdict, with no arm, control or perception (System::
+  /// EpisodeFlyAlone; the same verdict, tested, at ~40 % less cost). max_torque_ratio then covers
+  /// the run up to that moment.
+  bool fly_alone = true;
 };
 
 struct OutcomeEpisodeResult {

@@ -83,7 +83,12 @@ System::System(const SystemConfig& config, const RunOptions& options)
       executive_(config.executive.clock, static_cast<int64_t>(config.executive.spin_us * 1e3)) {
   const double dt = 1.0 / config_.executive.physics_hz;
   world_ = std::make_unique<sim::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
-  publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
+  if (options_.listen && !options_.publish)
+    throw std::invalid_argument("System: RunOptions::listen needs publish (the listeners share its LCM)");
+  if (options_.publish || !options_.log_path.empty())
+    publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
+  else
+    publisher_ = std::make_unique<wire::Publisher>(wire::Publisher::DiscardAll{});
   if (options_.listen) commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
   judge_ = std::make_unique<sim::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   if (config_.world.opponent.enabled) {
@@ -296,6 +301,11 @@ void System::Physics(const Tick&) {
     referee_->AfterStep(*world_, strokes_.returned);
     PublishOpponent();
   }
+  JudgeStep();
+  if (episode_on_ && judge_open_ && EpisodeVerdictSettled()) EpisodeFlyAlone();
+}
+
+void System::JudgeStep() {
   const sim::BallTruth& b = world_->ball();
   const int incoming = IncomingBall();
   if (incoming != judged_flight_) {
@@ -306,6 +316,7 @@ void System::Physics(const Tick&) {
     judge_open_ = b.in_play && b.state.vel.x() < 0.0;
     judge_open_t_ = world_->time();
     judged_robot_flight_ = 0;
+    episode_hit_ = false;
     for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<sim::Contact>(k));
     return;
   }
@@ -316,6 +327,10 @@ void System::Physics(const Tick&) {
     if (n == contacts_seen_[k]) continue;
     contacts_seen_[k] = n;
     judge_->OnContact(world_->time(), kind, b.state.pos);
+    if (kind == sim::Contact::kRobotRacket && !episode_hit_) {
+      episode_hit_ = true;
+      episode_hit_t_ = world_->time();
+    }
     // A stroke is decided once the returned ball lands (the rest of its flight cannot change it).
     if (kind == sim::Contact::kTable && judge_->Finish().landed) {
       FinishStroke();
@@ -323,6 +338,46 @@ void System::Physics(const Tick&) {
     }
   }
   if (!b.in_play) FinishStroke();
+}
+
+bool System::EpisodeVerdictSettled() const {
+  // Nothing the robot does any more can change the verdict on the episode's ball: after a hit,
+  // once the reward window is over and the ball flies away from the robot; without one, once the
+  // ball is well past the hitting plane (out of the racket's reach) and past the window around
+  // its closest approach. (The judge's classification needs only the ball after that.)
+  if (!episode_.fly_alone || !episode_.robot_racket_solid || !episode_ball_in_ || judged_flight_ != episode_flight_)
+    return false;
+  constexpr double kMargin = 0.01;       // [s] past the reward window
+  constexpr double kPassedPlane = 0.5;   // [m] beyond the hitting plane, away from the table
+  const models::BallState& b = world_->ball().state;
+  const double t = world_->time(), window = config_.reward.window;
+  if (episode_hit_) return b.vel.x() > 0.0 && t >= episode_hit_t_ + window + kMargin;
+  if (!(b.vel.x() < 0.0 && b.pos.x() < config_.strike.prediction.hitting_plane_x - kPassedPlane)) return false;
+  return t >= judge_->Finish().min_distance_time + window + kMargin;
+}
+
+void System::EpisodeFlyAlone() {
+  // The rest of the flight, the ball alone, in this one tick: the judge gets its samples at the
+  // control ticks' times, with the robot's racket held where it is (it cannot reach the ball any
+  // more, and samples after the reward window only feed min_distance and the net crossing).
+  const sim::RacketState racket = world_->robot_racket();
+  const Eigen::Vector3d still = Eigen::Vector3d::Zero();
+  const double dt = world_->dt(), control_hz = config_.executive.control_hz;
+  const double end = config_.executive.duration_s;
+  int64_t next_tick = static_cast<int64_t>(std::ceil(world_->time() * control_hz - 1e-9));
+  while (judge_open_ && world_->time() < end - 0.5 * dt) {
+    const double t = world_->time();
+    if (next_tick / control_hz <= t + 1e-9) {
+      const sim::BallTruth& b = world_->ball();
+      judge_->AddSample(t, b.state.pos, b.state.vel, racket.center, still);
+      next_tick = static_cast<int64_t>(std::floor(t * control_hz + 1e-9)) + 1;
+    }
+    const models::BallState before = world_->ball().state;
+    world_->StepBallAlone();
+    EpisodeAfterStep(before);
+    JudgeStep();
+  }
+  episode_done_ = true;
 }
 
 void System::PublishOpponent() {

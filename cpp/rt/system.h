@@ -70,6 +70,10 @@ struct RunOptions {
   /// false: no TT_CONTROL or model listener (their threads poll with a 50 ms timeout, which a
   /// run's end waits for: the outcome episodes, thousands of short runs, go without them)
   bool listen = true;
+  /// false: nothing is sent on the wire (wire::Publisher::DiscardAll), unless log_path is set.
+  /// Needs listen false (the listeners share the publisher's LCM). The outcome episodes' results
+  /// are read from the System, so their messages would go to no one.
+  bool publish = true;
 };
 
 class System {
@@ -120,6 +124,10 @@ class System {
   bool lockstep() const { return executive_.mode() == ClockMode::kFast; }
   void EpisodeBeforeStep();
   void EpisodeAfterStep(const models::BallState& ball_before);
+  /// The judge's part of a physics step: a new incoming ball, the step's contacts, the verdict.
+  void JudgeStep();
+  bool EpisodeVerdictSettled() const;
+  void EpisodeFlyAlone();
 
   SystemConfig config_;
   RunOptions options_;
@@ -156,6 +164,8 @@ class System {
   OutcomeEpisode episode_;
   OutcomeEpisodeResult episode_result_;
   int episode_flight_ = 0;  // the world's flight id of the episode's ball
+  bool episode_hit_ = false;   // the judged ball has touched the robot's racket
+  double episode_hit_t_ = 0.0;  // when it first did [s]
   int64_t last_status_wall_ns_ = 0;
   int64_t run_wall_start_ns_ = 0;
 };

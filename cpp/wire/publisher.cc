@@ -21,11 +21,13 @@ Publisher::Publisher(const std::string& url, const std::string& log_path, int ca
   thread_ = std::thread([this] { Loop(); });
 }
 
+Publisher::Publisher(DiscardAll) : discard_(true) {}
+
 Publisher::~Publisher() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
   if (log_) lcm_eventlog_destroy(log_);
-  lcm_destroy(lcm_);
+  if (lcm_) lcm_destroy(lcm_);
 }
 
 void Publisher::Loop() {

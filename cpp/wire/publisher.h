@@ -28,6 +28,11 @@ class Publisher {
   /// url: LCM provider URL ("memq://", "udpm://..."); log_path: "" for no log.
   /// Throws std::runtime_error when LCM or the log cannot be opened.
   Publisher(const std::string& url, const std::string& log_path, int capacity = 4096);
+  /// A publisher that sends nothing: no LCM, no thread, no ring; Publish() returns true and
+  /// counts the message as discarded. For runs nobody listens to (the outcome episodes, whose
+  /// results are read from the System; the ring alone is 16 MB to clear per run).
+  struct DiscardAll {};
+  explicit Publisher(DiscardAll);
   ~Publisher();  ///< drains the queue, then stops the thread
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
@@ -36,6 +41,10 @@ class Publisher {
   /// e.g. from channels.h). Realtime safe. Returns false if dropped.
   template <class Msg>
   bool Publish(const char* channel, const Msg& msg) {
+    if (discard_) {
+      discarded_.fetch_add(1, std::memory_order_relaxed);
+      return true;
+    }
     const uint64_t head = head_.load(std::memory_order_relaxed);
     if (head - tail_.load(std::memory_order_acquire) >= slots_.size()) return Drop();
     Slot& s = slots_[head % slots_.size()];
@@ -56,9 +65,11 @@ class Publisher {
 
   uint64_t published() const { return published_.load(); }
   uint64_t dropped() const { return dropped_.load(); }
+  uint64_t discarded() const { return discarded_.load(); }  ///< by a DiscardAll publisher
+  bool discards() const { return discard_; }
   uint64_t pending() const { return head_.load() - tail_.load(); }
   int capacity() const { return static_cast<int>(slots_.size()); }
-  lcm_t* lcm() const { return lcm_; }
+  lcm_t* lcm() const { return lcm_; }  ///< nullptr for a DiscardAll publisher
 
  private:
   struct Slot {
@@ -81,6 +92,8 @@ class Publisher {
   std::atomic<uint64_t> tail_{0};
   std::atomic<uint64_t> published_{0};
   std::atomic<uint64_t> dropped_{0};
+  std::atomic<uint64_t> discarded_{0};
+  bool discard_ = false;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

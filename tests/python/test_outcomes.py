@@ -73,6 +73,33 @@ def test_a_ball_in_play_is_judged_and_an_early_move_to_its_own_pose_returns_it(r
     assert sum(r["returned"] for r in results) >= 0.8 * len(results)
 
 
+def test_the_ball_flying_alone_after_the_stroke_gives_the_verdict_of_the_whole_loop(recording):
+    """An episode hands the ball's last flight to the ball alone once nothing the robot does can
+    change the verdict (rt/outcome_episode.h, fly_alone). Every field of the verdict must be what
+    the whole loop (arm, control, perception to the end) gives, for hits and misses alike."""
+    from ttbot import _core
+
+    cfg = str(paths.find_default_config())
+    jobs = oc.stroke_jobs(recording, "train", oc.Settings(), cfg, Path("/nonexistent"))[:3]
+    keys = ("judged", "hit", "over_net", "returned", "landed", "landing", "reward", "min_distance", "refused")
+    n_hit = n_miss = 0
+    for job in jobs:
+        ball_t = oc._ball_t_us(job["contact_us"], 400_000)
+        text = ov.dump(ov.merge(oc.overrides(oc.Settings()), {"executive": {"duration_s": ball_t * 1e-6 + 2.5}}))
+        taus = np.asarray(job["tau_us"])[::6]
+        eps = [oc._episode(job, ball_t, 11, p, ball_t + int(t)) for t in taus for p in oc.POSES]
+        fast = _core.simulate_episodes(cfg, text, eps)
+        whole = _core.simulate_episodes(cfg, text, [{**e, "fly_alone": False} for e in eps])
+        for a, b in zip(fast, whole):
+            assert {k: a[k] for k in keys} == {k: b[k] for k in keys}
+            # Decided at the same moment: the whole loop stops at the executive's next check after
+            # the verdict, up to a control period later.
+            assert a["end_t"] == pytest.approx(b["end_t"], abs=2.5e-3)
+            n_hit += a["hit"]
+            n_miss += not a["hit"]
+    assert n_hit > 0 and n_miss > 0, (n_hit, n_miss)
+
+
 def test_episodes_refuse_bad_input():
     from ttbot import _core
 

@@ -144,6 +144,24 @@ bool World::TruthPlaneCrossing(double plane_x, double horizon_s, double* t, Eige
   return false;
 }
 
+void World::CountContacts(const ContactEvent* events, int n) {
+  for (int i = 0; i < n; ++i) {
+    const Contact c = ContactOf(events[i]);
+    ++contact_counts_[static_cast<int>(c)];
+    ball_.last_contact = c;
+    if (c == Contact::kFloor) ball_.in_play = false;
+  }
+  ball_.state = ball_sim_.state();
+}
+
+void World::StepBallAlone() {
+  if (ball_.flight_id > 0) {
+    ContactEvent events[8];
+    CountContacts(events, ball_sim_.Step(dt_, nullptr, 0, events, 8));
+  }
+  ++steps_;
+}
+
 void World::Step() {
   const mjModel* m = model_->model();
   const RacketState robot0 = robot_racket_;
@@ -186,13 +204,7 @@ void World::Step() {
     ContactEvent events[8];
     const int n = robot_racket_solid_ ? ball_sim_.Step(dt_, rackets, 2, events, 8)
                                       : ball_sim_.Step(dt_, rackets + 1, 1, events, 8);
-    for (int i = 0; i < n; ++i) {
-      const Contact c = ContactOf(events[i]);
-      ++contact_counts_[static_cast<int>(c)];
-      ball_.last_contact = c;
-      if (c == Contact::kFloor) ball_.in_play = false;
-    }
-    ball_.state = ball_sim_.state();
+    CountContacts(events, n);
   }
   for (int i = 0; i < 3; ++i) data_->mocap_pos[3 * ball_mocap_ + i] = ball_.state.pos[i];
 

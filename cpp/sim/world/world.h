@@ -72,6 +72,10 @@ class World {
   World& operator=(const World&) = delete;
 
   void Step();
+  /// Advances the ball alone by one step: no arm, no rackets (the ball can touch the table, the
+  /// net and the floor only). For the end of an outcome episode, once nothing the robot does can
+  /// change the stroke's verdict (rt/outcome_episode.h); the arm is left where it was.
+  void StepBallAlone();
 
   double time() const { return steps_ * dt_; }
   int64_t steps() const { return steps_; }
@@ -117,6 +121,8 @@ class World {
   void ReadArm();
   RacketState ReadRobotRacket() const;
   void StartFlight(const sim::Serve& serve);
+  /// Books a step's ball contacts and takes the ball simulator's new state.
+  void CountContacts(const ContactEvent* events, int n);
 
   WorldConfig config_;
   double dt_;

@@ -176,17 +176,19 @@ def run_stroke(job: dict) -> dict:
     s = Settings(**job["settings"])
     tau = np.asarray(job["tau_us"], dtype=np.int64)
     contact = int(job["contact_us"])
-    lead = int(round(LEAD_S * 1e6)) + max(0, int(-tau.min()) if len(tau) else 0)
-    ball_t = _ball_t_us(contact, lead)
     seeds = [rep_seed(s.seed, job["stroke_seed"], job["stroke_id"], r) for r in range(s.reps)]
+    lead = int(round(LEAD_S * 1e6))
+    # Each reaction time's episodes start just early enough for their move (a later move needs no
+    # idle arm before it: ~0.4 s less to simulate for the late ones).
+    ball_ts = [_ball_t_us(contact, lead + max(0, -int(t))) for t in tau]
 
-    check = replay_check(job, ball_t, seeds[0], s)
+    check = replay_check(job, _ball_t_us(contact, lead), seeds[0], s)
     replay_error = float(np.linalg.norm(np.asarray(check["cross_pos"]) - np.asarray(job["true_hit"]))) \
         if check["crossed"] else float("inf")
 
-    episodes = [_episode(job, ball_t, seeds[r], pose, ball_t + int(t))
-                for t in tau for pose in POSES for r in range(s.reps)]
-    results = _core.simulate_episodes(job["config"], _config_text(s, ball_t), episodes) if episodes else []
+    episodes = [_episode(job, bt, seeds[r], pose, bt + int(t))
+                for t, bt in zip(tau, ball_ts) for pose in POSES for r in range(s.reps)]
+    results = _core.simulate_episodes(job["config"], _config_text(s, max(ball_ts)), episodes) if episodes else []
     shape = (len(tau), len(POSES), s.reps)
 
     def field(name, dtype):
