@@ -3,6 +3,13 @@
     ttbot anticipation outcomes DATA --out DIR [--reps 5] [--step 2] [--quick] [--scheduler ADDRESS]
         every preparation pose x reaction time of every incoming ball of the train, test and
         other players' sets, simulated (anticipation/outcomes.py)
+    ttbot anticipation learn DATA --out POLICY [--outcomes DIR] [--gp MODEL] [--json PATH]
+        LSPI (Algorithm 1) on the training set's episodes, its basis chosen by cross validation
+        on the training set (policy_cv.py); writes a policy_model_t file
+    ttbot anticipation table DATA [--outcomes DIR] [--gp MODEL] [--policy POLICY] [--json PATH] [--plot PNG]
+        the paper's table, Fig. 6 and Fig. 8 (reaction_table.py)
+
+Defaults: --outcomes DATA/outcomes, --gp DATA/gp.model, --policy DATA/policy.model.
 """
 
 from __future__ import annotations
@@ -37,6 +44,89 @@ def cmd_outcomes(args) -> int:
     return 0
 
 
+def _set_episodes(data: Path, outcomes: Path, gp: Path, sets):
+    from ttbot.anticipation import cross_validation as cv
+    from ttbot.anticipation import mdp_states
+    from ttbot.anticipation.target_model import TargetModel
+
+    model = TargetModel.load(gp)
+    tables = cv.load_sets(data, list(sets))
+    return {name: mdp_states.set_episodes(t, oc.load_set(outcomes, name, t), model) for name, t in tables.items()}
+
+
+def _paths(args):
+    out = args.outcomes or args.data / "outcomes"
+    gp = args.gp or args.data / "gp.model"
+    return out, gp
+
+
+def cmd_learn(args) -> int:
+    import json
+
+    from ttbot.anticipation import mdp_states, policy_cv
+    from ttbot.anticipation.episodes import from_episodes
+    from ttbot.anticipation.policy_model import PolicyModel
+    from ttbot.dataset import table as tbl
+
+    outcomes, gp = _paths(args)
+    train = _set_episodes(args.data, outcomes, gp, ["train"])["train"]
+    t0 = time.monotonic()
+    report = policy_cv.cross_validate(train.episodes, train.rally, folds=args.folds, seed=args.seed)
+    t1 = time.monotonic()
+    best = report["best"]
+    basis, res = policy_cv.fit(train.episodes, best["K"], best["sigma_factor"], best["ridge"], args.seed)
+    lspi_s = time.monotonic() - t1  # LSPI to convergence on the training samples (with its basis)
+    wall = time.monotonic() - t0
+    samples = from_episodes(train.episodes)
+    policy = PolicyModel(np.asarray(mdp_states.STATE_INDEX), basis, res.weights, 0.0, len(samples))
+    policy.save(args.out)
+    summary = {"policy": str(args.out), "episodes": len(train), "samples": len(samples),
+               "state": [mdp_states.STATE_NAMES[i] for i in mdp_states.STATE_INDEX],
+               "K": basis.K, "sigma_s": basis.sigma, "ridge": report["best"]["ridge"],
+               "iterations": res.iterations, "delta": res.delta, "converged": res.converged,
+               "tolerance": policy_cv.lspi.DEFAULT_TOL, "max_iterations": policy_cv.lspi.DEFAULT_MAX_ITER,
+               "policy_changes": res.policy_changes, "lspi_s": lspi_s, "cv_and_fit_s": wall,
+               "train_greedy_success": float(policy_cv.policy_eval.greedy_success(basis, res.weights, train.episodes).mean()),
+               "cross_validation": report}
+    print(f"{args.out}: LSPI on {len(samples)} samples of {len(train)} training balls; K = {basis.K}, "
+          f"sigma_s = {basis.sigma:.3g}, ridge = {report['best']['ridge']:g} (cross validation: "
+          f"{report['best']['success']:.3f}); {res.iterations} iterations, |w - w'| = {res.delta:.2e} "
+          f"({'converged' if res.converged else 'NOT converged'}, tol {policy_cv.lspi.DEFAULT_TOL:g}, "
+          f"cap {policy_cv.lspi.DEFAULT_MAX_ITER}); LSPI {lspi_s:.1f} s, with the cross validation {wall:.1f} s")
+    if args.json:
+        tbl.write_atomic(args.json, (json.dumps(summary, indent=2) + "\n").encode())
+    return 0 if res.converged else 1
+
+
+def cmd_table(args) -> int:
+    import json
+
+    from ttbot.anticipation import reaction_table as rt
+    from ttbot.anticipation.policy_model import PolicyModel
+    from ttbot.dataset import table as tbl
+
+    outcomes, gp = _paths(args)
+    policy = PolicyModel.load(args.policy or args.data / "policy.model")
+    sets = _set_episodes(args.data, outcomes, gp, ["train", "test", "other_players"])
+    r = rt.table(sets["train"], sets["test"], sets["other_players"], policy)
+    names = {"fixed": "best fixed pose, best time", "prediction": "pose from the prediction, best time",
+             "learned": "learned policy (LSPI)", "oracle": "pose of the true hitting point, best time",
+             "other_fixed": "other players: best fixed pose", "other_learned": "other players: learned policy"}
+    print(f"{'row':<42}{'success':>9}  95 % interval (bootstrap over rallies)   n")
+    for k, v in r["rows"].items():
+        extra = "".join(f"  {a}={v[a]}" for a in ("pose", "tau_s") if a in v)
+        print(f"{names[k]:<42}{100 * v['success']:8.1f}%  [{100 * v['ci95'][0]:.1f}, {100 * v['ci95'][1]:.1f}]"
+              f"   {v['n']} balls x {v['repetitions']}{extra}")
+    if args.json:
+        tbl.write_atomic(args.json, (json.dumps(r, indent=2) + "\n").encode())
+    if args.plot:
+        from ttbot.anticipation import reaction_plot
+
+        reaction_plot.figures(r, args.plot)
+        print(f"figures: {args.plot}")
+    return 0
+
+
 def add_parser(sub) -> None:
     a = sub.add_parser("anticipation", help="reaction policies: outcomes of every pose x reaction time").add_subparsers(
         dest="anticipation_command", required=True, metavar="ANTICIPATIONCOMMAND")
@@ -55,3 +145,21 @@ def add_parser(sub) -> None:
     o.add_argument("--workers", type=int, help="parallel strokes (default: CPU count)")
     o.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     o.set_defaults(func=cmd_outcomes)
+
+    def inputs(p):
+        p.add_argument("data", type=Path, metavar="DATA", help="a `ttbot dataset build` directory")
+        p.add_argument("--outcomes", type=Path, metavar="DIR", help="`ttbot anticipation outcomes` output (DATA/outcomes)")
+        p.add_argument("--gp", type=Path, metavar="MODEL", help="the target predictor (`ttbot gp fit`; DATA/gp.model)")
+        p.add_argument("--json", type=Path, metavar="PATH")
+
+    le = a.add_parser("learn", help="LSPI on the training set's outcome episodes -> a policy_model_t file")
+    inputs(le)
+    le.add_argument("--out", type=Path, required=True, metavar="POLICY")
+    le.add_argument("--folds", type=int, default=5, help="cross validation folds over rallies (default 5)")
+    le.add_argument("--seed", type=int, default=0)
+    le.set_defaults(func=cmd_learn)
+    ta = a.add_parser("table", help="the paper's table, Fig. 6 and Fig. 8 from the outcome tables")
+    inputs(ta)
+    ta.add_argument("--policy", type=Path, metavar="POLICY", help="`ttbot anticipation learn` output (DATA/policy.model)")
+    ta.add_argument("--plot", type=Path, metavar="PNG", help="Fig. 6 and Fig. 8 and the table's rows")
+    ta.set_defaults(func=cmd_table)
