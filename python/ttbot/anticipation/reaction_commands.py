@@ -9,6 +9,10 @@
     ttbot anticipation table DATA [--outcomes DIR] [--gp MODEL] [--policy POLICY] [--json PATH] [--plot PNG]
         the paper's table, Fig. 6 and Fig. 8 (reaction_table.py)
 
+    ttbot anticipation online DATA --player P --duration S [--epsilon E] [--policy POLICY] [--out DIR]
+        online LSTD-Q (Algorithm 2) in ttbot-rt's rallies, and the same seeds with the policy frozen
+        (online_play.py)
+
 Defaults: --outcomes DATA/outcomes, --gp DATA/gp.model, --policy DATA/policy.model.
 """
 
@@ -127,6 +131,34 @@ def cmd_table(args) -> int:
     return 0
 
 
+def cmd_online(args) -> int:
+    from ttbot.anticipation import online_play as op
+    from ttbot.dataset import table as tbl
+    import json
+
+    outcomes, gp = _paths(args)
+    base = dict(player=args.player, duration_s=args.duration, policy=args.policy or args.data / "policy.model", gp=gp,
+                data=args.data, outcomes=outcomes, out=args.out, epsilon=args.epsilon, seed=args.seed,
+                vision=args.vision, lspi_every=args.lspi_every)
+    t0 = time.monotonic()
+    online = op.run(op.OnlineRun(**base))
+    frozen = op.run(op.OnlineRun(**base, frozen=True))
+    c = op.compare(online, frozen)
+    c["wall_s"] = time.monotonic() - t0
+    c["update_ms_p50"], c["update_ms_max"] = online["update_ms_p50"], online["update_ms_max"]
+    c["lspi_runs"] = online["lspi_runs"]
+    for name in ("online", "frozen"):
+        v = c[name]
+        print(f"{name:>7}: {v['balls']} balls, returned {100 * v['success']:.1f} %; last {c['last']}: "
+              f"{100 * v['last_success']:.1f} % [{100 * v['last_ci95'][0]:.1f}, {100 * v['last_ci95'][1]:.1f}]")
+    print(f"online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
+          f"update + solve {c['update_ms_p50']:.2f} ms median per ball")
+    tbl.write_atomic(args.out / "learning_curve.json", (json.dumps(c, indent=2) + "\n").encode())
+    op.plot(online, frozen, args.out / "learning_curve.png")
+    print(f"{args.out}/learning_curve.json, {args.out}/learning_curve.png")
+    return 0
+
+
 def add_parser(sub) -> None:
     a = sub.add_parser("anticipation", help="reaction policies: outcomes of every pose x reaction time").add_subparsers(
         dest="anticipation_command", required=True, metavar="ANTICIPATIONCOMMAND")
@@ -163,3 +195,14 @@ def add_parser(sub) -> None:
     ta.add_argument("--policy", type=Path, metavar="POLICY", help="`ttbot anticipation learn` output (DATA/policy.model)")
     ta.add_argument("--plot", type=Path, metavar="PNG", help="Fig. 6 and Fig. 8 and the table's rows")
     ta.set_defaults(func=cmd_table)
+    on = a.add_parser("online", help="online LSTD-Q (Algorithm 2) in ttbot-rt's rallies, against the frozen policy")
+    inputs(on)
+    on.add_argument("--player", required=True, help="the opponent's profile (A..E)")
+    on.add_argument("--duration", type=float, required=True, metavar="S", help="simulated seconds of each run")
+    on.add_argument("--epsilon", type=float, default=0.05, help="exploration of the online run (default 0.05)")
+    on.add_argument("--policy", type=Path, metavar="POLICY", help="the starting policy (DATA/policy.model)")
+    on.add_argument("--out", type=Path, default=Path("out/online"), metavar="DIR")
+    on.add_argument("--seed", type=int, default=1)
+    on.add_argument("--vision", choices=["projected", "images"], default="projected")
+    on.add_argument("--lspi-every", type=int, default=50, help="re-run LSPI on the grown D every N balls")
+    on.set_defaults(func=cmd_online)

@@ -1,0 +1,345 @@
+"""``ttbot anticipation online``: online LSTD-Q (the anticipation paper's Algorithm 2;
+ALGORITHMS.md part A) while ttbot-rt plays rallies.
+
+ttbot-rt runs the learned policy (strike.policy learned) with the GP target predictor against a
+player profile. A learner process, in the same private network namespace (udpm, the project's
+network rule), subscribes to ``TT_DECISION`` and ``TT_STROKE_RESULT``, joined on the robot's
+flight id. When an incoming ball's result arrives, its transitions are those of the MDP
+(episodes.py):
+
+- each racket-frame step that did not start a move: (s_k, wait, 0, s_{k+1}); the last one of a
+  window that ended without a move leads to s_0 (failure);
+- the step whose move the arm started (``applied``): (s_m, pose, 0, s_1 if the ball was returned
+  else s_0);
+
+:class:`OnlineLearner` adds them to A~ and b~ (online_lstdq.OnlineLstdq: rank-one updates), solves,
+and the learner pushes the new weights (``TT_MODEL_POLICY``, the next version) at once, before
+the next incoming ball's window in practice (the push is answered within milliseconds; each
+ball's record says which policy version decided it). Every `lspi_every` balls it re-runs LSPI
+(Algorithm 1) on the grown sample set D, as the paper suggests, and restarts the online sums
+from its result.
+
+With ``--frozen`` the learner only records: the same run with the starting policy, on the same
+seeds, is the comparison. The learning curve (per ball: returned, moved, pose, policy version)
+goes to JSON and PNG.
+
+The policy's exploration (``--epsilon``) is the model's epsilon: ttbot-rt draws it from its own
+seeded RNG (decision/lspi_policy.h).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from ttbot.anticipation import lspi, lstdq
+from ttbot.anticipation.episodes import CONTINUOUS, S0, S1, WAIT, Samples
+from ttbot.anticipation.online_lstdq import OnlineLstdq
+from ttbot.anticipation.policy_model import PolicyModel
+
+logger = logging.getLogger(__name__)
+
+DEFAULT_LSPI_EVERY = 50
+
+
+def returned(result) -> bool:
+    """stroke_result_t: hit, over the net and on the opponent's half (the judge's `returned`)."""
+    return bool(result.hit and result.over_net and result.on_opponent_half)
+
+
+def flight_transitions(decisions: List, ok: bool):
+    """The MDP samples [(s27, a, r, s27' or None, next kind)] of one incoming ball's racket-frame
+    decisions (chronological decision_t) and its outcome (module doc)."""
+    out = []
+    for k, d in enumerate(decisions):
+        s = np.asarray(d.state, float)
+        if d.action != WAIT and d.applied:
+            out.append((s, int(d.action), 0.0, None, S1 if ok else S0))
+            return out
+        if k + 1 < len(decisions):
+            out.append((s, WAIT, 0.0, np.asarray(decisions[k + 1].state, float), CONTINUOUS))
+        else:
+            out.append((s, WAIT, 0.0, None, S0))  # the window ended without a move
+    return out
+
+
+@dataclass
+class BallRecord:
+    flight_id: int
+    utime: int
+    returned: bool
+    moved: bool
+    pose: int  # 0 none, 1..3 the action that moved
+    policy_version: int  # of the decision that moved (or of the last decision)
+    n_decisions: int
+
+
+@dataclass
+class OnlineLearner:
+    """Algorithm 2 on the decisions and results of a run (no I/O: :func:`learner_loop` feeds it)."""
+
+    policy: PolicyModel
+    online: Optional[OnlineLstdq]  # None: frozen (records only)
+    version: int
+    lspi_every: int = DEFAULT_LSPI_EVERY
+    ridge: float = lspi.DEFAULT_RIDGE
+    pending: Dict[int, List] = field(default_factory=dict)
+    records: List[BallRecord] = field(default_factory=list)
+    update_ms: List[float] = field(default_factory=list)
+    lspi_runs: List[dict] = field(default_factory=list)
+
+    def on_decision(self, d) -> None:
+        if d.step_source == 0 and d.flight_id > 0:  # SOURCE_RACKET_FRAME, a ball it follows
+            self.pending.setdefault(d.flight_id, []).append(d)
+
+    def on_result(self, r) -> Optional[PolicyModel]:
+        """Books the ball; returns the new policy to push (None when frozen or nothing was learned)."""
+        decisions = self.pending.pop(r.flight_id, [])
+        # Older flights that never got a result (not judged) are dropped.
+        for f in [f for f in self.pending if f < r.flight_id]:
+            del self.pending[f]
+        if not decisions:
+            return None
+        ok = returned(r)
+        mover = next((d for d in decisions if d.action != WAIT and d.applied), None)
+        self.records.append(BallRecord(int(r.flight_id), int(r.utime), ok, mover is not None,
+                                       int(mover.action) if mover else 0,
+                                       int((mover or decisions[-1]).policy_version), len(decisions)))
+        if self.online is None:
+            return None
+        t0 = time.perf_counter()
+        for s, a, rew, s_next, kind in flight_transitions(decisions, ok):
+            sn = None if s_next is None else self.policy.states(s_next[None, :])[0]
+            self.online.add(self.policy.states(s[None, :])[0], a, rew, sn, kind)
+        w = self.online.solve()
+        if len(self.records) % self.lspi_every == 0:
+            t1 = time.perf_counter()
+            D = self.online.samples
+            res = lspi.lspi(self.policy.basis, D, self.online.batch_ridge, w0=w)
+            self.lspi_runs.append({"ball": len(self.records), "samples": len(D), "iterations": res.iterations,
+                                   "converged": res.converged, "s": time.perf_counter() - t1})
+            self.online = OnlineLstdq(self.policy.basis, D, res.weights, self.online.batch_ridge)
+            w = self.online.weights
+        self.update_ms.append(1e3 * (time.perf_counter() - t0))
+        self.version += 1
+        self.policy = PolicyModel(self.policy.state_index, self.policy.basis, w.copy(), self.policy.epsilon,
+                                  self.online.L)
+        return self.policy
+
+    def summary(self, last: int = 100) -> dict:
+        ok = np.array([b.returned for b in self.records], bool)
+        tail = ok[-last:]
+        return {"balls": len(ok), "success": float(ok.mean()) if len(ok) else None,
+                "last": last, "last_success": float(tail.mean()) if len(tail) else None,
+                "last_ci95": wilson(int(tail.sum()), len(tail)),
+                "update_ms_p50": float(np.median(self.update_ms)) if self.update_ms else None,
+                "update_ms_max": float(np.max(self.update_ms)) if self.update_ms else None,
+                "lspi_runs": self.lspi_runs,
+                "balls_detail": [b.__dict__ for b in self.records]}
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> list:
+    """95 % Wilson score interval of k successes in n."""
+    if n == 0:
+        return [0.0, 1.0]
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return [float(c - h), float(c + h)]
+
+
+def initial_online(policy: PolicyModel, samples: Samples, ridge: float) -> OnlineLstdq:
+    """Step 1 of Algorithm 2: A~, b~ of the training samples under the starting policy's w."""
+    return OnlineLstdq(policy.basis, samples, policy.weights, ridge)
+
+
+def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float, push_timeout: float = 5.0,
+                 ready_file: Optional[Path] = None) -> None:
+    """Subscribes, feeds the learner, pushes what it learns; returns after `stop_after_s` seconds
+    without any message (the run ended)."""
+    import select
+
+    import lcm
+
+    from ttbot import models, msgs
+
+    lc = lcm.LCM(url)
+    lc.subscribe("TT_DECISION", lambda ch, data: learner.on_decision(msgs.decision_t.decode(data)))
+    new: List[PolicyModel] = []
+    lc.subscribe("TT_STROKE_RESULT",
+                 lambda ch, data: new.append(learner.on_result(msgs.stroke_result_t.decode(data))))
+    if ready_file:
+        ready_file.write_text("ready\n")
+    quiet_since = time.monotonic()
+    seen_any = False
+    while True:
+        r, _, _ = select.select([lc.fileno()], [], [], 0.1)
+        if r:
+            lc.handle()
+            seen_any = True
+            quiet_since = time.monotonic()
+        elif time.monotonic() - quiet_since > (stop_after_s if seen_any else 60.0):
+            return
+        while new:
+            p = new.pop(0)
+            if p is None:
+                continue
+            status = models.push_bytes("policy", p.message(version=learner.version).encode(), learner.version, url,
+                                       push_timeout)
+            if not status.accepted:
+                logger.warning("policy version %d refused: %s", learner.version, status.reason)
+
+
+def _load_training_samples(data: Path, outcomes: Path, gp: Path):
+    from ttbot.anticipation import cross_validation as cv
+    from ttbot.anticipation import mdp_states
+    from ttbot.anticipation import outcomes as oc
+    from ttbot.anticipation.episodes import from_episodes
+    from ttbot.anticipation.target_model import TargetModel
+
+    t = cv.load_sets(data, ["train"])["train"]
+    se = mdp_states.set_episodes(t, oc.load_set(outcomes, "train", t), TargetModel.load(gp))
+    return from_episodes(se.episodes)
+
+
+def worker_main(argv: List[str]) -> int:
+    """The learner process (started inside the namespace by :func:`run`)."""
+    import argparse
+
+    p = argparse.ArgumentParser()
+    p.add_argument("--policy", type=Path, required=True)
+    p.add_argument("--url", required=True)
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--ready", type=Path, required=True)
+    p.add_argument("--frozen", action="store_true")
+    p.add_argument("--data", type=Path)
+    p.add_argument("--outcomes", type=Path)
+    p.add_argument("--gp", type=Path)
+    p.add_argument("--ridge", type=float, default=lspi.DEFAULT_RIDGE)
+    p.add_argument("--lspi-every", type=int, default=DEFAULT_LSPI_EVERY)
+    a = p.parse_args(argv)
+    from ttbot.anticipation import policy_model
+
+    policy = policy_model.PolicyModel.load(a.policy)
+    version = policy_model.read_message(a.policy).version
+    online = None
+    if not a.frozen:
+        online = initial_online(policy, _load_training_samples(a.data, a.outcomes, a.gp), a.ridge)
+    learner = OnlineLearner(policy, online, version, a.lspi_every, a.ridge)
+    learner_loop(learner, a.url, stop_after_s=5.0, ready_file=a.ready)
+    out = learner.summary()
+    out["frozen"] = bool(a.frozen)
+    a.out.write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+@dataclass
+class OnlineRun:
+    player: str
+    duration_s: float
+    policy: Path  # the starting policy (e.g. `ttbot anticipation learn` on player A)
+    gp: Path
+    data: Path
+    outcomes: Path
+    out: Path  # a directory: config, logs, JSON, PNG
+    epsilon: float = 0.05
+    seed: int = 1
+    frozen: bool = False
+    vision: str = "projected"  # the racket's and ball's perception: fast vision modes, or "images"
+    lspi_every: int = DEFAULT_LSPI_EVERY
+
+
+def play_overrides(run: OnlineRun, policy_file: Path, url: str) -> dict:
+    from ttbot import overrides as ov
+
+    return ov.merge({"world": {"opponent": {"enabled": True, "player": run.player}},
+                     "strike": {"policy": "learned", "policy_model": str(policy_file)},
+                     "perception": {"target_model": str(run.gp)},
+                     "lcm": {"url": url}},
+                    ov.fast_vision(run.vision, run.vision))
+
+
+def run(r: OnlineRun) -> dict:
+    """One run (module doc): ttbot-rt and the learner in a private namespace. Returns the
+    learner's summary (also in OUT/online.json or OUT/frozen.json)."""
+    import os
+    import subprocess
+
+    from ttbot import _core, netns, paths
+    from ttbot import overrides as ov
+    from ttbot.anticipation import policy_model
+
+    out = Path(r.out)
+    out.mkdir(parents=True, exist_ok=True)
+    tag = "frozen" if r.frozen else "online"
+    start = policy_model.PolicyModel.load(r.policy)
+    version = policy_model.read_message(r.policy).version
+    start.epsilon = 0.0 if r.frozen else float(r.epsilon)
+    start_file = start.save(out / f"{tag}_start.policy", version=version)
+    url = netns.UDPM_URL
+    cfg = out / f"{tag}.config.yaml"
+    cfg.write_text(_core.config_yaml(str(paths.default_config()), ov.dump(play_overrides(r, start_file, url))))
+    env = dict(os.environ)
+    env["OPENBLAS_NUM_THREADS"] = "1"  # the learner's d x d updates: BLAS threads only slow them (online_lstdq.py)
+    ready = out / f"{tag}.ready"
+    ready.unlink(missing_ok=True)
+    summary = out / f"{tag}.json"
+    worker = [sys.executable, "-m", "ttbot.anticipation.online_play", "--policy", str(start_file), "--url", url,
+              "--out", str(summary), "--ready", str(ready), "--lspi-every", str(r.lspi_every)]
+    worker += ["--frozen"] if r.frozen else ["--data", str(r.data), "--outcomes", str(r.outcomes), "--gp", str(r.gp)]
+    rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--clock", "fast", "--duration", str(r.duration_s),
+              "--seed", str(r.seed), "--lcm-url", url, "--log", str(out / f"{tag}.lcmlog"), "--status-interval", "0"]
+    with netns.private_namespace() as ns:
+        w = ns.popen(worker, env=env)
+        deadline = time.monotonic() + 300
+        while not ready.is_file():
+            if w.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"the learner did not start (exit {w.poll()})")
+            time.sleep(0.1)
+        with open(out / f"{tag}.rt.txt", "w") as rt_out:  # its task table
+            rc = ns.run(rt_cmd, env=env, stdout=rt_out).returncode
+        if rc != 0:
+            raise RuntimeError(f"ttbot-rt exited with {rc}")
+        if w.wait(timeout=120) != 0:
+            raise RuntimeError(f"the learner exited with {w.returncode}")
+    return json.loads(summary.read_text())
+
+
+def compare(online: dict, frozen: dict, last: int = 100) -> dict:
+    """The last `last` balls of the online run against the frozen run on the same seeds."""
+    return {"last": last, "online": {k: online[k] for k in ("balls", "success", "last_success", "last_ci95")},
+            "frozen": {k: frozen[k] for k in ("balls", "success", "last_success", "last_ci95")},
+            "difference_points": 100 * (online["last_success"] - frozen["last_success"])}
+
+
+def plot(online: dict, frozen: dict, path: Path, window: int = 50) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name, r in (("online LSTD-Q", online), ("frozen", frozen)):
+        ok = np.array([b["returned"] for b in r["balls_detail"]], float)
+        if len(ok) >= window:
+            m = np.convolve(ok, np.ones(window) / window, mode="valid")
+            ax.plot(np.arange(window, len(ok) + 1), 100 * m, label=f"{name} ({window}-ball mean)")
+    ax.set_xlabel("incoming ball")
+    ax.set_ylabel("returned [%]")
+    ax.set_ylim(0, 100)
+    ax.set_title("online adaptation (Algorithm 2)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(worker_main(sys.argv[1:]))

@@ -1,0 +1,84 @@
+"""Online LSTD-Q in play (python/ttbot/anticipation/online_play.py): the MDP transitions a ball's
+decisions and result give, and what the learner does with them."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from ttbot.anticipation import mdp_states, policy_cv
+from ttbot.anticipation import online_play as op
+from ttbot.anticipation.episodes import CONTINUOUS, S0, S1, WAIT, from_episodes
+from ttbot.anticipation.policy_model import PolicyModel
+from test_reaction_table import _world
+
+
+_STATES = _world(n=3, R=1, seed=9).decision_states[2]  # states like the training ones
+
+
+def _d(flight, k, action=0, applied=False, version=7, source=0):
+    state = _STATES[4 + 3 * k]
+    return SimpleNamespace(flight_id=flight, step_source=source, state=state, action=action, applied=applied,
+                           policy_version=version)
+
+
+def _result(flight, ok):
+    return SimpleNamespace(flight_id=flight, utime=1000 * flight, hit=ok, over_net=ok, on_opponent_half=ok)
+
+
+def test_a_balls_transitions_are_the_mdps():
+    waits_then_move = [_d(1, 0), _d(1, 1), _d(1, 2, action=2, applied=True), _d(1, 3)]
+    t = op.flight_transitions(waits_then_move, ok=True)
+    assert [(a, kind) for _, a, _, _, kind in t] == [(WAIT, CONTINUOUS), (WAIT, CONTINUOUS), (2, S1)]
+    np.testing.assert_array_equal(t[0][3], waits_then_move[1].state)  # wait leads to the next frame
+    assert op.flight_transitions(waits_then_move, ok=False)[-1][4] == S0
+    # No move: the window's end is a failure. A move the arm did not start counts as a wait.
+    t = op.flight_transitions([_d(1, 0), _d(1, 1, action=3, applied=False), _d(1, 2)], ok=True)
+    assert [(a, kind) for _, a, _, _, kind in t] == [(WAIT, CONTINUOUS), (WAIT, CONTINUOUS), (WAIT, S0)]
+    assert all(r == 0.0 for _, _, r, _, _ in t)
+
+
+def _learner(frozen):
+    train = _world(n=60, R=2, seed=4)
+    basis, res = policy_cv.fit(train.episodes, 20, 1.0, 1e-5)
+    policy = PolicyModel(np.asarray(mdp_states.STATE_INDEX), basis, res.weights, epsilon=0.1)
+    samples = from_episodes(train.episodes)
+    online = None if frozen else op.initial_online(policy, samples, 1e-5)
+    return op.OnlineLearner(policy, online, version=7, lspi_every=2), len(samples)
+
+
+def test_the_learner_adds_each_balls_transitions_solves_and_versions_the_policy():
+    learner, L0 = _learner(frozen=False)
+    w0 = learner.policy.weights.copy()
+    for d in (_d(5, 0), _d(5, 1), _d(5, 2, action=1, applied=True), _d(5, 0, source=1)):  # a ball-state step: ignored
+        learner.on_decision(d)
+    p = learner.on_result(_result(5, ok=False))
+    assert learner.online.L == L0 + 3 and learner.version == 8 and p.epsilon == 0.1
+    assert np.abs(p.weights - w0).max() > 1e-6
+    np.testing.assert_allclose(p.weights, learner.online.direct_solve(), atol=1e-8)
+    rec = learner.records[-1]
+    assert (rec.returned, rec.moved, rec.pose, rec.policy_version, rec.n_decisions) == (False, True, 1, 7, 3)
+    # The second ball triggers the LSPI re-run on the grown D (lspi_every = 2).
+    for d in (_d(6, 0), _d(6, 1)):
+        learner.on_decision(d)
+    learner.on_result(_result(6, ok=True))
+    assert learner.lspi_runs and learner.lspi_runs[0]["samples"] == L0 + 5 and learner.version == 9
+    # A result without decisions (a ball it never followed) changes nothing.
+    assert learner.on_result(_result(99, ok=True)) is None and len(learner.records) == 2
+
+
+def test_a_frozen_learner_records_and_never_pushes():
+    learner, _ = _learner(frozen=True)
+    learner.on_decision(_d(3, 0, action=2, applied=True))
+    assert learner.on_result(_result(3, ok=True)) is None
+    assert learner.version == 7 and learner.records[0].returned
+    s = learner.summary()
+    assert s["balls"] == 1 and s["success"] == 1.0
+
+
+def test_wilson_interval():
+    lo, hi = op.wilson(80, 100)
+    assert lo == pytest.approx(0.7112, abs=1e-3) and hi == pytest.approx(0.8666, abs=1e-3)
+    assert op.wilson(0, 0) == [0.0, 1.0]
