@@ -82,3 +82,11 @@ def test_wilson_interval():
     lo, hi = op.wilson(80, 100)
     assert lo == pytest.approx(0.7112, abs=1e-3) and hi == pytest.approx(0.8666, abs=1e-3)
     assert op.wilson(0, 0) == [0.0, 1.0]
+
+
+def test_newcombe_interval_of_a_difference_matches_his_example():
+    """Newcombe (1998), Stat. Med. 17:873, Table II, example (a): 56/70 - 48/80, method 10."""
+    from ttbot.anticipation.in_play import newcombe
+
+    lo, hi = newcombe(56, 70, 48, 80)
+    assert lo == pytest.approx(0.0524, abs=5e-4) and hi == pytest.approx(0.3339, abs=5e-4)

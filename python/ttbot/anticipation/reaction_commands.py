@@ -13,6 +13,10 @@
         online LSTD-Q (Algorithm 2) in ttbot-rt's rallies, and the same seeds with the policy frozen
         (online_play.py)
 
+    ttbot anticipation play DATA [--player A] [--duration 300] [--seeds 1] [--vision images] [--json PATH]
+        the learned policy with the GP in ttbot-rt's rallies against the fixed middle pose, same seeds
+        (in_play.py)
+
 Defaults: --outcomes DATA/outcomes, --gp DATA/gp.model, --policy DATA/policy.model.
 """
 
@@ -159,6 +163,25 @@ def cmd_online(args) -> int:
     return 0
 
 
+def cmd_play(args) -> int:
+    import json
+
+    from ttbot.anticipation import in_play
+    from ttbot.dataset import table as tbl
+
+    _, gp = _paths(args)
+    s = in_play.PlaySettings(player=args.player, duration_s=args.duration, seeds=tuple(args.seeds), vision=args.vision)
+    r = in_play.play(s, args.policy or args.data / "policy.model", gp, args.out)
+    for name, v in r["rows"].items():
+        print(f"{name:>13}: returned {v['returned']} of {v['balls']} incoming balls = {100 * v['rate']:.1f} % "
+              f"[{100 * v['ci95'][0]:.1f}, {100 * v['ci95'][1]:.1f}]  ({v['wall_s']:.0f} s wall)")
+    d = r["difference"]
+    print(f"learned - fixed middle: {d['points']:+.1f} points [{d['ci95_points'][0]:+.1f}, {d['ci95_points'][1]:+.1f}]")
+    if args.json:
+        tbl.write_atomic(args.json, (json.dumps(r, indent=2) + "\n").encode())
+    return 0
+
+
 def add_parser(sub) -> None:
     a = sub.add_parser("anticipation", help="reaction policies: outcomes of every pose x reaction time").add_subparsers(
         dest="anticipation_command", required=True, metavar="ANTICIPATIONCOMMAND")
@@ -206,3 +229,13 @@ def add_parser(sub) -> None:
     on.add_argument("--vision", choices=["projected", "images"], default="projected")
     on.add_argument("--lspi-every", type=int, default=50, help="re-run LSPI on the grown D every N balls")
     on.set_defaults(func=cmd_online)
+    pl = a.add_parser("play", help="the learned policy in ttbot-rt's rallies against the fixed middle pose")
+    inputs(pl)
+    pl.add_argument("--policy", type=Path, metavar="POLICY", help="`ttbot anticipation learn` output (DATA/policy.model)")
+    pl.add_argument("--player", default="A")
+    pl.add_argument("--duration", type=float, default=300.0, metavar="S", help="simulated seconds per run (default 300)")
+    pl.add_argument("--seeds", type=int, nargs="+", default=[1])
+    pl.add_argument("--vision", choices=["projected", "images"], default="images",
+                    help="perception on rendered images (default) or the fast vision modes")
+    pl.add_argument("--out", type=Path, default=Path("out/play"), metavar="DIR", help="the runs' logs")
+    pl.set_defaults(func=cmd_play)

@@ -1,0 +1,86 @@
+"""``ttbot anticipation play``: the learned reaction policy in play, not only in the tables.
+
+ttbot-rt runs rallies against a player profile with the GP target predictor and the learned
+policy (strike.policy learned), perception on rendered images by default; the same seeds then run
+with the fixed middle pose (strike.policy fixed, pose middle, the project's default reaction).
+Each incoming ball's verdict comes from the run's TT_STROKE_RESULT (the stroke judge); the rate
+is the robot's return rate per incoming ball, with a 95 % Wilson interval, and the difference
+with Newcombe's interval for two independent proportions (the two runs share their seeds, but
+their rallies part at the first different stroke, so the balls are not paired).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import List
+
+import numpy as np
+
+from ttbot.anticipation.online_play import returned, wilson
+
+
+@dataclass
+class PlaySettings:
+    player: str = "A"
+    duration_s: float = 300.0
+    seeds: tuple = (1,)
+    vision: str = "images"  # rendered images for the ball and the racket, or "projected" (fast vision modes)
+
+
+def results_of_log(log: Path) -> List[bool]:
+    """Returned or not, per judged incoming ball of a log (TT_STROKE_RESULT)."""
+    from ttbot import msgs
+    from ttbot.logs import iter_events
+
+    return [returned(msgs.stroke_result_t.decode(e.data)) for _, e in iter_events(log) if e.channel == "TT_STROKE_RESULT"]
+
+
+def overrides(s: PlaySettings, seed: int, policy: Path = None, gp: Path = None) -> dict:
+    """A learned run (policy and gp given) or the fixed middle pose's (neither)."""
+    from ttbot import overrides as ov
+
+    o = ov.merge({"executive": {"clock": "fast", "duration_s": s.duration_s, "seed": seed},
+                  "world": {"opponent": {"enabled": True, "player": s.player}}},
+                 ov.merge(ov.fast_vision(s.vision, s.vision), ov.in_process_wire()))
+    if policy is not None:
+        return ov.merge(o, {"strike": {"policy": "learned", "policy_model": str(policy)},
+                            "perception": {"target_model": str(gp)}})
+    return ov.merge(o, {"strike": {"policy": "fixed", "pose": "middle"}})
+
+
+def newcombe(k1: int, n1: int, k2: int, n2: int) -> list:
+    """95 % interval of p1 - p2 (Newcombe 1998, method 10: from the two Wilson intervals)."""
+    p1, p2 = k1 / n1, k2 / n2
+    l1, u1 = wilson(k1, n1)
+    l2, u2 = wilson(k2, n2)
+    d = p1 - p2
+    return [float(d - np.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2)), float(d + np.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2))]
+
+
+def play(s: PlaySettings, policy: Path, gp: Path, out: Path) -> dict:
+    from ttbot import _core, paths
+    from ttbot import overrides as ov
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = str(paths.default_config())
+    runs = {"learned": [], "fixed_middle": []}
+    wall = {"learned": 0.0, "fixed_middle": 0.0}
+    for seed in s.seeds:
+        for name, o in (("learned", overrides(s, seed, policy, gp)), ("fixed_middle", overrides(s, seed))):
+            log = out / f"{name}_{seed}.lcmlog"
+            t0 = time.monotonic()
+            _core.run_system(cfg, ov.dump(o), str(log))
+            wall[name] += time.monotonic() - t0
+            runs[name] += results_of_log(log)
+    rows = {}
+    for name, ok in runs.items():
+        k, n = int(np.sum(ok)), len(ok)
+        rows[name] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n), "wall_s": wall[name]}
+    a, b = rows["learned"], rows["fixed_middle"]
+    diff = {"points": 100 * (a["rate"] - b["rate"]),
+            "ci95_points": [100 * v for v in newcombe(a["returned"], a["balls"], b["returned"], b["balls"])]}
+    return {"settings": {"player": s.player, "duration_s": s.duration_s, "seeds": list(s.seeds), "vision": s.vision},
+            "rows": rows, "difference": diff}
