@@ -79,7 +79,7 @@ int LspiPolicy::Greedy(const double q[kNumActions]) {
 }
 
 Decision LspiPolicy::Decide(const DecisionInput& in) {
-  if (!in.from_racket_frame) return {};
+  if (!in.from_racket_frame || !in.has_swing) return {};
   DecisionStateVector(in, x_.data());
   double q[kNumActions];
   QValues(x_.data(), q);

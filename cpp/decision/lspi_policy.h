@@ -23,7 +23,10 @@
 // racket frames (60 Hz) the episodes are made of (episodes.py), and the racket frames go on
 // through the whole decision window (robot/incoming_ball.h), so an extra 200 Hz step would be
 // one the learner never saw; moving there would also change the reaction time the outcome
-// tables were simulated with.
+// tables were simulated with. Before perception has seen the opponent's swing start (has_swing
+// false) it waits too: the episodes start at the first frame with a perceived swing
+// (python/ttbot/anticipation/mdp_states.py), so a state before it was never learned on, and far
+// from every centre the four Q^ are all ~0 and their argmax would be noise.
 //
 // Cost: K (n + 4) multiply-adds and K exponentials per step; allocation-free.
 

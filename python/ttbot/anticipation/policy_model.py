@@ -70,8 +70,12 @@ class PolicyModel:
         return self.basis.q(self.basis.psi(self.states(decision_states)), self.weights)
 
     def greedy(self, decision_states: np.ndarray) -> np.ndarray:
-        """argmax_a Q^ (N,), ties to the lowest action."""
-        return greedy(self.q(decision_states))
+        """argmax_a Q^ (N,), ties to the lowest action; wait where no swing was seen yet
+        (state entry 1 is 0), as ttbot-rt's policy (decision/lspi_policy.h)."""
+        X = np.atleast_2d(np.asarray(decision_states, float))
+        a = greedy(self.q(X))
+        a[X[:, 1] == 0] = 0
+        return a
 
     # --- the message / file -------------------------------------------------------------------
 

@@ -68,12 +68,16 @@ TEST(LspiPolicy, QOfOneCentreIsTheHandComputedValue) {
   EXPECT_DOUBLE_EQ(q[3], 0.5 * psi);
   DecisionInput in;
   in.from_racket_frame = true;
+  in.has_swing = true;
   in.target.mean_x = 2.0;  // state entry 3
   const Decision d = p.Decide(in);
   EXPECT_TRUE(d.move);
   EXPECT_EQ(d.pose, PreparationPose::kForehand);  // action 1, the largest Q
   EXPECT_FALSE(d.explore);
   EXPECT_EQ(p.version(), 0);
+  // Before the opponent's swing is seen the policy waits (the episodes start at its first frame).
+  in.has_swing = false;
+  EXPECT_FALSE(p.Decide(in).move);
 }
 
 TEST(LspiPolicy, QEqualsTheFormulaAndDecideMovesOnTheGreedyAction) {
