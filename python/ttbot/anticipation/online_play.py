@@ -14,8 +14,8 @@ flight id. When an incoming ball's result arrives, its transitions are those of 
 
 :class:`OnlineLearner` adds them to A~ and b~ (online_lstdq.OnlineLstdq: rank-one updates), solves,
 and the learner pushes the new weights (``TT_MODEL_POLICY``, the next version) at once, before
-the next incoming ball's window in practice (the push is answered within milliseconds; each
-ball's record says which policy version decided it). Every `lspi_every` balls it re-runs LSPI
+the next incoming ball's window in practice (ttbot-rt answers within milliseconds on
+TT_MODEL_STATUS, counted; each ball's record says which policy version decided it). Every `lspi_every` balls it re-runs LSPI
 (Algorithm 1) on the grown sample set D, as the paper suggests, and restarts the online sums
 from its result.
 
@@ -160,10 +160,12 @@ def initial_online(policy: PolicyModel, samples: Samples, ridge: float) -> Onlin
     return OnlineLstdq(policy.basis, samples, policy.weights, ridge)
 
 
-def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float, push_timeout: float = 5.0,
-                 ready_file: Optional[Path] = None) -> None:
-    """Subscribes, feeds the learner, pushes what it learns; returns after `stop_after_s` seconds
-    without any message (the run ended)."""
+def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float,
+                 ready_file: Optional[Path] = None) -> dict:
+    """Subscribes, feeds the learner, publishes what it learns on TT_MODEL_POLICY at once (no
+    waiting: ttbot-rt's answers on TT_MODEL_STATUS arrive on the same LCM instance and are
+    counted); returns after `stop_after_s` seconds without any message (the run ended). Returns
+    the push counts: sent, accepted, refused (with the first reasons)."""
     import select
 
     import lcm
@@ -175,6 +177,21 @@ def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float, push_tim
     new: List[PolicyModel] = []
     lc.subscribe("TT_STROKE_RESULT",
                  lambda ch, data: new.append(learner.on_result(msgs.stroke_result_t.decode(data))))
+    pushes = {"sent": 0, "accepted": 0, "refused": 0, "reasons": []}
+
+    def on_status(_c, data):
+        st = models.Status.decode(data)
+        if st.kind != msgs.model_status_t.KIND_POLICY:
+            return
+        if st.accepted:
+            pushes["accepted"] += 1
+        else:
+            pushes["refused"] += 1
+            if len(pushes["reasons"]) < 5:
+                pushes["reasons"].append(f"version {st.version}: {st.reason}")
+
+    lc.subscribe(models.STATUS_CHANNEL, on_status)
+    channel = models.kind("policy").channel
     if ready_file:
         ready_file.write_text("ready\n")
     quiet_since = time.monotonic()
@@ -186,15 +203,12 @@ def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float, push_tim
             seen_any = True
             quiet_since = time.monotonic()
         elif time.monotonic() - quiet_since > (stop_after_s if seen_any else 60.0):
-            return
+            return pushes
         while new:
             p = new.pop(0)
-            if p is None:
-                continue
-            status = models.push_bytes("policy", p.message(version=learner.version).encode(), learner.version, url,
-                                       push_timeout)
-            if not status.accepted:
-                logger.warning("policy version %d refused: %s", learner.version, status.reason)
+            if p is not None:
+                lc.publish(channel, p.message(version=learner.version).encode())
+                pushes["sent"] += 1
 
 
 def _load_training_samples(data: Path, outcomes: Path, gp: Path):
@@ -233,8 +247,9 @@ def worker_main(argv: List[str]) -> int:
     if not a.frozen:
         online = initial_online(policy, _load_training_samples(a.data, a.outcomes, a.gp), a.ridge)
     learner = OnlineLearner(policy, online, version, a.lspi_every, a.ridge)
-    learner_loop(learner, a.url, stop_after_s=5.0, ready_file=a.ready)
+    pushes = learner_loop(learner, a.url, stop_after_s=5.0, ready_file=a.ready)
     out = learner.summary()
+    out["pushes"] = pushes
     out["frozen"] = bool(a.frozen)
     a.out.write_text(json.dumps(out, indent=1) + "\n")
     return 0

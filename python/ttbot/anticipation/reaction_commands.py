@@ -151,12 +151,14 @@ def cmd_online(args) -> int:
     c["wall_s"] = time.monotonic() - t0
     c["update_ms_p50"], c["update_ms_max"] = online["update_ms_p50"], online["update_ms_max"]
     c["lspi_runs"] = online["lspi_runs"]
+    c["pushes"] = online["pushes"]
     for name in ("online", "frozen"):
         v = c[name]
         print(f"{name:>7}: {v['balls']} balls, returned {100 * v['success']:.1f} %; last {c['last']}: "
               f"{100 * v['last_success']:.1f} % [{100 * v['last_ci95'][0]:.1f}, {100 * v['last_ci95'][1]:.1f}]")
     print(f"online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
-          f"update + solve {c['update_ms_p50']:.2f} ms median per ball")
+          f"update + solve {c['update_ms_p50']:.2f} ms median per ball; pushes {c['pushes']['sent']} sent, "
+          f"{c['pushes']['accepted']} accepted, {c['pushes']['refused']} refused")
     tbl.write_atomic(args.out / "learning_curve.json", (json.dumps(c, indent=2) + "\n").encode())
     op.plot(online, frozen, args.out / "learning_curve.png")
     print(f"{args.out}/learning_curve.json, {args.out}/learning_curve.png")
