@@ -40,6 +40,7 @@
 
 #include "app/bench_gp.h"
 #include "app/bench_policy.h"
+#include "app/bench_striking.h"
 #include "app/bench_measure.h"
 #include "app/bench_perception.h"
 #include "app/bench_planning.h"
@@ -428,6 +429,7 @@ constexpr Bench kBenches[] = {
     {"ball_frameset", "4 x BallDetector::Detect (hinted) + BallPipeline::Process, one 4-camera frame set"},
     {"gp_query", "GpTargetPredictor: one query (X and Z, mean and variance), n 7800 x 15 inputs, B 100, blocks <= 64"},
     {"policy_step", "LspiPolicy::Decide: one racket-frame step of the learned policy, 7 state entries, K 200"},
+    {"striking_select", "LearnedStrikingSelector::Select: eqs. (2)-(7) over |H| 256, database N 99 of U_N 100"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
@@ -514,6 +516,7 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "opponent_update") return BenchOpponent(s);
   if (n == "gp_query") return BenchGpQuery(s);
   if (n == "policy_step") return BenchPolicyStep(s);
+  if (n == "striking_select") return BenchStrikingSelect(s);
   if (n == "render_opponent_camera") return BenchRenderOpponentCamera(s);
   if (n == "racket_crf_update") return BenchRacketCrfUpdate(s);
   if (n == "racket_frameset") return BenchRacketFrameset(s);

@@ -1,0 +1,24 @@
+#include "prediction/learned_striking_selector.h"
+
+#include <cmath>
+
+namespace ttbot::prediction {
+
+bool LearnedStrikingSelector::Select(const StrikingPointSet& set, StrikingPoint* out) {
+  if (set.size == 0) return false;
+  StrikingChoice best;
+  for (int j = 0; j < set.size; ++j) {
+    const StrikingEstimate e = db_.Evaluate(set.points[j].pos);
+    const double r = e.mu + std::sqrt(e.var) * rng_.Normal();  // eq. (2)
+    if (best.index < 0 || r > best.draw) {  // eq. (7); strictly greater: ties keep the earliest
+      best.index = j;
+      best.estimate = e;
+      best.draw = r;
+    }
+  }
+  choice_ = best;
+  *out = set.points[best.index];
+  return true;
+}
+
+}  // namespace ttbot::prediction

@@ -1,0 +1,45 @@
+#pragma once
+// The striking-point paper's selector (Huang et al., IROS 2015, Sec. II-A; ALGORITHMS.md part B):
+// for every prospective striking point h ∈ H it estimates the reward from the database
+// (striking_database.h: μ(h) eq. 3, c(h) eq. 5, σ²(h) eq. 6), draws
+//
+//   R_j ~ N(μ(h_j), σ²(h_j))                                                          (eq. 2)
+//
+// from its own seeded RNG (common/random.h), and strikes at h_k with R_k ≥ R_m for all m (eq. 7).
+// Ties (equal draws, e.g. σ² = 0 and equal μ) go to the earliest h. The choice and what was behind
+// it (index, μ, σ², the draw) are kept for TT_STRIKE_PLAN (last_choice()). Allocation-free.
+//
+// Status: the selector and its database; wiring into the config (strike.selector), the database
+// push over TT_MODEL_STRIKING and the Python update loop are the rest of issue 12.
+
+#include <cstdint>
+
+#include "common/random.h"
+#include "prediction/striking_database.h"
+#include "prediction/striking_points.h"
+
+namespace ttbot::prediction {
+
+struct StrikingChoice {
+  int index = -1;  ///< into H
+  StrikingEstimate estimate;
+  double draw = 0.0;  ///< R_k
+};
+
+class LearnedStrikingSelector final : public StrikingPointSelector {
+ public:
+  LearnedStrikingSelector(const StrikingDatabaseConfig& config, uint64_t seed) : db_(config), rng_(seed) {}
+
+  bool Select(const StrikingPointSet& set, StrikingPoint* out) override;
+
+  StrikingDatabase& database() { return db_; }
+  const StrikingDatabase& database() const { return db_; }
+  const StrikingChoice& last_choice() const { return choice_; }
+
+ private:
+  StrikingDatabase db_;
+  common::Rng rng_;
+  StrikingChoice choice_;
+};
+
+}  // namespace ttbot::prediction

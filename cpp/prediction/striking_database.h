@@ -1,0 +1,74 @@
+#pragma once
+// The striking-point paper's database of prior striking points and the reward estimate it gives
+// a prospective striking point (Huang et al., IROS 2015, Sec. II-A; ALGORITHMS.md part B).
+//
+// D holds N ≤ U_N entries (p^i, R^i): a striking position [m] and its accumulated reward. The
+// paper's h is 7-D, but its database stores the position only ("f_h equals f_p of eq. 12"), so the
+// kernel here is eq. (4) on positions:
+//
+//   f(p, p^i) = exp{−½ (p − p^i)ᵀ Σ_h (p − p^i)},   Σ_h = diag(sigma_h_inv2)       (eq. 4)
+//   μ(p)  = Σ_i f(p, p^i) R^i / Σ_i f(p, p^i)                                       (eq. 3)
+//   c(p)  = max_i f(p, p^i)                                                          (eq. 5)
+//   σ²(p) = γ (1 − N/U_N)² (1 − c(p))²                                               (eq. 6)
+//
+// Where the paper is silent: with an empty database, and wherever Σ_i f underflows to 0 (no entry
+// near enough to say anything), μ = 1 — the paper's "every candidate's estimated reward is 1" for
+// the empty database — and c = 0 (so σ² = γ (1 − N/U_N)²).
+//
+// Evaluate() is allocation-free: the entries sit in fixed arrays of U_N rows made at construction,
+// and the N kernel values of a query are one vectorised Eigen expression.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace ttbot::prediction {
+
+struct StrikingDatabaseConfig {
+  int capacity = 100;                                           ///< U_N
+  Eigen::Vector3d sigma_h_inv2 = Eigen::Vector3d::Constant(100.0);  ///< Σ_h diagonal [1/m²]: 10 cm kernel width per axis
+  double gamma = 0.25;                                          ///< γ of eq. (6) (> 0)
+
+  /// Throws std::invalid_argument naming the field.
+  void Check() const;
+};
+
+struct StrikingEntry {
+  Eigen::Vector3d pos = Eigen::Vector3d::Zero();  ///< p^i [m]
+  double reward = 0.0;                            ///< R^i
+};
+
+struct StrikingEstimate {
+  double mu = 1.0;          ///< eq. (3)
+  double confidence = 0.0;  ///< c, eq. (5)
+  double var = 0.0;         ///< σ², eq. (6)
+};
+
+class StrikingDatabase {
+ public:
+  explicit StrikingDatabase(const StrikingDatabaseConfig& config = {});
+
+  /// Replaces the entries; false (entries unchanged, `*reason` set) for more than U_N entries or a
+  /// non-finite position or reward. Allocation-free (the arrays hold U_N rows).
+  bool Set(const std::vector<StrikingEntry>& entries, std::string* reason);
+  void Clear() { n_ = 0; }
+
+  /// Eqs. (3), (5), (6) at position p. Allocation-free.
+  StrikingEstimate Evaluate(const Eigen::Vector3d& p) const;
+  /// Eq. (4) between two positions.
+  double Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+
+  int size() const { return n_; }
+  int capacity() const { return config_.capacity; }
+  const StrikingDatabaseConfig& config() const { return config_; }
+  StrikingEntry entry(int i) const;
+
+ private:
+  StrikingDatabaseConfig config_;
+  Eigen::Array<double, Eigen::Dynamic, 3> pos_;  // U_N rows; the first n_ in use
+  Eigen::ArrayXd reward_;
+  mutable Eigen::ArrayXd f_;  // the kernel values of the last query (scratch)
+  int n_ = 0;
+};
+
+}  // namespace ttbot::prediction
