@@ -14,6 +14,7 @@ void InitDecision(pybind11::module_& m);
 void InitIk(pybind11::module_& m);
 void InitHitting(pybind11::module_& m);
 void InitTrajectory(pybind11::module_& m);
+void InitStriking(pybind11::module_& m);
 }  // namespace ttbot::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -31,4 +32,5 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitIk(m);
   ttbot::bindings::InitHitting(m);
   ttbot::bindings::InitTrajectory(m);
+  ttbot::bindings::InitStriking(m);
 }
