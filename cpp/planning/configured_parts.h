@@ -11,6 +11,7 @@
 #include "decision/lspi_policy.h"
 #include "decision/preparation_policy.h"
 #include "planning/strike_planner.h"
+#include "prediction/learned_striking_selector.h"
 #include "prediction/striking_points.h"
 
 namespace ttbot::planning {
@@ -27,7 +28,11 @@ inline std::unique_ptr<decision::PreparationPolicy> MakeConfiguredPolicy(
   return std::make_unique<decision::FixedPosePolicy>(c.pose, c.react_after_s);
 }
 
-inline std::unique_ptr<prediction::StrikingPointSelector> MakeConfiguredSelector(const StrikeConfig&) {
+/// `seed`: the learned selector's draws (eq. 2).
+inline std::unique_ptr<prediction::StrikingPointSelector> MakeConfiguredSelector(const StrikeConfig& c,
+                                                                                uint64_t seed = 0) {
+  if (c.selector == SelectorKind::kLearned)
+    return std::make_unique<prediction::LearnedStrikingSelector>(c.striking.Database(), seed);
   return std::make_unique<prediction::VirtualPlaneSelector>();
 }
 

@@ -37,6 +37,7 @@
 #include "planning/racket_hitting_state.h"
 #include "planning/stroke_sequencer.h"
 #include "prediction/flight_predictor.h"
+#include "prediction/striking_database.h"
 #include "prediction/striking_points.h"
 
 namespace ttbot::planning {
@@ -50,6 +51,16 @@ inline const auto& EnumNames(PolicyKind) {
   return k;
 }
 
+/// The striking-point selectors the config can name: the anticipation paper's virtual hitting
+/// plane, or the striking-point paper's learned selector (prediction/learned_striking_selector.h;
+/// it starts with an empty database: every estimate 1, drawn with variance gamma).
+enum class SelectorKind { kVirtualPlane, kLearned };
+inline const auto& EnumNames(SelectorKind) {
+  static constexpr std::array<common::EnumName<SelectorKind>, 2> k = {
+      {{SelectorKind::kVirtualPlane, "virtual_plane"}, {SelectorKind::kLearned, "learned"}}};
+  return k;
+}
+
 struct StrikeConfig {
   bool enabled = true;             ///< false: the arm holds the awaiting pose
   /// fixed: always `pose`; oracle: the region of the true hit; learned: the model of policy_model
@@ -58,6 +69,8 @@ struct StrikeConfig {
   decision::PreparationPose pose = decision::PreparationPose::kForehand;  ///< of the fixed policy (the default launcher serves to the forehand)
   double react_after_s = 0.05;     ///< the move to the preparation pose starts this long after a flight starts [s]
   decision::RegionConfig regions;
+  SelectorKind selector = SelectorKind::kVirtualPlane;
+  prediction::StrikingSelectorConfig striking;  ///< of the learned selector
   SequencerConfig sequencer;
   prediction::PredictionConfig prediction;
   HittingStateConfig hitting;
@@ -76,6 +89,8 @@ struct StrikeConfig {
     a->Visit("react_after_s", &react_after_s, "start of the move to the preparation pose after the flight starts [s]",
              Limits::Range(0.0, 5.0));
     a->Visit("regions", &regions, "regions of the hitting plane and their poses");
+    a->Visit("selector", &selector, "striking-point selector: virtual_plane, or learned (the striking-point paper)");
+    a->Visit("striking", &striking, "the learned striking-point selector's database: U_N, Sigma_h, gamma");
     a->Visit("sequencer", &sequencer, "movement phases and preparation poses");
     a->Visit("prediction", &prediction, "flight prediction and striking points");
     a->Visit("hitting", &hitting, "racket hitting state: landing target and models");

@@ -9,8 +9,10 @@
 // Ties (equal draws, e.g. σ² = 0 and equal μ) go to the earliest h. The choice and what was behind
 // it (index, μ, σ², the draw) are kept for TT_STRIKE_PLAN (last_choice()). Allocation-free.
 //
-// Status: the selector and its database; wiring into the config (strike.selector), the database
-// push over TT_MODEL_STRIKING and the Python update loop are the rest of issue 12.
+// Status: the selector and its database, named by strike.selector learned (planning/
+// configured_parts.h) and starting empty; the database push over TT_MODEL_STRIKING and the Python
+// update loop are the rest of issue 12. It draws at every replan (each ball state), so the
+// struck h is the last plan's before the hitting movement freezes.
 
 #include <cstdint>
 

@@ -19,8 +19,11 @@
 // and the N kernel values of a query are one vectorised Eigen expression.
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
+
+#include "common/serialize.h"
 
 namespace ttbot::prediction {
 
@@ -31,6 +34,30 @@ struct StrikingDatabaseConfig {
 
   /// Throws std::invalid_argument naming the field.
   void Check() const;
+};
+
+/// The config file's form (strike.striking): the database's U_N, Σ_h and γ.
+struct StrikingSelectorConfig {
+  int capacity = 100;                                    ///< U_N (the paper's experiment)
+  std::array<double, 3> sigma_h_inv2 = {100.0, 100.0, 100.0};  ///< Σ_h diagonal [1/m²] (the paper gives none)
+  double gamma = 0.25;                                   ///< γ of eq. (6) (the paper gives none)
+
+  StrikingDatabaseConfig Database() const {
+    StrikingDatabaseConfig c;
+    c.capacity = capacity;
+    c.sigma_h_inv2 = Eigen::Vector3d(sigma_h_inv2[0], sigma_h_inv2[1], sigma_h_inv2[2]);
+    c.gamma = gamma;
+    return c;
+  }
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("capacity", &capacity, "U_N: most entries of the striking-point database", Limits::Range(1, 10000));
+    a->Visit("sigma_h_inv2", &sigma_h_inv2,
+             "diagonal of Sigma_h, the kernel's precision on the striking position (eq. 4) [1/m^2]",
+             Limits::Range(1e-3, 1e6));
+    a->Visit("gamma", &gamma, "gamma of eq. (6): the draw's variance scale", Limits::Range(1e-9, 100.0));
+  }
 };
 
 struct StrikingEntry {

@@ -110,7 +110,8 @@ System::System(const SystemConfig& config, const RunOptions& options)
   // The robot's parts that the config names, injected: the robot never builds them itself.
   robot::RobotParts parts;
   parts.policy = StartPolicy(config_.strike, static_cast<uint64_t>(config_.executive.seed));
-  parts.selector = planning::MakeConfiguredSelector(config_.strike);
+  // The learned selector's draws get their own stream of the run's seed.
+  parts.selector = planning::MakeConfiguredSelector(config_.strike, static_cast<uint64_t>(config_.executive.seed) ^ 0x5e1ec7ULL);
   parts.target_predictor = StartTargetPredictor(config_.perception.target_model);
   robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
   // Models pushed over LCM, on their own thread, swapped in by the robot's racket tick.
