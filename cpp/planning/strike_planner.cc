@@ -153,6 +153,7 @@ bool StrikePlanner::OnBallState(const BallSample& state, int track_id, decision:
   prediction::BuildStrikingPointSet(*prediction_, config_.prediction, state.t, points_.get());
   StrikingPoint h;
   const bool have_h = selector_->Select(*points_, &h);
+  selection_learned_ = have_h && selector_->Detail(&selection_);
   if (have_h) last_strike_t_ = h.t;
   if (state.vel.x() < 0.0) have_incoming_ = true;
 
@@ -183,6 +184,8 @@ bool StrikePlanner::Replan(const StrikingPoint& h, const BallSample& state) {
   plan_.hit_time = h.t;
   plan_.hit_pos = h.pos;
   plan_.ball_vel_in = h.vel;
+  plan_.learned_selector = selection_learned_;
+  if (selection_learned_) plan_.selection = selection_;
 
   // Racket state at the hit (inverted contact and flight models).
   if (hitting_.Compute(h, h.spin, &hitting_state_) != HittingStatus::kOk) {

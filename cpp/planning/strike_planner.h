@@ -123,6 +123,8 @@ struct StrikePlan {
   bool safe = false;      ///< within joint limits and clear of the table
   /// Static string: "" when used and feasible, else what failed (hitting/IK status, plan issue).
   const char* reason = "";
+  bool learned_selector = false;         ///< h was drawn by a learned selector (selection below)
+  prediction::SelectionDetail selection;  ///< its estimate and draw
 };
 
 class StrikePlanner {
@@ -203,6 +205,8 @@ class StrikePlanner {
   prediction::FlightPredictor predictor_;
   std::unique_ptr<prediction::FlightPrediction> prediction_;  // large: on the heap, made once
   std::unique_ptr<prediction::StrikingPointSet> points_;
+  prediction::SelectionDetail selection_;  // the selector's detail of the last Select
+  bool selection_learned_ = false;
   std::unique_ptr<prediction::StrikingPointSelector> selector_;
   RacketHittingState hitting_;
   kinematics::RacketIk ik_;

@@ -33,6 +33,11 @@ class LearnedStrikingSelector final : public StrikingPointSelector {
   LearnedStrikingSelector(const StrikingDatabaseConfig& config, uint64_t seed) : db_(config), rng_(seed) {}
 
   bool Select(const StrikingPointSet& set, StrikingPoint* out) override;
+  bool Detail(SelectionDetail* d) const override {
+    if (choice_.index < 0) return false;
+    *d = {choice_.estimate.mu, choice_.estimate.confidence, choice_.estimate.var, choice_.draw};
+    return true;
+  }
 
   StrikingDatabase& database() { return db_; }
   const StrikingDatabase& database() const { return db_; }

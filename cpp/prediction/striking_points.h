@@ -59,9 +59,17 @@ struct StrikingPointSet {
 void BuildStrikingPointSet(const FlightPrediction& prediction, const PredictionConfig& config, double t_now,
                            StrikingPointSet* out);
 
+/// What was behind a selection (strike_plan_t's selector_* fields): a learned selector's estimate
+/// and winning draw.
+struct SelectionDetail {
+  double mu = 0.0, confidence = 0.0, var = 0.0, draw = 0.0;
+};
+
 class StrikingPointSelector {
  public:
   virtual ~StrikingPointSelector() = default;
+  /// The last Select's detail; false for a selector without one (the virtual plane).
+  virtual bool Detail(SelectionDetail*) const { return false; }
   /// Chooses one h from `set` into `*out`; false (and `*out` untouched) when there is none.
   /// Called in the realtime loop: must not allocate or block.
   virtual bool Select(const StrikingPointSet& set, StrikingPoint* out) = 0;

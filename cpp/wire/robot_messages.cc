@@ -61,6 +61,11 @@ void FillStrikePlan(double t, const planning::StrikePlan& plan, ttbot_msgs::stri
   m->feasible = plan.feasible;
   m->safe = plan.safe;
   m->reason.assign(plan.reason);
+  m->learned_selector = plan.learned_selector;
+  m->selector_mu = plan.learned_selector ? plan.selection.mu : 0.0;
+  m->selector_confidence = plan.learned_selector ? plan.selection.confidence : 0.0;
+  m->selector_var = plan.learned_selector ? plan.selection.var : 0.0;
+  m->selector_draw = plan.learned_selector ? plan.selection.draw : 0.0;
 }
 
 void FillRacketPose(const perception::RacketPoseEstimate& e, ttbot_msgs::racket_pose_t* m) {

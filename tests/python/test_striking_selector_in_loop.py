@@ -25,18 +25,25 @@ def _run(tmp_path, selector, extra=None):
     results = [msgs.stroke_result_t.decode(d) for c, d in events if c == "TT_STROKE_RESULT"]
     plans = [msgs.strike_plan_t.decode(d) for c, d in events if c == "TT_STRIKE_PLAN"]
     x = np.array([p.hit_pos[0] for p in plans if p.safe and not p.reason])
-    return results, x
+    return results, x, plans
 
 
 def test_the_learned_selector_strikes_along_h_and_the_virtual_plane_at_the_plane(tmp_path):
-    res_v, x_v = _run(tmp_path, "virtual_plane")
-    res_l, x_l = _run(tmp_path, "learned")
+    res_v, x_v, plans_v = _run(tmp_path, "virtual_plane")
+    res_l, x_l, plans_l = _run(tmp_path, "learned")
     plane = -1.6
     assert np.abs(x_v - plane).max() < 1e-9
     assert np.percentile(x_l, 95) - np.percentile(x_l, 5) > 0.1  # drawn along H, not at the plane
     assert len(res_l) >= 5
     returned = sum(r.hit and r.over_net and r.on_opponent_half for r in res_l)
     assert returned >= 0.7 * len(res_l), (returned, len(res_l))
+    # TT_STRIKE_PLAN carries what was behind each choice: with the empty database mu = 1, c = 0,
+    # sigma^2 = gamma (0.25 by default), and the winning draw is the largest of |H| normals.
+    assert not any(p.learned_selector for p in plans_v)
+    assert all(p.learned_selector and p.selector_mu == 1.0 and p.selector_confidence == 0.0
+               and p.selector_var == 0.25 for p in plans_l)
+    draws = np.array([p.selector_draw for p in plans_l])
+    assert np.median(draws) > 1.0 + 0.5 * 1.5  # the max of ~100+ draws of N(1, 0.5^2) is ~2.3
 
 
 def test_a_bad_striking_config_names_its_key():

@@ -248,19 +248,25 @@ void Fill(strike_plan_t* m) {
   m->feasible = true;
   m->safe = false;
   m->reason = "joint 4 velocity over limit";
+  m->learned_selector = true;
+  m->selector_mu = 0.625;
+  m->selector_confidence = 0.875;
+  m->selector_var = 0.015625;
+  m->selector_draw = 0.71875;
 }
 void ExpectEqual(const strike_plan_t& got, const strike_plan_t& want) {
   EXPECT_FIELD(utime); EXPECT_FIELD(plan_id); EXPECT_FIELD(flight_id);
   EXPECT_FIELD(preparation_pose); EXPECT_FIELD(hit_utime); EXPECT_ARRAY(hit_pos);
   EXPECT_ARRAY(ball_vel_in); EXPECT_ARRAY(racket_normal); EXPECT_ARRAY(racket_vel);
   EXPECT_ARRAY(q_hit); EXPECT_ARRAY(qd_hit); EXPECT_FIELD(feasible); EXPECT_FIELD(safe);
-  EXPECT_FIELD(reason);
+  EXPECT_FIELD(reason); EXPECT_FIELD(learned_selector); EXPECT_FIELD(selector_mu);
+  EXPECT_FIELD(selector_confidence); EXPECT_FIELD(selector_var); EXPECT_FIELD(selector_draw);
 }
 int EncodedSize(const strike_plan_t& m) {
   return 8 + 8 + 4 + 4 + 1 + 8 + 4 * 3 * 8 + 2 * 7 * 8 + 1 + 1 +
-         (4 + static_cast<int>(m.reason.size()) + 1);
+         (4 + static_cast<int>(m.reason.size()) + 1) + 1 + 4 * 8;
 }
-constexpr uint64_t Fingerprint(const strike_plan_t*) { return 0x7a52fea483d68587ull; }
+constexpr uint64_t Fingerprint(const strike_plan_t*) { return 0xf85a502e8f5e418full; }
 
 void Fill(stroke_result_t* m) {
   m->utime = 1'700'000'000'000'011;
