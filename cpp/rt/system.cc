@@ -317,7 +317,6 @@ void System::JudgeStep() {
     judge_open_ = b.in_play && b.state.vel.x() < 0.0;
     judge_open_t_ = world_->time();
     judged_robot_flight_ = 0;
-    episode_hit_ = false;
     for (int k = 0; k < 6; ++k) contacts_seen_[k] = world_->contacts(static_cast<sim::Contact>(k));
     return;
   }
@@ -328,10 +327,6 @@ void System::JudgeStep() {
     if (n == contacts_seen_[k]) continue;
     contacts_seen_[k] = n;
     judge_->OnContact(world_->time(), kind, b.state.pos);
-    if (kind == sim::Contact::kRobotRacket && !episode_hit_) {
-      episode_hit_ = true;
-      episode_hit_t_ = world_->time();
-    }
     // A stroke is decided once the returned ball lands (the rest of its flight cannot change it).
     if (kind == sim::Contact::kTable && judge_->Finish().landed) {
       FinishStroke();
@@ -351,10 +346,9 @@ bool System::EpisodeVerdictSettled() const {
   constexpr double kMargin = 0.01;       // [s] past the reward window
   constexpr double kPassedPlane = 0.5;   // [m] beyond the hitting plane, away from the table
   const models::BallState& b = world_->ball().state;
-  const double t = world_->time(), window = config_.reward.window;
-  if (episode_hit_) return b.vel.x() > 0.0 && t >= episode_hit_t_ + window + kMargin;
-  if (!(b.vel.x() < 0.0 && b.pos.x() < config_.strike.prediction.hitting_plane_x - kPassedPlane)) return false;
-  return t >= judge_->Finish().min_distance_time + window + kMargin;
+  const double t = world_->time(), settled = judge_->reward_time() + config_.reward.window + kMargin;
+  if (judge_->hit()) return b.vel.x() > 0.0 && t >= settled;
+  return b.vel.x() < 0.0 && b.pos.x() < config_.strike.prediction.hitting_plane_x - kPassedPlane && t >= settled;
 }
 
 void System::EpisodeFlyAlone() {

@@ -164,8 +164,6 @@ class System {
   OutcomeEpisode episode_;
   OutcomeEpisodeResult episode_result_;
   int episode_flight_ = 0;  // the world's flight id of the episode's ball
-  bool episode_hit_ = false;   // the judged ball has touched the robot's racket
-  double episode_hit_t_ = 0.0;  // when it first did [s]
   int64_t last_status_wall_ns_ = 0;
   int64_t run_wall_start_ns_ = 0;
 };

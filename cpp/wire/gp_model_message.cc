@@ -212,11 +212,7 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
 }
 
 bool LoadGpModelFile(const std::string& path, prediction::GpTargetModel* model, std::string* reason) {
-  std::vector<uint8_t> bytes;
-  if (!ReadModelFile(path, GpModelMaxBytes(), "GP model", &bytes, reason)) return false;
-  if (DecodeGpModel(bytes.data(), bytes.size(), model, reason)) return true;
-  *reason = path + ": " + *reason;
-  return false;
+  return LoadModelFile(path, GpModelMaxBytes(), "GP model", DecodeGpModel, model, reason);
 }
 
 }  // namespace ttbot::wire

@@ -56,4 +56,16 @@ bool DecodeExactly(const uint8_t* data, std::size_t size, Msg* msg, std::string*
 bool ReadModelFile(const std::string& path, std::size_t max_bytes, const char* what, std::vector<uint8_t>* bytes,
                    std::string* reason);
 
+/// ReadModelFile, then `decode(data, size, model, reason)` (a Decode*Model function); a decoding
+/// reason is prefixed with the path.
+template <class Model, class Decode>
+bool LoadModelFile(const std::string& path, std::size_t max_bytes, const char* what, Decode decode, Model* model,
+                   std::string* reason) {
+  std::vector<uint8_t> bytes;
+  if (!ReadModelFile(path, max_bytes, what, &bytes, reason)) return false;
+  if (decode(bytes.data(), bytes.size(), model, reason)) return true;
+  *reason = path + ": " + *reason;
+  return false;
+}
+
 }  // namespace ttbot::wire

@@ -144,11 +144,7 @@ bool DecodePolicyModel(const uint8_t* data, std::size_t size, decision::LspiPoli
 }
 
 bool LoadPolicyModelFile(const std::string& path, decision::LspiPolicyModel* model, std::string* reason) {
-  std::vector<uint8_t> bytes;
-  if (!ReadModelFile(path, PolicyModelMaxBytes(), "policy model", &bytes, reason)) return false;
-  if (DecodePolicyModel(bytes.data(), bytes.size(), model, reason)) return true;
-  *reason = path + ": " + *reason;
-  return false;
+  return LoadModelFile(path, PolicyModelMaxBytes(), "policy model", DecodePolicyModel, model, reason);
 }
 
 }  // namespace ttbot::wire

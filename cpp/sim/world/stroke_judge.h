@@ -116,6 +116,11 @@ class StrokeJudge {
   /// The outcome so far (the reward over the stored samples); may be called at any time.
   StrokeOutcome Finish() const;
 
+  /// So far: the ball has touched the robot's racket; the reward's t_h (the hit time, else the
+  /// time of the closest sample). Cheap, unlike Finish().
+  bool hit() const { return out_.hit; }
+  double reward_time() const { return CandidateHitTime(); }
+
   int64_t dropped_samples() const { return dropped_; }
   const StrokeRewardConfig& config() const { return config_; }
 

@@ -18,7 +18,7 @@ from typing import List
 
 import numpy as np
 
-from ttbot.anticipation.online_play import returned, wilson
+from ttbot.anticipation.cross_validation import wilson95
 
 
 @dataclass
@@ -27,6 +27,28 @@ class PlaySettings:
     duration_s: float = 300.0
     seeds: tuple = (1,)
     vision: str = "images"  # rendered images for the ball and the racket, or "projected" (fast vision modes)
+
+
+def returned(result) -> bool:
+    """stroke_result_t: hit, over the net and on the opponent's half (the judge's `returned`)."""
+    return bool(result.hit and result.over_net and result.on_opponent_half)
+
+
+def wilson(k: int, n: int) -> list:
+    """95 % Wilson score interval of k successes in n (cross_validation.wilson95); [0, 1] for n = 0."""
+    return [0.0, 1.0] if n == 0 else wilson95(k, n)
+
+
+def rally_overrides(player: str, vision: str) -> dict:
+    """Rallies against `player`, perception on rendered images or the fast vision modes."""
+    from ttbot import overrides as ov
+
+    return ov.merge({"world": {"opponent": {"enabled": True, "player": player}}}, ov.fast_vision(vision, vision))
+
+
+def learned_overrides(policy: Path, gp: Path) -> dict:
+    """The learned reaction policy of `policy` with the GP target predictor of `gp`."""
+    return {"strike": {"policy": "learned", "policy_model": str(policy)}, "perception": {"target_model": str(gp)}}
 
 
 def results_of_log(log: Path) -> List[bool]:
@@ -41,12 +63,10 @@ def overrides(s: PlaySettings, seed: int, policy: Path = None, gp: Path = None) 
     """A learned run (policy and gp given) or the fixed middle pose's (neither)."""
     from ttbot import overrides as ov
 
-    o = ov.merge({"executive": {"clock": "fast", "duration_s": s.duration_s, "seed": seed},
-                  "world": {"opponent": {"enabled": True, "player": s.player}}},
-                 ov.merge(ov.fast_vision(s.vision, s.vision), ov.in_process_wire()))
+    o = ov.merge(ov.merge({"executive": {"clock": "fast", "duration_s": s.duration_s, "seed": seed}},
+                          rally_overrides(s.player, s.vision)), ov.in_process_wire())
     if policy is not None:
-        return ov.merge(o, {"strike": {"policy": "learned", "policy_model": str(policy)},
-                            "perception": {"target_model": str(gp)}})
+        return ov.merge(o, learned_overrides(policy, gp))
     return ov.merge(o, {"strike": {"policy": "fixed", "pose": "middle"}})
 
 

@@ -41,17 +41,13 @@ import numpy as np
 
 from ttbot.anticipation import lspi, lstdq
 from ttbot.anticipation.episodes import CONTINUOUS, S0, S1, WAIT, Samples
+from ttbot.anticipation.in_play import learned_overrides, rally_overrides, returned, wilson
 from ttbot.anticipation.online_lstdq import OnlineLstdq
 from ttbot.anticipation.policy_model import PolicyModel
 
 logger = logging.getLogger(__name__)
 
 DEFAULT_LSPI_EVERY = 50
-
-
-def returned(result) -> bool:
-    """stroke_result_t: hit, over the net and on the opponent's half (the judge's `returned`)."""
-    return bool(result.hit and result.over_net and result.on_opponent_half)
 
 
 def flight_transitions(decisions: List, ok: bool):
@@ -145,16 +141,6 @@ class OnlineLearner:
                 "balls_detail": [b.__dict__ for b in self.records]}
 
 
-def wilson(k: int, n: int, z: float = 1.959964) -> list:
-    """95 % Wilson score interval of k successes in n."""
-    if n == 0:
-        return [0.0, 1.0]
-    p = k / n
-    c = (p + z * z / (2 * n)) / (1 + z * z / n)
-    h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return [float(c - h), float(c + h)]
-
-
 def initial_online(policy: PolicyModel, samples: Samples, ridge: float) -> OnlineLstdq:
     """Step 1 of Algorithm 2: A~, b~ of the training samples under the starting policy's w."""
     return OnlineLstdq(policy.basis, samples, policy.weights, ridge)
@@ -240,6 +226,7 @@ def worker_main(argv: List[str]) -> int:
     p.add_argument("--lspi-every", type=int, default=DEFAULT_LSPI_EVERY)
     a = p.parse_args(argv)
     from ttbot.anticipation import policy_model
+    from ttbot.dataset import table as tbl
 
     policy = policy_model.PolicyModel.load(a.policy)
     version = policy_model.read_message(a.policy).version
@@ -251,7 +238,7 @@ def worker_main(argv: List[str]) -> int:
     out = learner.summary()
     out["pushes"] = pushes
     out["frozen"] = bool(a.frozen)
-    a.out.write_text(json.dumps(out, indent=1) + "\n")
+    tbl.write_json(a.out, out)
     return 0
 
 
@@ -274,11 +261,8 @@ class OnlineRun:
 def play_overrides(run: OnlineRun, policy_file: Path, url: str) -> dict:
     from ttbot import overrides as ov
 
-    return ov.merge({"world": {"opponent": {"enabled": True, "player": run.player}},
-                     "strike": {"policy": "learned", "policy_model": str(policy_file)},
-                     "perception": {"target_model": str(run.gp)},
-                     "lcm": {"url": url}},
-                    ov.fast_vision(run.vision, run.vision))
+    return ov.merge(ov.merge(rally_overrides(run.player, run.vision), learned_overrides(policy_file, run.gp)),
+                    {"lcm": {"url": url}})
 
 
 def run(r: OnlineRun) -> dict:

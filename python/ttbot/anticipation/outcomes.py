@@ -219,7 +219,7 @@ def _check_settings(out: Path, settings: Settings, data_manifest: dict) -> None:
             raise ValueError(f"{out} holds outcomes of other settings or data ({f}); use another --out")
         return
     out.mkdir(parents=True, exist_ok=True)
-    tbl.write_atomic(f, (json.dumps(meta, indent=2) + "\n").encode())
+    tbl.write_json(f, meta)
 
 
 def compute(data: Path, out: Path, settings: Settings = Settings(), sets: Sequence[str] = SETS,

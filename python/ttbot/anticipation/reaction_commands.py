@@ -63,20 +63,21 @@ def _set_episodes(data: Path, outcomes: Path, gp: Path, sets):
 
 
 def _paths(args):
+    """(outcomes, gp, policy) with the DATA/ defaults (the policy only for commands that take one)."""
     out = args.outcomes or args.data / "outcomes"
     gp = args.gp or args.data / "gp.model"
-    return out, gp
+    policy = getattr(args, "policy", None) or args.data / "policy.model"
+    return out, gp, policy
 
 
 def cmd_learn(args) -> int:
-    import json
 
     from ttbot.anticipation import mdp_states, policy_cv
     from ttbot.anticipation.episodes import from_episodes
     from ttbot.anticipation.policy_model import PolicyModel
     from ttbot.dataset import table as tbl
 
-    outcomes, gp = _paths(args)
+    outcomes, gp, _ = _paths(args)
     train = _set_episodes(args.data, outcomes, gp, ["train"])["train"]
     t0 = time.monotonic()
     report = policy_cv.cross_validate(train.episodes, train.rally, folds=args.folds, seed=args.seed)
@@ -102,19 +103,18 @@ def cmd_learn(args) -> int:
           f"({'converged' if res.converged else 'NOT converged'}, tol {policy_cv.lspi.DEFAULT_TOL:g}, "
           f"cap {policy_cv.lspi.DEFAULT_MAX_ITER}); LSPI {lspi_s:.1f} s, with the cross validation {wall:.1f} s")
     if args.json:
-        tbl.write_atomic(args.json, (json.dumps(summary, indent=2) + "\n").encode())
+        tbl.write_json(args.json, summary)
     return 0 if res.converged else 1
 
 
 def cmd_table(args) -> int:
-    import json
 
     from ttbot.anticipation import reaction_table as rt
     from ttbot.anticipation.policy_model import PolicyModel
     from ttbot.dataset import table as tbl
 
-    outcomes, gp = _paths(args)
-    policy = PolicyModel.load(args.policy or args.data / "policy.model")
+    outcomes, gp, policy_file = _paths(args)
+    policy = PolicyModel.load(policy_file)
     sets = _set_episodes(args.data, outcomes, gp, ["train", "test", "other_players"])
     r = rt.table(sets["train"], sets["test"], sets["other_players"], policy)
     names = {"fixed": "best fixed pose, best time", "prediction": "pose from the prediction, best time",
@@ -126,7 +126,7 @@ def cmd_table(args) -> int:
         print(f"{names[k]:<42}{100 * v['success']:8.1f}%  [{100 * v['ci95'][0]:.1f}, {100 * v['ci95'][1]:.1f}]"
               f"   {v['n']} balls x {v['repetitions']}{extra}")
     if args.json:
-        tbl.write_atomic(args.json, (json.dumps(r, indent=2) + "\n").encode())
+        tbl.write_json(args.json, r)
     if args.plot:
         from ttbot.anticipation import reaction_plot
 
@@ -138,10 +138,9 @@ def cmd_table(args) -> int:
 def cmd_online(args) -> int:
     from ttbot.anticipation import online_play as op
     from ttbot.dataset import table as tbl
-    import json
 
-    outcomes, gp = _paths(args)
-    base = dict(player=args.player, duration_s=args.duration, policy=args.policy or args.data / "policy.model", gp=gp,
+    outcomes, gp, policy_file = _paths(args)
+    base = dict(player=args.player, duration_s=args.duration, policy=policy_file, gp=gp,
                 data=args.data, outcomes=outcomes, out=args.out, epsilon=args.epsilon, seed=args.seed,
                 vision=args.vision, lspi_every=args.lspi_every)
     t0 = time.monotonic()
@@ -159,28 +158,27 @@ def cmd_online(args) -> int:
     print(f"online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
           f"update + solve {c['update_ms_p50']:.2f} ms median per ball; pushes {c['pushes']['sent']} sent, "
           f"{c['pushes']['accepted']} accepted, {c['pushes']['refused']} refused")
-    tbl.write_atomic(args.out / "learning_curve.json", (json.dumps(c, indent=2) + "\n").encode())
+    tbl.write_json(args.out / "learning_curve.json", c)
     op.plot(online, frozen, args.out / "learning_curve.png")
     print(f"{args.out}/learning_curve.json, {args.out}/learning_curve.png")
     return 0
 
 
 def cmd_play(args) -> int:
-    import json
 
     from ttbot.anticipation import in_play
     from ttbot.dataset import table as tbl
 
-    _, gp = _paths(args)
+    _, gp, policy_file = _paths(args)
     s = in_play.PlaySettings(player=args.player, duration_s=args.duration, seeds=tuple(args.seeds), vision=args.vision)
-    r = in_play.play(s, args.policy or args.data / "policy.model", gp, args.out)
+    r = in_play.play(s, policy_file, gp, args.out)
     for name, v in r["rows"].items():
         print(f"{name:>13}: returned {v['returned']} of {v['balls']} incoming balls = {100 * v['rate']:.1f} % "
               f"[{100 * v['ci95'][0]:.1f}, {100 * v['ci95'][1]:.1f}]  ({v['wall_s']:.0f} s wall)")
     d = r["difference"]
     print(f"learned - fixed middle: {d['points']:+.1f} points [{d['ci95_points'][0]:+.1f}, {d['ci95_points'][1]:+.1f}]")
     if args.json:
-        tbl.write_atomic(args.json, (json.dumps(r, indent=2) + "\n").encode())
+        tbl.write_json(args.json, r)
     return 0
 
 

@@ -26,11 +26,12 @@ balls and repetitions together, 2000 draws, seeded).
 
 from __future__ import annotations
 
-from typing import Callable, Dict, List, Optional
+from typing import Callable, List, Optional
 
 import numpy as np
 
 from ttbot.anticipation import policy_eval
+from ttbot.anticipation.episodes import Episode
 from ttbot.anticipation.mdp_states import SetEpisodes
 from ttbot.anticipation.policy_model import PolicyModel
 from ttbot.regions import REGIONS
@@ -45,42 +46,38 @@ def step_at(tau: np.ndarray, tau_star: float) -> Optional[int]:
     return int(later[0]) if len(later) else None
 
 
-def rule_success(se: SetEpisodes, poses: Callable[[int], np.ndarray], tau_star: float) -> np.ndarray:
-    """Success (E, R) of moving at tau* to poses(e)[step] (0..2, per step of episode e)."""
+def rule_success(se: SetEpisodes, pose_at: Callable[[int, int], int], tau_star: float) -> np.ndarray:
+    """Success (E, R) of moving at tau* to pose_at(e, step) (0..2) in each episode e."""
     R = se.episodes[0].outcomes.shape[2]
     out = np.zeros((len(se), R))
     for e, (ep, tau) in enumerate(zip(se.episodes, se.tau_s)):
         k = step_at(tau, tau_star)
         if k is not None:
-            out[e] = ep.outcomes[k, int(poses(e)[k])] > 0
+            out[e] = ep.outcomes[k, int(pose_at(e, k))] > 0
     return out
 
 
-def fixed_pose(pose: int) -> Callable[[int], np.ndarray]:
-    return lambda e, _p=pose: _FixedPoses(_p)
+def fixed_pose(pose: int) -> Callable[[int, int], int]:
+    return lambda e, k: pose
 
 
-class _FixedPoses:
-    def __init__(self, pose: int):
-        self.pose = pose
-
-    def __getitem__(self, k):
-        return self.pose
-
-
-def prediction_poses(se: SetEpisodes) -> Callable[[int], np.ndarray]:
+def prediction_poses(se: SetEpisodes) -> Callable[[int, int], int]:
     regions = se.predicted_region()
-    return lambda e: regions[e]
+    return lambda e, k: regions[e][k]
 
 
-def oracle_poses(se: SetEpisodes) -> Callable[[int], np.ndarray]:
-    return lambda e: _FixedPoses(int(se.true_region[e]))
+def oracle_poses(se: SetEpisodes) -> Callable[[int, int], int]:
+    return lambda e, k: se.true_region[e]
+
+
+def _policy_episodes(policy: PolicyModel, se: SetEpisodes) -> List[Episode]:
+    """The set's episodes on the policy's own state entries."""
+    return [Episode(policy.states(d), ep.outcomes) for ep, d in zip(se.episodes, se.decision_states)]
 
 
 def learned_success(policy: PolicyModel, se: SetEpisodes) -> np.ndarray:
     """Success (E, R) of the policy, greedy, on the episodes' states."""
-    eps = [type(ep)(policy.states(d), ep.outcomes) for ep, d in zip(se.episodes, se.decision_states)]
-    return policy_eval.greedy_success(policy.basis, policy.weights, eps)
+    return policy_eval.greedy_success(policy.basis, policy.weights, _policy_episodes(policy, se))
 
 
 def bootstrap_ci(success: np.ndarray, groups: np.ndarray, draws: int = BOOTSTRAP_DRAWS, seed: int = 0) -> list:
@@ -100,15 +97,15 @@ def row(success: np.ndarray, se: SetEpisodes, **extra) -> dict:
             "rallies": int(len(np.unique(se.rally))), "repetitions": int(success.shape[1]), **extra}
 
 
-def curve(se: SetEpisodes, poses) -> np.ndarray:
+def curve(se: SetEpisodes, pose_at) -> np.ndarray:
     """Mean success at every tau* of TAU_GRID."""
-    return np.array([rule_success(se, poses, t).mean() for t in TAU_GRID])
+    return np.array([rule_success(se, pose_at, t).mean() for t in TAU_GRID])
 
 
 def table(train: SetEpisodes, test: SetEpisodes, other: Optional[SetEpisodes], policy: PolicyModel) -> dict:
     """The table's rows, Fig. 6 and Fig. 8 (module doc) as one JSON-ready dict."""
     # Choices on the training set only.
-    fixed_train = np.array([[rule_success(train, fixed_pose(p), t).mean() for t in TAU_GRID] for p in range(3)])
+    fixed_train = np.array([curve(train, fixed_pose(p)) for p in range(3)])
     p_best, k_best = np.unravel_index(int(np.argmax(fixed_train)), fixed_train.shape)
     pred_train, oracle_train = curve(train, prediction_poses(train)), curve(train, oracle_poses(train))
     k_pred, k_oracle = int(np.argmax(pred_train)), int(np.argmax(oracle_train))
@@ -146,8 +143,7 @@ def table(train: SetEpisodes, test: SetEpisodes, other: Optional[SetEpisodes], p
 
 def _move_taus(policy: PolicyModel, se: SetEpisodes) -> dict:
     """When and where the learned policy moves on a set: its reaction times and poses."""
-    eps = [type(ep)(policy.states(d), ep.outcomes) for ep, d in zip(se.episodes, se.decision_states)]
-    actions = policy_eval.greedy_actions(policy.basis, policy.weights, eps)
+    actions = policy_eval.greedy_actions(policy.basis, policy.weights, _policy_episodes(policy, se))
     taus, poses, never = [], [0, 0, 0], 0
     for a, tau in zip(actions, se.tau_s):
         m = np.flatnonzero(a)

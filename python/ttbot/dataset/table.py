@@ -152,6 +152,13 @@ def write_atomic(path: PathLike, data: bytes) -> None:
     os.replace(tmp, path)
 
 
+def write_json(path: PathLike, obj) -> None:
+    """`obj` as indented JSON, written atomically (write_atomic)."""
+    import json
+
+    write_atomic(path, (json.dumps(obj, indent=2) + "\n").encode())
+
+
 def save(table: Table, path: PathLike) -> None:
     write_atomic(path, to_bytes(table))
 
