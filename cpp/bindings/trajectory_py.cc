@@ -98,8 +98,7 @@ py::dict OutcomeDict(const sim::StrokeOutcome& o) {
   d["reward"] = o.reward;
   d["reward_pos"] = o.reward_pos;
   d["reward_vel"] = o.reward_vel;
-  d["window_samples"] = o.window_samples;
-  d["gated_samples"] = o.gated_samples;
+  d["reward_samples"] = o.reward_samples;
   return d;
 }
 
@@ -149,16 +148,42 @@ void InitTrajectory(py::module_& m) {
       "dict: feasible, safe, reason ('' or e.g. 'joint_limit'), index, time, value (plan_checks.h).\n"
       "Each config: None (defaults), a dict or YAML text merged over the defaults.");
 
-  m.def("stroke_reward_config_defaults", [] { return ToPyDict(sim::StrokeRewardConfig{}); },
-        "StrokeRewardConfig defaults as a dict.");
+  m.def("striking_reward_config_defaults", [] { return ToPyDict(prediction::StrikingRewardConfig{}); },
+        "StrikingRewardConfig defaults as a dict (the config's reward section).");
+  py::class_<prediction::StrikingReward>(m, "StrikingReward",
+                                         "The striking-point paper's reward, eqs. 10-15 (striking_reward.h)")
+      .def(py::init([](const py::object& config) {
+             return prediction::StrikingReward(ConfigFromPy<prediction::StrikingRewardConfig>(config, "reward"));
+           }),
+           py::arg("config") = py::none())
+      .def("reset", &prediction::StrikingReward::Reset)
+      .def("add_sample", &prediction::StrikingReward::AddSample, py::arg("t"), py::arg("ball_pos"),
+           py::arg("ball_vel"), py::arg("racket_pos"), py::arg("racket_vel"),
+           "one sample; stored only if the racket moves towards the incoming ball")
+      .def(
+          "evaluate",
+          [](const prediction::StrikingReward& r, double t_h) {
+            const prediction::StrikingRewardValue v = r.Evaluate(t_h);
+            py::dict d;
+            d["reward"] = v.reward;
+            d["reward_pos"] = v.reward_pos;
+            d["reward_vel"] = v.reward_vel;
+            d["t_h"] = v.t_h;
+            d["samples"] = v.samples;
+            return d;
+          },
+          py::arg("t_h"), "dict: reward, reward_pos, reward_vel, t_h, samples")
+      .def_property_readonly("stored", &prediction::StrikingReward::stored)
+      .def_property_readonly("horizon", [](const prediction::StrikingReward& r) { return r.config().Horizon(); });
   py::class_<sim::StrokeJudge>(m, "StrokeJudge", "Outcome and reward of one robot stroke (stroke_judge.h)")
       .def(py::init([](const py::object& table, const py::object& config, double ball_radius) {
              return sim::StrokeJudge(ConfigFromPy<models::TableConfig>(table, "table"),
-                                       ConfigFromPy<sim::StrokeRewardConfig>(config, "stroke_reward"), ball_radius);
+                                       ConfigFromPy<prediction::StrikingRewardConfig>(config, "reward"), ball_radius);
            }),
            py::arg("table") = py::none(), py::arg("config") = py::none(), py::arg("ball_radius") = 0.020)
       .def("reset", &sim::StrokeJudge::Reset)
-      .def("set_required_ball_velocity", &sim::StrokeJudge::SetRequiredBallVelocity, py::arg("velocity"))
+      .def("set_strike_time", &sim::StrokeJudge::SetStrikeTime, py::arg("t_h"),
+           "the plan's predicted striking time t_h [s] (else the reward centres on the closest approach)")
       .def("add_sample", &sim::StrokeJudge::AddSample, py::arg("t"), py::arg("ball_pos"), py::arg("ball_vel"),
            py::arg("racket_pos"), py::arg("racket_vel"))
       .def("on_contact",

@@ -1,5 +1,6 @@
 // Bindings of ttbot::wire: the channel list of cpp/wire/channels.h, so Python never keeps a
 // second copy of channel names or their message types.
+#include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 
 #include "bindings/py_archive.h"
@@ -8,6 +9,7 @@
 #include "wire/model_checksum.h"
 #include "wire/policy_model_message.h"
 #include "wire/racket_tracker_model_message.h"
+#include "wire/striking_model_message.h"
 
 namespace py = pybind11;
 
@@ -66,6 +68,31 @@ void InitWire(py::module_& m) {
         "checksum field is not read); for holding ttbot.models' own computation against it");
   m.def("policy_model_checksum", &MessageChecksum<ttbot_msgs::policy_model_t, &wire::PolicyModelChecksum>,
         py::arg("data"), "The same for an encoded policy_model_t");
+  m.def("striking_model_checksum", &MessageChecksum<ttbot_msgs::striking_model_t, &wire::StrikingModelChecksum>,
+        py::arg("data"), "The same for an encoded striking_model_t");
+  m.def("decode_striking_model",
+        [](const py::bytes& data) {
+          const std::string b = data;
+          wire::StrikingModel model;
+          std::string reason;
+          if (!wire::DecodeStrikingModel(reinterpret_cast<const uint8_t*>(b.data()), b.size(), &model, &reason))
+            throw py::value_error(reason);
+          Eigen::MatrixXd P(model.entries.size(), 3);
+          Eigen::VectorXd R(model.entries.size());
+          for (std::size_t i = 0; i < model.entries.size(); ++i) P.row(i) = model.entries[i].pos, R[i] = model.entries[i].reward;
+          py::dict d;
+          d["version"] = model.version;
+          d["capacity"] = model.config.capacity;
+          d["sigma_h_inv2"] = Eigen::Vector3d(model.config.sigma_h_inv2);
+          d["gamma"] = model.config.gamma;
+          d["positions"] = P;
+          d["rewards"] = R;
+          return d;
+        },
+        py::arg("data"),
+        "Decodes and validates an encoded striking_model_t as ttbot-rt does (sizes, U_N, dim, checksum,\n"
+        "finite numbers); dict of version, capacity, sigma_h_inv2, gamma, positions, rewards; ValueError with\n"
+        "ttbot-rt's refusal reason");
   m.def("gp_model_max_bytes", &wire::GpModelMaxBytes, "Largest valid gp_target_model_t encoding [bytes]");
   m.def("crc32", [](const py::bytes& data) {
           const std::string b = data;

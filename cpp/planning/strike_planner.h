@@ -71,6 +71,9 @@ struct StrikeConfig {
   decision::RegionConfig regions;
   SelectorKind selector = SelectorKind::kVirtualPlane;
   prediction::StrikingSelectorConfig striking;  ///< of the learned selector
+  /// The learned selector's database at start, a striking_model_t's LCM encoding (rt/ loads it;
+  /// "": empty, with `striking`'s parameters).
+  std::string striking_model;
   SequencerConfig sequencer;
   prediction::PredictionConfig prediction;
   HittingStateConfig hitting;
@@ -91,6 +94,8 @@ struct StrikeConfig {
     a->Visit("regions", &regions, "regions of the hitting plane and their poses");
     a->Visit("selector", &selector, "striking-point selector: virtual_plane, or learned (the striking-point paper)");
     a->Visit("striking", &striking, "the learned striking-point selector's database: U_N, Sigma_h, gamma");
+    a->Visit("striking_model", &striking_model,
+             "the learned selector's database at start, a striking_model_t's LCM encoding (\"\": empty; only with selector: learned)");
     a->Visit("sequencer", &sequencer, "movement phases and preparation poses");
     a->Visit("prediction", &prediction, "flight prediction and striking points");
     a->Visit("hitting", &hitting, "racket hitting state: landing target and models");
@@ -181,6 +186,9 @@ class StrikePlanner {
   /// exchange of pointers. The per-flight decision state stays the planner's, so a swap within a
   /// decision window hands the rest of that window to the new policy.
   std::unique_ptr<decision::PreparationPolicy>* policy_slot() { return &policy_; }
+  /// The selector's owner, for a pushed striking database's swap between ticks (the same way).
+  std::unique_ptr<prediction::StrikingPointSelector>* selector_slot() { return &selector_; }
+  const prediction::StrikingPointSelector& selector() const { return *selector_; }
   /// True once an unsafe plan was refused for the current flight.
   bool refused() const { return refused_; }
   const prediction::FlightPrediction& prediction() const { return *prediction_; }

@@ -18,7 +18,8 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts part
       target_predictor_(parts.target_predictor ? std::move(parts.target_predictor)
                                                : std::make_unique<prediction::NoTargetPredictor>()),
       // A ball 0.3 m beyond the hitting plane is past the robot.
-      incoming_(config.swing, config.strike.prediction.hitting_plane_x - 0.3) {
+      incoming_(config.swing, config.strike.prediction.hitting_plane_x - 0.3),
+      own_reward_(config.reward, config.strike.prediction.ball.gravity) {
   if (!ports_.clock || !ports_.arm || !publisher_) throw std::invalid_argument("Robot: a clock, an arm and a wire are needed");
   if (!ports_.ball_cameras == !ports_.ball_state)
     throw std::invalid_argument("Robot: exactly one of ball cameras and an external ball state is needed");
@@ -85,6 +86,7 @@ void Robot::Control() {
   kinematics::WamForwardKinematics(s.q, config_.wam.base(), config_.wam.tool(), &frames);
   wire::CopyVec3(frames.tool.translation(), robot_state_.racket_pos);
   wire::CopyVec3(frames.tool.linear().col(2), robot_state_.racket_normal);
+  own_reward_.OnControl(t, frames, s.qd);
   publisher_->Publish(wire::kRobotState, robot_state_);
   publisher_->Publish(wire::kRobotCommand, robot_command_);
 }
@@ -170,6 +172,7 @@ bool Robot::BallCameras(bool lockstep) {
   have_ball_ = true;
   ball_pos_ = est.pos;
   ball_vel_ = est.vel;
+  own_reward_.OnBall(est.t, incoming_.open() ? incoming_.flight_id() : 0, est.pos, est.vel);
 
   // The striking pipeline replans from every ball state.
   prediction::StrikingPoint truth;
@@ -181,6 +184,7 @@ bool Robot::BallCameras(bool lockstep) {
   const bool planned = planner_->OnBallState(est, track, &context_, have_truth ? &truth : nullptr);
   if (planner_->decision_taken()) PublishDecision();
   if (!planned) return false;
+  if (planner_->plan().used) own_reward_.OnPlan(planner_->plan().flight_id, planner_->plan().hit_time);
   wire::FillStrikePlan(now, planner_->plan(), &plan_msg_);
   publisher_->Publish(wire::kStrikePlan, plan_msg_);
   return true;
@@ -280,7 +284,8 @@ void Robot::RacketCameras(bool lockstep) {
       publisher_->Publish(wire::kOpponentRacket, racket_msg_);
     }
     if (model_updates_)
-      model_updates_->BetweenFrames({racket_tracking_.get(), &target_predictor_, planner_->policy_slot()}, now);
+      model_updates_->BetweenFrames(
+          {racket_tracking_.get(), &target_predictor_, planner_->policy_slot(), planner_->selector_slot()}, now);
     // The ball as perception has it at this frame (the filter's prediction), to keep it out of the racket.
     perception::BallEstimate ball;
     const bool have_ball = ball_pipeline_ &&
@@ -288,7 +293,8 @@ void Robot::RacketCameras(bool lockstep) {
                            now >= ball_pipeline_->filter().time() && ball_pipeline_->filter().Predict(now, &ball);
     racket_tracking_->Submit(now, have_ball ? &ball.pos : nullptr);
   } else {
-    if (model_updates_) model_updates_->BetweenFrames({nullptr, &target_predictor_, planner_->policy_slot()}, now);
+    if (model_updates_)
+      model_updates_->BetweenFrames({nullptr, &target_predictor_, planner_->policy_slot(), planner_->selector_slot()}, now);
     ExternalRacketPose p;
     if (ports_.racket_pose && ports_.racket_pose->Sense(now, &p)) {
       frame = seen = true;

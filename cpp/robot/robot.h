@@ -19,6 +19,9 @@
 //                            the policy has moved, a decision step
 //   OnStrokeOutcome()        the outcome hook: to the policy and the selector
 //
+// Beside its tasks it computes each stroke's reward from its own data (robot/own_stroke_reward.h):
+// the control tick's forward kinematics and the ball cameras' estimate.
+//
 // Decision steps (TT_DECISION): at every racket frame of the decision window and at every ball
 // state of a ball coming towards the robot, until the policy moves. Every robot-side message
 // about one incoming ball carries its robot flight id (robot/incoming_ball.h).
@@ -49,6 +52,7 @@
 #include "prediction/target_predictor.h"
 #include "robot/ball_state_history.h"
 #include "robot/incoming_ball.h"
+#include "robot/own_stroke_reward.h"
 #include "robot/ports.h"
 #include "robot/racket_tracking.h"
 #include "wire/publisher.h"
@@ -64,6 +68,7 @@ struct RobotConfig {
   double control_dt = 0.002;  ///< of the controller's dynamics model [s]
   control::ControllerConfig controller;
   planning::StrikeConfig strike;
+  prediction::StrikingRewardConfig reward;  ///< the striking-point paper's reward (own_stroke_reward.h)
   perception::BallPipelineConfig ball;
   RacketTrackingConfig racket_tracking;
   perception::SwingDetectorConfig swing;
@@ -89,13 +94,15 @@ struct SwappableParts {
   RacketTracking* racket_tracking = nullptr;  ///< null with an external racket pose
   std::unique_ptr<prediction::TargetPredictor>* target_predictor = nullptr;  ///< never null
   std::unique_ptr<decision::PreparationPolicy>* policy = nullptr;  ///< the planner's; never null
+  std::unique_ptr<prediction::StrikingPointSelector>* selector = nullptr;  ///< the planner's; never null
 };
 
 /// Models that arrive while the robot runs, swapped in where each is idle: called once per racket
 /// tick, with the racket tracking between collecting one frame set and submitting the next (its
 /// worker idle), or at the tick's start with an external racket pose; in both cases before the
 /// tick's target prediction and decision step, which run on the loop's thread (so the predictor
-/// and the preparation policy are idle then too).
+/// and the preparation policy are idle then too; so is the striking-point selector, which the ball
+/// tick uses on the same thread).
 /// One hook for every kind: the swap is an exchange of pointers (a tracker's, or the target
 /// predictor's unique_ptr with the built one's), the old model handed back to be freed off the
 /// loop. Must not allocate, free or block.
@@ -140,9 +147,14 @@ class Robot {
   const RacketTracking* racket_tracking() const { return racket_tracking_.get(); }
   /// Where pushed models come from (null: none; not owned).
   void set_model_updates(ModelUpdates* updates) { model_updates_ = updates; }
+  /// The planner's selector slot, for a held serve's swap (rt/system.h: HoldServe).
+  std::unique_ptr<prediction::StrikingPointSelector>* selector_slot() { return planner_->selector_slot(); }
   /// The target predictor in use (NoTargetPredictor until a model is loaded or pushed).
   const prediction::TargetPredictor& target_predictor() const { return *target_predictor_; }
   int64_t target_predictions_published() const { return target_predictions_; }
+  /// The striking-point paper's reward of the stroke for robot flight `flight_id`, from the robot's
+  /// own data (invalid: no plan was used for it, or it is older than the last but one).
+  OwnStrokeRewardResult own_reward(int flight_id) const { return own_reward_.Result(flight_id); }
   /// The ball pipeline (null with an external ball state).
   const perception::BallPipeline* ball_pipeline() const { return ball_pipeline_.get(); }
 
@@ -169,6 +181,7 @@ class Robot {
   ModelUpdates* model_updates_ = nullptr;
   std::unique_ptr<prediction::TargetPredictor> target_predictor_;
   IncomingBall incoming_;
+  OwnStrokeReward own_reward_;
   // What the decision context is made of, as last perceived.
   bool have_racket_ = false;
   double racket_t_ = 0.0, racket_confidence_ = 0.0;

@@ -22,6 +22,11 @@ struct ExecutiveConfig {
   int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
   int cpu = -1;               ///< pin the loop thread to this CPU; -1: no pinning
+  /// Fast clock: before each launcher serve the world waits (its clock stands still) until the
+  /// striking-point learner has answered every stroke so far with a pushed database (accepted
+  /// or refused): strokes judged + 1 (the first push, before the first serve). rt/system.h.
+  bool serve_hold = false;
+  double serve_hold_timeout_s = 30.0;  ///< wall time a held serve waits at most
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -38,6 +43,10 @@ struct ExecutiveConfig {
     a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none", Limits::Range(0, 99));
     a->Visit("lock_memory", &lock_memory, "lock the process memory (mlockall) when permitted");
     a->Visit("cpu", &cpu, "CPU to pin the loop thread to, -1 = none", Limits::Range(-1, 1023));
+    a->Visit("serve_hold", &serve_hold,
+             "fast clock: each launcher serve waits for a striking database pushed after every stroke (striking learn)");
+    a->Visit("serve_hold_timeout_s", &serve_hold_timeout_s, "wall time a held serve waits at most [s]",
+             Limits::Range(0.01, 3600.0));
   }
 };
 

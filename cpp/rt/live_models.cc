@@ -3,6 +3,7 @@
 #include "rt/gp_kind.h"
 #include "rt/policy_kind.h"
 #include "rt/racket_tracker_kind.h"
+#include "rt/striking_kind.h"
 #include "wire/channels.h"
 #include "wire/robot_messages.h"
 
@@ -15,11 +16,12 @@ LiveModels::LiveModels(const std::string& url, const std::vector<models::CameraC
   kinds.push_back(RacketTrackerKind(opponent_cameras, racket && racket->uses_trackers()));
   kinds.push_back(GpKind());
   kinds.push_back(PolicyModelKind(seed));
-  // The learning issues register theirs here: striking database.
+  kinds.push_back(StrikingModelKind(seed));
   listener_ = std::make_unique<wire::ModelListener>(url, std::move(kinds));
   racket_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_RACKET_TRACKER);
   gp_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_GP);
   policy_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_POLICY);
+  striking_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_STRIKING);
   status_.reason.reserve(sizeof(wire::ModelRefusal::reason) + 32);
 }
 
@@ -29,19 +31,21 @@ void LiveModels::BetweenFrames(const robot::SwappableParts& parts, double now) {
   SwapRacketTracker(parts.racket_tracking, utime, publisher_);
   SwapTargetPredictor(parts.target_predictor, utime, publisher_);
   SwapPolicy(parts.policy, utime, publisher_);
+  SwapSelector(parts.selector, utime, publisher_);
 }
 
 template <class Build, class T>
-void LiveModels::SwapOwned(int k, int8_t kind, std::unique_ptr<T> Build::*field, std::unique_ptr<T>* owner,
+bool LiveModels::SwapOwned(int k, int8_t kind, std::unique_ptr<T> Build::*field, std::unique_ptr<T>* owner,
                            int64_t utime, wire::Publisher* publisher) {
-  if (!owner) return;
+  if (!owner) return false;
   wire::BuiltModel* m = listener_->Take(k);
-  if (!m) return;
+  if (!m) return false;
   auto* built = static_cast<Build*>(m);  // this kind's build makes only these
   const int64_t version = built->version;
   owner->swap(built->*field);  // pointers only; m now holds the old object
   listener_->Retire(k, m, version);
   PublishAccepted(kind, version, utime, publisher);
+  return true;
 }
 
 void LiveModels::SwapTargetPredictor(std::unique_ptr<prediction::TargetPredictor>* predictor, int64_t utime,
@@ -53,6 +57,17 @@ void LiveModels::SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy
                             wire::Publisher* publisher) {
   SwapOwned(policy_kind_, ttbot_msgs::model_status_t::KIND_POLICY, &PolicyBuild::policy, policy, utime, publisher);
 }
+
+bool LiveModels::SwapSelector(std::unique_ptr<prediction::StrikingPointSelector>* selector, int64_t utime,
+                              wire::Publisher* publisher) {
+  if (!SwapOwned(striking_kind_, ttbot_msgs::model_status_t::KIND_STRIKING, &StrikingBuild::selector, selector, utime,
+                 publisher))
+    return false;
+  striking_accepted_.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+int64_t LiveModels::striking_refused() const { return listener_->stats(striking_kind_).refused(); }
 
 void LiveModels::PublishAccepted(int8_t kind, int64_t version, int64_t utime, wire::Publisher* publisher) {
   accepted_.fetch_add(1, std::memory_order_relaxed);

@@ -23,8 +23,12 @@
 // The learned reaction policy swaps at the same point too (the planner's policy pointer), before
 // the tick's decision step: every TT_DECISION from the accepting tick on carries its version.
 //
+// The striking-point database swaps there too, as the planner's selector pointer (the selector
+// runs at ball ticks, on the same thread): every TT_STRIKE_PLAN from the next ball state on is
+// drawn from it.
+//
 // Kinds registered: racket_tracker (rt/racket_tracker_kind.h), gp (rt/gp_kind.h), policy
-// (rt/policy_kind.h). Adding one: its ModelKind in the constructor and a Swap<Kind> at the point
+// (rt/policy_kind.h), striking (rt/striking_kind.h). Adding one: its ModelKind in the constructor and a Swap<Kind> at the point
 // of the loop where its model is idle.
 
 #include <atomic>
@@ -57,7 +61,7 @@ class LiveModels final : public robot::ModelUpdates {
              const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed);
 
   /// The robot's racket tick (robot::ModelUpdates): PublishRefusals, SwapRacketTracker,
-  /// SwapTargetPredictor, SwapPolicy.
+  /// SwapTargetPredictor, SwapPolicy, SwapSelector.
   void BetweenFrames(const robot::SwappableParts& parts, double now) override;
 
   /// Racket tick, between Collect and Submit: swaps in a racket tracker model built since the
@@ -72,6 +76,15 @@ class LiveModels final : public robot::ModelUpdates {
   /// (the planner's policy pointer; the old policy goes back to the listener to be freed) and
   /// publishes its TT_MODEL_STATUS (accepted). Realtime safe.
   void SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime, wire::Publisher* publisher);
+  /// Racket tick, or a held serve (rt/system.h): swaps in a striking-point selector built from a
+  /// pushed database since the last call and publishes its TT_MODEL_STATUS. Returns whether it
+  /// swapped. Realtime safe.
+  bool SwapSelector(std::unique_ptr<prediction::StrikingPointSelector>* selector, int64_t utime,
+                    wire::Publisher* publisher);
+  /// Striking databases swapped in so far (readable from any thread).
+  int64_t striking_accepted() const { return striking_accepted_.load(std::memory_order_relaxed); }
+  /// Striking databases refused so far (by the listener: decoded, not newer, invalid).
+  int64_t striking_refused() const;
   /// Publishes up to kRefusalsPerTick refusals on TT_MODEL_STATUS. Realtime safe.
   void PublishRefusals(int64_t utime, wire::Publisher* publisher);
 
@@ -91,12 +104,14 @@ class LiveModels final : public robot::ModelUpdates {
   void PublishAccepted(int8_t kind, int64_t version, int64_t utime, wire::Publisher* publisher);
   // Kind k's built object owning a T in `field`: exchanged with *owner, retired, announced.
   template <class Build, class T>
-  void SwapOwned(int k, int8_t kind, std::unique_ptr<T> Build::*field, std::unique_ptr<T>* owner, int64_t utime,
+  bool SwapOwned(int k, int8_t kind, std::unique_ptr<T> Build::*field, std::unique_ptr<T>* owner, int64_t utime,
                  wire::Publisher* publisher);
 
   int racket_kind_ = -1;
   int gp_kind_ = -1;
   int policy_kind_ = -1;
+  int striking_kind_ = -1;
+  std::atomic<int64_t> striking_accepted_{0};
   ttbot_msgs::model_status_t status_;  // reason reserved once: assigning it never allocates
   std::atomic<int64_t> accepted_{0};
 };

@@ -73,7 +73,14 @@ void FillRally(double t, const sim::RallyRecord& r, int player_index, ttbot_msgs
   m->first_stroke_id = r.first_stroke_id;
 }
 
-void FillStrokeResult(double t, const sim::StrokeOutcome& o, ttbot_msgs::stroke_result_t* m) {
+void FillStrokeResult(double t, const sim::StrokeOutcome& o, const robot::OwnStrokeRewardResult& own,
+                      ttbot_msgs::stroke_result_t* m) {
+  m->reward_valid = own.valid;
+  m->reward = own.value.reward;
+  m->reward_pos = own.value.reward_pos;
+  m->reward_vel = own.value.reward_vel;
+  m->reward_samples = own.value.samples;
+  m->reward_utime = own.valid ? ToUtime(own.value.t_h) : 0;
   m->utime = ToUtime(t);
   m->hit = o.hit;
   m->over_net = o.over_net;
@@ -82,9 +89,10 @@ void FillStrokeResult(double t, const sim::StrokeOutcome& o, ttbot_msgs::stroke_
   m->landing[0] = o.landing.x();
   m->landing[1] = o.landing.y();
   m->min_distance = o.min_distance;
-  m->reward = o.reward;
-  m->reward_pos = o.reward_pos;
-  m->reward_vel = o.reward_vel;
+  m->truth_reward = o.reward;
+  m->truth_reward_pos = o.reward_pos;
+  m->truth_reward_vel = o.reward_vel;
+  m->truth_reward_samples = o.reward_samples;
   m->hit_utime = o.hit ? ToUtime(o.hit_time) : 0;
 }
 

@@ -3,9 +3,11 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +16,7 @@
 #include "prediction/gp_target_predictor.h"
 #include "planning/configured_parts.h"
 #include "rt/policy_kind.h"
+#include "rt/striking_kind.h"
 #include "rt/sim_messages.h"
 #include "wire/channels.h"
 #include "wire/gp_model_message.h"
@@ -85,6 +88,10 @@ System::System(const SystemConfig& config, const RunOptions& options)
   world_ = std::make_unique<sim::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
   if (options_.listen && !options_.publish)
     throw std::invalid_argument("System: RunOptions::listen needs publish (the listeners share its LCM)");
+  if (config_.executive.serve_hold && config_.executive.clock != ClockMode::kFast)
+    throw common::ConfigError("executive.serve_hold: only with clock fast (a realtime world cannot wait)");
+  if (config_.executive.serve_hold && !options_.listen)
+    throw common::ConfigError("executive.serve_hold: the run does not listen for models (nothing could answer)");
   if (options_.publish || !options_.log_path.empty())
     publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
   else
@@ -111,7 +118,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
   robot::RobotParts parts;
   parts.policy = StartPolicy(config_.strike, static_cast<uint64_t>(config_.executive.seed));
   // The learned selector's draws get their own stream of the run's seed.
-  parts.selector = planning::MakeConfiguredSelector(config_.strike, static_cast<uint64_t>(config_.executive.seed) ^ 0x5e1ec7ULL);
+  parts.selector = StartSelector(config_.strike, static_cast<uint64_t>(config_.executive.seed));
   parts.target_predictor = StartTargetPredictor(config_.perception.target_model);
   robot_ = std::make_unique<robot::Robot>(MakeRobotConfig(), ports, std::move(parts), publisher_.get());
   // Models pushed over LCM, on their own thread, swapped in by the robot's racket tick.
@@ -176,6 +183,7 @@ robot::RobotConfig System::MakeRobotConfig() const {
   r.control_dt = 1.0 / config_.executive.physics_hz;
   r.controller = config_.controller;
   r.strike = config_.strike;
+  r.reward = config_.reward;
   r.ball = config_.perception.ball;
   r.racket_tracking = RobotPart(config_.perception.racket);
   r.swing = config_.perception.swing;
@@ -282,7 +290,7 @@ void System::BallCameras(const Tick&) {
     judged_robot_flight_ = in.flight_id();
   if (!planned) return;
   const planning::StrikePlan& plan = robot_->planner().plan();
-  if (plan.used) judge_->SetRequiredBallVelocity(plan.ball_vel_out);
+  if (judge_open_ && plan.used && plan.flight_id == judged_robot_flight_) judge_->SetStrikeTime(plan.hit_time);
 }
 
 void System::RacketCameras(const Tick&) {
@@ -295,6 +303,7 @@ int System::IncomingBall() const { return referee_ ? referee_->incoming_id() : w
 void System::Physics(const Tick&) {
   if (referee_) referee_->BeforeStep(world_.get());
   if (episode_on_) EpisodeBeforeStep();
+  if (config_.executive.serve_hold && world_->serve_due_next_step()) HoldServe();
   const models::BallState ball_before = world_->ball().state;
   world_->Step();
   if (episode_on_) EpisodeAfterStep(ball_before);
@@ -304,6 +313,25 @@ void System::Physics(const Tick&) {
   }
   JudgeStep();
   if (episode_on_ && judge_open_ && EpisodeVerdictSettled()) EpisodeFlyAlone();
+}
+
+void System::HoldServe() {
+  ++strokes_.serves_held;
+  const int64_t owed = strokes_.judged + 1;
+  const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
+  while (models_->striking_accepted() + models_->striking_refused() < owed) {
+    if (models_->SwapSelector(robot_->selector_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
+    if (MonotonicNowNs() > deadline) {
+      ++strokes_.serve_hold_timeouts;
+      std::fprintf(stderr,
+                   "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database (%lld owed, %lld "
+                   "answered); serving\n",
+                   world_->time(), config_.executive.serve_hold_timeout_s, static_cast<long long>(owed),
+                   static_cast<long long>(models_->striking_accepted() + models_->striking_refused()));
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
 }
 
 void System::JudgeStep() {
@@ -346,7 +374,7 @@ bool System::EpisodeVerdictSettled() const {
   constexpr double kMargin = 0.01;       // [s] past the reward window
   constexpr double kPassedPlane = 0.5;   // [m] beyond the hitting plane, away from the table
   const models::BallState& b = world_->ball().state;
-  const double t = world_->time(), settled = judge_->reward_time() + config_.reward.window + kMargin;
+  const double t = world_->time(), settled = judge_->reward_time() + config_.reward.Horizon() + kMargin;
   if (judge_->hit()) return b.vel.x() > 0.0 && t >= settled;
   return b.vel.x() < 0.0 && b.pos.x() < config_.strike.prediction.hitting_plane_x - kPassedPlane && t >= settled;
 }
@@ -395,8 +423,9 @@ void System::PublishOpponent() {
 void System::FinishStroke() {
   judge_open_ = false;
   const sim::StrokeOutcome o = judge_->Finish();
+  const robot::OwnStrokeRewardResult own = robot_->own_reward(judged_robot_flight_);
   ttbot_msgs::stroke_result_t& m = result_msg_;
-  FillStrokeResult(world_->time(), o, &m);
+  FillStrokeResult(world_->time(), o, own, &m);
   m.flight_id = judged_robot_flight_;
   m.truth_flight_id = judged_flight_;
   publisher_->Publish(wire::kStrokeResult, m);
@@ -407,22 +436,23 @@ void System::FinishStroke() {
   s.over_net += o.over_net;
   s.returned += o.returned;
   s.refused += robot_->planner().refused();  // the planner still follows the ball being judged
-  s.reward_sum += o.reward;
+  s.reward_sum += own.value.reward;
   if (o.returned) {
     const auto& target = config_.strike.hitting.target;
     s.landing_error_sum += (o.landing - Eigen::Vector2d(target[0], target[1])).norm();
   }
   if (std::isfinite(o.min_distance)) s.min_distance_sum += o.min_distance;
 
-  // The outcome hook (on hardware the robot's own judge will supply it).
+  // The outcome hook: the world's verdict (on hardware the robot's own judge will supply it) and the
+  // reward from the robot's own data.
   prediction::StrokeOutcomeReport report;
   report.flight_id = judged_robot_flight_;
   report.hit = o.hit;
   report.over_net = o.over_net;
   report.returned = o.returned;
-  report.reward = o.reward;
-  report.reward_pos = o.reward_pos;
-  report.reward_vel = o.reward_vel;
+  report.reward = own.value.reward;
+  report.reward_pos = own.value.reward_pos;
+  report.reward_vel = own.value.reward_vel;
   report.landing = o.landing;
   robot_->OnStrokeOutcome(report);
   if (episode_on_ && episode_ball_in_ && judged_flight_ == episode_flight_) {

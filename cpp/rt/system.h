@@ -54,6 +54,8 @@ struct StrokeTotals {
   double reward_sum = 0.0;
   double landing_error_sum = 0.0;  ///< over returned balls, ‖landing − target‖ [m]
   double min_distance_sum = 0.0;   ///< [m]
+  int64_t serves_held = 0;         ///< serves that waited for the striking learner (executive.serve_hold)
+  int64_t serve_hold_timeouts = 0; ///< of those, given up after serve_hold_timeout_s
 };
 
 /// Rallies against the simulated opponent over a run.
@@ -127,6 +129,9 @@ class System {
   /// The judge's part of a physics step: a new incoming ball, the step's contacts, the verdict.
   void JudgeStep();
   bool EpisodeVerdictSettled() const;
+  /// executive.serve_hold: waits (the world's clock still) until every stroke so far has its
+  /// pushed striking database, swapping it in here (the selector is idle between ticks).
+  void HoldServe();
   void EpisodeFlyAlone();
 
   SystemConfig config_;

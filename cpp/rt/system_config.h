@@ -38,7 +38,7 @@ struct SystemConfig {
   SensingConfig sensing;
   PerceptionConfig perception;
   planning::StrikeConfig strike;
-  sim::StrokeRewardConfig reward;
+  prediction::StrikingRewardConfig reward;
 
   template <class A> void Serialize(A* a) {
     a->Visit("executive", &executive, "realtime executive: clock, task rates, scheduling");
@@ -48,7 +48,7 @@ struct SystemConfig {
     a->Visit("sensing", &sensing, "truth-plus-noise sensing (when perception is switched off)");
     a->Visit("perception", &perception, "cameras, ball detection, triangulation, Kalman filter");
     a->Visit("strike", &strike, "the striking pipeline: prediction, decision, hitting state, IK, plans");
-    a->Visit("reward", &reward, "the stroke reward of the striking-point paper (eq. 10-15)");
+    a->Visit("reward", &reward, "the striking-point paper's stroke reward (eqs. 10-15), on the robot's own data and on the truth");
   }
 };
 

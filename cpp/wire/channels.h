@@ -30,6 +30,7 @@ inline constexpr const char kControl[] = "TT_CONTROL";
 inline constexpr const char kModelRacketTracker[] = "TT_MODEL_RACKET_TRACKER";
 inline constexpr const char kModelGp[] = "TT_MODEL_GP";
 inline constexpr const char kModelPolicy[] = "TT_MODEL_POLICY";
+inline constexpr const char kModelStriking[] = "TT_MODEL_STRIKING";
 inline constexpr const char kModelStatus[] = "TT_MODEL_STATUS";
 
 inline constexpr ChannelInfo kChannels[] = {
@@ -53,6 +54,7 @@ inline constexpr ChannelInfo kChannels[] = {
     {kModelRacketTracker, "racket_tracker_model_t", "racket CRF tracker model pushed to ttbot-rt (ttbot model push)"},
     {kModelGp, "gp_target_model_t", "GP target predictor model pushed to ttbot-rt (ttbot model push gp)"},
     {kModelPolicy, "policy_model_t", "learned reaction policy pushed to ttbot-rt (ttbot model push policy)"},
+    {kModelStriking, "striking_model_t", "striking-point database pushed to ttbot-rt (ttbot model push striking, ttbot striking learn)"},
     {kModelStatus, "model_status_t", "ttbot-rt's answer to each model message: accepted or refused, and why"},
 };
 

@@ -24,7 +24,9 @@ Kinds: ``racket_tracker`` (its file: train-racket's YAML); ``gp``, the target pr
 file: a ``gp_target_model_t``'s LCM encoding, as ``ttbot.anticipation`` writes it; ttbot-rt loads
 one at start from ``perception.target_model``); ``policy``, the learned reaction policy (its file:
 a ``policy_model_t``'s LCM encoding, ``ttbot.anticipation.policy_model``; ttbot-rt loads one at
-start from ``strike.policy_model`` with ``strike.policy: learned``).
+start from ``strike.policy_model`` with ``strike.policy: learned``); ``striking``, the striking-point
+database (its file: a ``striking_model_t``'s LCM encoding, ``ttbot.striking.database``; ttbot-rt
+loads one at start from ``strike.striking_model`` with ``strike.selector: learned``).
 """
 
 from __future__ import annotations
@@ -112,6 +114,14 @@ def policy_payload(m: "msgs.policy_model_t") -> bytes:
     ])
 
 
+def striking_payload(m: "msgs.striking_model_t") -> bytes:
+    """The canonical bytes of a striking_model_t's payload (the fields after checksum)."""
+    return b"".join([
+        np.asarray([m.capacity, m.n_entries, m.dim], dtype="<i4").tobytes(),
+        _f8(m.positions), _f8(m.rewards), _f8(m.sigma_h_inv2), _f8([m.gamma]),
+    ])
+
+
 def checksum(payload: bytes) -> int:
     """CRC-32 (IEEE 802.3, as zlib) of canonical payload bytes, in [0, 2**32)."""
     return zlib.crc32(payload) & 0xFFFFFFFF
@@ -185,6 +195,8 @@ KINDS: Dict[str, Kind] = {
                            _racket_tracker_message, racket_tracker_payload, _load_racket_tracker),
     "gp": _encoded_file_kind("gp", msgs.gp_target_model_t, msgs.model_status_t.KIND_GP, gp_payload),
     "policy": _encoded_file_kind("policy", msgs.policy_model_t, msgs.model_status_t.KIND_POLICY, policy_payload),
+    "striking": _encoded_file_kind("striking", msgs.striking_model_t, msgs.model_status_t.KIND_STRIKING,
+                                   striking_payload),
 }
 
 

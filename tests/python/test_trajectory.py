@@ -72,15 +72,52 @@ def test_check_plan():
 
 
 def test_stroke_judge_reward_of_a_single_sample():
-    judge = _core.StrokeJudge(config={"window": 0.02, "c_w": 50.0, "alpha": 0.3, "beta": 0.7, "sigma_p": 0.1})
-    judge.set_required_ball_velocity([4.0, 0.0, 3.0])
-    # One sample at t_h: weight 1, d = (0.05, 0, 0), racket velocity (3, 0, 4) toward the ball.
+    judge = _core.StrokeJudge(config={"c_w": 50.0, "alpha": 0.3, "beta": 0.7, "sigma_p_inv2": [100.0, 100.0, 100.0]})
+    judge.set_strike_time(0.0)
+    # One sample at t_h: weight 1, d = (0.05, 0, 0), racket velocity (3, 0, 4) towards the incoming ball.
     judge.add_sample(0.0, [-1.5, 0, 1], [-5, 0, 0], [-1.55, 0, 1], [3, 0, 4])
     judge.on_contact(0.0, "robot_racket", [-1.5, 0, 1])
     o = judge.finish()
-    assert o["hit"] and o["window_samples"] == 1 and o["gated_samples"] == 1
-    assert o["reward_pos"] == pytest.approx(np.exp(-0.25), abs=1e-12)
-    assert o["reward_vel"] == pytest.approx(24 / 25, abs=1e-12)
-    assert o["reward"] == pytest.approx(0.3 * np.exp(-0.25) + 0.7 * 0.96, abs=1e-12)
+    assert o["hit"] and o["reward_samples"] == 1 and o["reward_time"] == 0.0
+    assert o["reward_pos"] == pytest.approx(np.exp(-0.5 * 100 * 0.05**2), abs=1e-12)  # eq. 12
+    assert o["reward_vel"] == pytest.approx(15 / 25, abs=1e-12)  # eq. 13: -(-5, 0, 0).(3, 0, 4) / (5 * 5)
+    assert o["reward"] == pytest.approx(0.3 * np.exp(-0.125) + 0.7 * 0.6, abs=1e-12)
     with pytest.raises(ValueError):
         judge.on_contact(0.1, "wall", [0, 0, 1])
+
+
+def _reward_by_numpy(t, pb, vb, pr, vr, t_h, c):
+    """Eqs. 10-15 written out: the sums over the samples where the racket moves towards the incoming ball."""
+    keep = (vr[:, 0] > 0) & (vb[:, 0] < 0)
+    w = np.exp(-c["c_w"] * np.abs(t - t_h))
+    keep &= w >= c["weight_floor"]
+    d = pb - pr
+    fp = np.exp(-0.5 * np.einsum("ij,j,ij->i", d, np.asarray(c["sigma_p_inv2"]), d))
+    fv = -np.einsum("ij,ij->i", vb, vr) / np.sqrt(np.einsum("ij,ij->i", vb, vb) * np.einsum("ij,ij->i", vr, vr))
+    w, fp, fv = w[keep], fp[keep], fv[keep]
+    rp, rv = (fp * w).sum() / w.sum(), (fv * w).sum() / w.sum()
+    return c["alpha"] * rp + c["beta"] * rv, rp, rv, int(keep.sum())
+
+
+def test_striking_reward_equals_a_numpy_transcription_of_eqs_10_to_15():
+    rng = np.random.default_rng(11)
+    for trial in range(5):
+        c = {"alpha": rng.uniform(0.1, 1), "beta": rng.uniform(0.1, 1), "c_w": rng.uniform(10, 100),
+             "sigma_p_inv2": list(rng.uniform(10, 500, 3)), "weight_floor": 1e-4}
+        reward = _core.StrikingReward(c)
+        n = 300
+        t = np.arange(n) * 0.002
+        pb = rng.normal([-1.5, 0, 1], 0.1, (n, 3))
+        pr = rng.normal([-1.5, 0, 1], 0.1, (n, 3))
+        vb = rng.normal([-3, 0, 0], 3, (n, 3))
+        vr = rng.normal([1, 0, 0], 2, (n, 3))
+        for k in range(n):
+            reward.add_sample(t[k], pb[k], vb[k], pr[k], vr[k])
+        t_h = rng.uniform(0.1, 0.5)
+        r, rp, rv, m = _reward_by_numpy(t, pb, vb, pr, vr, t_h, c)
+        got = reward.evaluate(t_h)
+        assert got["samples"] == m and 10 < m < n
+        assert got["reward_pos"] == pytest.approx(rp, abs=1e-12)
+        assert got["reward_vel"] == pytest.approx(rv, abs=1e-12)
+        assert got["reward"] == pytest.approx(r, abs=1e-12)
+    assert _core.striking_reward_config_defaults()["c_w"] == 50.0

@@ -4,23 +4,19 @@
 
 namespace ttbot::sim {
 
-StrokeJudge::StrokeJudge(const TableConfig& table, const StrokeRewardConfig& config, double ball_radius)
-    : table_(table), config_(config), ball_radius_(ball_radius) {
+StrokeJudge::StrokeJudge(const TableConfig& table, const prediction::StrikingRewardConfig& config,
+                         double ball_radius)
+    : table_(table), ball_radius_(ball_radius), reward_(config) {
   Reset();
 }
 
 void StrokeJudge::Reset() {
   out_ = StrokeOutcome{};
-  required_.setZero();
-  ball_vel_after_hit_.setZero();
+  reward_.Reset();
+  have_strike_t_ = false;
   have_prev_ = false;
   crossed_ = false;
-  head_ = 0;
-  count_ = 0;
-  dropped_ = 0;
 }
-
-void StrokeJudge::SetRequiredBallVelocity(const Eigen::Vector3d& velocity) { required_ = velocity; }
 
 void StrokeJudge::AddSample(double t, const Eigen::Vector3d& ball_pos, const Eigen::Vector3d& ball_vel,
                             const Eigen::Vector3d& racket_pos, const Eigen::Vector3d& racket_vel) {
@@ -28,7 +24,6 @@ void StrokeJudge::AddSample(double t, const Eigen::Vector3d& ball_pos, const Eig
   if (d < out_.min_distance) out_.min_distance = d, out_.min_distance_time = t;
 
   if (out_.hit && t >= out_.hit_time) {
-    if (ball_vel_after_hit_.isZero(0.0)) ball_vel_after_hit_ = ball_vel;
     // First crossing of x = 0 towards the opponent after the hit (header comment).
     if (!crossed_ && have_prev_ && prev_ball_.x() < 0.0 && ball_pos.x() >= 0.0) {
       crossed_ = true;
@@ -41,23 +36,7 @@ void StrokeJudge::AddSample(double t, const Eigen::Vector3d& ball_pos, const Eig
   prev_ball_ = ball_pos;
   have_prev_ = true;
 
-  if (out_.hit && t > out_.hit_time + config_.window) return;  // beyond the window: not needed
-  Store({t, ball_pos, ball_vel, racket_pos, racket_vel});
-}
-
-void StrokeJudge::Store(const Sample& s) {
-  if (count_ < kCapacity) {
-    ring_[(head_ + count_) % kCapacity] = s;
-    ++count_;
-    return;
-  }
-  // Full: the oldest sample goes only if the reward window cannot need it.
-  if (ring_[head_].t < CandidateHitTime() - config_.window) {
-    ring_[head_] = s;
-    head_ = (head_ + 1) % kCapacity;
-  } else {
-    ++dropped_;
-  }
+  reward_.AddSample(t, ball_pos, ball_vel, racket_pos, racket_vel);
 }
 
 void StrokeJudge::OnContact(double t, Contact kind, const Eigen::Vector3d& ball_pos) {
@@ -78,30 +57,12 @@ void StrokeJudge::OnContact(double t, Contact kind, const Eigen::Vector3d& ball_
 StrokeOutcome StrokeJudge::Finish() const {
   StrokeOutcome o = out_;
   o.returned = o.hit && o.over_net && o.on_opponent_half;
-  o.reward_time = CandidateHitTime();
-  const Eigen::Vector3d u = !required_.isZero(0.0) ? required_ : ball_vel_after_hit_;
-  const double u_norm = u.norm();
-  const double inv_sigma2 = 1.0 / (config_.sigma_p * config_.sigma_p);
-  double w_sum = 0.0, p_sum = 0.0, v_sum = 0.0;
-  for (int i = 0; i < count_; ++i) {
-    const Sample& s = ring_[(head_ + i) % kCapacity];
-    const double dt = std::abs(s.t - o.reward_time);
-    if (dt > config_.window) continue;
-    const double w = std::exp(-config_.c_w * dt);  // eq. 14
-    w_sum += w;
-    ++o.window_samples;
-    const Eigen::Vector3d d = s.b - s.r;
-    if (!(s.rd.dot(d) > 0.0)) continue;  // racket not moving toward the ball
-    ++o.gated_samples;
-    p_sum += w * std::exp(-d.squaredNorm() * inv_sigma2);
-    const double rd_norm = s.rd.norm();
-    if (u_norm > 0.0) v_sum += w * s.rd.dot(u) / (rd_norm * u_norm);  // rd_norm > 0 by the gate
-  }
-  if (w_sum > 0.0) {
-    o.reward_pos = p_sum / w_sum;
-    o.reward_vel = v_sum / w_sum;
-  }
-  o.reward = config_.alpha * o.reward_pos + config_.beta * o.reward_vel;  // eq. 15
+  const prediction::StrikingRewardValue r = reward_.Evaluate(reward_time());
+  o.reward_time = r.t_h;
+  o.reward = r.reward;
+  o.reward_pos = r.reward_pos;
+  o.reward_vel = r.reward_vel;
+  o.reward_samples = r.samples;
   return o;
 }
 

@@ -93,6 +93,8 @@ class World {
   int flight_id() const { return ball_.flight_id; }
   /// Serves now (the launcher's next draw), whether or not serving is enabled.
   void ServeNow();
+  /// A launcher serve falls in the next Step().
+  bool serve_due_next_step() const { return serving_ && time() + dt_ + 1e-12 >= next_serve_.time; }
   /// Enables or pauses the launcher's periodic serves.
   void set_serving(bool on) { serving_ = on; }
   /// false: the ball flies through the robot's racket (the robot "out of the way": the outcome

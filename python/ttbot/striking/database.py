@@ -15,11 +15,19 @@ database update of Sec. II-B:
    (p*, R*) replaces (p^i, R^i) if
        sum_k f(p^k, p^i) - f(p^i, p^i) >= sum_k f(p^k, p*) - f(p^i, p*)               (eq. 9)
    i.e. if entry i is at least as crowded by the others as p* would be; otherwise it is not stored.
+
+A database goes to ttbot-rt as a ``striking_model_t`` (msgs/striking_model_t.lcm, TT_MODEL_STRIKING)
+and is stored as that message's LCM encoding: :meth:`Database.message`, :meth:`Database.save`
+(atomic: temporary file, fsync, rename) and :meth:`Database.load`, which makes ttbot-rt's checks
+(``_core.decode_striking_model``: NaN, a wrong dimension, more than U_N entries are refused with
+the reason).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional, Union
 
 import numpy as np
 
@@ -93,3 +101,50 @@ class Database:
             self.rewards[i] = float(reward)
             return f"replaced {i}"
         return "not stored"
+
+    # --- the message / file -------------------------------------------------------------------
+
+    def message(self, version: int, utime: Optional[int] = None):
+        """The striking_model_t of this database, header stamped (kind, version, checksum)."""
+        import time
+
+        from ttbot import models, msgs
+
+        m = msgs.striking_model_t()
+        m.kind = msgs.model_status_t.KIND_STRIKING
+        m.version = int(version)
+        m.utime = time.time_ns() // 1000 if utime is None else int(utime)
+        m.capacity = int(self.capacity)
+        m.n_entries = self.N
+        m.dim = 3
+        m.positions = [[float(x) for x in row] for row in self.positions]
+        m.rewards = [float(r) for r in self.rewards]
+        m.sigma_h_inv2 = [float(x) for x in self.sigma_h_inv2]
+        m.gamma = float(self.gamma)
+        m.checksum = models.checksum(models.striking_payload(m))
+        return m
+
+    @classmethod
+    def decode(cls, data: bytes) -> "Database":
+        """From an encoded striking_model_t, with ttbot-rt's checks (ValueError: its reason)."""
+        from ttbot import _core
+
+        d = _core.decode_striking_model(bytes(data))
+        return cls(capacity=int(d["capacity"]), sigma_h_inv2=np.asarray(d["sigma_h_inv2"]), gamma=float(d["gamma"]),
+                   positions=np.asarray(d["positions"]).reshape(-1, 3), rewards=np.asarray(d["rewards"]).reshape(-1))
+
+    def save(self, path: Union[str, Path], version: int = 0) -> Path:
+        """Writes the encoded message atomically (a killed writer leaves the old file or the new)."""
+        from ttbot.dataset import table as tbl
+
+        path = Path(path)
+        tbl.write_atomic(path, self.message(version, utime=0).encode())
+        return path
+
+    @classmethod
+    def load(cls, path: Union[str, Path]) -> "Database":
+        data = Path(path).read_bytes()
+        try:
+            return cls.decode(data)
+        except ValueError as e:
+            raise ValueError(f"{path}: {e}") from None

@@ -28,6 +28,7 @@
 #include <ttbot_msgs/model_status_t.hpp>
 #include <ttbot_msgs/opponent_stroke_t.hpp>
 #include <ttbot_msgs/policy_model_t.hpp>
+#include <ttbot_msgs/striking_model_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 #include <ttbot_msgs/racket_tracker_model_t.hpp>
 #include <ttbot_msgs/rally_t.hpp>
@@ -279,19 +280,29 @@ void Fill(stroke_result_t* m) {
   m->landing[0] = 0.85;
   m->landing[1] = -0.3;
   m->min_distance = 0.0125;
+  m->reward_valid = true;
   m->reward = 0.625;
   m->reward_pos = 0.75;
   m->reward_vel = 0.5;
+  m->reward_samples = 37;
+  m->reward_utime = 1'700'000'000'400'003;
+  m->truth_reward = 0.375;
+  m->truth_reward_pos = 0.25;
+  m->truth_reward_vel = 0.125;
+  m->truth_reward_samples = 39;
   m->hit_utime = 1'700'000'000'400'001;
 }
 void ExpectEqual(const stroke_result_t& got, const stroke_result_t& want) {
   EXPECT_FIELD(utime); EXPECT_FIELD(flight_id); EXPECT_FIELD(truth_flight_id); EXPECT_FIELD(hit); EXPECT_FIELD(over_net);
   EXPECT_FIELD(landed); EXPECT_FIELD(on_opponent_half); EXPECT_ARRAY(landing);
-  EXPECT_FIELD(min_distance); EXPECT_FIELD(reward); EXPECT_FIELD(reward_pos);
-  EXPECT_FIELD(reward_vel); EXPECT_FIELD(hit_utime);
+  EXPECT_FIELD(min_distance); EXPECT_FIELD(reward_valid); EXPECT_FIELD(reward); EXPECT_FIELD(reward_pos);
+  EXPECT_FIELD(reward_vel); EXPECT_FIELD(reward_samples); EXPECT_FIELD(reward_utime); EXPECT_FIELD(truth_reward);
+  EXPECT_FIELD(truth_reward_pos); EXPECT_FIELD(truth_reward_vel); EXPECT_FIELD(truth_reward_samples);
+  EXPECT_FIELD(hit_utime);
 }
-int EncodedSize(const stroke_result_t&) { return 8 + 8 + 4 + 4 + 4 * 1 + 2 * 8 + 4 * 8 + 8; }
-constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0x581d65f7e9cf2532ull; }  // with truth_flight_id; the Python lcm-gen output agrees
+int EncodedSize(const stroke_result_t&) { return 8 + 8 + 4 + 4 + 4 * 1 + 2 * 8 + 4 * 8 + 8 + 1 + 4 + 8 + 3 * 8 + 4; }
+// With the robot's own and the truth reward; the Python lcm-gen output agrees.
+constexpr uint64_t Fingerprint(const stroke_result_t*) { return 0xe3d4fea8eb5904b1ull; }
 
 void Fill(decision_t* m) {
   m->utime = 1'700'000'000'000'014;
@@ -472,6 +483,29 @@ int EncodedSize(const policy_model_t& m) {
 }
 constexpr uint64_t Fingerprint(const policy_model_t*) { return 0x74b6842a417a5a4bull; }
 
+void Fill(striking_model_t* m) {
+  m->utime = 1'700'000'000'000'021;
+  m->kind = model_status_t::KIND_STRIKING;
+  m->version = 17;
+  m->checksum = 0x3456cdef;
+  m->capacity = 100;
+  m->n_entries = 2;
+  m->dim = 3;
+  m->positions = {RampVec(3, -1.5), RampVec(3, 0.25)};
+  m->rewards = {0.75, -0.125};
+  m->sigma_h_inv2[0] = 100.0;
+  m->sigma_h_inv2[1] = 50.0;
+  m->sigma_h_inv2[2] = 25.0;
+  m->gamma = 0.25;
+}
+void ExpectEqual(const striking_model_t& got, const striking_model_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(kind); EXPECT_FIELD(version); EXPECT_FIELD(checksum);
+  EXPECT_FIELD(capacity); EXPECT_FIELD(n_entries); EXPECT_FIELD(dim); EXPECT_FIELD(positions);
+  EXPECT_FIELD(rewards); EXPECT_ARRAY(sigma_h_inv2); EXPECT_FIELD(gamma);
+}
+int EncodedSize(const striking_model_t& m) { return 8 + 8 + 1 + 8 + 8 + 3 * 4 + m.n_entries * 4 * 8 + 4 * 8; }
+constexpr uint64_t Fingerprint(const striking_model_t*) { return 0x8ff32206fbafb97dull; }  // the Python lcm-gen output agrees
+
 void Fill(target_prediction_t* m) {
   m->utime = 1'700'000'000'000'018;
   m->flight_id = 23;
@@ -538,7 +572,8 @@ class LcmRoundtrip : public ::testing::Test {};
 // compares it with the structs of msgs/.
 #define TTBOT_COVERED_MESSAGE_TYPES                                                        \
   ball_detections_t, ball_position_t, ball_state_t, ball_truth_t, control_command_t,       \
-      decision_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, policy_model_t,     \
+      decision_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, policy_model_t,       \
+      striking_model_t,                                                                    \
       racket_pose_t, racket_tracker_model_t, rally_t, robot_command_t, robot_state_t, strike_plan_t,       \
       stroke_result_t, target_prediction_t
 using MessageTypes = ::testing::Types<TTBOT_COVERED_MESSAGE_TYPES>;

@@ -1,6 +1,6 @@
-// Stroke judge: the reward against a hand computation on a constructed trajectory, the gate,
-// the classification of returned, net, out and missed balls, min_distance, and the ring's
-// storage rule.
+// Stroke judge: the classification of returned, net, out and missed balls, min_distance, and
+// that its reward is the striking-point paper's (prediction/striking_reward.h, tested there
+// against a hand computation) on the truth samples, centred on the plan's t_h.
 #include "sim/world/stroke_judge.h"
 
 #include <gtest/gtest.h>
@@ -11,127 +11,6 @@ namespace ttbot::sim {
 namespace {
 
 using Eigen::Vector3d;
-
-StrokeRewardConfig HandConfig() {
-  StrokeRewardConfig c;
-  c.alpha = 0.3;
-  c.beta = 0.7;
-  c.c_w = 50.0;
-  c.window = 0.02;
-  c.sigma_p = 0.1;
-  return c;
-}
-
-// A window that ends between 500 Hz (and 100 Hz) samples, so counts do not hang on rounding.
-StrokeRewardConfig OffGridConfig() {
-  StrokeRewardConfig c = HandConfig();
-  c.window = 0.021;
-  return c;
-}
-
-// Nine samples 10 ms apart, t = 0.00 … 0.08, the racket contact at t_h = 0.045 (between the
-// ticks at 0.04 and 0.05). With window 0.02 the samples at 0.03, 0.04, 0.05, 0.06 are in K,
-// |t − t_h| = 0.015, 0.005, 0.005, 0.015. `sign` = −1 reverses every racket velocity.
-void FeedHandTrajectory(StrokeJudge* j, double sign = 1.0) {
-  const Vector3d still = Vector3d::Zero();
-  // Before the window: far apart (d = 0.5, 0.4, 0.3 m).
-  j->AddSample(0.00, Vector3d(-1.0, 0, 1.0), Vector3d(-5, 0, 0), Vector3d(-1.5, 0, 1.0), sign * Vector3d(1, 0, 0));
-  j->AddSample(0.01, Vector3d(-1.1, 0, 1.0), Vector3d(-5, 0, 0), Vector3d(-1.5, 0, 1.0), sign * Vector3d(1, 0, 0));
-  j->AddSample(0.02, Vector3d(-1.2, 0, 1.0), Vector3d(-5, 0, 0), Vector3d(-1.5, 0, 1.0), sign * Vector3d(1, 0, 0));
-  // t = 0.03: d = b − r = (0.10, 0, 0), ‖d‖² = 0.01; ṙ = (3, 0, 4), ṙ·d = 0.3 > 0.
-  j->AddSample(0.03, Vector3d(-1.50, 0, 1.00), Vector3d(-5, 0, 0), Vector3d(-1.60, 0, 1.00), sign * Vector3d(3, 0, 4));
-  // t = 0.04: d = (0.05, 0, 0), ‖d‖² = 0.0025; ṙ = (4, 0, 3), ṙ·d = 0.2 > 0.
-  j->AddSample(0.04, Vector3d(-1.52, 0, 0.99), Vector3d(-5, 0, 0), Vector3d(-1.57, 0, 0.99), sign * Vector3d(4, 0, 3));
-  j->OnContact(0.045, Contact::kRobotRacket, Vector3d(-1.53, 0, 0.99));
-  // t = 0.05: d = (0.05, 0, 0.01), ‖d‖² = 0.0026; ṙ = (0, 0, 5), ṙ·d = 0.05 > 0. The ball's
-  // first velocity after the hit: (6, 0, 8).
-  j->AddSample(0.05, Vector3d(-1.50, 0, 1.00), Vector3d(6, 0, 8), Vector3d(-1.55, 0, 0.99), sign * Vector3d(0, 0, 5));
-  // t = 0.06: d = (0.07, 0, 0.02); ṙ = (−1, 0, 0), ṙ·d = −0.07 < 0: gated off (for sign = 1).
-  j->AddSample(0.06, Vector3d(-1.46, 0, 1.01), Vector3d(6, 0, 8), Vector3d(-1.53, 0, 0.99), sign * Vector3d(-1, 0, 0));
-  // After the window (and beyond t_h + window: not stored).
-  j->AddSample(0.07, Vector3d(-1.40, 0, 1.10), Vector3d(6, 0, 8), Vector3d(-1.53, 0, 0.99), still);
-  j->AddSample(0.08, Vector3d(-1.34, 0, 1.18), Vector3d(6, 0, 8), Vector3d(-1.53, 0, 0.99), still);
-}
-
-TEST(StrokeJudgeTest, RewardEqualsAHandComputation) {
-  StrokeJudge judge(TableConfig{}, HandConfig());
-  judge.SetRequiredBallVelocity(Vector3d(4, 0, 3));  // u, ‖u‖ = 5
-  FeedHandTrajectory(&judge);
-  const StrokeOutcome o = judge.Finish();
-
-  // Weights w = exp(−50 |t − t_h|): exp(−0.75) = 0.4723665527410147 (t = 0.03, 0.06),
-  // exp(−0.25) = 0.7788007830714049 (t = 0.04, 0.05); Σ w = 2.502334671624839.
-  const double w_far = std::exp(-0.75), w_near = std::exp(-0.25);
-  const double w_sum = w_far + w_near + w_near + w_far;
-  // R_p terms, exp(−‖d‖² / 0.01):  t = 0.03: exp(−1)    → w·0.36788 = 0.17377394345044514
-  //                                 t = 0.04: exp(−0.25) → w·0.77880 = 0.6065306597126334
-  //                                 t = 0.05: exp(−0.26) → w·0.77105 = 0.6004955788122659
-  //                                 t = 0.06: gated off  → 0
-  // Σ = 1.3808001819753444, R_p = 1.38080… / 2.50233… = 0.5518047596242394.
-  const double rp = (w_far * std::exp(-1.0) + w_near * std::exp(-0.25) + w_near * std::exp(-0.26)) / w_sum;
-  // R_v terms, cos∠(ṙ, u) with u = (4, 0, 3):  t = 0.03: (12 + 12) / 25 = 0.96
-  //                                            t = 0.04: (16 + 9) / 25  = 1
-  //                                            t = 0.05: 15 / 25        = 0.6
-  // Σ w cos = 0.4534718906313741 + 0.7788007830714049 + 0.4672804698428429 = 1.699553143545622,
-  // R_v = 0.6791869859845935.
-  const double rv = (w_far * 0.96 + w_near * 1.0 + w_near * 0.6) / w_sum;
-  // R = 0.3 R_p + 0.7 R_v = 0.6409723180764872.
-  const double r = 0.3 * rp + 0.7 * rv;
-
-  EXPECT_NEAR(rp, 0.5518047596242394, 1e-15);  // the arithmetic above, as written in the comments
-  EXPECT_NEAR(rv, 0.6791869859845935, 1e-15);
-  EXPECT_NEAR(o.reward_pos, rp, 1e-12);
-  EXPECT_NEAR(o.reward_vel, rv, 1e-12);
-  EXPECT_NEAR(o.reward, r, 1e-12);
-  EXPECT_NEAR(o.reward, 0.6409723180764872, 1e-12);
-  EXPECT_EQ(o.window_samples, 4);
-  EXPECT_EQ(o.gated_samples, 3);
-  EXPECT_TRUE(o.hit);
-  EXPECT_EQ(o.hit_time, 0.045);
-  EXPECT_EQ(o.reward_time, 0.045);
-  // min over all samples: 0.05 m at t = 0.04 (t = 0.05: √0.0026 = 0.05099).
-  EXPECT_NEAR(o.min_distance, 0.05, 1e-12);
-  EXPECT_EQ(o.min_distance_time, 0.04);
-  EXPECT_EQ(judge.dropped_samples(), 0);
-}
-
-TEST(StrokeJudgeTest, WithoutARequiredVelocityTheBallsVelocityAfterTheHitIsTheReference) {
-  StrokeJudge judge(TableConfig{}, HandConfig());
-  FeedHandTrajectory(&judge);
-  const StrokeOutcome o = judge.Finish();
-  // u = the ball velocity of the first sample after the hit (t = 0.05): (6, 0, 8), ‖u‖ = 10.
-  //   t = 0.03: ṙ = (3, 0, 4): cos = (18 + 32) / 50 = 1
-  //   t = 0.04: ṙ = (4, 0, 3): cos = (24 + 24) / 50 = 0.96
-  //   t = 0.05: ṙ = (0, 0, 5): cos = 40 / 50 = 0.8
-  const double w_far = std::exp(-0.75), w_near = std::exp(-0.25);
-  const double rv = (w_far * 1.0 + w_near * 0.96 + w_near * 0.8) / (2 * w_far + 2 * w_near);
-  EXPECT_NEAR(o.reward_vel, rv, 1e-12);
-  EXPECT_NEAR(o.reward_pos, 0.5518047596242394, 1e-12);  // unchanged
-}
-
-TEST(StrokeJudgeTest, RacketMovingAwayContributesNothing) {
-  StrokeJudge judge(TableConfig{}, HandConfig());
-  judge.SetRequiredBallVelocity(Vector3d(4, 0, 3));
-  FeedHandTrajectory(&judge, -1.0);
-  const StrokeOutcome o = judge.Finish();
-  // Reversed, only t = 0.06 moves toward the ball: ṙ = (1, 0, 0), ṙ·d = 0.07 > 0.
-  //   R_p = exp(−0.75) exp(−(0.0049 + 0.0004) / 0.01) / Σ w,  R_v = exp(−0.75) · 4/5 / Σ w.
-  const double w_far = std::exp(-0.75), w_near = std::exp(-0.25), w_sum = 2 * w_far + 2 * w_near;
-  EXPECT_EQ(o.window_samples, 4);
-  EXPECT_EQ(o.gated_samples, 1);
-  EXPECT_NEAR(o.reward_pos, w_far * std::exp(-0.53) / w_sum, 1e-12);
-  EXPECT_NEAR(o.reward_vel, w_far * 0.8 / w_sum, 1e-12);
-
-  // A racket that stands still is never moving toward the ball.
-  StrokeJudge still(TableConfig{}, HandConfig());
-  still.SetRequiredBallVelocity(Vector3d(4, 0, 3));
-  for (int k = 0; k < 9; ++k)
-    still.AddSample(0.01 * k, Vector3d(-1.5 + 0.01 * k, 0, 1), Vector3d(1, 0, 0), Vector3d(-1.6, 0, 1), Vector3d::Zero());
-  still.OnContact(0.045, Contact::kRobotRacket, Vector3d(-1.5, 0, 1));
-  const StrokeOutcome s = still.Finish();
-  EXPECT_EQ(s.gated_samples, 0);
-  EXPECT_EQ(s.reward, 0.0);
-}
 
 // A 500 Hz flight after a hit at t = 0: samples along a straight line from `from` to `to`
 // over `duration`, then the given contacts at their times.
@@ -149,7 +28,7 @@ void Fly(StrokeJudge* j, const Flight& f) {
 }
 
 TEST(StrokeJudgeTest, ReturnedBall) {
-  StrokeJudge judge(TableConfig{}, StrokeRewardConfig{});
+  StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
   judge.OnContact(0.3, Contact::kTable, Vector3d(-0.5, 0, 0.78));  // the serve's bounce: not a landing
   judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
   // Crosses x = 0 at z = 1.0 (net top 0.9125) 0.3 s after the hit, well beyond the stored window.
@@ -167,7 +46,7 @@ TEST(StrokeJudgeTest, ReturnedBall) {
 }
 
 TEST(StrokeJudgeTest, NetBall) {
-  StrokeJudge judge(TableConfig{}, StrokeRewardConfig{});
+  StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
   judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
   // Into the net at z = 0.85 (< 0.9125, |y| < 0.915): the centre crosses x = 0 too low.
   Fly(&judge, {Vector3d(-1.5, 0, 0.85), Vector3d(0.02, 0, 0.85), 0.3});
@@ -182,7 +61,7 @@ TEST(StrokeJudgeTest, NetBall) {
 
 TEST(StrokeJudgeTest, NetCordBallAndAroundThePostAreOverTheNet) {
   {
-    StrokeJudge judge(TableConfig{}, StrokeRewardConfig{});
+    StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
     judge.OnContact(0.29, Contact::kNet, Vector3d(0.0, 0, 0.93));
     Fly(&judge, {Vector3d(-1.5, 0, 0.93), Vector3d(0.5, 0, 0.93), 0.4});
@@ -193,14 +72,14 @@ TEST(StrokeJudgeTest, NetCordBallAndAroundThePostAreOverTheNet) {
     EXPECT_TRUE(o.returned);
   }
   {
-    StrokeJudge judge(TableConfig{}, StrokeRewardConfig{});
+    StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
     // Below the net top but outside the net's half-width 0.7625 + 0.1525 = 0.915, above the table.
     Fly(&judge, {Vector3d(-1.5, 0.95, 0.80), Vector3d(0.5, 0.95, 0.80), 0.4});
     EXPECT_TRUE(judge.Finish().over_net);
   }
   {
-    StrokeJudge judge(TableConfig{}, StrokeRewardConfig{});
+    StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
     // Outside the post but below the table's height: not over the net.
     Fly(&judge, {Vector3d(-1.5, 0.95, 0.70), Vector3d(0.5, 0.95, 0.70), 0.4});
@@ -214,14 +93,14 @@ TEST(StrokeJudgeTest, NetCrossingHeightIsInterpolatedBetweenSamples) {
   // the sample before (first case) or after (second) is above the net top.
   for (const auto& [prev, next] : {std::pair{Vector3d(-0.1, 0, 1.0), Vector3d(0.3, 0, 0.6)},
                                    std::pair{Vector3d(-0.3, 0, 0.6), Vector3d(0.1, 0, 1.0)}}) {
-    StrokeJudge judge(table, StrokeRewardConfig{});
+    StrokeJudge judge(table, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, prev);
     judge.AddSample(0.002, prev, Vector3d(100, 0, 0), Vector3d(-1.8, 0, 1), Vector3d::Zero());
     judge.AddSample(0.004, next, Vector3d(100, 0, 0), Vector3d(-1.8, 0, 1), Vector3d::Zero());
     EXPECT_FALSE(judge.Finish().over_net) << prev.transpose() << " -> " << next.transpose();
   }
   // Only the first crossing counts: too low, back, then high.
-  StrokeJudge judge(table, StrokeRewardConfig{});
+  StrokeJudge judge(table, prediction::StrikingRewardConfig{});
   judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-0.1, 0, 0.85));
   const Vector3d path[] = {{-0.1, 0, 0.85}, {0.1, 0, 0.85}, {-0.1, 0, 1.0}, {0.1, 0, 1.0}};
   for (int k = 0; k < 4; ++k) judge.AddSample(0.002 * (k + 1), path[k], Vector3d::Zero(), Vector3d(-1.8, 0, 1), Vector3d::Zero());
@@ -231,7 +110,7 @@ TEST(StrokeJudgeTest, NetCrossingHeightIsInterpolatedBetweenSamples) {
 TEST(StrokeJudgeTest, BallLandingOut) {
   TableConfig table;
   {
-    StrokeJudge judge(table, StrokeRewardConfig{});
+    StrokeJudge judge(table, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
     Fly(&judge, {Vector3d(-1.5, 0, 1.0), Vector3d(1.5, 0, 1.0), 0.4});
     judge.OnContact(0.6, Contact::kFloor, Vector3d(2.0, 0, 0.02));  // long
@@ -243,7 +122,7 @@ TEST(StrokeJudgeTest, BallLandingOut) {
   }
   {
     // The end face of the table: centre below the surface, no landing.
-    StrokeJudge judge(table, StrokeRewardConfig{});
+    StrokeJudge judge(table, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
     Fly(&judge, {Vector3d(-1.5, 0, 1.0), Vector3d(1.0, 0, 1.0), 0.4});
     judge.OnContact(0.5, Contact::kTable, Vector3d(1.39, 0, 0.75));
@@ -254,7 +133,7 @@ TEST(StrokeJudgeTest, BallLandingOut) {
   const struct { Vector3d at; bool on_half; } cases[] = {
       {{1.385, 0.0, 0.78}, true}, {{0.5, 0.78, 0.78}, true}, {{0.5, 0.785, 0.78}, false}, {{-0.2, 0.0, 0.78}, false}};
   for (const auto& c : cases) {
-    StrokeJudge judge(table, StrokeRewardConfig{});
+    StrokeJudge judge(table, prediction::StrikingRewardConfig{});
     judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
     Fly(&judge, {Vector3d(-1.5, 0, 1.0), Vector3d(1.0, 0, 1.0), 0.4});
     judge.OnContact(0.5, Contact::kTable, c.at);
@@ -266,11 +145,12 @@ TEST(StrokeJudgeTest, BallLandingOut) {
 }
 
 TEST(StrokeJudgeTest, NoHit) {
-  StrokeJudge judge(TableConfig{}, OffGridConfig());
-  // The ball passes the racket; the closest sample (d = 0.04 at t = 0.03) is the reward's t_h.
+  StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
+  // The ball passes the racket; the closest sample (d = 0.04 at t = 0.03) is the reward's t_h
+  // when no plan gave one.
   const double xs[] = {-1.2, -1.3, -1.4, -1.5, -1.6, -1.7, -1.8};
   for (int k = 0; k < 7; ++k)
-    judge.AddSample(0.01 * k, Vector3d(xs[k], 0.04, 1.0), Vector3d(-10, 0, 0), Vector3d(-1.5, 0, 1.0), Vector3d(0, 1, 0));
+    judge.AddSample(0.01 * k, Vector3d(xs[k], 0.04, 1.0), Vector3d(-10, 0, 0), Vector3d(-1.5, 0, 1.0), Vector3d(1, 1, 0));
   judge.OnContact(0.1, Contact::kTable, Vector3d(-1.0, 0, 0.78));  // contacts without a hit count for nothing
   judge.OnContact(0.1, Contact::kNet, Vector3d(0.0, 0, 0.85));
   const StrokeOutcome o = judge.Finish();
@@ -282,79 +162,50 @@ TEST(StrokeJudgeTest, NoHit) {
   EXPECT_NEAR(o.min_distance, 0.04, 1e-12);
   EXPECT_EQ(o.min_distance_time, 0.03);
   EXPECT_EQ(o.reward_time, 0.03);
-  // Window: t = 0.01 … 0.05, all gated (ṙ = (0, 1, 0), d_y = 0.04 > 0).
-  EXPECT_EQ(o.window_samples, 5);
-  EXPECT_EQ(o.gated_samples, 5);
-  // No plan and no hit: the cos terms are 0.
-  EXPECT_EQ(o.reward_vel, 0.0);
-  EXPECT_GT(o.reward_pos, 0.0);
+  EXPECT_EQ(o.reward_samples, 7);  // all within the horizon, racket +x, ball −x
+  // f_v = −cos((−10, 0, 0), (1, 1, 0)) = 1/√2 at every sample.
+  EXPECT_NEAR(o.reward_vel, 1.0 / std::sqrt(2.0), 1e-12);
 }
 
-TEST(StrokeJudgeTest, MinDistanceCountsSamplesThatAreNotStored) {
-  StrokeJudge judge(TableConfig{}, HandConfig());
+TEST(StrokeJudgeTest, RewardIsThePapersOnTheTruthAroundThePlansStrikeTime) {
+  prediction::StrikingRewardConfig c;
+  c.alpha = 0.3;
+  c.beta = 0.7;
+  StrokeJudge judge(TableConfig{}, c);
+  prediction::StrikingReward reference(c);
+  judge.SetStrikeTime(0.5);  // an earlier plan's
+  judge.SetStrikeTime(0.04);  // the last plan's counts
+  for (int k = 0; k < 50; ++k) {
+    const double t = 0.002 * k;
+    const Vector3d b(-1.2 - 5.0 * t, 0.01, 1.0 + 0.2 * t), bd(k < 25 ? -5.0 : 4.0, 0.0, 0.2);
+    const Vector3d r(-1.6 + 2.0 * t, 0.0, 1.0), rd(2.0, 0.3 * std::sin(30 * t), 0.1);
+    judge.AddSample(t, b, bd, r, rd);
+    reference.AddSample(t, b, bd, r, rd);
+  }
+  judge.OnContact(0.05, Contact::kRobotRacket, Vector3d(-1.45, 0, 1.0));
+  const StrokeOutcome o = judge.Finish();
+  const prediction::StrikingRewardValue v = reference.Evaluate(0.04);
+  EXPECT_EQ(o.reward_time, 0.04);  // the plan's t_h, not the hit time
+  EXPECT_EQ(o.reward_samples, 25);  // the ball is incoming for the first 25 samples only
+  EXPECT_EQ(o.reward, v.reward);
+  EXPECT_EQ(o.reward_pos, v.reward_pos);
+  EXPECT_EQ(o.reward_vel, v.reward_vel);
+  EXPECT_GT(o.reward, 0.0);
+  judge.Reset();  // a new stroke forgets the strike time and the samples
+  EXPECT_EQ(judge.Finish().reward_samples, 0);
+}
+
+TEST(StrokeJudgeTest, MinDistanceCountsEverySample) {
+  StrokeJudge judge(TableConfig{}, prediction::StrikingRewardConfig{});
   judge.OnContact(0.0, Contact::kRobotRacket, Vector3d(-1.5, 0, 1.0));
   judge.AddSample(0.01, Vector3d(-1.5, 0, 1.0), Vector3d::Zero(), Vector3d(-1.6, 0, 1.0), Vector3d::Zero());
-  // 0.5 s after the hit, beyond t_h + window: not stored, but the closest sample.
+  // 0.5 s after the hit, a racket at rest: no reward sample, but the closest.
   judge.AddSample(0.5, Vector3d(-1.5, 0, 1.0), Vector3d::Zero(), Vector3d(-1.51, 0, 1.0), Vector3d::Zero());
   const StrokeOutcome o = judge.Finish();
   EXPECT_NEAR(o.min_distance, 0.01, 1e-12);
   EXPECT_EQ(o.min_distance_time, 0.5);
-  EXPECT_EQ(o.window_samples, 1);
-  EXPECT_EQ(judge.dropped_samples(), 0);  // not needed is not dropped
-}
-
-TEST(StrokeJudgeTest, FullRingOverwritesOnlySamplesBeforeTheWindow) {
-  const int n = StrokeJudge::kCapacity + 88;
-  {
-    // Approaching: the closest sample is always the newest, so the oldest is always before
-    // t_h − window and is overwritten; the window (t_h − 0.021 … t_h at 500 Hz: 11 samples) is
-    // complete.
-    StrokeJudge judge(TableConfig{}, OffGridConfig());
-    for (int k = 0; k < n; ++k)
-      judge.AddSample(0.002 * k, Vector3d(-1.5 + 0.001 * (n - k), 0, 1), Vector3d::Zero(), Vector3d(-1.5, 0, 1),
-                      Vector3d(1, 0, 0));
-    const StrokeOutcome o = judge.Finish();
-    EXPECT_EQ(judge.dropped_samples(), 0);
-    EXPECT_EQ(o.window_samples, 11);
-    EXPECT_NEAR(o.reward_time, 0.002 * (n - 1), 1e-12);
-  }
-  {
-    // The closest sample is the first; the ring fills, and every later sample would push out
-    // the candidate t_h itself: they are dropped (88 of them) and the window keeps t_h.
-    StrokeJudge judge(TableConfig{}, OffGridConfig());
-    for (int k = 0; k < n; ++k)
-      judge.AddSample(0.002 * k, Vector3d(-1.5 + 0.001 * (k + 1), 0, 1), Vector3d::Zero(), Vector3d(-1.5, 0, 1),
-                      Vector3d(1, 0, 0));
-    const StrokeOutcome o = judge.Finish();
-    EXPECT_EQ(judge.dropped_samples(), 88);
-    EXPECT_EQ(o.reward_time, 0.0);
-    EXPECT_EQ(o.window_samples, 11);  // t = 0 … 0.02
-    EXPECT_NEAR(o.min_distance, 0.001, 1e-12);
-  }
-  {
-    // Samples so dense (10 µs) that the whole ring lies inside the window: nothing can go, the
-    // overflow is dropped but still updates min_distance.
-    StrokeJudge judge(TableConfig{}, OffGridConfig());
-    for (int k = 0; k < n; ++k)
-      judge.AddSample(1e-5 * k, Vector3d(-1.5 + 0.001 * (n - k), 0, 1), Vector3d::Zero(), Vector3d(-1.5, 0, 1),
-                      Vector3d(1, 0, 0));
-    const StrokeOutcome o = judge.Finish();
-    EXPECT_EQ(judge.dropped_samples(), 88);
-    EXPECT_NEAR(o.min_distance, 0.001, 1e-12);
-    EXPECT_NEAR(o.min_distance_time, 1e-5 * (n - 1), 1e-15);
-    EXPECT_EQ(o.window_samples, StrokeJudge::kCapacity);
-  }
-  {
-    // Reset empties everything.
-    StrokeJudge judge(TableConfig{}, HandConfig());
-    FeedHandTrajectory(&judge);
-    judge.Reset();
-    const StrokeOutcome o = judge.Finish();
-    EXPECT_FALSE(o.hit);
-    EXPECT_EQ(o.window_samples, 0);
-    EXPECT_TRUE(std::isinf(o.min_distance));
-    EXPECT_EQ(o.reward, 0.0);
-  }
+  EXPECT_EQ(o.reward_samples, 0);
+  EXPECT_EQ(o.reward, 0.0);
 }
 
 }  // namespace
