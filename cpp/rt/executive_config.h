@@ -23,8 +23,8 @@ struct ExecutiveConfig {
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
   int cpu = -1;               ///< pin the loop thread to this CPU; -1: no pinning
   /// Fast clock: before each launcher serve the world waits (its clock stands still) until the
-  /// striking-point learner has answered every stroke so far with a pushed database (accepted
-  /// or refused): strokes judged + 1 (the first push, before the first serve). rt/system.h.
+  /// striking-point learner has answered every stroke so far with a database ttbot-rt accepted:
+  /// strokes judged + 1 (the first push, before the first serve). rt/system.h.
   bool serve_hold = false;
   double serve_hold_timeout_s = 30.0;  ///< wall time a held serve waits at most
 

@@ -319,15 +319,16 @@ void System::HoldServe() {
   ++strokes_.serves_held;
   const int64_t owed = strokes_.judged + 1;
   const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
-  while (models_->striking_accepted() + models_->striking_refused() < owed) {
+  while (models_->striking_accepted() < owed) {
     if (models_->SwapSelector(robot_->selector_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
     if (MonotonicNowNs() > deadline) {
       ++strokes_.serve_hold_timeouts;
       std::fprintf(stderr,
                    "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database (%lld owed, %lld "
-                   "answered); serving\n",
+                   "accepted, %lld refused); serving\n",
                    world_->time(), config_.executive.serve_hold_timeout_s, static_cast<long long>(owed),
-                   static_cast<long long>(models_->striking_accepted() + models_->striking_refused()));
+                   static_cast<long long>(models_->striking_accepted()),
+                   static_cast<long long>(models_->striking_refused()));
       return;
     }
     std::this_thread::sleep_for(std::chrono::microseconds(200));

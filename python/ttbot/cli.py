@@ -405,6 +405,9 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot.anticipation import reaction_commands
 
     reaction_commands.add_parser(sub)
+    from ttbot.striking import commands as striking_commands
+
+    striking_commands.add_parser(sub)
 
     mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
         dest="model_command", required=True, metavar="COMMAND")
@@ -413,7 +416,7 @@ def _parser() -> argparse.ArgumentParser:
     mp.add_argument("kind", metavar="KIND", choices=_model_kinds(), help="model kind: " + ", ".join(_model_kinds()))
     mp.add_argument("file", type=Path, metavar="FILE",
                     help="model file (racket_tracker: train-racket's YAML; gp: an encoded gp_target_model_t; "
-                         "policy: an encoded policy_model_t)")
+                         "policy: an encoded policy_model_t; striking: an encoded striking_model_t)")
     mp.add_argument("--lcm-url", default="udpm://239.255.76.67:7667?ttl=0",
                     help="LCM URL of the running ttbot-rt (default: its default config's)")
     mp.add_argument("--version", type=int, help="model version (default: wall-clock microseconds)")
