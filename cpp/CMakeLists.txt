@@ -25,6 +25,10 @@ set(TTBOT_LAYER_EXTERNALS_sim mujoco::mujoco opencv_core opencv_imgproc)
 set(TTBOT_LAYER_EXTERNALS_rt Threads::Threads nlohmann_json::nlohmann_json)
 set(TTBOT_LAYER_EXTERNALS_robot opencv_core)
 
+# The striking kernels' exp (prediction/kernel_exp.h): without trapping math its selects and
+# clamps if-convert, so the loop vectorises (FP exceptions are never enabled in ttbot).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/prediction/kernel_exp.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+
 add_library(ttbot_core INTERFACE)
 foreach(layer ${TTBOT_LAYERS})
   ttbot_layer_check(${layer})

@@ -3,11 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace ttbot::prediction {
+#include "prediction/kernel_exp.h"
 
-namespace {
-constexpr double kExpUnderflow = -745.2;  // std::exp(x) == 0 for doubles below this
-}  // namespace
+namespace ttbot::prediction {
 
 void StrikingDatabaseConfig::Check() const {
   if (capacity < 1) throw std::invalid_argument("striking database: capacity (U_N) must be >= 1");
@@ -61,9 +59,8 @@ StrikingEstimate StrikingDatabase::Evaluate(const Eigen::Vector3d& p) const {
     const auto& s = config_.sigma_h_inv2;
     f = -0.5 * ((pos_.col(0).head(n_) - p.x()).square() * s.x() + (pos_.col(1).head(n_) - p.y()).square() * s.y() +
                 (pos_.col(2).head(n_) - p.z()).square() * s.z());
-    // Eigen's vectorised exp clamps its argument instead of underflowing to 0 as std::exp does
-    // below -745; keep std::exp's zeros, so that far from every entry the sum is 0 (mu = 1).
-    f = (f > kExpUnderflow).select(f.exp(), 0.0);
+    // Zeros below its range, so that far from every entry the sum is 0 (mu = 1).
+    ExpNonPositive(f.data(), n_);
     const double sum = f.sum();
     e.confidence = f.maxCoeff();
     if (sum > 0) e.mu = (f * reward_.head(n_)).sum() / sum;

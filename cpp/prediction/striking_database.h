@@ -16,7 +16,7 @@
 // the empty database — and c = 0 (so σ² = γ (1 − N/U_N)²).
 //
 // Evaluate() is allocation-free: the entries sit in fixed arrays of U_N rows made at construction,
-// and the N kernel values of a query are one vectorised Eigen expression.
+// and the N kernel values of a query are one vectorised pass (prediction/kernel_exp.h).
 
 #include <Eigen/Core>
 #include <array>

@@ -22,9 +22,9 @@ struct ExecutiveConfig {
   int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
   int cpu = -1;               ///< pin the loop thread to this CPU; -1: no pinning
-  /// Fast clock: before each launcher serve the world waits (its clock stands still) until the
-  /// striking-point learner has answered every stroke so far with a database ttbot-rt accepted:
-  /// strokes judged + 1 (the first push, before the first serve). rt/system.h.
+  /// Fast clock: before each launcher serve the world waits (its clock stands still) until
+  /// ttbot-rt has accepted a striking database pushed since the last stroke's result (before the
+  /// first serve: any), i.e. the learner's answer to that stroke. rt/system.h.
   bool serve_hold = false;
   double serve_hold_timeout_s = 30.0;  ///< wall time a held serve waits at most
 

@@ -317,17 +317,16 @@ void System::Physics(const Tick&) {
 
 void System::HoldServe() {
   ++strokes_.serves_held;
-  const int64_t owed = strokes_.judged + 1;
   const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
-  while (models_->striking_accepted() < owed) {
+  while (models_->striking_accepted() <= striking_accepted_at_judge_) {
     if (models_->SwapSelector(robot_->selector_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
     if (MonotonicNowNs() > deadline) {
       ++strokes_.serve_hold_timeouts;
       std::fprintf(stderr,
-                   "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database (%lld owed, %lld "
-                   "accepted, %lld refused); serving\n",
-                   world_->time(), config_.executive.serve_hold_timeout_s, static_cast<long long>(owed),
-                   static_cast<long long>(models_->striking_accepted()),
+                   "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database pushed after the last "
+                   "stroke (%lld accepted before it, %lld refused in all); serving\n",
+                   world_->time(), config_.executive.serve_hold_timeout_s,
+                   static_cast<long long>(striking_accepted_at_judge_),
                    static_cast<long long>(models_->striking_refused()));
       return;
     }
@@ -430,6 +429,7 @@ void System::FinishStroke() {
   m.flight_id = judged_robot_flight_;
   m.truth_flight_id = judged_flight_;
   publisher_->Publish(wire::kStrokeResult, m);
+  if (models_) striking_accepted_at_judge_ = models_->striking_accepted();  // a held serve waits for a newer one
 
   StrokeTotals& s = strokes_;
   ++s.judged;

@@ -129,8 +129,9 @@ class System {
   /// The judge's part of a physics step: a new incoming ball, the step's contacts, the verdict.
   void JudgeStep();
   bool EpisodeVerdictSettled() const;
-  /// executive.serve_hold: waits (the world's clock still) until every stroke so far has its
-  /// pushed striking database, swapping it in here (the selector is idle between ticks).
+  /// executive.serve_hold: waits (the world's clock still) until a striking database pushed after
+  /// the last stroke's result has been accepted (one lost result costs one timeout, not the run),
+  /// swapping it in here (the selector is idle between ticks).
   void HoldServe();
   void EpisodeFlyAlone();
 
@@ -158,6 +159,7 @@ class System {
   ttbot_msgs::opponent_stroke_t opponent_stroke_msg_;
   ttbot_msgs::rally_t rally_msg_;
   StrokeTotals strokes_;
+  int64_t striking_accepted_at_judge_ = 0;  // striking databases accepted when the last stroke was judged
   RallyTotals rallies_;
   int judged_flight_ = 0;       // incoming ball the judge follows (0: none), the simulator's count
   int judged_robot_flight_ = 0; // the robot's flight id of it (0: not perceived yet)

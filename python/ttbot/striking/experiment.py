@@ -93,17 +93,35 @@ def play(s: LearnSettings, serves: int, seed: int, selector: str, log: Path, str
     return _results(log)[:serves]
 
 
+def _done(state_dir: Path) -> int:
+    return lrn.LearnerState.open(state_dir, None).done if (state_dir / lrn.TRIALS_FILE).is_file() else 0
+
+
 def learn(s: LearnSettings, r: int, out: Path) -> dict:
-    """Run r's learning (module doc); resumes from OUT/state. Returns the learner's summary."""
+    """Run r's learning (module doc); resumes from OUT/state, and plays segments until `trials`
+    trials are done (a result the learner never received costs a segment). Returns the learner's
+    summaries, one per segment."""
+    out.mkdir(parents=True, exist_ok=True)
+    segments = []
+    for _ in range(10):
+        done = _done(out / "state")
+        if done >= s.trials:
+            break
+        segments.append(_segment(s, r, out, done))
+    else:
+        raise RuntimeError(f"run {r}: {_done(out / 'state')} of {s.trials} trials after 10 segments")
+    return {"segments": segments, "unjoined": sum(g.get("unjoined", 0) for g in segments)}
+
+
+def _segment(s: LearnSettings, r: int, out: Path, done: int) -> dict:
+    """ttbot-rt and the learner for the serves still to play (module doc)."""
+    import signal
+
     from ttbot import _core, netns, paths
     from ttbot import overrides as ov
 
-    out.mkdir(parents=True, exist_ok=True)
     state_dir = out / "state"
-    done = lrn.LearnerState.open(state_dir, None).done if (state_dir / lrn.TRIALS_FILE).is_file() else 0
-    summary = out / "learner.json"
-    if done >= s.trials:
-        return json.loads(summary.read_text()) if summary.is_file() else {"done": done}
+    summary = out / f"learner_{done}.json"
     seed = s.run_seed(r) + RESUME_SEED_STEP * done
     url = netns.UDPM_URL
     cfg = out / f"learn_{done}.config.yaml"
@@ -130,7 +148,11 @@ def learn(s: LearnSettings, r: int, out: Path) -> dict:
         if rc != 0:
             w.kill()
             raise RuntimeError(f"ttbot-rt exited with {rc} (see {out / f'learn_{done}.rt.txt'})")
-        if w.wait(timeout=120) != 0:
+        try:
+            w.wait(timeout=10)  # it ends by itself once the last result is in
+        except Exception:
+            w.send_signal(signal.SIGTERM)  # a result it never received: ttbot-rt is done anyway
+        if w.wait(timeout=60) != 0:
             raise RuntimeError(f"the striking learner exited with {w.returncode}")
     return json.loads(summary.read_text())
 
@@ -158,6 +180,7 @@ def one_run(job) -> dict:
 
     return {
         "run": r, "seed": s.run_seed(r), "learn_wall_s": learn_s, "learner": summary,
+        "segments": len(summary["segments"]),
         "rewards": [t.reward for t in trials], "returned": [t.returned for t in trials],
         "truth_rewards": [t.truth_reward for t in trials], "joined": [t.joined for t in trials],
         "updates": [t.update for t in trials], "update_ms": [t.update_ms for t in trials],
@@ -227,6 +250,7 @@ def summarise(s: LearnSettings, runs: List[dict]) -> dict:
                                 "correlation": float(np.corrcoef(own, truth)[0, 1]) if own.std() > 0 else float("nan")},
         "database_size": [x["database_size"] for x in runs],
         "unjoined": [x["learner"].get("unjoined", 0) for x in runs],
+        "segments": [x["segments"] for x in runs],
         "update_ms_max": max(updates) if updates else float("nan"),
         "answer_ms_median": float(np.median(answers)) if answers else float("nan"),
         "answer_ms_max": float(np.max(answers)) if answers else float("nan"),

@@ -37,6 +37,7 @@ from ttbot.striking.database import Database
 
 DATABASE_FILE = "database.striking"
 RESEND_S = 0.25  # an unanswered push is sent again after this long [s]
+RECV_BUF_BYTES = 4 << 20  # the learner's socket buffer (the kernel caps it at net.core.rmem_max)
 TRIALS_FILE = "trials.json"
 
 
@@ -144,24 +145,45 @@ class StrikingLearner:
 
 
 def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Optional[Path] = None,
-                 quiet_s: float = 120.0) -> dict:
+                 quiet_s: float = 120.0, stop_requested=None) -> dict:
     """Pushes the database, then answers every result with the updated one, until `trials`
-    trials are done (or nothing arrives for `quiet_s`). Returns the push counts."""
-    import select
+    trials are done, nothing arrives for `quiet_s`, or `stop_requested` (a threading.Event) is set.
+    Returns the push counts.
+
+    A reader thread drains the socket all the time (ttbot-rt on the fast clock sends thousands of
+    datagrams a second, which a learner busy with an update would otherwise let the kernel drop,
+    results among them); the receive buffer is raised to RECV_BUF_BYTES as well."""
+    import collections
+    import threading
 
     import lcm
 
     from ttbot import models, msgs
 
-    lc = lcm.LCM(url)
-    results: list = []
-    lc.subscribe("TT_STRIKE_PLAN", lambda _c, data: learner.on_plan(msgs.strike_plan_t.decode(data)))
-    lc.subscribe("TT_STROKE_RESULT", lambda _c, data: results.append((time.perf_counter(),
-                                                                      msgs.stroke_result_t.decode(data))))
+    sep = "&" if "?" in url else "?"
+    lc = lcm.LCM(f"{url}{sep}recv_buf_size={RECV_BUF_BYTES}" if url.startswith("udpm://") else url)
+    plans: collections.deque = collections.deque()
+    results: collections.deque = collections.deque()
+    statuses: collections.deque = collections.deque()
+    lc.subscribe("TT_STRIKE_PLAN", lambda _c, data: plans.append(data))
+    lc.subscribe("TT_STROKE_RESULT", lambda _c, data: results.append((time.perf_counter(), data)))
+    lc.subscribe(models.STATUS_CHANNEL, lambda _c, data: statuses.append(data))
+    stop = threading.Event()
+    last_seen = [time.monotonic()]
+
+    def read():
+        while not stop.is_set():
+            if lc.handle_timeout(50) > 0:
+                last_seen[0] = time.monotonic()
+
+    reader = threading.Thread(target=read, name="striking-learner-lcm", daemon=True)
+    reader.start()
     pushes = {"sent": 0, "resent": 0, "accepted": 0, "refused": 0, "reasons": []}
     sent_at: Dict[int, tuple] = {}  # version -> (wall time of the result, trial)
+    pending: dict = {}  # the push not yet answered: re-sent until it is (ttbot-rt may not listen yet)
+    channel = models.kind("striking").channel
 
-    def on_status(_c, data):
+    def on_status(data):
         st = models.Status.decode(data)
         if st.kind != msgs.model_status_t.KIND_STRIKING:
             return
@@ -173,11 +195,6 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
             if trial is not None:
                 trial.answer_ms = 1e3 * (time.perf_counter() - t_result)
 
-    lc.subscribe(models.STATUS_CHANNEL, on_status)
-    channel = models.kind("striking").channel
-
-    pending = {}  # the push not yet answered: re-sent until it is (ttbot-rt may not listen yet)
-
     def push(t_result, trial):
         m = learner.message()
         sent_at[m.version] = (t_result, trial)
@@ -186,31 +203,39 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
         lc.publish(channel, pending["data"])
         pushes["sent"] += 1
 
-    if ready_file:
-        Path(ready_file).write_text("ready\n")
-    push(time.perf_counter(), None)  # the database the first serve waits for
-    quiet_since = time.monotonic()
-    while learner.state.done < trials:
-        ready, _, _ = select.select([lc.fileno()], [], [], 0.05)
-        if ready:
-            lc.handle()
-            quiet_since = time.monotonic()
-        elif time.monotonic() - quiet_since > quiet_s:
-            break
-        if pending and pending["version"] not in sent_at:
-            pending.clear()  # answered
-        elif pending and time.monotonic() - pending["at"] > RESEND_S:
-            pending["at"] = time.monotonic()
-            lc.publish(channel, pending["data"])
-            pushes["resent"] += 1
-        while results and learner.state.done < trials:
-            t_result, r = results.pop(0)
-            push(t_result, learner.on_result(r))
-    # The last answers, then the trials with their answer times.
-    deadline = time.monotonic() + 2.0
-    while sent_at and time.monotonic() < deadline:
-        if select.select([lc.fileno()], [], [], 0.1)[0]:
-            lc.handle()
+    def drain():
+        while plans:
+            learner.on_plan(msgs.strike_plan_t.decode(plans.popleft()))
+        while statuses:
+            on_status(statuses.popleft())
+
+    try:
+        if ready_file:
+            Path(ready_file).write_text("ready\n")
+        push(time.perf_counter(), None)  # the database the first serve waits for
+        while learner.state.done < trials and not (stop_requested and stop_requested.is_set()):
+            time.sleep(0.002)
+            drain()
+            if pending and pending["version"] not in sent_at:
+                pending.clear()  # answered
+            elif pending and time.monotonic() - pending["at"] > RESEND_S:
+                pending["at"] = time.monotonic()
+                lc.publish(channel, pending["data"])
+                pushes["resent"] += 1
+            while results and learner.state.done < trials:
+                drain()  # every plan published before the result
+                t_result, data = results.popleft()
+                push(t_result, learner.on_result(msgs.stroke_result_t.decode(data)))
+            if time.monotonic() - last_seen[0] > quiet_s:
+                break
+        # The last answers, then the trials with their answer times.
+        deadline = time.monotonic() + 2.0
+        while sent_at and time.monotonic() < deadline:
+            time.sleep(0.01)
+            drain()
+    finally:
+        stop.set()
+        reader.join(timeout=1.0)
     learner.state.save()
     return pushes
 
@@ -231,9 +256,14 @@ def worker_main(argv: List[str]) -> int:
     p.add_argument("--ready", type=Path, required=True)
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
+    import signal
+    import threading
+
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())  # the driver's "ttbot-rt is done"
     fresh = Database(a.capacity, np.asarray(a.sigma_h_inv2), a.gamma)
     learner = StrikingLearner(LearnerState.open(a.state, fresh))
-    pushes = learner_loop(learner, a.url, a.trials, a.ready)
+    pushes = learner_loop(learner, a.url, a.trials, a.ready, stop_requested=stop)
     ms = [t.update_ms for t in learner.state.trials if t.update_ms]
     answers = [t.answer_ms for t in learner.state.trials if t.answer_ms is not None]
     tbl.write_json(a.out, {"pushes": pushes, "unjoined": learner.unjoined, "done": learner.state.done,

@@ -1,0 +1,61 @@
+#include "prediction/kernel_exp.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
+namespace ttbot::prediction {
+namespace {
+
+constexpr double kLog2e = 1.4426950408889634074;
+constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2 split in two for an exact n ln 2
+constexpr double kLn2Lo = 1.90821492927058770002e-10;
+constexpr double kRound = 6755399441055744.0;           // 1.5 · 2^52: adding it rounds to an integer
+constexpr double kLowest = -708.0;                      // 2^n stays normal (n ≥ −1022)
+
+inline int64_t Bits(double v) {
+  int64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+inline double FromBits(int64_t b) {
+  double v;
+  std::memcpy(&v, &b, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void ExpNonPositive(double* x, int n) {
+  const int64_t round_bits = Bits(kRound);
+  for (int i = 0; i < n; ++i) {
+    const double x_i = x[i];
+    const double v = std::max(std::min(x_i, 0.0), kLowest);
+    const double t = v * kLog2e + kRound;  // n + 1.5 · 2^52, n = round(v log2 e)
+    const double k = t - kRound;
+    const int64_t k_int = Bits(t) - round_bits;
+    const double r = (v - k * kLn2Hi) - k * kLn2Lo;
+    // e^r = Σ_{j ≤ 12} r^j / j!, by Horner.
+    double p = 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    const double scale = FromBits((k_int + 1023) << 52);  // 2^n
+    const double e = p * scale;
+    x[i] = x_i >= kLowest ? e : 0.0;
+  }
+}
+
+}  // namespace ttbot::prediction
