@@ -11,7 +11,7 @@ void StrikingDatabaseConfig::Check() const {
   if (capacity < 1) throw std::invalid_argument("striking database: capacity (U_N) must be >= 1");
   if (!(sigma_h_inv2.array() > 0).all() || !sigma_h_inv2.allFinite())
     throw std::invalid_argument("striking database: sigma_h_inv2 (the diagonal of Sigma_h) must be finite and > 0");
-  if (!(gamma > 0) || !std::isfinite(gamma)) throw std::invalid_argument("striking database: gamma must be finite and > 0");
+  if (!(gamma >= 0) || !std::isfinite(gamma)) throw std::invalid_argument("striking database: gamma must be finite and >= 0");
 }
 
 StrikingDatabase::StrikingDatabase(const StrikingDatabaseConfig& config)

@@ -30,7 +30,7 @@ namespace ttbot::prediction {
 struct StrikingDatabaseConfig {
   int capacity = 100;                                           ///< U_N
   Eigen::Vector3d sigma_h_inv2 = Eigen::Vector3d::Constant(100.0);  ///< Σ_h diagonal [1/m²]: 10 cm kernel width per axis
-  double gamma = 0.25;                                          ///< γ of eq. (6) (> 0)
+  double gamma = 0.25;                                          ///< γ of eq. (6) (the paper: > 0; 0 = no exploration, an ablation)
 
   /// Throws std::invalid_argument naming the field.
   void Check() const;
@@ -56,7 +56,8 @@ struct StrikingSelectorConfig {
     a->Visit("sigma_h_inv2", &sigma_h_inv2,
              "diagonal of Sigma_h, the kernel's precision on the striking position (eq. 4) [1/m^2]",
              Limits::Range(1e-3, 1e6));
-    a->Visit("gamma", &gamma, "gamma of eq. (6): the draw's variance scale", Limits::Range(1e-9, 100.0));
+    a->Visit("gamma", &gamma, "gamma of eq. (6): the draw's variance scale (0: no exploration, an ablation)",
+             Limits::Range(0.0, 100.0));
   }
 };
 

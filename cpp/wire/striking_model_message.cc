@@ -93,8 +93,12 @@ bool DecodeStrikingModel(const uint8_t* data, std::size_t size, StrikingModel* m
   // 4. The fields.
   const std::vector<double> sigma(std::begin(msg.sigma_h_inv2), std::end(msg.sigma_h_inv2));
   if (!GoodFieldRows("positions", msg.positions, false, reason) || !GoodFields("rewards", msg.rewards, false, reason) ||
-      !GoodFields("sigma_h_inv2", sigma, true, reason) || !GoodField("gamma", msg.gamma, true, reason))
+      !GoodFields("sigma_h_inv2", sigma, true, reason) || !GoodField("gamma", msg.gamma, false, reason))
     return false;
+  if (msg.gamma < 0) {
+    *reason = "gamma is " + FieldNumber(msg.gamma) + ", must be >= 0";
+    return false;
+  }
   StrikingModel m;
   m.version = msg.version;
   m.config.capacity = cap;

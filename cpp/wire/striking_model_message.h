@@ -10,7 +10,8 @@
 //      n_entries 0..capacity ("more than U_N entries"), dim = 3 (striking positions);
 //   2. the LCM decode, which must consume the message exactly;
 //   3. the checksum against the payload's canonical bytes (model_checksum.h);
-//   4. the fields: every position and reward finite; sigma_h_inv2 and gamma finite and > 0.
+//   4. the fields: every position and reward finite; sigma_h_inv2 finite and > 0; gamma finite
+//      and >= 0 (0: no exploration, the ablation; the paper's gamma is > 0).
 // The header's version is the listener's to check (wire/model_listener.h).
 
 #include <cstddef>

@@ -72,7 +72,7 @@ def test_bad_databases_are_refused_with_the_reason():
     cases["n_entries 5 is more than U_N = capacity 4"] = _resealed(over)
     neg = msgs.striking_model_t.decode(good.encode())
     neg.gamma = -0.25
-    cases["gamma is -0.25, must be > 0"] = _resealed(neg)
+    cases["gamma is -0.25, must be >= 0"] = _resealed(neg)
     sealed = bytearray(good.encode())
     sealed[-3] ^= 1
     cases["checksum"] = bytes(sealed)

@@ -5,6 +5,9 @@
         runs of the paper's experiment, each from an empty database: ttbot-rt with the learned
         selector and the learner over LCM (learner.py), the virtual plane on the same serves, and
         the frozen database against the virtual plane on new serves (experiment.py)
+    ttbot striking both --policy POLICY --gp MODEL --striking DB [--player A] [--duration 300]
+                        [--seeds 1 2 3] [--vision images] [--json PATH]
+        rallies with both papers' learned parts, each alone and neither (both_papers.py)
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ def cmd_learn(args) -> int:
         launcher["speed_mean"] = args.speed
     if args.spin is not None:
         launcher["spin_mean"] = args.spin
+    if args.backspin:
+        launcher["spin_axis"] = [0.0, 1.0, 0.0]
     s = ex.LearnSettings(runs=args.runs, trials=args.trials, region=args.region, capacity=args.capacity,
                          gamma=args.gamma, seed=args.seed, frozen_serves=args.frozen_serves, launcher=launcher,
                          react_at=args.react_at)
@@ -54,6 +59,24 @@ def cmd_learn(args) -> int:
     tbl.write_json(args.json or out / "striking.json", r)
     if args.plot:
         ex.plot(r, args.plot)
+    return 0
+
+
+def cmd_both(args) -> int:
+    from ttbot.dataset import table as tbl
+    from ttbot.striking import both_papers as bp
+
+    s = bp.BothSettings(policy=args.policy, gp=args.gp, striking=args.striking, player=args.player,
+                        duration_s=args.duration, seeds=tuple(args.seeds), vision=args.vision)
+    r = bp.compare(s, args.out or Path("striking_both"), args.workers, args.scheduler)
+    for row in bp.ROWS:
+        x = r["rows"][row]
+        extra = (f", vs neither {x['vs_neither_points']:+.1f} points [{x['vs_neither_ci95_points'][0]:+.1f}, "
+                 f"{x['vs_neither_ci95_points'][1]:+.1f}]") if row != "neither" else ""
+        print(f"{row:>8}: {x['returned']}/{x['balls']} returned = {100 * x['rate']:.1f} % "
+              f"[{100 * x['ci95'][0]:.1f}, {100 * x['ci95'][1]:.1f}]{extra}")
+    if args.json:
+        tbl.write_json(args.json, r)
     return 0
 
 
@@ -71,6 +94,7 @@ def add_parser(sub) -> None:
     le.add_argument("--frozen-serves", type=int, default=100, help="new serves for the frozen comparison")
     le.add_argument("--speed", type=float, help="launcher mean speed [m/s] (a harder setting; default 6.5)")
     le.add_argument("--spin", type=float, help="launcher mean spin [rad/s] (a harder setting; default 40)")
+    le.add_argument("--backspin", action="store_true", help="launcher spin axis (0, 1, 0): backspin (default topspin)")
     le.add_argument("--react-at", type=float, help="strike.react_after_s [s] (a late reaction; default 0.05)")
     le.add_argument("--out", type=Path, metavar="DIR", help="runs' logs and state (default ./striking_learn)")
     le.add_argument("--json", type=Path, metavar="PATH", help="the figures as JSON (default DIR/striking.json)")
@@ -78,3 +102,17 @@ def add_parser(sub) -> None:
     le.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
     le.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     le.set_defaults(func=cmd_learn)
+    bo = st.add_parser("both", help="rallies: both papers' learned parts, each alone, and neither")
+    bo.add_argument("--policy", type=Path, required=True, help="the reaction policy (`ttbot anticipation learn`)")
+    bo.add_argument("--gp", type=Path, required=True, help="the target predictor (`ttbot gp fit`)")
+    bo.add_argument("--striking", type=Path, required=True,
+                    help="a striking database (striking_model_t file, e.g. RUN/state/database.striking)")
+    bo.add_argument("--player", default="A")
+    bo.add_argument("--duration", type=float, default=300.0, help="simulated seconds per run")
+    bo.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    bo.add_argument("--vision", choices=["images", "projected"], default="images")
+    bo.add_argument("--out", type=Path, metavar="DIR", help="the runs' logs (default ./striking_both)")
+    bo.add_argument("--json", type=Path, metavar="PATH")
+    bo.add_argument("--workers", type=int)
+    bo.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    bo.set_defaults(func=cmd_both)

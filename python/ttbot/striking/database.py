@@ -52,8 +52,8 @@ class Database:
             raise ValueError(f"capacity (U_N) {self.capacity} must be >= 1")
         if self.sigma_h_inv2.shape != (3,) or not (np.isfinite(self.sigma_h_inv2).all() and (self.sigma_h_inv2 > 0).all()):
             raise ValueError("sigma_h_inv2 must be 3 finite values > 0 (the diagonal of Sigma_h)")
-        if not (np.isfinite(self.gamma) and self.gamma > 0):
-            raise ValueError(f"gamma {self.gamma} must be finite and > 0")
+        if not (np.isfinite(self.gamma) and self.gamma >= 0):
+            raise ValueError(f"gamma {self.gamma} must be finite and >= 0 (0: no exploration)")
         if len(self.positions) != len(self.rewards):
             raise ValueError(f"{len(self.positions)} positions and {len(self.rewards)} rewards")
         if len(self.positions) > self.capacity:

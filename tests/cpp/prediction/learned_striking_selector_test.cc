@@ -100,8 +100,10 @@ TEST(StrikingDatabase, BadDatabasesAreRefusedWithTheReasonAndTheOldOneStays) {
   EXPECT_EQ(db.size(), 1);
   EXPECT_EQ(db.entry(0).reward, 0.7);
   StrikingDatabaseConfig bad;
-  bad.gamma = 0;
+  bad.gamma = -0.1;  // 0 is allowed: no exploration (the ablation)
   EXPECT_THROW(StrikingDatabase{bad}, std::invalid_argument);
+  bad.gamma = 0.0;
+  EXPECT_NO_THROW(StrikingDatabase{bad});
 }
 
 StrikingPointSet Line(int n) {
