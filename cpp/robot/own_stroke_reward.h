@@ -4,7 +4,10 @@
 // measured joints puts it, its velocity J_v(q) q̇, and the ball as perception last estimated it
 // for the incoming ball, carried to the control tick by gravity alone (at most max_ball_age_s:
 // ≤ 1 camera period normally; drag changes the speed by < 0.1 % in that time). t_h is the
-// predicted striking time of the last plan handed to the sequencer for that ball.
+// predicted striking time of the last plan made for that ball, whether or not the sequencer could
+// take it: a striking point the arm cannot reach in time (or at all) earns what the racket did
+// around it, typically little, and the database learns not to choose it (the paper stores every
+// trial's reward).
 //
 // The sums run while the ball is incoming. Perception's filter follows the incoming ball for a
 // few frames past the contact (it needs them to see the bounce off the racket), so when the robot
@@ -12,7 +15,7 @@
 // incoming ball at its own estimate of the contact: the counted sample where its racket came
 // closest to the ball (largest f_p) before that. Without such a sighting (a miss) nothing is cut.
 //
-// A stroke opens with the first used plan of a robot flight id and stays open until a plan for
+// A stroke opens with the first plan of a robot flight id and stays open until a plan for
 // another flight comes; Result(flight_id) gives the reward of the open one or of the one before.
 // The striking database learns from this reward; the simulator's judge computes the same
 // equations on the truth for comparison (sim/world/stroke_judge.h). Allocation-free.
@@ -26,7 +29,7 @@
 namespace ttbot::robot {
 
 struct OwnStrokeRewardResult {
-  bool valid = false;  ///< a plan was used for that flight
+  bool valid = false;  ///< a plan was made for that flight
   int flight_id = 0;
   prediction::StrikingRewardValue value;
 };
@@ -36,7 +39,7 @@ class OwnStrokeReward {
   OwnStrokeReward(const prediction::StrikingRewardConfig& config, double gravity, double max_ball_age_s = 0.02)
       : reward_(config), gravity_(gravity), max_age_(max_ball_age_s) {}
 
-  /// A plan handed to the sequencer for robot flight `flight_id`, predicted striking time t_h.
+  /// A plan for robot flight `flight_id` (taken or refused), predicted striking time t_h.
   void OnPlan(int flight_id, double t_h);
   /// Perception's estimate of the incoming ball `flight_id` (0: no incoming ball) at time t.
   void OnBall(double t, int flight_id, const Eigen::Vector3d& pos, const Eigen::Vector3d& vel);

@@ -184,7 +184,9 @@ bool Robot::BallCameras(bool lockstep) {
   const bool planned = planner_->OnBallState(est, track, &context_, have_truth ? &truth : nullptr);
   if (planner_->decision_taken()) PublishDecision();
   if (!planned) return false;
-  if (planner_->plan().used) own_reward_.OnPlan(planner_->plan().flight_id, planner_->plan().hit_time);
+  // Every plan's striking point counts, taken or not: one the arm cannot reach in time (or at
+  // all) earns what the racket did there, which teaches the database not to choose it.
+  own_reward_.OnPlan(planner_->plan().flight_id, planner_->plan().hit_time);
   wire::FillStrikePlan(now, planner_->plan(), &plan_msg_);
   publisher_->Publish(wire::kStrikePlan, plan_msg_);
   return true;

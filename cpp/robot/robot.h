@@ -153,7 +153,7 @@ class Robot {
   const prediction::TargetPredictor& target_predictor() const { return *target_predictor_; }
   int64_t target_predictions_published() const { return target_predictions_; }
   /// The striking-point paper's reward of the stroke for robot flight `flight_id`, from the robot's
-  /// own data (invalid: no plan was used for it, or it is older than the last but one).
+  /// own data (invalid: no plan was made for it, or it is older than the last but one).
   OwnStrokeRewardResult own_reward(int flight_id) const { return own_reward_.Result(flight_id); }
   /// The ball pipeline (null with an external ball state).
   const perception::BallPipeline* ball_pipeline() const { return ball_pipeline_.get(); }

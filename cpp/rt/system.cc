@@ -290,7 +290,7 @@ void System::BallCameras(const Tick&) {
     judged_robot_flight_ = in.flight_id();
   if (!planned) return;
   const planning::StrikePlan& plan = robot_->planner().plan();
-  if (judge_open_ && plan.used && plan.flight_id == judged_robot_flight_) judge_->SetStrikeTime(plan.hit_time);
+  if (judge_open_ && plan.flight_id == judged_robot_flight_) judge_->SetStrikeTime(plan.hit_time);
 }
 
 void System::RacketCameras(const Tick&) {

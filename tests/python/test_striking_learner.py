@@ -37,17 +37,19 @@ def test_results_join_their_flights_plan_at_their_striking_time_and_nothing_else
     L.on_plan(_plan(1, 1_002_000, [-1.7, -0.4, 1.0]))
     t = L.on_result(_result(1, 1_000_000, 0.8))
     assert t.joined and t.position == [-1.6, -0.4, 1.0] and t.update == "appended"
-    # A result without a plan of its flight, one whose t_h no plan has, one of an unsafe plan only,
-    # one the robot did not strike: counted, skipped, the database unchanged.
+    # A result without a plan of its flight, one whose t_h no plan has, one without a reward:
+    # counted, skipped, the database unchanged.
     L.on_plan(_plan(3, 3_000_000, [-1.6, -0.3, 1.0]))
-    L.on_plan(_plan(4, 4_000_000, [-1.6, -0.3, 1.0], safe=False))
-    for r in (_result(2, 2_000_000, 0.5), _result(3, 3_000_001, 0.5), _result(4, 4_000_000, 0.5),
-              _result(5, 5_000_000, 0.0, valid=False)):
+    for r in (_result(2, 2_000_000, 0.5), _result(3, 3_000_001, 0.5), _result(5, 5_000_000, 0.0, valid=False)):
         t = L.on_result(r)
         assert not t.joined and t.update.startswith("skipped") and t.position is None
-    assert L.unjoined == 4 and state.database.N == 1
+    assert L.unjoined == 3 and state.database.N == 1
+    # A plan the arm could not carry out is a trial: its point and (small) reward are stored.
+    L.on_plan(_plan(4, 4_000_000, [-1.45, -0.3, 1.0], safe=False))
+    t = L.on_result(_result(4, 4_000_000, 0.02))
+    assert t.joined and t.position == [-1.45, -0.3, 1.0] and state.database.N == 2
     # Below U_N appended, then the replacement rule of eqs. (8)-(9) as Database.update applies it.
-    for k, y in enumerate([-0.2, 0.6, 0.1]):
+    for k, y in enumerate([-0.2, 0.6]):
         L.on_plan(_plan(10 + k, 10_000_000 + k, [-1.6, y, 1.0]))
         L.on_result(_result(10 + k, 10_000_000 + k, 0.1 * k))
     reference = Database(capacity=3)
@@ -56,7 +58,7 @@ def test_results_join_their_flights_plan_at_their_striking_time_and_nothing_else
             reference.update(np.asarray(t.position), t.reward)
     np.testing.assert_array_equal(state.database.positions, reference.positions)
     np.testing.assert_array_equal(state.database.rewards, reference.rewards)
-    assert [t.update for t in state.trials[-3:]][:2] == ["appended", "appended"]
+    assert state.trials[-2].update == "appended"
     assert state.trials[-1].update in ("not stored", "replaced 0", "replaced 1", "replaced 2")
     # The message to push: version = trials done + 1, the database as it is.
     m = L.message()

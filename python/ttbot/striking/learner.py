@@ -6,6 +6,8 @@ learner subscribes to ``TT_STRIKE_PLAN`` and ``TT_STROKE_RESULT`` and joins them
 flight id: the stroke's striking point h* is that flight's last plan whose predicted striking time
 is the result's ``reward_utime`` (the t_h the robot's reward was centred on), and R* is the
 result's reward, which ttbot-rt computes from its own data (eqs. 10-15; robot/own_stroke_reward.h).
+A plan the arm could not carry out (too late, unreachable, unsafe) is a trial too: its striking
+point was chosen, and its reward (what the racket did there, typically ~0) is stored with it.
 Then Sec. II-B (:meth:`Database.update`: append below U_N, else the replacement test of eqs. 8-9),
 the database and the trial list saved atomically, and the new database pushed on
 ``TT_MODEL_STRIKING``.
@@ -113,11 +115,11 @@ class StrikingLearner:
     def join(self, r):
         """The plan of result `r` (module doc), or None with the reason."""
         if not r.reward_valid:
-            return None, "skipped: no reward (the robot did not strike)"
+            return None, "skipped: no reward (no plan for the ball)"
         plans = self.plans.get(int(r.flight_id))
         if not plans:
             return None, "skipped: no plan of its flight"
-        matching = [p for p in plans if p.hit_utime == r.reward_utime and p.safe and p.feasible and not p.reason]
+        matching = [p for p in plans if p.hit_utime == r.reward_utime]
         if not matching:
             return None, "skipped: no plan with its striking time"
         return matching[-1], ""
