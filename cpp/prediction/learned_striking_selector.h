@@ -9,10 +9,12 @@
 // Ties (equal draws, e.g. σ² = 0 and equal μ) go to the earliest h. The choice and what was behind
 // it (index, μ, σ², the draw) are kept for TT_STRIKE_PLAN (last_choice()). Allocation-free.
 //
-// Status: the selector and its database, named by strike.selector learned (planning/
-// configured_parts.h) and starting empty; the database push over TT_MODEL_STRIKING and the Python
-// update loop are the rest of issue 12. It draws at every replan (each ball state), so the
-// struck h is the last plan's before the hitting movement freezes.
+// Named by strike.selector learned (planning/configured_parts.h, rt/striking_kind.h), starting
+// empty or from strike.striking_model; a database pushed on TT_MODEL_STRIKING replaces the whole
+// selector (rt/striking_kind.h), and python/ttbot/striking/ learns it. It draws at every replan
+// (each ball state; the paper does not say how often), so the struck h is the last plan's before
+// the hitting movement freezes; with a full database (N = U_N) σ² = 0 and the choice is the
+// argmax of μ, stable from one replan to the next.
 
 #include <cstdint>
 

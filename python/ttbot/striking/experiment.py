@@ -282,7 +282,9 @@ def plot(result: dict, path: Path) -> None:
     a.axhline(result["vhp_mean_reward"], color="grey", ls="--", label="virtual plane, same serves")
     a.set_xlabel("trial")
     a.set_ylabel(f"mean reward of {s['block']} trials")
-    a.set_title(f"Fig. 2: {s['runs']} runs, {s['region']}, U_N {s['capacity']}, γ {s['gamma']}")
+    launcher = ", ".join(f"{k} {v}" for k, v in (s.get("launcher") or {}).items())
+    a.set_title(f"Fig. 2: {s['runs']} runs, {s['region']}{', ' + launcher if launcher else ''}, "
+                f"U_N {s['capacity']}, γ {s['gamma']}", fontsize=9)
     a.legend(loc="lower right", fontsize=8)
     b.errorbar(x, 100 * np.array(result["block_return_mean"]), yerr=100 * np.array(result["block_return_std"]),
                fmt="s-", capsize=3, color="tab:green", label="learning, per block")
