@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "prediction/kernel_exp.h"
+#include "prediction/kernel_sums.h"
 
 namespace ttbot::prediction {
 
@@ -55,15 +56,13 @@ StrikingEstimate StrikingDatabase::Evaluate(const Eigen::Vector3d& p) const {
   StrikingEstimate e;
   const double fill = static_cast<double>(n_) / config_.capacity;
   if (n_ > 0) {
-    auto f = f_.head(n_);
-    const auto& s = config_.sigma_h_inv2;
-    f = -0.5 * ((pos_.col(0).head(n_) - p.x()).square() * s.x() + (pos_.col(1).head(n_) - p.y()).square() * s.y() +
-                (pos_.col(2).head(n_) - p.z()).square() * s.z());
-    // Zeros below its range, so that far from every entry the sum is 0 (mu = 1).
-    ExpNonPositive(f.data(), n_);
-    const double sum = f.sum();
-    e.confidence = f.maxCoeff();
-    if (sum > 0) e.mu = (f * reward_.head(n_)).sum() / sum;
+    // One vectorised pass (kernel_exp.h); zeros below its range, so that far from every entry
+    // the sum is 0 (mu = 1).
+    GaussianKernel(pos_.col(0).data(), pos_.col(1).data(), pos_.col(2).data(), n_, p.data(),
+                   config_.sigma_h_inv2.data(), f_.data());
+    const KernelSumsResult k = KernelSums(f_.data(), reward_.data(), n_);
+    e.confidence = k.max;
+    if (k.sum > 0) e.mu = k.weighted / k.sum;
   }
   const double a = 1.0 - fill, b = 1.0 - e.confidence;
   e.var = config_.gamma * a * a * b * b;
