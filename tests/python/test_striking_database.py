@@ -102,4 +102,4 @@ def test_bad_databases_are_refused_with_the_reason():
         cpp.set(np.array([[0.0, np.inf, 0.0]]), np.array([0.0]))
     assert cpp.size == 1  # the old one stays
     with pytest.raises(ValueError, match="gamma"):
-        _core.StrikingDatabase(10, np.ones(3), 0.0)
+        _core.StrikingDatabase(10, np.ones(3), -0.1)  # 0 is allowed: no exploration (the ablation)
