@@ -39,6 +39,8 @@
 #include "support/random_gp_model.h"
 #include "support/random_policy_model.h"
 #include "wire/policy_model_message.h"
+#include "prediction/learned_striking_selector.h"
+#include "wire/striking_model_message.h"
 
 namespace ttbot::rt {
 
@@ -338,6 +340,37 @@ TEST(RealtimeSafety, LearnedPolicyStepNeitherAllocatesNorBlocks) {
   EXPECT_EQ(armed.syscalls(), 0);
 }
 
+// The striking-point paper's selector over |H| = 256 and N = 99 (eqs. 2-7), many times inside a
+// tick: no allocation, no blocking call.
+TEST(RealtimeSafety, LearnedStrikingSelectionNeitherAllocatesNorBlocks) {
+  prediction::LearnedStrikingSelector s(prediction::StrikingDatabaseConfig{}, 9);
+  std::vector<prediction::StrikingEntry> d(99);
+  for (int i = 0; i < 99; ++i) d[i] = {Eigen::Vector3d(-1.9 + 0.006 * i, -0.8 + 0.016 * i, 0.8 + 0.005 * i), 0.01 * i};
+  std::string why;
+  ASSERT_TRUE(s.database().Set(d, &why)) << why;
+  prediction::StrikingPointSet set;
+  for (int j = 0; j < prediction::StrikingPointSet::kCapacity; ++j) {
+    prediction::StrikingPoint h;
+    h.t = 0.002 * j;
+    h.pos = Eigen::Vector3d(-1.3 - 0.0025 * j, -0.6 + 0.0045 * j, 1.2 - 0.0015 * j);
+    set.Push(h);
+  }
+  prediction::StrikingPoint out;
+  double sum = 0.0;
+  Armed armed;
+  {
+    TickScope tick;
+    for (int q = 0; q < 20; ++q) {
+      EXPECT_TRUE(s.Select(set, &out));
+      sum += out.t + s.last_choice().draw;
+    }
+  }
+  EXPECT_TRUE(std::isfinite(sum));
+  EXPECT_EQ(armed.allocations(), 0);
+  EXPECT_EQ(armed.blocking_calls(), 0);
+  EXPECT_EQ(armed.syscalls(), 0);
+}
+
 // The same loop on the realtime clock (wall clock, the cameras' work collected only when it is
 // done): no tick blocks at all, not even for the cameras, and none allocates.
 TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
@@ -353,10 +386,10 @@ TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
   EXPECT_GT(system.executive().task_stats(0).ticks(), 0);
 }
 
-// A CRF model, a GP target model and a reaction policy pushed over LCM mid-run (rt/live_models.h):
-// decoded, validated and built on the listener thread, swapped in by the racket tick, the old
-// trackers, predictor and policy freed off the loop — no allocation or blocking call in any tick,
-// the swaps included.
+// A CRF model, a GP target model, a reaction policy and a striking database pushed over LCM
+// mid-run (rt/live_models.h): decoded, validated and built on the listener thread, swapped in by
+// the racket tick, the old trackers, predictor, policy and selector freed off the loop — no
+// allocation or blocking call in any tick, the swaps and the learned selector's draws included.
 TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
   SystemConfig config = FastConfig(4.0);
   config.world.opponent.enabled = true;
@@ -368,8 +401,13 @@ TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
   const std::vector<uint8_t> gp = GpBytes(RandomGp(400, 40, 8), 4);
   const std::vector<uint8_t> policy =
       wire::EncodePolicyModel(wire::PolicyModelMessage(test_support::RandomPolicyModel(100, 0.1), 6, 0));
+  wire::StrikingModel striking;
+  for (int i = 0; i < 100; ++i)
+    striking.entries.push_back({Eigen::Vector3d(-1.9 + 0.006 * i, -0.6 + 0.004 * i, 0.9 + 0.004 * i), 0.005 * i});
+  const std::vector<uint8_t> db = wire::EncodeStrikingModel(wire::StrikingModelMessage(striking, 7, 0));
   std::thread pusher([&] {
     while (system.publisher().published() < 2000) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    lcm_publish(system.models().listener().lcm(), wire::kModelStriking, db.data(), static_cast<unsigned>(db.size()));
     lcm_t* lcm = system.models().listener().lcm();
     lcm_publish(lcm, wire::kModelRacketTracker, bytes.data(), static_cast<unsigned>(bytes.size()));
     lcm_publish(lcm, wire::kModelGp, gp.data(), static_cast<unsigned>(gp.size()));
@@ -377,7 +415,11 @@ TEST(RealtimeSafety, SwappingInAPushedModelNeitherAllocatesNorBlocks) {
   });
   const Counts n = RunCounted(&system);
   pusher.join();
-  EXPECT_EQ(system.models().accepted(), 3);
+  EXPECT_EQ(system.models().accepted(), 4);
+  EXPECT_EQ(system.models().striking_accepted(), 1);
+  const auto* learned = dynamic_cast<const prediction::LearnedStrikingSelector*>(&system.planner().selector());
+  ASSERT_NE(learned, nullptr);
+  EXPECT_EQ(learned->database().size(), 100);
   EXPECT_EQ(system.robot().target_predictor().version(), 4);
   EXPECT_EQ(system.planner().policy().version(), 6);
   EXPECT_EQ(n.allocations, 0);
