@@ -316,12 +316,10 @@ void System::Physics(const Tick&) {
 }
 
 void System::HoldServe() {
-  ++strokes_.serves_held;
   const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
   while (models_->striking_accepted() <= striking_accepted_at_judge_) {
     if (models_->SwapSelector(robot_->selector_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
     if (MonotonicNowNs() > deadline) {
-      ++strokes_.serve_hold_timeouts;
       std::fprintf(stderr,
                    "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database pushed after the last "
                    "stroke (%lld accepted before it, %lld refused in all); serving\n",

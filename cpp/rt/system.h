@@ -54,8 +54,6 @@ struct StrokeTotals {
   double reward_sum = 0.0;
   double landing_error_sum = 0.0;  ///< over returned balls, ‖landing − target‖ [m]
   double min_distance_sum = 0.0;   ///< [m]
-  int64_t serves_held = 0;         ///< serves that waited for the striking learner (executive.serve_hold)
-  int64_t serve_hold_timeouts = 0; ///< of those, given up after serve_hold_timeout_s
 };
 
 /// Rallies against the simulated opponent over a run.

@@ -97,6 +97,23 @@ class Namespace:
         """subprocess.Popen inside the namespace (same keyword arguments)."""
         return subprocess.Popen(self.command(cmd), **kwargs)
 
+    def popen_ready(self, cmd: Sequence[str], ready_file, timeout_s: float, what: str,
+                    poll_s: float = 0.05, **kwargs) -> subprocess.Popen:
+        """popen, then wait until the process has written `ready_file` (it is set up and listening:
+        a learner beside ttbot-rt). Raises RuntimeError naming `what` if it exits first or takes
+        longer than `timeout_s`."""
+        import time
+        from pathlib import Path
+
+        ready_file = Path(ready_file)
+        proc = self.popen(cmd, **kwargs)
+        deadline = time.monotonic() + timeout_s
+        while not ready_file.is_file():
+            if proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"{what} did not start (exit {proc.poll()})")
+            time.sleep(poll_s)
+        return proc
+
     def pids(self) -> List[int]:
         """Processes still running inside the namespace."""
         return [int(p) for p in _ip("netns", "pids", self.name).split()]

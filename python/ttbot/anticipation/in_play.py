@@ -18,7 +18,6 @@ from typing import List
 
 import numpy as np
 
-from ttbot.anticipation.cross_validation import wilson95
 
 
 @dataclass
@@ -36,6 +35,8 @@ def returned(result) -> bool:
 
 def wilson(k: int, n: int) -> list:
     """95 % Wilson score interval of k successes in n (cross_validation.wilson95); [0, 1] for n = 0."""
+    from ttbot.anticipation.cross_validation import wilson95  # here: importing this module stays light (learners)
+
     return [0.0, 1.0] if n == 0 else wilson95(k, n)
 
 
@@ -51,12 +52,17 @@ def learned_overrides(policy: Path, gp: Path) -> dict:
     return {"strike": {"policy": "learned", "policy_model": str(policy)}, "perception": {"target_model": str(gp)}}
 
 
-def results_of_log(log: Path) -> List[bool]:
-    """Returned or not, per judged incoming ball of a log (TT_STROKE_RESULT)."""
+def stroke_results(log: Path) -> list:
+    """Every TT_STROKE_RESULT of a log (stroke_result_t), in order: one per judged incoming ball."""
     from ttbot import msgs
     from ttbot.logs import iter_events
 
-    return [returned(msgs.stroke_result_t.decode(e.data)) for _, e in iter_events(log) if e.channel == "TT_STROKE_RESULT"]
+    return [msgs.stroke_result_t.decode(e.data) for _, e in iter_events(log) if e.channel == "TT_STROKE_RESULT"]
+
+
+def results_of_log(log: Path) -> List[bool]:
+    """Returned or not, per judged incoming ball of a log (TT_STROKE_RESULT)."""
+    return [returned(r) for r in stroke_results(log)]
 
 
 def overrides(s: PlaySettings, seed: int, policy: Path = None, gp: Path = None) -> dict:

@@ -296,12 +296,7 @@ def run(r: OnlineRun) -> dict:
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--clock", "fast", "--duration", str(r.duration_s),
               "--seed", str(r.seed), "--lcm-url", url, "--log", str(out / f"{tag}.lcmlog"), "--status-interval", "0"]
     with netns.private_namespace() as ns:
-        w = ns.popen(worker, env=env)
-        deadline = time.monotonic() + 300
-        while not ready.is_file():
-            if w.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"the learner did not start (exit {w.poll()})")
-            time.sleep(0.1)
+        w = ns.popen_ready(worker, ready, 300, "the learner", poll_s=0.1, env=env)
         with open(out / f"{tag}.rt.txt", "w") as rt_out:  # its task table
             rc = ns.run(rt_cmd, env=env, stdout=rt_out).returncode
         if rc != 0:

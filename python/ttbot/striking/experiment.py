@@ -35,6 +35,7 @@ from typing import List, Optional
 
 import numpy as np
 
+from ttbot.anticipation.in_play import returned
 from ttbot.striking import learner as lrn
 from ttbot.striking.database import DEFAULT_CAPACITY, DEFAULT_GAMMA, DEFAULT_SIGMA_H_INV2
 
@@ -76,21 +77,16 @@ def run_overrides(s: LearnSettings, serves: int, seed: int, selector: str, strik
     return o
 
 
-def _results(log: Path) -> list:
-    from ttbot import msgs
-    from ttbot.logs import iter_events
-
-    return [msgs.stroke_result_t.decode(e.data) for _, e in iter_events(log) if e.channel == "TT_STROKE_RESULT"]
-
-
 def play(s: LearnSettings, serves: int, seed: int, selector: str, log: Path, striking_model: Optional[Path] = None):
     """ttbot-rt alone, in process (memq): the stroke results of `serves` serves."""
     from ttbot import _core, paths
     from ttbot import overrides as ov
 
+    from ttbot.anticipation.in_play import stroke_results
+
     _core.run_system(str(paths.default_config()), ov.dump(run_overrides(s, serves, seed, selector, striking_model)),
                      str(log))
-    return _results(log)[:serves]
+    return stroke_results(log)[:serves]
 
 
 def _done(state_dir: Path) -> int:
@@ -137,12 +133,7 @@ def _segment(s: LearnSettings, r: int, out: Path, done: int) -> dict:
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--lcm-url", url, "--log", str(out / f"learn_{done}.lcmlog"),
               "--status-interval", "0"]
     with netns.private_namespace() as ns:
-        w = ns.popen(worker, env=env)
-        deadline = time.monotonic() + 120
-        while not ready.is_file():
-            if w.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"the striking learner did not start (exit {w.poll()})")
-            time.sleep(0.05)
+        w = ns.popen_ready(worker, ready, 120, "the striking learner", env=env)
         with open(out / f"learn_{done}.rt.txt", "w") as rt_out:
             rc = ns.run(rt_cmd, env=env, stdout=rt_out, stderr=rt_out).returncode
         if rc != 0:
@@ -175,7 +166,7 @@ def one_run(job) -> dict:
     frozen_v = play(s, s.frozen_serves, new_seed, "virtual_plane", out / "frozen_vhp.lcmlog")
 
     def rate(results):
-        k = sum(lrn.returned(x) for x in results)
+        k = sum(returned(x) for x in results)
         return {"returned": k, "n": len(results), "rate": k / max(len(results), 1), "ci95": wilson95(k, len(results))}
 
     return {
@@ -185,10 +176,10 @@ def one_run(job) -> dict:
         "truth_rewards": [t.truth_reward for t in trials], "joined": [t.joined for t in trials],
         "updates": [t.update for t in trials], "update_ms": [t.update_ms for t in trials],
         "answer_ms": [t.answer_ms for t in trials], "database_size": state.database.N,
-        "vhp_rewards": [float(x.reward) for x in vhp], "vhp_returned": [lrn.returned(x) for x in vhp],
+        "vhp_rewards": [float(x.reward) for x in vhp], "vhp_returned": [returned(x) for x in vhp],
         "frozen": {"learned": rate(frozen_l), "virtual_plane": rate(frozen_v),
                    "learned_rewards": [float(x.reward) for x in frozen_l],
-                   "learned_returned": [lrn.returned(x) for x in frozen_l],
+                   "learned_returned": [returned(x) for x in frozen_l],
                    "vhp_rewards": [float(x.reward) for x in frozen_v]},
     }
 

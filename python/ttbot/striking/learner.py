@@ -35,6 +35,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from ttbot.anticipation.in_play import returned
 from ttbot.striking.database import Database
 
 DATABASE_FILE = "database.striking"
@@ -56,10 +57,6 @@ class Trial:
     update: str  # "appended", "replaced <i>", "not stored" or why it was skipped
     update_ms: float = 0.0  # wall time of the update, the saves and the push's encoding
     answer_ms: Optional[float] = None  # wall time from the result to ttbot-rt's answer to the push
-
-
-def returned(r) -> bool:
-    return bool(r.hit and r.over_net and r.on_opponent_half)
 
 
 @dataclass
