@@ -169,6 +169,24 @@ def replay_check(job: dict, ball_t_us: int, seed: int, settings: Settings) -> di
                                    [_episode(job, ball_t_us, seed, None, 0, solid=False)])[0]
 
 
+def move_ball_t_us(contact_us: int, tau_us: int) -> int:
+    """The run time at which the ball enters in the episodes of a move at tau: just early enough
+    for the move (a later move needs no idle arm before it: ~0.4 s less to simulate for the late
+    ones)."""
+    return _ball_t_us(contact_us, int(round(LEAD_S * 1e6)) + max(0, -int(tau_us)))
+
+
+def simulate_move(job: dict, k: int, pose: str, seed: int) -> dict:
+    """One episode of a stroke job, as run_stroke runs it: the move to `pose` at the job's k-th
+    reaction time, executive seed `seed` (the Gymnasium env's live mode, ttbot.gym)."""
+    from ttbot import _core
+
+    tau = int(job["tau_us"][k])
+    bt = move_ball_t_us(int(job["contact_us"]), tau)
+    s = Settings(**job["settings"])
+    return _core.simulate_episodes(job["config"], _config_text(s, bt), [_episode(job, bt, seed, pose, bt + tau)])[0]
+
+
 def run_stroke(job: dict) -> dict:
     """Simulates every (tau, pose, rep) episode of one stroke and writes its file."""
     from ttbot import _core
@@ -177,12 +195,9 @@ def run_stroke(job: dict) -> dict:
     tau = np.asarray(job["tau_us"], dtype=np.int64)
     contact = int(job["contact_us"])
     seeds = [rep_seed(s.seed, job["stroke_seed"], job["stroke_id"], r) for r in range(s.reps)]
-    lead = int(round(LEAD_S * 1e6))
-    # Each reaction time's episodes start just early enough for their move (a later move needs no
-    # idle arm before it: ~0.4 s less to simulate for the late ones).
-    ball_ts = [_ball_t_us(contact, lead + max(0, -int(t))) for t in tau]
+    ball_ts = [move_ball_t_us(contact, t) for t in tau]
 
-    check = replay_check(job, _ball_t_us(contact, lead), seeds[0], s)
+    check = replay_check(job, _ball_t_us(contact, int(round(LEAD_S * 1e6))), seeds[0], s)
     replay_error = float(np.linalg.norm(np.asarray(check["cross_pos"]) - np.asarray(job["true_hit"]))) \
         if check["crossed"] else float("inf")
 
