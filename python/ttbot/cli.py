@@ -9,6 +9,7 @@
     ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
     ttbot train-racket  ttbot.perception.train_racket  learn the opponent-racket CRF tracker's model
     ttbot model push ttbot.models   push a model to a running ttbot-rt; exits 1 with the reason if refused
+    ttbot watch      ttbot.watch    terminal dashboard of a running ttbot-rt (strokes, loop, models, decision)
 
 Results (tables, JSON, figures) go to stdout; messages go through `logging` to stderr (INFO, or
 DEBUG with ``--debug``), and the long jobs draw a progress bar there when it is a terminal.
@@ -39,6 +40,16 @@ def _write_json(path: Optional[Path], text: str) -> None:
         tmp = path.with_name(f".{path.name}.partial{os.getpid()}")
         tmp.write_text(text + "\n")
         os.replace(tmp, path)
+
+
+def _plot(png: Optional[Path], module: str, text: str) -> None:
+    """Draws the command's JSON `text` with ttbot.plots.<module>.draw into `png` (if given): the
+    same figure as `ttbot figures` redraws from the saved JSON."""
+    if png:
+        import importlib
+
+        importlib.import_module(f"ttbot.plots.{module}").draw(json.loads(text), png)
+        print(f"{png}: figure")
 
 
 def _cmd_run(args) -> int:
@@ -120,6 +131,7 @@ def _cmd_eval_launcher(args) -> int:
         print(evaluate.format_result(r))
         payload = r
     _write_json(args.json, evaluate.to_json(payload))
+    _plot(args.plot, "launcher_plot", evaluate.to_json(payload))
     return 0
 
 
@@ -130,6 +142,7 @@ def _cmd_eval_reaction(args) -> int:
     res = evaluate.reaction_curve(times, args.serves, args.region, args.seed, args.workers, args.scheduler)
     print(evaluate.format_curve(res))
     _write_json(args.json, evaluate.to_json(res))
+    _plot(args.plot, "reaction_curve_plot", evaluate.to_json(res))
     return 0
 
 
@@ -142,6 +155,7 @@ def _cmd_eval_perception(args) -> int:
                                               scheduler=args.scheduler)
     print(perception_eval.format_figures(res))
     _write_json(args.json, json.dumps(res, indent=2) + "\n")
+    _plot(args.plot, "perception_plot", json.dumps(res))
     return 0
 
 
@@ -153,6 +167,7 @@ def _cmd_rallies(args) -> int:
     for p, f in s.items():
         print(rallies.format_rally_figures(f, f"player {p}"))
     _write_json(args.json, rallies.to_json(s))
+    _plot(args.plot, "rallies_plot", rallies.to_json(s))
     return 0
 
 
@@ -197,6 +212,7 @@ def _cmd_dataset_cues(args) -> int:
     rows = cues.curve(args.dir)
     print(cues.format_curve(rows, forward_s=0.16))
     _write_json(args.json, cues.to_json(rows))
+    _plot(args.plot, "cue_plot", cues.to_json(rows))
     return 0
 
 
@@ -309,6 +325,7 @@ def _parser() -> argparse.ArgumentParser:
     el.add_argument("--seed", type=int, default=1)
     el.add_argument("--matrix", action="store_true", help="every pose x every region (Fig. 6)")
     el.add_argument("--json", type=Path, metavar="PATH")
+    el.add_argument("--plot", type=Path, metavar="PNG", help="the run's rates, or with --matrix Fig. 6 as a heat map")
     el.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
     el.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     el.set_defaults(func=_cmd_eval_launcher)
@@ -319,6 +336,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="reaction times after the serve (default 0, 0.05, ..., 0.4)")
     er.add_argument("--seed", type=int, default=1)
     er.add_argument("--json", type=Path, metavar="PATH")
+    er.add_argument("--plot", type=Path, metavar="PNG", help="Fig. 8: success against reaction time, Wilson band")
     er.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
     er.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     er.set_defaults(func=_cmd_eval_reaction)
@@ -331,6 +349,7 @@ def _parser() -> argparse.ArgumentParser:
     ep.add_argument("--workers", type=int, help="parallel runs (default: CPU count; there are five)")
     ep.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     ep.add_argument("--json", type=Path, metavar="PATH")
+    ep.add_argument("--plot", type=Path, metavar="PNG", help="the error curves: ball, filter, hitting point, racket")
     ep.set_defaults(func=_cmd_eval_perception)
 
     ca = sub.add_parser("calib", help="camera calibrations (OpenCV FileStorage YAML)").add_subparsers(
@@ -349,6 +368,7 @@ def _parser() -> argparse.ArgumentParser:
     ra.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
     ra.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     ra.add_argument("--json", type=Path, metavar="PATH")
+    ra.add_argument("--plot", type=Path, metavar="PNG", help="return rates, rally lengths, regions per player")
     ra.set_defaults(func=_cmd_rallies)
 
     b = sub.add_parser("bench", help="benchmarks: every stage, then the loop on both clocks vs its goals")
@@ -391,6 +411,7 @@ def _parser() -> argparse.ArgumentParser:
     dc = d.add_parser("cues", help="how informative the opponent's stroke is vs time to its hit (ridge reference)")
     dc.add_argument("dir", type=Path, metavar="DIR")
     dc.add_argument("--json", type=Path, metavar="PATH")
+    dc.add_argument("--plot", type=Path, metavar="PNG", help="the cue curve beside the middle pose's error")
     dc.set_defaults(func=_cmd_dataset_cues)
 
     tr = sub.add_parser("train-racket", help="learn the racket CRF tracker (palette, alpha, beta) from simulated strokes")
@@ -399,6 +420,9 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, default=1)
     tr.set_defaults(func=_cmd_train_racket)
 
+    from ttbot.replay import commands as replay_commands
+
+    replay_commands.add_parser(sub)
     from ttbot.anticipation import commands as gp_commands
 
     gp_commands.add_parser(sub)
@@ -408,6 +432,12 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot.striking import commands as striking_commands
 
     striking_commands.add_parser(sub)
+    from ttbot.plots import figures as figures_commands
+
+    figures_commands.add_parser(sub)
+    from ttbot.watch import commands as watch_commands
+
+    watch_commands.add_parser(sub)
 
     mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
         dest="model_command", required=True, metavar="COMMAND")

@@ -16,7 +16,7 @@ from __future__ import annotations
 import struct
 import warnings
 from pathlib import Path
-from typing import Dict, Iterator, Optional, Tuple, Union
+from typing import Dict, Iterable, Iterator, Optional, Tuple, Union
 
 import lcm
 import numpy as np
@@ -157,37 +157,48 @@ def read_channel(path: PathLike, channel: str, msg_type: Optional[str] = None,
     message that does not decode as the channel's type (fingerprint mismatch); with
     ``strict=False`` both warn and the readable messages are returned.
     """
-    if msg_type is None:
-        types = channel_types()
+    return read_channels(path, [channel], {channel: msg_type} if msg_type else None, strict)[channel]
+
+
+def read_channels(path: PathLike, channels: Iterable[str], msg_types: Optional[Dict[str, str]] = None,
+                  strict: bool = True) -> Dict[str, Dict[str, np.ndarray]]:
+    """:func:`read_channel` for several channels in one pass over the log: ``{channel: columns}``
+    (a channel without events gets empty columns of its type)."""
+    types = channel_types()
+    types.update(msg_types or {})
+    wanted = {}
+    for channel in channels:
         if channel not in types:
             raise KeyError(f"{channel}: not a ttbot channel (known: {', '.join(sorted(types))}); "
                            f"pass msg_type to decode it")
-        msg_type = types[channel]
-    cls = message_class(msg_type)
-    layout = _field_layout(cls)
+        cls = message_class(types[channel])
+        wanted[channel] = (cls, _field_layout(cls), types[channel])
 
-    columns = {name: [] for name in layout}
-    log_utime = []
+    columns = {c: ({name: [] for name in layout}, []) for c, (_, layout, _) in wanted.items()}
     for offset, event in iter_events(path, strict=strict):
-        if event.channel != channel:
+        w = wanted.get(event.channel)
+        if w is None:
             continue
+        cls, layout, type_name = w
         try:
             msg = cls.decode(event.data)
         except (ValueError, struct.error) as e:
-            _fail(Path(path), offset, f"event {event.eventnum} on {channel} does not decode as "
-                  f"ttbot_msgs.{msg_type}: {e}", strict)
+            _fail(Path(path), offset, f"event {event.eventnum} on {event.channel} does not decode as "
+                  f"ttbot_msgs.{type_name}: {e}", strict)
             continue
+        fields, log_utime = columns[event.channel]
         for name in layout:
-            columns[name].append(getattr(msg, name))
+            fields[name].append(getattr(msg, name))
         log_utime.append(event.timestamp)
 
-    default = cls()
-    out = {name: _stack(columns[name], layout[name], getattr(default, name)) for name in layout}
-    out["log_utime"] = np.asarray(log_utime, dtype=np.int64)
+    out = {}
+    for channel, (cls, layout, _) in wanted.items():
+        fields, log_utime = columns[channel]
+        default = cls()
+        out[channel] = {name: _stack(fields[name], layout[name], getattr(default, name)) for name in layout}
+        out[channel]["log_utime"] = np.asarray(log_utime, dtype=np.int64)
     return out
 
-
-# --- summary -------------------------------------------------------------------------------
 
 def log_info(path: PathLike, strict: bool = True) -> dict:
     """Per channel: type, count, rate, first/last log utime; plus the log's span and total.
