@@ -6,9 +6,9 @@ anticipation paper's MDP as a Gymnasium env (python/ttbot/gym/anticipation_env.p
 
 Each policy plays N episodes that the env draws itself (a ball of the split and one of its
 recorded repetitions, from the env's seeded RNG); the success rate is printed with its 95 %
-Wilson interval. In table mode the learned policy's offline evaluation on the same episodes
-(policy_eval.greedy_success, every ball x repetition) is printed beside it: the expected value of
-what the env's draws estimate.
+Wilson interval. In table mode the learned policy is also walked through the env over every ball
+x repetition and compared with the project's offline evaluation of the same episodes
+(policy_eval.greedy_success): the value the env's draws estimate.
 """
 
 from __future__ import annotations
@@ -38,6 +38,20 @@ def play(env, act, n: int, seed: int) -> int:
             done = done or truncated
         wins += reward > 0
     return wins
+
+
+def every_ball(env, act, shape) -> np.ndarray:
+    """Success (E, R) of the policy on every ball and repetition, fixed through reset's options."""
+    out = np.zeros(shape)
+    for e in range(shape[0]):
+        for r in range(shape[1]):
+            obs, _ = env.reset(options={"episode": e, "repetition": r})
+            done = False
+            while not done:
+                obs, reward, done, truncated, _ = env.step(act(obs))
+                done = done or truncated
+            out[e, r] = reward > 0
+    return out
 
 
 def line(name: str, k: int, n: int) -> str:
@@ -75,8 +89,10 @@ def main(argv=None) -> int:
     wall = time.monotonic() - t0
     if a.mode == "table":
         offline = policy_eval.greedy_success(policy.basis, policy.weights, u.episodes())
-        print(f"offline evaluation of the learned policy (policy_eval, all {offline.size} ball x repetition): "
-              f"{100 * offline.mean():.1f} %")
+        walked = every_ball(env, lambda obs: tg.greedy_action(policy, obs), offline.shape)
+        print(f"learned, every one of the {offline.size} ball x repetition: through the env "
+              f"{100 * walked.mean():.2f} %, offline (policy_eval.greedy_success) {100 * offline.mean():.2f} %, "
+              f"{int((walked != offline).sum())} differ")
     print(f"{2 * a.episodes} episodes in {wall:.1f} s")
     return 0
 
