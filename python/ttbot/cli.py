@@ -9,6 +9,7 @@
     ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
     ttbot train-racket  ttbot.perception.train_racket  learn the opponent-racket CRF tracker's model
     ttbot model push ttbot.models   push a model to a running ttbot-rt; exits 1 with the reason if refused
+    ttbot figures    ttbot.plots    redraw every PNG of docs/figures from its saved JSON (--plot PNG: one figure)
     ttbot watch      ttbot.watch    terminal dashboard of a running ttbot-rt (strokes, loop, models, decision)
 
 Results (tables, JSON, figures) go to stdout; messages go through `logging` to stderr (INFO, or

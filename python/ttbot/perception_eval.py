@@ -26,6 +26,12 @@ in a temporary directory:
 - **closed loop**: the launcher return rate (forehand serves, forehand pose) with perception and with
   the truth-plus-noise feed, on the same serves.
 - **latency**: ``ttbot-bench`` stages ``ball_frameset`` and ``racket_frameset`` (p99), when present.
+
+Beside the figures, the curves of ``--plot`` (binned, so the JSON stays small; they change no
+figure): ``ball_error_hist_mm`` (and ``_one_camera_dead``) and ``ball_error_by_x`` over the true
+points in the play volume, ``velocity_error_curve`` (RMS against the time into the flight segment,
+split at bounces), and ``racket_center_error_hist_cm`` / ``racket_normal_error_hist_deg``. A
+histogram is ``{edges, counts, over}``; ``over`` counts the values beyond the last edge.
 """
 
 from __future__ import annotations
@@ -58,6 +64,25 @@ CURVE_MAX_S = 0.5
 CONTACT_RACKETS = (2, 3)  # ball_truth_t.last_contact: robot racket, opponent racket
 CONTACT_TABLE = 1
 EDGE_ON_DEG = 10.0  # a camera sees the blade "edge-on" when its ray lies within this of the blade plane
+BALL_HIST_MM = np.round(np.arange(0.0, 1e3 * FALSE_POINT_M + 1e-9, 0.1), 6)  # up to the true-point bound
+BALL_X_BIN_M = 0.2
+VELOCITY_BIN_S = 0.01
+RACKET_CENTER_HIST_CM = np.round(np.arange(0.0, 5.0 + 1e-9, 0.05), 6)
+RACKET_NORMAL_HIST_DEG = np.round(np.arange(0.0, 30.0 + 1e-9, 0.25), 6)
+
+
+def _hist(values: np.ndarray, edges: np.ndarray) -> dict:
+    counts, _ = np.histogram(values, edges)
+    return {"edges": edges.tolist(), "counts": counts.tolist(), "over": int((values > edges[-1]).sum())}
+
+
+def _binned_rms(key: np.ndarray, values: np.ndarray, origin: float, width: float, key_name: str,
+                rms_name: str) -> List[dict]:
+    """RMS of `values` in bins [origin + k width, origin + (k + 1) width) of `key`: one row per
+    non-empty bin, {key_name: the bin's centre, rms_name: the RMS, n: the count}."""
+    b = np.floor((key - origin) / width).astype(int)
+    return [{key_name: float(origin + (k + 0.5) * width), rms_name: float(np.sqrt(np.mean(values[b == k] ** 2))),
+             "n": int((b == k).sum())} for k in np.unique(b)]
 
 
 def _run(config: str, overrides: dict, log: Optional[Path]) -> dict:
@@ -118,6 +143,9 @@ def ball_figures(log: Path, config: dict) -> dict:
         "ball_detection_rate_everywhere": float(found[eligible_all].mean()) if eligible_all.any() else float("nan"),
         "false_point_rate": float((~true_pt).sum() / len(truth["utime"])),
         "false_points": int((~true_pt).sum()),
+        "ball_error_hist_mm": _hist(1e3 * err[true_pt & in_volume], BALL_HIST_MM),
+        "ball_error_by_x": _binned_rms(p[true_pt & in_volume, 0], 1e3 * err[true_pt & in_volume], PLAY_X[0],
+                                       BALL_X_BIN_M, "x_m", "rms_mm"),
     }
 
 
@@ -155,6 +183,9 @@ def filter_figures(log: Path) -> dict:
         sel = live & (age >= SEGMENT_SETTLE_S)
         dv = np.linalg.norm(st["vel"][sel] - truth["vel"][idx[sel]], axis=1)
         out[key] = float(np.sqrt(np.mean(dv ** 2))) if sel.any() else float("nan")
+        if split:
+            all_dv = np.linalg.norm(st["vel"][live] - truth["vel"][idx[live]], axis=1)
+            out["velocity_error_curve"] = _binned_rms(age[live], all_dv, 0.0, VELOCITY_BIN_S, "age_s", "rms_mps")
     sel = live
     out["position_rms_mm_filtered"] = float(1e3 * np.sqrt(np.mean(
         np.sum((st["pos"][sel] - truth["pos"][idx[sel]]) ** 2, axis=1)))) if sel.any() else float("nan")
@@ -235,6 +266,8 @@ def racket_figures(log: Path) -> dict:
             "racket_center_error_cm_median": float(100 * np.median(dc)) if len(dc) else float("nan"),
             "racket_normal_error_deg_median": float(np.median(ang)) if len(ang) else float("nan"),
             "racket_center_error_cm_p90": float(100 * np.percentile(dc, 90)) if len(dc) else float("nan"),
+            "racket_center_error_hist_cm": _hist(100 * dc, RACKET_CENTER_HIST_CM),
+            "racket_normal_error_hist_deg": _hist(ang, RACKET_NORMAL_HIST_DEG),
             "racket_source": {0: "truth", 1: "truth_plus_noise", 2: "vision"}.get(source, "none")}
 
 
@@ -297,7 +330,8 @@ def _figures_of_run(job: dict) -> dict:
         if name == "dead_camera":
             b = ball_figures(log, cfg)
             return {"ball_rms_mm_one_camera_dead": b["ball_rms_mm"],
-                    "ball_detection_rate_one_camera_dead": b["ball_detection_rate"]}
+                    "ball_detection_rate_one_camera_dead": b["ball_detection_rate"],
+                    "ball_error_hist_mm_one_camera_dead": b["ball_error_hist_mm"]}
         return racket_figures(log)
 
 

@@ -42,6 +42,11 @@ def test_ball_points_from_images_are_millimetre_accurate_and_false_points_rare(l
     assert f["ball_rms_mm"] <= 3.0
     assert f["ball_detection_rate"] >= 0.97
     assert f["false_point_rate"] <= 0.01
+    # The curves of --plot hold the same points as the figure: the binned RMS pools back to it.
+    h, by_x = f["ball_error_hist_mm"], f["ball_error_by_x"]
+    n = np.array([b["n"] for b in by_x])
+    assert sum(h["counts"]) + h["over"] == n.sum() > 100
+    assert np.sqrt(np.sum(n * np.array([b["rms_mm"] for b in by_x]) ** 2) / n.sum()) == pytest.approx(f["ball_rms_mm"])
 
 
 def test_ball_state_is_the_kalman_filter_and_follows_the_truth(launcher_log):
@@ -52,6 +57,13 @@ def test_ball_state_is_the_kalman_filter_and_follows_the_truth(launcher_log):
     print(f"\n[filter] velocity RMS after 50 ms {f['velocity_rms_mps_after_50ms']:.3f} m/s, "
           f"position RMS {f['position_rms_mm_filtered']:.2f} mm")
     assert f["velocity_rms_mps_after_50ms"] <= 0.15
+    # The curve of --plot: bins of 10 ms; those from 50 ms on pool back to the figure (a state
+    # exactly at 50 ms may fall on either side of a bin edge).
+    later = [b for b in f["velocity_error_curve"] if b["age_s"] > perception_eval.SEGMENT_SETTLE_S]
+    n = np.array([b["n"] for b in later])
+    pooled = np.sqrt(np.sum(n * np.array([b["rms_mps"] for b in later]) ** 2) / n.sum())
+    assert pooled == pytest.approx(f["velocity_rms_mps_after_50ms"], rel=0.05)
+    assert f["velocity_error_curve"][0]["rms_mps"] > pooled  # the filter settles after a segment starts
     # Three serves in 5 s: the perceived flights count the served balls and the robot's returns.
     truth = logs.read_channel(launcher_log, "TT_BALL_TRUTH")
     served = len(set(truth["flight_id"][truth["in_play"] == 1]))
@@ -70,6 +82,8 @@ def test_racket_pose_from_images_within_a_centimetre_and_five_degrees(rt, tmp_pa
     assert f["racket_estimates_per_frame"] >= 0.95
     assert f["racket_center_error_cm_median"] <= 1.0
     assert f["racket_normal_error_deg_median"] <= 5.0
+    for key in ("racket_center_error_hist_cm", "racket_normal_error_hist_deg"):
+        assert sum(f[key]["counts"]) + f[key]["over"] == f["racket_frames"]
 
 
 def test_calibrations_are_read_from_files_and_a_wrong_one_shows(rt, tmp_path):
