@@ -15,6 +15,7 @@ void InitIk(pybind11::module_& m);
 void InitHitting(pybind11::module_& m);
 void InitTrajectory(pybind11::module_& m);
 void InitStriking(pybind11::module_& m);
+void InitCameraReplay(pybind11::module_& m);
 }  // namespace ttbot::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -33,4 +34,5 @@ PYBIND11_MODULE(_core, m) {
   ttbot::bindings::InitHitting(m);
   ttbot::bindings::InitTrajectory(m);
   ttbot::bindings::InitStriking(m);
+  ttbot::bindings::InitCameraReplay(m);
 }

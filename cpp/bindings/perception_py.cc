@@ -192,6 +192,13 @@ void InitRacketTracking(py::module_& m) {
              std::memcpy(a.mutable_data(), m.ptr<double>(), sizeof(double) * m.total());
              return a;
            })
+      .def_property_readonly("racket_mask", [](const perception::RacketCrfTracker& t) {
+             cv::Mat m;
+             t.RacketMask(&m);
+             py::array_t<uint8_t> a({m.rows, m.cols});
+             for (int y = 0; y < m.rows; ++y) std::memcpy(a.mutable_data(y), m.ptr<uint8_t>(y), m.cols);
+             return a;
+           }, "Racket pixels inside window (255, else 0): what the 3-D part takes from this camera.")
       .def_property_readonly("unary", [](const perception::RacketCrfTracker& t) {
              const cv::Mat& m = t.unary();
              py::array_t<double> a({m.rows, m.cols});
