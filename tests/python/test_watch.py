@@ -19,7 +19,6 @@ import shutil
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from rich.console import Console
@@ -28,7 +27,7 @@ from scipy.stats import binomtest
 from ttbot import _core, msgs, netns
 from ttbot.anticipation.in_play import returned, stroke_results
 from ttbot.watch import loop, view
-from ttbot.watch.state import CHANNELS, WatchState, outcome
+from ttbot.watch.state import CHANNELS, RATE_WINDOW, WatchState, outcome
 from test_netns import _child_env
 from test_system import start_in_namespace
 
@@ -119,7 +118,7 @@ def test_live_then_stale():
     assert st.age(12.0) == pytest.approx(2.0)
 
 
-def test_loop_rates_measured_between_messages():
+def test_loop_rates_measured_over_the_last_intervals():
     st = WatchState()
     st.on_message("TT_LOOP_STATS", loop_stats(1.0, 0.5, (500, 200)), now=0.0)
     assert [t.sim_rate_hz for t in st.tasks] == pytest.approx([500.0, 200.0])  # since the start
@@ -128,10 +127,25 @@ def test_loop_rates_measured_between_messages():
     assert [t.wall_rate_hz for t in st.tasks] == pytest.approx([1980.0, 796.0])  # per 0.5 s of wall time
     assert st.realtime_factor == pytest.approx(4.0)
     assert [(t.rate_hz, t.p99_ms, t.missed) for t in st.tasks] == [(500.0, 0.25, 0), (200.0, 0.5, 2)]
-    # The closing message repeats the last tick's time: the rates stay, the ticks move on.
-    st.on_message("TT_LOOP_STATS", loop_stats(3.0, 1.1, (1491, 598)), now=1.1)
-    assert [t.sim_rate_hz for t in st.tasks] == pytest.approx([495.0, 199.0])
-    assert st.tasks[0].ticks == 1491
+    # Later on, over the last RATE_WINDOW intervals: irregular ticks, so that neither the last
+    # interval alone nor the whole run gives the same answer.
+    sims = list(range(4, 4 + RATE_WINDOW + 3))
+    ticks = {k: (500 * k + k * k % 7, 200 * k - k % 3) for k in sims}
+    for k in sims:
+        st.on_message("TT_LOOP_STATS", loop_stats(float(k), k / 2.0, ticks[k]), now=float(k))
+    last, base = sims[-1], sims[-1] - RATE_WINDOW
+    expected = [(ticks[last][i] - ticks[base][i]) / RATE_WINDOW for i in range(2)]
+    assert [t.sim_rate_hz for t in st.tasks] == pytest.approx(expected)
+    assert [t.wall_rate_hz for t in st.tasks] == pytest.approx([2 * e for e in expected])
+    assert st.realtime_factor == pytest.approx(2.0)
+    # The closing message may repeat the last tick's time: measured from the oldest of the
+    # RATE_WINDOW messages before it, and not kept as a new interval's end.
+    closing = (ticks[last][0] + 1, ticks[last][1])
+    st.on_message("TT_LOOP_STATS", loop_stats(float(last), last / 2.0 + 0.1, closing), now=99.0)
+    assert st.tasks[0].ticks == closing[0]
+    assert st.tasks[0].sim_rate_hz == pytest.approx((closing[0] - ticks[base + 1][0]) / (RATE_WINDOW - 1))
+    st.on_message("TT_LOOP_STATS", loop_stats(last + 1.0, last / 2.0 + 0.5, (closing[0] + 500, 0)), now=100.0)
+    assert st.tasks[0].sim_rate_hz == pytest.approx((closing[0] + 500 - ticks[base + 1][0]) / RATE_WINDOW)
 
 
 def test_a_restart_counts_anew():
@@ -218,7 +232,7 @@ def test_frame_waiting_then_numbers_and_it_fits_120x40():
     assert f"66.7 %  95 % CI [{100 * lo:.1f}, {100 * hi:.1f}] %" in text
     assert re.search(r"outcome\s+missed", text) and "no plan for this ball" in text
     assert re.search(r"control\s+500\.0\s+500\.0\s+1000\.0\s+1000", text)
-    assert re.search(r"policy\s+TT_MODEL_POLICY\s+0\s+0\s+refused\s+1778000000000000\s+1777000000000000", text)
+    assert re.search(r"policy\s+0\s+0\s+0/1\s+refused\s+1778000000000000\s+1777000000000000", text)
     assert "policy refused: version 1778000000000000 is not newer than 1777000000000000" in text
     assert re.search(r"chosen pose\s+middle", text) and "pose middle" in text and "(joint 4 limit)" in text
     assert "STALE: no message for 5.0 s" in frame_text(st, now=5.0, stale_after_s=3.0)
@@ -269,6 +283,37 @@ def _default_config():
     from ttbot import paths
 
     return paths.default_config()
+
+
+# Publishes a loop_stats_t on TT_LOOP_STATS every 0.1 s for argv[2] seconds.
+LOOP_STATS_PUBLISHER = r"""
+import sys, time
+import lcm
+from ttbot import msgs
+lc = lcm.LCM(sys.argv[1])
+t0 = time.monotonic()
+while time.monotonic() - t0 < float(sys.argv[2]):
+    m = msgs.loop_stats_t()
+    m.sim_time_s = m.wall_time_s = time.monotonic() - t0
+    m.clock_mode = m.CLOCK_MODE_FAST
+    lc.publish("TT_LOOP_STATS", m.encode())
+    time.sleep(0.1)
+"""
+
+
+@pytest.mark.usefixtures("netns_required")
+def test_watch_joins_a_namespace_by_name():
+    _kernel_has_netns()
+    with netns.private_namespace("ttbot-watch") as ns:
+        pub = ns.popen([sys.executable, "-c", LOOP_STATS_PUBLISHER, URL, "8"], env=_child_env())
+        try:
+            # From outside the namespace: --netns moves the watch in before it opens a socket.
+            res = _watch_cli("--netns", ns.name, "--lcm-url", URL, "--once", "--duration", "2")
+        finally:
+            pub.kill()
+            pub.wait()
+    assert res.returncode == 0, res.stderr
+    assert "● live" in res.stdout and "clock fast" in res.stdout, res.stdout
 
 
 # --- under tmux, beside ttbot-rt in a private namespace ---------------------------------------
@@ -336,7 +381,11 @@ def test_watch_under_tmux_beside_ttbot_rt(rt, tmp_path):
     log, summary = tmp_path / "rt.lcmlog", tmp_path / "rt.summary.json"
     exit_file = tmp_path / "watch.exit"
     env = dict(_child_env(), TERM="xterm-256color")
-    watch = shlex.join([sys.executable, "-m", "ttbot", "watch", "--lcm-url", URL, "--stale", "1.5"])
+    # Niced up: on the fast clock ttbot-rt publishes ~10000 datagrams/s flat out, every one of them
+    # reaching the watch's socket; on a shared 2-core machine a starved watch would lose strokes
+    # (the kernel's count of its drops is in the failure message below).
+    watch = shlex.join(["nice", "-n", "-10", sys.executable, "-m", "ttbot", "watch", "--lcm-url", URL,
+                        "--stale", "1.5"])
     # The exit code goes to a file, and the pane stays open afterwards for the last screen.
     command = f"{watch}; echo $? > {shlex.quote(str(exit_file))}; sleep 120"
     v = 1_000_000
@@ -376,7 +425,7 @@ def test_watch_under_tmux_beside_ttbot_rt(rt, tmp_path):
     totals = json.loads(summary.read_text())
     judged, k = totals["strokes"]["judged"], totals["strokes"]["returned"]
     assert judged > 0
-    assert _number(r"strokes\s+(\d+)", screen) == (str(judged),), f"datagrams the watch's socket dropped: {drops}"
+    assert _number(r"strokes\s+(\d+)", screen) == (str(judged),), f"the watch's socket dropped {drops} datagrams (kernel count)"
     assert _number(r"returned\s+(\d+)", screen) == (str(k),)
     assert _number(r"hit\s+(\d+)", screen) == (str(totals["strokes"]["hit"]),)
     ci = binomtest(k, judged).proportion_ci(method="wilson")
@@ -389,17 +438,19 @@ def test_watch_under_tmux_beside_ttbot_rt(rt, tmp_path):
         assert _number(r"reward\s+R ([-\d.]+)", screen) == (f"{last.reward:.3f}",)
     assert outcome(last) in screen
 
-    # Loop: every task's measured rate near its configured one, the missed counts the summary's.
+    # Loop: every task's measured rate at its configured one, the missed counts the summary's.
     for name, t in totals["tasks"].items():
         configured, measured, missed = _number(
             rf"{name}\s+([\d.]+)\s+([\d.]+)\s+[\d.]+\s+\d+\s+[\d.]+\s+[\d.]+\s+[\d.]+\s+(\d+)", screen)
         assert float(configured) == pytest.approx(t["rate_hz"])
-        assert float(measured) == pytest.approx(t["rate_hz"], rel=0.02, abs=1.01), name
+        # The fast clock is exact in simulated time: off by at most the one tick per window that a
+        # task ticking before or after the stats task in the same step makes, and the display's 0.05.
+        assert abs(float(measured) - t["rate_hz"]) <= 1 / RATE_WINDOW + 0.05, (name, measured)
         assert int(missed) == t["missed"]
     assert "clock fast" in screen
 
     # Models: both pushes arrived, the older one was refused and the pushed one stays in use.
-    received, refused, version, in_use = _number(
-        r"racket_tracker\s+TT_MODEL_RACKET_TRACKER\s+(\d+)\s+(\d+)\s+refused\s+(\d+)\s+(\d+)", screen)
-    assert (received, refused, version, in_use) == ("2", "1", str(v - 1), str(v))
+    received, refused, answers, version, in_use = _number(
+        r"racket_tracker\s+(\d+)\s+(\d+)\s+(\d+/\d+)\s+refused\s+(\d+)\s+(\d+)", screen)
+    assert (received, refused, answers, version, in_use) == ("2", "1", "1/1", str(v - 1), str(v))
     assert "not newer" in screen

@@ -43,7 +43,8 @@ def enter_namespace(name: str) -> None:
     `ip netns exec` would, so that the LCM sockets opened afterwards live in it."""
     if not netns.exists(name):
         raise ValueError(f"no network namespace {name!r} (see `ip netns list`)")
-    fd = os.open(f"/run/netns/{name}", os.O_RDONLY)
+    path = f"/run/netns/{name}"
+    fd = os.open(path, os.O_RDONLY)
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         if libc.setns(fd, _CLONE_NEWNET) != 0:
@@ -51,6 +52,9 @@ def enter_namespace(name: str) -> None:
             raise netns.NetnsError(f"setns into network namespace {name}: {os.strerror(err)} (needs root)")
     finally:
         os.close(fd)
+    # Multicast must never go out on the host's network: make sure, before any socket is opened.
+    if os.stat("/proc/thread-self/ns/net").st_ino != os.stat(path).st_ino:
+        raise netns.NetnsError(f"setns into network namespace {name} did not take effect")
 
 
 def with_receive_buffer(url: str) -> str:

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from collections import deque
+from typing import Deque, Dict, List, Optional
 
 from ttbot import models, msgs
 from ttbot.anticipation import in_play
@@ -16,6 +17,9 @@ from ttbot.anticipation import in_play
 #: The channels the dashboard reads; their types come from ttbot._core.CHANNELS (the loop fails
 #: at start if one is not there, so a renamed channel cannot go unnoticed).
 CHANNELS = ("TT_STROKE_RESULT", "TT_LOOP_STATS", "TT_MODEL_STATUS", "TT_DECISION", "TT_STRIKE_PLAN")
+
+#: Loop statistics messages (1 per simulated second) over which the task rates are measured.
+RATE_WINDOW = 5
 
 ACTIONS = {msgs.decision_t.ACTION_WAIT: "wait", msgs.decision_t.ACTION_FOREHAND: "forehand",
            msgs.decision_t.ACTION_MIDDLE: "middle", msgs.decision_t.ACTION_BACKHAND: "backhand"}
@@ -82,9 +86,9 @@ class WatchState:
     restarts: int = 0  # ttbot-rt's clock went back: a new run, counters restarted
     messages: int = 0
     undecodable: int = 0  # messages on a watched channel that did not decode as its type
-    first_message_at: Optional[float] = None
     last_message_at: Optional[float] = None
     models: Dict[int, ModelRow] = field(default_factory=dict)
+    _history: Deque[tuple] = field(default_factory=lambda: deque(maxlen=RATE_WINDOW), repr=False)
 
     def __post_init__(self):
         # One row per kind of the registry `ttbot model push` uses, before any answer arrives.
@@ -97,8 +101,6 @@ class WatchState:
         if self._clock_went_back(msg):
             self._restart()
         self.messages += 1
-        if self.first_message_at is None:
-            self.first_message_at = now
         self.last_message_at = now
         handler = {"TT_STROKE_RESULT": self._stroke, "TT_LOOP_STATS": self._loop_stats,
                    "TT_MODEL_STATUS": self._model_status, "TT_DECISION": self._decision,
@@ -111,8 +113,6 @@ class WatchState:
         """A message on `channel` that did not decode: counted (and shown), never fatal."""
         self.undecodable += 1
         self.last_message_at = now
-        if self.first_message_at is None:
-            self.first_message_at = now
 
     def _clock_went_back(self, msg) -> bool:
         # Every message carries ttbot-rt's clock; only the loop stats come steadily enough to tell
@@ -136,18 +136,22 @@ class WatchState:
 
     def _loop_stats(self, m) -> None:
         prev = {t.name: t for t in self.tasks}
-        d_sim = m.sim_time_s - self.loop.sim_time_s if self.loop is not None else m.sim_time_s
-        d_wall = m.wall_time_s - self.loop.wall_time_s if self.loop is not None else m.wall_time_s
+        # Rates over the last RATE_WINDOW intervals (from the run's start before that): a task
+        # ticking before or after the stats task in the same step is off by one tick per window.
+        since_sim, since_wall, since_ticks = self._history[0] if self._history else (0.0, 0.0, {})
+        d_sim, d_wall = m.sim_time_s - since_sim, m.wall_time_s - since_wall
         rows = []
         for i in range(m.n_tasks):
             name, ticks = m.name[i], m.ticks[i]
             old = prev.get(name)
-            d_ticks = ticks - (old.ticks if old is not None and self.loop is not None else 0)
-            # The closing message repeats the last tick's time: keep the rates measured before.
+            d_ticks = ticks - since_ticks.get(name, 0)
+            # The closing message may repeat the last tick's time: keep the rates measured before.
             sim_rate = d_ticks / d_sim if d_sim > 0 else (old.sim_rate_hz if old else float("nan"))
             wall_rate = d_ticks / d_wall if d_wall > 0 and d_sim > 0 else (old.wall_rate_hz if old else float("nan"))
             rows.append(TaskRow(name, m.rate_hz[i], ticks, sim_rate, wall_rate, m.period_error_p99_ms[i],
                                 m.period_error_max_ms[i], m.exec_time_max_ms[i], m.missed[i]))
+        if not self._history or m.sim_time_s > self._history[-1][0]:
+            self._history.append((m.sim_time_s, m.wall_time_s, dict(zip(m.name, m.ticks))))
         if d_sim > 0 and d_wall > 0:
             self.realtime_factor = d_sim / d_wall
         self.tasks = rows

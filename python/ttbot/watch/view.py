@@ -123,21 +123,22 @@ def loop_panel(state: WatchState) -> Panel:
 
 def models_panel(state: WatchState) -> Panel:
     t = Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, expand=True)
-    for col in ("model", "channel", "received", "refused", "last answer", "version", "in use"):
-        t.add_column(col, justify="right" if col in ("received", "refused", "version", "in use") else "left",
-                     no_wrap=True)
+    for col in ("model", "received", "refused", "answers ok/refused", "last answer", "version", "in use"):
+        t.add_column(col, justify="left" if col in ("model", "last answer") else "right", no_wrap=True)
     refusals = []
     for kind in sorted(state.models):
         row = state.models[kind]
         s = row.last
         answer = (Text("—", style="dim") if s is None else
                   Text("accepted", style="green") if s.accepted else Text("refused", style="red"))
-        t.add_row(row.name, row.channel, str(row.received), str(row.refused), answer,
+        t.add_row(row.name, str(row.received), str(row.refused),
+                  f"{row.accepted_answers}/{row.refused_answers}", answer,
                   "—" if s is None else str(s.version), "—" if row.in_use is None else str(row.in_use))
         if s is not None and not s.accepted:
             refusals.append(Text(f"{row.name} refused: {s.reason}", style="red"))
     # Reasons below the table, not in a column: they are long and must be read whole.
-    note = Text("received / refused: TT_LOOP_STATS inputs; in use 0: the model loaded at start", style="dim")
+    note = Text("received, refused: on TT_MODEL_<KIND> (TT_LOOP_STATS); answers: TT_MODEL_STATUS; "
+                "in use 0: loaded at start", style="dim")
     return Panel(Group(t, *refusals, note), title="Models (TT_MODEL_STATUS)", title_align="left")
 
 
