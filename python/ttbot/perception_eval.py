@@ -67,8 +67,8 @@ EDGE_ON_DEG = 10.0  # a camera sees the blade "edge-on" when its ray lies within
 BALL_HIST_MM = np.round(np.arange(0.0, 1e3 * FALSE_POINT_M + 1e-9, 0.1), 6)  # up to the true-point bound
 BALL_X_BIN_M = 0.2
 VELOCITY_BIN_S = 0.01
-RACKET_CENTER_HIST_CM = np.round(np.arange(0.0, 5.0 + 1e-9, 0.05), 6)
-RACKET_NORMAL_HIST_DEG = np.round(np.arange(0.0, 30.0 + 1e-9, 0.25), 6)
+RACKET_CENTER_HIST_CM = np.round(np.arange(0.0, 2.0 + 1e-9, 0.01), 6)  # fine against the ~0.1 cm median
+RACKET_NORMAL_HIST_DEG = np.round(np.arange(0.0, 20.0 + 1e-9, 0.1), 6)
 
 
 def _hist(values: np.ndarray, edges: np.ndarray) -> dict:

@@ -31,8 +31,8 @@ def draw(result: list, path) -> None:
     ax.set_ylim(bottom=0)
     ax.set_xlabel("time before the opponent's hit [s]")
     ax.set_ylabel("mean |error| on the hitting plane [cm]")
-    ax.set_title(f"cue curve: {_span(r['test'] for r in rows)} test samples per time, ridge trained on "
-                 f"{_span(r['train'] for r in rows)}", fontsize=10)
+    ax.set_title(f"cue curve: {_span(r['test'] for r in rows)} test strokes per time, ridge trained on "
+                 f"{_span(r['train'] for r in rows)} knowledge-base strokes", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -94,17 +94,16 @@ FIGURES: Dict[str, Callable] = {
     "striking_fig2_backspin": _striking,
 }
 
-#: The evaluations ``--rerun`` runs (minutes on two cores), as ``ttbot`` arguments; ``--json`` and
-#: ``--workers`` are added. ``{dataset}`` is ``--dataset``. The sizes are README's, but for the
-#: perception run (README's full run takes ~6 min on all cores).
+#: The evaluations ``--rerun`` runs (about 30 min in all on one worker), as ``ttbot`` arguments;
+#: ``--json`` and ``--workers`` are added; ``{dataset}`` is ``--dataset``. The sizes are README's;
+#: the perception run skips the latency stages, which its figure does not show.
 RERUN: Dict[str, List[str]] = {
     "launcher_matrix": ["eval", "launcher", "--matrix", "--serves", "100"],
     "launcher_forehand": ["eval", "launcher", "--serves", "100", "--region", "forehand", "--pose", "forehand"],
     "reaction_curve": ["eval", "reaction-curve", "--serves", "100"],
     "cues": ["dataset", "cues", "{dataset}"],
     "rallies": ["rallies", "--duration", "60"],
-    "perception": ["eval", "perception", "--serves", "20", "--loop-serves", "50", "--rally-seconds", "20",
-                   "--no-bench"],
+    "perception": ["eval", "perception", "--no-bench"],
 }
 
 

@@ -71,6 +71,7 @@ def draw_single(result: dict, path) -> None:
     for yi, v, kk in zip(y, rate, k):
         ax.text(2, yi, f"{v:.1f} % ({int(kk)}/{n})", va="center", color="white", fontsize=9)
     ax.set_yticks(y, names)
+    ax.invert_yaxis()  # read top-down: hit, then over the net, then returned
     ax.set_xlim(0, 100)
     ax.set_xlabel("share of the serves [%] (95 % Wilson interval)")
     ax.set_title(f"launcher {result['region']}, pose {result['pose']}: n = {n} serves, seed {result['seed']}, "

@@ -29,7 +29,11 @@ def _cdf(ax, h: dict, label: str, goal=None, median=None, unit=""):
     total = c.sum() + h.get("over", 0)
     if total == 0:
         return _missing(ax, label)
-    ax.step(e, 100 * np.r_[0.0, np.cumsum(c)] / total, where="post", label=f"{label} ({int(total)} frames)")
+    share = np.r_[0.0, np.cumsum(c)] / total
+    ax.step(e, 100 * share, where="post", label=f"{label} ({int(total)} frames)")
+    # up to where the curve reaches 99.5 % (or the goal): the histogram's range is much wider
+    right = e[min(np.searchsorted(share, 0.995), len(e) - 1)]
+    ax.set_xlim(0, 1.15 * max(right, goal or 0.0))
     if median is not None and median == median:
         ax.axvline(median, color="C0", ls="--", lw=0.8, label=f"median {median:.2f} {unit}")
     if goal is not None:

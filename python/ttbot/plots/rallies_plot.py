@@ -47,6 +47,7 @@ def draw(result: dict, path) -> None:
     b.set_xticks(range(len(lengths)), [str(L) for L in lengths])
     b.set_xlabel("rally length [opponent strokes]")
     b.set_ylabel("rallies")
+    b.yaxis.get_major_locator().set_params(integer=True)
     b.set_title("rally lengths", fontsize=10)
     b.legend(fontsize=7)
 
@@ -58,10 +59,11 @@ def draw(result: dict, path) -> None:
         bottom += share[:, j]
     c.set_xticks(x, players)
     c.set_xlabel("player")
-    c.set_ylim(0, 100)
+    c.set_ylim(0, 115)  # room for the legend above the bars
+    c.set_yticks(range(0, 101, 20))
     c.set_ylabel("true hitting points [%]")
     c.set_title("robot region of the true hitting point", fontsize=10)
-    c.legend(fontsize=8, loc="lower right")
+    c.legend(fontsize=8, loc="upper center", ncol=3)
     fig.suptitle("rallies against the simulated players (fixed middle pose)", fontsize=11)
     fig.tight_layout()
     save(fig, path)
