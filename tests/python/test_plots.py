@@ -269,3 +269,21 @@ def test_rerun_writes_the_json_then_draws_it(tmp_path, monkeypatch):
     r = json.loads((data / "launcher_forehand.json").read_text())
     assert r["serves"] == 2 and r["region"] == "forehand"
     assert _not_blank(out / "launcher_forehand.png")
+
+
+def test_a_commands_plot_is_the_redraw_of_its_json(tmp_path):
+    """`--plot` draws from the JSON the command writes: `ttbot figures` on that JSON gives the same PNG."""
+    data, out = tmp_path / "data", tmp_path / "out"
+    png = tmp_path / "direct.png"
+    assert cli.main(["--no-progress", "eval", "launcher", "--serves", "2", "--workers", "1",
+                     "--json", str(data / "launcher_forehand.json"), "--plot", str(png)]) == 0
+    assert cli.main(["figures", "--data", str(data), "--out", str(out), "--only", "launcher_forehand"]) == 0
+    assert png.read_bytes() == (out / "launcher_forehand.png").read_bytes()
+
+
+def test_wilson_interval_is_the_projects():
+    from ttbot.anticipation.cross_validation import wilson95 as reference
+
+    k, n = np.array([0, 3, 17, 20, 99]), np.array([20, 20, 20, 20, 100])
+    lo, hi = wilson95(k, n)
+    np.testing.assert_allclose(np.c_[lo, hi], [reference(int(a), int(b)) for a, b in zip(k, n)], atol=1e-12)
