@@ -9,16 +9,20 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	python3 python3-dev python3-venv \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
 	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev \
-	nlohmann-json3-dev
-PY_PACKAGES := numpy scipy lcm pyyaml tqdm 'dask[distributed]' matplotlib scikit-learn pytest scikit-build-core pybind11 ninja
+	nlohmann-json3-dev \
+	libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 tmux xvfb default-jre
+# Python packages come from pyproject.toml only: its build requirements first (the build runs
+# without isolation, in the venv), then the package with its [dev] extra.
+BUILD_REQUIRES = $(shell python3 -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
 BUILD_DIR := build/pip
 
-.PHONY: demo test deps venv build cpp-test py-test bench clean
+.PHONY: demo test deps venv build wheel cpp-test py-test bench clean
 
 demo: build
 	$(VENV)/bin/ttbot run --clock fast --duration 20 --log out/demo.lcmlog
 	$(VENV)/bin/ttbot run --clock fast --duration 60 --opponent A --pose middle --log out/demo-rallies.lcmlog
 	$(VENV)/bin/ttbot rallies --duration 60
+	$(VENV)/bin/ttbot replay out/demo-rallies.lcmlog --video out/demo-rallies.mp4 --to 20
 
 test: build cpp-test py-test
 
@@ -35,19 +39,27 @@ venv: deps $(VENV)/.stamp
 $(VENV)/.stamp: pyproject.toml
 	[ -x $(PY) ] || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q $(PY_PACKAGES)
+	$(PY) -m pip install -q $(BUILD_REQUIRES)
 	@touch $@
 
 # One build: pip builds the extension, ttbot-rt and the C++ tests in build/<wheel tag>.
 build: venv
-	$(PY) -m pip install -q --no-build-isolation --no-deps \
+	$(PY) -m pip install -q --no-build-isolation \
+	  --config-settings=cmake.define.TTBOT_BUILD_TESTS=ON '.[dev]'
+
+# The wheel `pip install` would build, from the same build folder (the packaging test installs
+# it into a fresh venv outside the repository).
+WHEEL_DIR := build/wheel
+wheel: build
+	rm -rf $(WHEEL_DIR)
+	$(PY) -m pip wheel -q --no-build-isolation --no-deps -w $(WHEEL_DIR) \
 	  --config-settings=cmake.define.TTBOT_BUILD_TESTS=ON .
 
 cpp-test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j2 --no-tests=error
 
-py-test: build
-	$(VENV)/bin/pytest -q tests/python
+py-test: build wheel
+	TTBOT_WHEEL_DIR=$(WHEEL_DIR) $(VENV)/bin/pytest -q tests/python
 
 bench: build
 	$(VENV)/bin/ttbot bench
