@@ -16,7 +16,7 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 BUILD_REQUIRES = $(shell python3 -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
 BUILD_DIR := build/pip
 
-.PHONY: demo test deps venv build wheel cpp-test py-test bench clean
+.PHONY: demo test deps venv build wheel cpp-test py-test bench figures figures-rerun clean
 
 demo: build
 	$(VENV)/bin/ttbot run --clock fast --duration 20 --log out/demo.lcmlog
@@ -63,6 +63,15 @@ py-test: build wheel
 
 bench: build
 	$(VENV)/bin/ttbot bench
+
+# Every PNG of docs/figures redrawn from its saved result (docs/figures/data/*.json), seconds.
+figures: build
+	$(VENV)/bin/ttbot figures
+
+# The same after re-running the evaluations that take minutes (~16 min on one worker; needs the
+# data set in data/, `ttbot dataset build --out data`); the learning jobs' results are kept.
+figures-rerun: build
+	$(VENV)/bin/ttbot figures --rerun --dataset data --workers 1
 
 clean:
 	rm -rf build build-* out .stamp-deps $(VENV)
