@@ -52,7 +52,7 @@ def cmd_outcomes(args) -> int:
     return 0
 
 
-def _set_episodes(data: Path, outcomes: Path, gp: Path, sets):
+def load_set_episodes(data: Path, outcomes: Path, gp: Path, sets):
     from ttbot.anticipation import cross_validation as cv
     from ttbot.anticipation import mdp_states
     from ttbot.anticipation.target_model import TargetModel
@@ -78,7 +78,7 @@ def cmd_learn(args) -> int:
     from ttbot.dataset import table as tbl
 
     outcomes, gp, _ = _paths(args)
-    train = _set_episodes(args.data, outcomes, gp, ["train"])["train"]
+    train = load_set_episodes(args.data, outcomes, gp, ["train"])["train"]
     t0 = time.monotonic()
     report = policy_cv.cross_validate(train.episodes, train.rally, folds=args.folds, seed=args.seed)
     t1 = time.monotonic()
@@ -115,7 +115,7 @@ def cmd_table(args) -> int:
 
     outcomes, gp, policy_file = _paths(args)
     policy = PolicyModel.load(policy_file)
-    sets = _set_episodes(args.data, outcomes, gp, ["train", "test", "other_players"])
+    sets = load_set_episodes(args.data, outcomes, gp, ["train", "test", "other_players"])
     r = rt.table(sets["train"], sets["test"], sets["other_players"], policy)
     names = {"fixed": "best fixed pose, best time", "prediction": "pose from the prediction, best time",
              "learned": "learned policy (LSPI)", "oracle": "pose of the true hitting point, best time",

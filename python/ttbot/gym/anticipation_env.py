@@ -7,7 +7,7 @@ outcome files' racket frames, outcomes.decision_frames):
 - observation: the reaction policy's state at the step, the entries ``state_index`` of the
   27-entry decision state (default mdp_states.STATE_INDEX: time since the swing, target mean X,
   mean Z, variance X, variance Z), built by the same join of data set, GP and outcome tables as
-  ``ttbot anticipation learn`` and ``table`` (reaction_commands._set_episodes), float32;
+  ``ttbot anticipation learn`` and ``table`` (reaction_commands.load_set_episodes), float32;
 - actions: Discrete(4), decision_t.ACTION_*: 0 wait, 1 forehand, 2 middle, 3 backhand;
 - wait goes to the next step with reward 0; a wait at the window's last step ends the episode
   with -1 (the window ended without a move: failure, as episodes.py's samples);
@@ -168,7 +168,7 @@ class AnticipationEnv(gymnasium.Env):
 
         _same_data(data, outcomes, self.split)
         try:
-            se = reaction_commands._set_episodes(data, outcomes, gp, [self.split])[self.split]
+            se = reaction_commands.load_set_episodes(data, outcomes, gp, [self.split])[self.split]
         except (FileNotFoundError, KeyError) as e:
             raise ValueError(e.args[0] if e.args else str(e)) from e
         self._from_episodes(se)
