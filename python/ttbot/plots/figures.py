@@ -16,6 +16,7 @@ needs, or has no figure of that name; the other figures are still drawn.
 
 from __future__ import annotations
 
+import importlib
 import json
 import logging
 import os
@@ -25,73 +26,33 @@ from typing import Callable, Dict, List, Optional
 logger = logging.getLogger(__name__)
 
 
-def _launcher(r, path):
-    from ttbot.plots import launcher_plot
-
-    launcher_plot.draw(r, path)
-
-
-def _reaction_curve(r, path):
-    from ttbot.plots import reaction_curve_plot
-
-    reaction_curve_plot.draw(r, path)
-
-
-def _cues(r, path):
-    from ttbot.plots import cue_plot
-
-    cue_plot.draw(r, path)
-
-
-def _perception(r, path):
-    from ttbot.plots import perception_plot
-
-    perception_plot.draw(r, path)
-
-
-def _rallies(r, path):
-    from ttbot.plots import rallies_plot
-
-    rallies_plot.draw(r, path)
-
-
-def _gp(r, path):
-    from ttbot.anticipation import plot
-
-    plot.figure7(r, path)
-
-
-def _table(r, path):
-    from ttbot.anticipation import reaction_plot
-
-    reaction_plot.figures(r, path)
-
-
 def _online(r, path):
     from ttbot.anticipation import online_play
 
     online_play.plot(r["online"], r["frozen"], path)
 
 
-def _striking(r, path):
-    from ttbot.striking import experiment
+def _lazy(module: str, function: str = "draw") -> Callable:
+    """`module.function`, imported when first drawn (matplotlib and the learning jobs load slowly)."""
+    def draw(r, path):
+        getattr(importlib.import_module(module), function)(r, path)
 
-    experiment.plot(r, path)
+    return draw
 
 
 #: Figure name (DATA/<name>.json, OUT/<name>.png) -> its draw function.
 FIGURES: Dict[str, Callable] = {
-    "launcher_matrix": _launcher,
-    "launcher_forehand": _launcher,
-    "reaction_curve": _reaction_curve,
-    "cues": _cues,
-    "perception": _perception,
-    "rallies": _rallies,
-    "gp_fig7": _gp,
-    "anticipation_table": _table,
+    "launcher_matrix": _lazy("ttbot.plots.launcher_plot"),
+    "launcher_forehand": _lazy("ttbot.plots.launcher_plot"),
+    "reaction_curve": _lazy("ttbot.plots.reaction_curve_plot"),
+    "cues": _lazy("ttbot.plots.cue_plot"),
+    "perception": _lazy("ttbot.plots.perception_plot"),
+    "rallies": _lazy("ttbot.plots.rallies_plot"),
+    "gp_fig7": _lazy("ttbot.anticipation.plot", "figure7"),
+    "anticipation_table": _lazy("ttbot.anticipation.reaction_plot", "figures"),
     "anticipation_online": _online,
-    "striking_fig2_forehand": _striking,
-    "striking_fig2_backspin": _striking,
+    "striking_fig2_forehand": _lazy("ttbot.striking.experiment", "plot"),
+    "striking_fig2_backspin": _lazy("ttbot.striking.experiment", "plot"),
 }
 
 #: The evaluations ``--rerun`` runs (about 30 min in all on one worker), as ``ttbot`` arguments;
