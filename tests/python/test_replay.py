@@ -222,3 +222,41 @@ def test_backend_probe_finds_a_working_one():
     """On this machine (Mesa) EGL renders; the probe must not report it broken."""
     ok, why = gl_backend._probe("egl")
     assert ok, why
+
+
+def test_osmesa_fallback_renders_the_scene(tracks, rally_log, tmp_path):
+    """With EGL unusable the next backend, OSMesa (the Makefile installs libosmesa6), renders the
+    same scene: the ball lands on the same pixels as through EGL, within 1 px."""
+    code = (
+        "import sys, numpy as np\n"
+        "from ttbot.replay import gl_backend\n"
+        "print(gl_backend.choose(['nosuchgl', 'osmesa']))\n"
+        "from ttbot import _core, paths\n"
+        "from ttbot.replay.log_tracks import read_log_tracks\n"
+        "from ttbot.replay.scene_frames import SceneFrames\n"
+        "tr = read_log_tracks(sys.argv[1])\n"
+        "sf = SceneFrames(tr, _core.load_config(str(paths.default_config())), 640, 360)\n"
+        "sf.pose_at(float(sys.argv[2]))\n"
+        "rgb = sf.view.render()\n"
+        "np.save(sys.argv[3], rgb)\n")
+    t = _ball_times(tracks, 3)[1]
+    out = tmp_path / "osmesa.npy"
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    r = subprocess.run([sys.executable, "-c", code, str(rally_log), str(t), str(out)], capture_output=True, text=True,
+                       env=env, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split()[0] == "osmesa"
+    rgb = np.load(out)
+
+    def ball_centre(img):
+        r_, g, b = (img[..., k].astype(int) for k in range(3))
+        ys, xs = np.nonzero((r_ - b > 80) & (g > 40) & (r_ > 120))  # the ball's orange
+        return np.array([xs.mean(), ys.mean()]), len(xs)
+
+    from ttbot.replay.scene_frames import SceneFrames
+
+    egl = SceneFrames(tracks, _core.load_config(str(paths.default_config())), 640, 360)
+    egl.pose_at(t)
+    (c_os, n_os), (c_egl, n_egl) = ball_centre(rgb), ball_centre(egl.view.render())
+    assert n_os >= 4 and n_egl >= 4
+    assert np.hypot(*(c_os - c_egl)) < 1.0
