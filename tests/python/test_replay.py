@@ -260,3 +260,12 @@ def test_osmesa_fallback_renders_the_scene(tracks, rally_log, tmp_path):
     (c_os, n_os), (c_egl, n_egl) = ball_centre(rgb), ball_centre(egl.view.render())
     assert n_os >= 4 and n_egl >= 4
     assert np.hypot(*(c_os - c_egl)) < 1.0
+
+
+def test_mujoco_imported_first_without_a_backend_is_a_clear_error():
+    code = ("import mujoco\n"
+            "from ttbot.replay import gl_backend\n"
+            "try:\n    gl_backend.choose()\nexcept gl_backend.NoGlBackendError as e:\n    print('refused:', e)\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0 and r.stdout.startswith("refused:") and "MUJOCO_GL=egl" in r.stdout, r.stdout + r.stderr

@@ -58,8 +58,13 @@ def choose(candidates: Optional[List[str]] = None) -> str:
     global _chosen
     if _chosen is not None:
         return _chosen
-    if "mujoco" in sys.modules and os.environ.get("MUJOCO_GL"):
-        _chosen = os.environ["MUJOCO_GL"]  # already imported with it: nothing else can be chosen now
+    if "mujoco" in sys.modules:  # its GL context is fixed already: nothing else can be chosen now
+        gl = os.environ.get("MUJOCO_GL") or ("glfw" if os.environ.get("DISPLAY") else None)
+        if gl is None:
+            raise NoGlBackendError("mujoco was imported before ttbot chose a GL backend, with MUJOCO_GL unset and no "
+                                   "display (GLFW cannot render); set MUJOCO_GL=egl (or osmesa) before importing "
+                                   "mujoco, or use ttbot.replay before importing it")
+        _chosen = gl
         return _chosen
     user = os.environ.get("MUJOCO_GL")
     tried = []
