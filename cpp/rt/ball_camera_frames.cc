@@ -7,15 +7,14 @@ namespace ttbot::rt {
 BallCameraFrames::BallCameraFrames(const std::vector<models::CameraConfig>& rig, const models::TableConfig& table,
                                    double ball_radius, const sim::BallImageConfig& images,
                                    const perception::BallDetectorConfig& detector, const models::RacketGeometry& racket,
-                                   const sim::OpponentFigureConfig& figure, int dead_camera, double dies_at_s,
+                                   const sim::OpponentFigureConfig& figure, const sim::CameraFaultsConfig& faults,
                                    uint64_t seed)
     : n_(static_cast<int>(rig.size())), racket_(racket), figure_(figure) {
   if (n_ < 2 || n_ > kMaxCameras) throw std::invalid_argument("BallCameraFrames: 2 to 8 ball cameras are needed");
   for (int c = 0; c < n_; ++c) {
-    sim::BallImageConfig ic = images;
-    if (c == dead_camera) ic.dead_after_s = dies_at_s;
-    renderers_.push_back(std::make_unique<sim::BallCameraRenderer>(perception::CameraModel::FromConfig(rig[c]), table,
-                                                                       ball_radius, ic, seed * 131u + 17u * c + 5u));
+    renderers_.push_back(std::make_unique<sim::BallCameraRenderer>(
+        perception::CameraModel::FromConfig(rig[c]), table, ball_radius, images, seed * 131u + 17u * c + 5u,
+        sim::BallCameraFaultPlan(faults, c, rig[c].fps), seed * 977u + 13u * c + 0xfa17u));
     detectors_.push_back(std::make_unique<perception::BallDetector>(detector, rig[c].width, rig[c].height));
   }
   stage_ = std::make_unique<common::AsyncStage>("ball_cameras", [this] { Work(); });

@@ -4,7 +4,7 @@
 // driver), one 200 Hz frame set at a time on its
 // own thread (common/async_stage.h): each simulated camera renders its frame of the world
 // (sim/imaging/ball_camera_renderer.h: the ball with blur, table, net, clutter, distractors, the
-// opponent, noise, drops, a camera that can die) and its BallDetector finds the ball candidates in
+// opponent, noise, drops, the world's faults) and its BallDetector finds the ball candidates in
 // it, hinted by the filter's prediction projected into that camera. The loop then associates,
 // triangulates and filters them (perception/ball_pipeline.h).
 //
@@ -23,6 +23,7 @@
 #include "robot/ports.h"
 #include "sim/imaging/ball_camera_renderer.h"
 #include "sim/imaging/ball_image_config.h"
+#include "sim/imaging/camera_faults.h"
 #include "sim/imaging/opponent_figure.h"
 #include "sim/world/camera_rig.h"
 #include "sim/world/world.h"
@@ -34,11 +35,11 @@ class BallCameraFrames {
   static constexpr int kMaxCandidates = robot::kMaxBallCandidates;
   static constexpr int kMaxCameras = perception::BallPipeline::kMaxCameras;
 
-  /// `dead_camera` (−1: none) delivers nothing from `dies_at_s` on.
+  /// `faults`: the world's camera faults (sim/imaging/camera_faults.h), each camera its own.
   BallCameraFrames(const std::vector<models::CameraConfig>& rig, const models::TableConfig& table, double ball_radius,
                    const sim::BallImageConfig& images, const perception::BallDetectorConfig& detector,
-                   const models::RacketGeometry& racket, const sim::OpponentFigureConfig& figure, int dead_camera,
-                   double dies_at_s, uint64_t seed);
+                   const models::RacketGeometry& racket, const sim::OpponentFigureConfig& figure,
+                   const sim::CameraFaultsConfig& faults, uint64_t seed);
 
   /// Starts the frame set exposed at t. `hints[c]`/`hinted[c]`: where the ball should be in camera
   /// c (the filter's prediction), or not hinted. False if the previous set was not collected.

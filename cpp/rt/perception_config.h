@@ -13,6 +13,8 @@
 // "truth_plus_noise" (sensing.racket_*).
 // calibration_dir: OpenCV FileStorage YAML per camera, <dir>/<camera name>.yaml (perception/calibration_io.h);
 // "" takes the calibrations from the rig's geometry (world.cameras), i.e. perfect ones.
+// Dead, frozen, dropping or miscalibrated cameras and false blobs are the world's, not perception's:
+// the top-level section `faults` (sim/imaging/camera_faults.h).
 // target_model: the GP target predictor's model file loaded at start (wire/gp_model_message.h; a
 // bad file is a configuration error naming the reason); "": no target prediction until a model
 // is pushed on TT_MODEL_GP.
@@ -41,8 +43,6 @@ inline const auto& EnumNames(BallSource) {
 struct PerceptionConfig {
   BallSource ball_source = BallSource::kImages;
   std::string calibration_dir;
-  int dead_ball_camera = -1;     ///< this ball camera dies (−1: none)
-  double camera_dies_at_s = 0.0; ///< ... at this sim time [s]
   sim::BallImageConfig images = [] {
     sim::BallImageConfig c;
     c.frame_drop_probability = 0.002;  // in the loop a frame is lost now and then (USB, driver)
@@ -59,8 +59,6 @@ struct PerceptionConfig {
     using common::Limits;
     a->Visit("ball_source", &ball_source, "where the planner's ball state comes from: images, projected or truth_plus_noise");
     a->Visit("calibration_dir", &calibration_dir, "directory of <camera>.yaml calibrations (\"\": from the rig)");
-    a->Visit("dead_ball_camera", &dead_ball_camera, "index of a ball camera that dies (-1: none)", Limits::Range(-1, 7));
-    a->Visit("camera_dies_at_s", &camera_dies_at_s, "sim time at which it dies [s]", Limits::Range(0, 1e9));
     a->Visit("images", &images, "images: the ball cameras' rendering");
     a->Visit("detector", &detector, "images: the per-camera ball detector");
     a->Visit("projected", &projected, "fast vision mode: truth projected to pixels with noise and dropouts");

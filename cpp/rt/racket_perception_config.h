@@ -42,7 +42,6 @@ struct RacketPerceptionConfig {
   double boundary_flip = 0.05;       ///< projected: probability an outline pixel flips [1]
   int false_pixels = 4;              ///< projected: isolated false racket pixels per window
   double drop_probability = 0.002;   ///< a camera's frame is lost [1]
-  int dead_camera = -1;              ///< this opponent camera delivers nothing (−1: none)
   perception::RacketPoseConfig pose;
 
   template <class A> void Serialize(A* a) {
@@ -60,7 +59,6 @@ struct RacketPerceptionConfig {
     a->Visit("boundary_flip", &boundary_flip, "projected: probability an outline pixel flips [1]", Limits::Range(0, 1));
     a->Visit("false_pixels", &false_pixels, "projected: false racket pixels per window", Limits::Range(0, 10000));
     a->Visit("drop_probability", &drop_probability, "probability a camera frame is lost [1]", Limits::Range(0, 1));
-    a->Visit("dead_camera", &dead_camera, "index of an opponent camera that delivers nothing (-1: none)", Limits::Range(-1, 7));
     a->Visit("pose", &pose, "3-D racket pose from the cameras' racket pixels");
   }
 };

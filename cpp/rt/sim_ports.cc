@@ -1,5 +1,7 @@
 #include "rt/sim_ports.h"
 
+#include <algorithm>
+
 #include "sim/imaging/racket_disc_mask.h"
 
 namespace ttbot::rt {
@@ -11,13 +13,14 @@ const robot::ArmMeasurement& SimArm::Read() {
 }
 
 SimProjectedBallCameras::SimProjectedBallCameras(const sim::World* world, const std::vector<models::CameraConfig>& rig,
-                                                 const PerceptionConfig& p, double ball_radius, uint64_t seed)
+                                                 const PerceptionConfig& p, double ball_radius, uint64_t seed,
+                                                 const sim::CameraFaultsConfig& faults)
     : world_(world), detections_(rig.size()), candidates_(rig.size()) {
   for (size_t c = 0; c < rig.size(); ++c) {
-    sim::ProjectedBallConfig projected = p.projected;
-    projected.dead_after_s = static_cast<int>(c) == p.dead_ball_camera ? p.camera_dies_at_s : -1.0;
-    cameras_.push_back(std::make_unique<sim::ProjectedBallCamera>(perception::CameraModel::FromConfig(rig[c]),
-                                                                  ball_radius, projected, seed * 7919u + 101u * c + 17u));
+    const int i = static_cast<int>(c);
+    cameras_.push_back(std::make_unique<sim::ProjectedBallCamera>(
+        perception::CameraModel::FromConfig(rig[c]), ball_radius, p.projected, seed * 7919u + 101u * c + 17u,
+        sim::BallCameraFaultPlan(faults, i, rig[c].fps), seed * 977u + 13u * c + 0xfa17u));
   }
 }
 
@@ -34,10 +37,11 @@ bool SimProjectedBallCameras::Take(double now, bool, robot::BallFrameSet* out) {
 }
 
 SimBallCameraImages::SimBallCameraImages(const sim::World* world, const std::vector<models::CameraConfig>& rig,
-                                         const PerceptionConfig& p, const sim::WorldConfig& wc, uint64_t seed)
+                                         const PerceptionConfig& p, const sim::WorldConfig& wc, uint64_t seed,
+                                         const sim::CameraFaultsConfig& faults)
     : world_(world),
-      frames_(rig, wc.table, wc.ball.nominal.radius, p.images, p.detector, wc.racket, p.racket.figure, p.dead_ball_camera,
-              p.camera_dies_at_s, seed * 7u + 1u) {}
+      frames_(rig, wc.table, wc.ball.nominal.radius, p.images, p.detector, wc.racket, p.racket.figure, faults,
+              seed * 7u + 1u) {}
 
 bool SimBallCameraImages::Take(double, bool wait, robot::BallFrameSet* out) {
   if (!frames_.Collect(wait)) return false;
@@ -52,13 +56,17 @@ void SimBallCameraImages::Expose(double now, const Eigen::Vector2d* hints, const
 }
 
 SimOpponentCameras::SimOpponentCameras(const sim::World* world, const std::vector<models::CameraConfig>& rig,
-                                       const RacketPerceptionConfig& config, const sim::WorldConfig& wc, uint64_t seed)
+                                       const RacketPerceptionConfig& config, const sim::WorldConfig& wc, uint64_t seed,
+                                       const sim::CameraFaultsConfig& faults)
     : world_(world), config_(config), racket_(wc.racket), rng_(seed), masks_(rig.size()) {
-  for (const auto& c : rig) cameras_.push_back(perception::CameraModel::FromConfig(c));
+  for (size_t c = 0; c < rig.size(); ++c) {
+    cameras_.push_back(perception::CameraModel::FromConfig(rig[c]));
+    faults_.push_back(sim::OpponentCameraFaultPlan(faults, static_cast<int>(c)));
+  }
   if (config_.source != RacketSource::kImages) return;
   for (size_t c = 0; c < rig.size(); ++c) {
     sim::OpponentImageConfig ic = config_.images;
-    if (static_cast<int>(c) == config_.dead_camera) ic.dead_after_s = 0.0;
+    if (faults_[c].dead_from_s >= 0) ic.dead_after_s = std::min(ic.dead_after_s, faults_[c].dead_from_s);
     renderers_.push_back(
         std::make_unique<sim::OpponentCameraRenderer>(cameras_[c], wc.table, wc.racket, ic, seed * 31u + 7u * c + 1u));
   }
@@ -93,7 +101,8 @@ robot::OpponentFrame SimOpponentCameras::Read(int c) {
   o.vertex_noise_px = config_.vertex_noise_px;
   o.boundary_flip = config_.boundary_flip;
   o.false_pixels = config_.false_pixels;
-  const bool dropped = rng_.Uniform01() < config_.drop_probability || c == config_.dead_camera;
+  const bool dead = faults_[c].dead_from_s >= 0 && t_ >= faults_[c].dead_from_s;
+  const bool dropped = rng_.Uniform01() < config_.drop_probability || dead;
   if (!dropped &&
       sim::RenderRacketDiscMask(cameras_[c], racket_state_.center, racket_state_.normal, o, &rng_, &masks_[c], &f.window)) {
     f.kind = robot::OpponentFrame::Kind::kRacketPixels;

@@ -24,6 +24,7 @@
 #include "rt/ball_camera_frames.h"
 #include "rt/racket_perception_config.h"
 #include "rt/system_config.h"
+#include "sim/imaging/camera_faults.h"
 #include "sim/imaging/opponent_camera_renderer.h"
 #include "sim/imaging/projected_ball_camera.h"
 #include "sim/opponent/rally_referee.h"
@@ -54,7 +55,8 @@ class SimArm final : public robot::ArmPort {
 class SimProjectedBallCameras final : public robot::BallCameraPort {
  public:
   SimProjectedBallCameras(const sim::World* world, const std::vector<models::CameraConfig>& rig,
-                          const PerceptionConfig& config, double ball_radius, uint64_t seed);
+                          const PerceptionConfig& config, double ball_radius, uint64_t seed,
+                          const sim::CameraFaultsConfig& faults = {});
   int num_cameras() const override { return static_cast<int>(cameras_.size()); }
   bool Take(double now, bool wait, robot::BallFrameSet* out) override;
   void Expose(double, const Eigen::Vector2d*, const bool*) override {}
@@ -69,7 +71,8 @@ class SimProjectedBallCameras final : public robot::BallCameraPort {
 class SimBallCameraImages final : public robot::BallCameraPort {
  public:
   SimBallCameraImages(const sim::World* world, const std::vector<models::CameraConfig>& rig,
-                      const PerceptionConfig& config, const sim::WorldConfig& wc, uint64_t seed);
+                      const PerceptionConfig& config, const sim::WorldConfig& wc, uint64_t seed,
+                      const sim::CameraFaultsConfig& faults = {});
   int num_cameras() const override { return frames_.n_cameras(); }
   bool Take(double now, bool wait, robot::BallFrameSet* out) override;
   void Expose(double now, const Eigen::Vector2d* hints, const bool* hinted) override;
@@ -83,7 +86,8 @@ class SimBallCameraImages final : public robot::BallCameraPort {
 class SimOpponentCameras final : public robot::OpponentCameraPort {
  public:
   SimOpponentCameras(const sim::World* world, const std::vector<models::CameraConfig>& rig,
-                     const RacketPerceptionConfig& config, const sim::WorldConfig& wc, uint64_t seed);
+                     const RacketPerceptionConfig& config, const sim::WorldConfig& wc, uint64_t seed,
+                     const sim::CameraFaultsConfig& faults = {});
   int num_cameras() const override { return static_cast<int>(cameras_.size()); }
   bool delivers_images() const override { return !renderers_.empty(); }
   void Expose(double t) override;
@@ -99,6 +103,7 @@ class SimOpponentCameras final : public robot::OpponentCameraPort {
   std::vector<perception::CameraModel> cameras_;  // the true cameras
   std::vector<std::unique_ptr<sim::OpponentCameraRenderer>> renderers_;  // images
   common::Rng rng_;                                                     // racket pixels
+  std::vector<sim::CameraFaultPlan> faults_;
   std::vector<cv::Mat> masks_;
   // The exposure (copied in the tick, read by the tracker's thread).
   double t_ = 0.0;

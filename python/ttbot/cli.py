@@ -11,6 +11,7 @@
     ttbot model push ttbot.models   push a model to a running ttbot-rt; exits 1 with the reason if refused
     ttbot figures    ttbot.plots    redraw every PNG of docs/figures from its saved JSON (--plot PNG: one figure)
     ttbot watch      ttbot.watch    terminal dashboard of a running ttbot-rt (strokes, loop, models, decision)
+    ttbot fuzz       ttbot.fuzz     the libFuzzer targets for a nightly count; `ttbot config fuzz`: mutated configs
 
 Results (tables, JSON, figures) go to stdout; messages go through `logging` to stderr (INFO, or
 DEBUG with ``--debug``), and the long jobs draw a progress bar there when it is a terminal.
@@ -59,7 +60,8 @@ def _cmd_run(args) -> int:
     return run.run(run.RunOptions(
         config=args.config, clock=args.clock, duration=args.duration, seed=args.seed,
         lcm_url=args.lcm_url, log=args.log, summary=args.summary,
-        status_interval=args.status_interval, netns=args.netns, opponent=args.opponent, pose=args.pose))
+        status_interval=args.status_interval, netns=args.netns, opponent=args.opponent, pose=args.pose,
+        faults=tuple(args.fault or ())))
 
 
 def _cmd_spy(args) -> int:
@@ -157,6 +159,18 @@ def _cmd_eval_perception(args) -> int:
     print(perception_eval.format_figures(res))
     _write_json(args.json, json.dumps(res, indent=2) + "\n")
     _plot(args.plot, "perception_plot", json.dumps(res))
+    return 0
+
+
+def _cmd_eval_faults(args) -> int:
+    from ttbot import faults
+
+    res = faults.evaluate_faults(args.fault, serves=args.serves, rally_seconds=args.rally_seconds,
+                                 racket_seconds=args.racket_seconds, seed=args.seed, ball_source=args.ball_source,
+                                 workers=args.workers, scheduler=args.scheduler)
+    print(faults.format_faults(res))
+    _write_json(args.json, faults.to_json(res))
+    _plot(args.plot, "faults_plot", faults.to_json(res))
     return 0
 
 
@@ -285,6 +299,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="fixed preparation pose of the robot (default: the config's)")
     r.add_argument("--netns", action="store_true",
                    help="run inside a fresh private network namespace (needs root)")
+    r.add_argument("--fault", action="append", choices=_fault_names(), metavar="NAME",
+                   help="inject a fault of the world's cameras (repeatable): " + ", ".join(_fault_names()))
     r.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("spy", help="start lcm-spy with ttbot's message types (needs a display)")
@@ -307,6 +323,9 @@ def _parser() -> argparse.ArgumentParser:
     cs = c.add_parser("show", help="print a config (default: the default config)")
     cs.add_argument("file", nargs="?", type=Path)
     cs.set_defaults(func=_cmd_config_show)
+    from ttbot import config_fuzz
+
+    config_fuzz.add_parser(c)  # ttbot config fuzz
 
     n = sub.add_parser("netns", help="private network namespaces").add_subparsers(
         dest="netns_command", required=True, metavar="NETNSCOMMAND")
@@ -352,6 +371,22 @@ def _parser() -> argparse.ArgumentParser:
     ep.add_argument("--json", type=Path, metavar="PATH")
     ep.add_argument("--plot", type=Path, metavar="PNG", help="the error curves: ball, filter, hitting point, racket")
     ep.set_defaults(func=_cmd_eval_perception)
+    ef = ev.add_parser("faults", help="launcher and rally return rates (and the racket error) under each camera fault")
+    ef.add_argument("--fault", action="append", choices=_fault_names(), metavar="NAME",
+                    help="only this fault (repeatable; default: all, and always the clean world): "
+                    + ", ".join(_fault_names()))
+    ef.add_argument("--serves", type=int, default=100, help="forehand launcher serves per fault")
+    ef.add_argument("--rally-seconds", type=float, default=60.0, help="rallies against player A per fault")
+    ef.add_argument("--racket-seconds", type=float, default=30.0,
+                    help="rallies against player A for the racket error (clean and opponent_camera_dead)")
+    ef.add_argument("--seed", type=int, default=1)
+    ef.add_argument("--ball-source", choices=["projected", "images"], default="projected",
+                    help="how the ball cameras are seen (default: the fast vision mode, as every sweep)")
+    ef.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
+    ef.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    ef.add_argument("--json", type=Path, metavar="PATH")
+    ef.add_argument("--plot", type=Path, metavar="PNG", help="return rates per fault with 95 % Wilson intervals")
+    ef.set_defaults(func=_cmd_eval_faults)
 
     ca = sub.add_parser("calib", help="camera calibrations (OpenCV FileStorage YAML)").add_subparsers(
         dest="calib_command", required=True, metavar="CALIBCOMMAND")
@@ -421,6 +456,9 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, default=1)
     tr.set_defaults(func=_cmd_train_racket)
 
+    from ttbot import control as control_commands
+
+    control_commands.add_parser(sub)
     from ttbot.replay import commands as replay_commands
 
     replay_commands.add_parser(sub)
@@ -436,6 +474,9 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot.plots import figures as figures_commands
 
     figures_commands.add_parser(sub)
+    from ttbot import fuzz as fuzz_commands
+
+    fuzz_commands.add_parser(sub)
     from ttbot.watch import commands as watch_commands
 
     watch_commands.add_parser(sub)
@@ -482,6 +523,12 @@ def _setup_logging(debug: bool) -> None:
                                            else "%(message)s"))
     log.addHandler(handler)
     log.setLevel(logging.DEBUG if debug else logging.INFO)
+
+
+def _fault_names() -> List[str]:
+    from ttbot import faults
+
+    return list(faults.FAULTS)
 
 
 def _model_kinds() -> List[str]:

@@ -83,7 +83,8 @@ def overrides(region: str, pose: str, serves: int, seed: int, react_at: Optional
 def _run_chunk(job: dict) -> dict:
     from ttbot import _core
 
-    text = ov.dump(overrides(job["region"], job["pose"], job["serves"], job["seed"], job["react_at"]))
+    text = ov.dump(ov.merge(overrides(job["region"], job["pose"], job["serves"], job["seed"], job["react_at"]),
+                            job.get("extra") or {}))
     summary = json.loads(_core.run_system(job["config"], text, ""))
     s = summary["strokes"]
     return {"judged": s["judged"], "hit": s["hit"], "over_net": s["over_net"], "returned": s["returned"],
@@ -100,9 +101,10 @@ def _chunks(serves: int) -> List[int]:
     return [SERVES_PER_CHUNK] * full + ([rest] if rest else [])
 
 
-def _jobs(region: str, pose: str, serves: int, seed: int, react_at: Optional[float], config: str) -> List[dict]:
+def _jobs(region: str, pose: str, serves: int, seed: int, react_at: Optional[float], config: str,
+          extra: Optional[dict] = None) -> List[dict]:
     return [{"region": region, "pose": pose, "serves": n, "seed": seed * 1000 + k, "react_at": react_at,
-             "config": config} for k, n in enumerate(_chunks(serves))]
+             "config": config, "extra": extra or {}} for k, n in enumerate(_chunks(serves))]
 
 
 def _combine(region: str, pose: str, react_at: Optional[float], seed: int, parts: Sequence[dict]) -> EvalResult:
@@ -125,17 +127,19 @@ def _config_path() -> str:
 
 def evaluate_many(cases: Sequence[tuple], serves: int, seed: int = 1, workers: Optional[int] = None,
                   scheduler: Optional[str] = None) -> List[EvalResult]:
-    """Runs (region, pose, react_at) cases, each with `serves` serves; results in case order."""
+    """Runs (region, pose, react_at[, extra overrides]) cases, each with `serves` serves; results in
+    case order."""
     import os
 
     workers = workers or os.cpu_count() or 1
     config = _config_path()
-    per_case = [_jobs(r, p, serves, seed, t, config) for r, p, t in cases]
+    cases = [tuple(c) + (None,) * (4 - len(c)) for c in cases]
+    per_case = [_jobs(r, p, serves, seed, t, config, x) for r, p, t, x in cases]
     flat = [j for jobs in per_case for j in jobs]
     with make_executor(workers, scheduler) as ex:
         outs = ex.map(_run_chunk, flat, desc="launcher runs")
     results, i = [], 0
-    for (region, pose, react_at), jobs in zip(cases, per_case):
+    for (region, pose, react_at, _), jobs in zip(cases, per_case):
         results.append(_combine(region, pose, react_at, seed, outs[i:i + len(jobs)]))
         i += len(jobs)
     return results

@@ -303,8 +303,8 @@ def _runs(serves: int, loop_serves: int, rally_seconds: float, seed: int, dead_c
     loop = evaluate.launcher_overrides("forehand", "forehand", loop_serves, seed)
     return [
         {"name": "ball", "overrides": ball},
-        {"name": "dead_camera", "overrides": ov.merge(ball, {"perception": {"dead_ball_camera": dead_camera,
-                                                                             "camera_dies_at_s": 0.0}})},
+        {"name": "dead_camera", "overrides": ov.merge(ball, {"faults": {"dead_ball_cameras": [dead_camera],
+                                                                         "dead_from_s": 0.0}})},
         {"name": "rally", "overrides": {"executive": {"clock": "fast", "duration_s": rally_seconds, "seed": seed},
                                         "world": {"opponent": {"enabled": True, "player": "A"}},
                                         "strike": {"policy": "fixed", "pose": "middle"}}},

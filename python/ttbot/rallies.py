@@ -71,11 +71,13 @@ def format_rally_figures(f: dict, title: str = "rallies") -> str:
     ])
 
 
-def overrides(player: str, duration: float, seed: int, pose: str = "middle") -> dict:
-    """Config overrides of one survey run; a survey is a sweep: the fast vision modes."""
-    return ov.merge(ov.merge({"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
-                              "world": {"opponent": {"enabled": True, "player": player}},
-                              "strike": {"policy": "fixed", "pose": pose}}, ov.fast_vision()), ov.in_process_wire())
+def overrides(player: str, duration: float, seed: int, pose: str = "middle", extra: Optional[dict] = None) -> dict:
+    """Config overrides of one survey run; a survey is a sweep: the fast vision modes. `extra`: more
+    overrides on top (a fault of the world, say)."""
+    return ov.merge(ov.merge(ov.merge({"executive": {"clock": "fast", "duration_s": duration, "seed": seed},
+                                       "world": {"opponent": {"enabled": True, "player": player}},
+                                       "strike": {"policy": "fixed", "pose": pose}}, ov.fast_vision()),
+                             ov.in_process_wire()), extra or {})
 
 
 def _record(job: dict) -> dict:
@@ -83,7 +85,8 @@ def _record(job: dict) -> dict:
 
     with tempfile.TemporaryDirectory() as d:
         log = Path(d) / "survey.lcmlog"
-        _core.run_system(job["config"], ov.dump(overrides(job["player"], job["duration"], job["seed"])), str(log))
+        _core.run_system(job["config"], ov.dump(overrides(job["player"], job["duration"], job["seed"],
+                                                          extra=job.get("extra"))), str(log))
         return rally_figures(log)
 
 

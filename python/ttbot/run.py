@@ -17,7 +17,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 from ttbot import logs, netns, paths
 from ttbot import overrides as ov
@@ -42,6 +42,7 @@ class RunOptions:
     netns: bool = False
     opponent: Optional[str] = None  # a player profile: rallies against it instead of the launcher
     pose: Optional[str] = None  # fixed preparation pose (default: the config's)
+    faults: Sequence[str] = ()  # named faults of the world (ttbot.faults.FAULTS), injected together
 
 
 def default_log_path(out_dir: Path = Path("out")) -> Path:
@@ -54,6 +55,10 @@ def _overrides(opts: RunOptions) -> dict:
         out["world"] = {"opponent": {"enabled": True, "player": opts.opponent}}
     if opts.pose:
         out["strike"] = {"policy": "fixed", "pose": opts.pose}
+    if opts.faults:
+        from ttbot import faults
+
+        out = ov.merge(out, faults.overrides(*opts.faults))
     return out
 
 

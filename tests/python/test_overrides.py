@@ -59,7 +59,7 @@ _LOOP = {"executive": {"clock": "fast", "duration_s": 12.95, "seed": 2}, "lcm": 
          "strike": {"policy": "fixed", "pose": "forehand"}}
 _PERCEPTION_REFS = {
     "ball": _BALL,
-    "dead_camera": {**_BALL, "perception": {"dead_ball_camera": 1, "camera_dies_at_s": 0.0}},
+    "dead_camera": {**_BALL, "faults": {"dead_ball_cameras": [1], "dead_from_s": 0.0}},
     "rally": {"executive": {"clock": "fast", "duration_s": 8.0, "seed": 2},
               "world": {"opponent": {"enabled": True, "player": "A"}}, "strike": {"policy": "fixed", "pose": "middle"}},
     "loop_perception": _LOOP,

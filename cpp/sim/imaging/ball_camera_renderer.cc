@@ -61,7 +61,8 @@ double ValidRadius(const perception::CameraModel& cam) {
 }  // namespace
 
 BallCameraRenderer::BallCameraRenderer(const perception::CameraModel& camera, const models::TableConfig& table,
-                                       double ball_radius, const BallImageConfig& config, uint64_t seed)
+                                       double ball_radius, const BallImageConfig& config, uint64_t seed,
+                                       const CameraFaultPlan& faults, uint64_t fault_seed)
     : camera_(camera),
       table_(table),
       ball_radius_(ball_radius),
@@ -72,7 +73,8 @@ BallCameraRenderer::BallCameraRenderer(const perception::CameraModel& camera, co
       noise_(config.noise_sigma, config.gain_drift_per_sqrt_s, config.gain_limit, seed),
       canvas_(&frame_, &depth_, &noise_),
       sprite_(config.supersample),
-      valid_radius_(ValidRadius(camera)) {
+      valid_radius_(ValidRadius(camera)),
+      faults_(faults, fault_seed) {
   if (!(ball_radius > 0)) throw std::invalid_argument("BallCameraRenderer: ball_radius must be > 0");
   if (3 * camera.width > SensorNoise::kMaxRun)
     throw std::invalid_argument("BallCameraRenderer: camera.width exceeds the noise bank's longest run");
@@ -123,8 +125,17 @@ bool BallCameraRenderer::Render(double t, const Eigen::Vector3d& ball_pos, const
                                 bool ball_present, const OpponentFigure* figure,
                                 const sim::RacketState* opponent_racket, const cv::Mat** image) {
   *image = nullptr;
+  bool has_blob = false;
+  FalseBlob blob;
+  const CameraFaultState::Fate fate = faults_.Next(t, &has_blob, &blob);
+  if (fate == CameraFaultState::Fate::kFrozen) {
+    // The last delivered frame is still in the buffer (a dropped frame draws nothing).
+    if (!delivered_) return false;
+    *image = &frame_;
+    return true;
+  }
   ball_info_ = BallRenderInfo{};
-  if (config_.dead_after_s >= 0 && t >= config_.dead_after_s) return false;
+  if ((config_.dead_after_s >= 0 && t >= config_.dead_after_s) || fate == CameraFaultState::Fate::kDead) return false;
   canvas_.set_gain(noise_.AdvanceGain(first_ ? 0.0 : t - last_t_));
   first_ = false;
   last_t_ = t;
@@ -132,14 +143,23 @@ bool BallCameraRenderer::Render(double t, const Eigen::Vector3d& ball_pos, const
     ++dropped_;
     return false;
   }
-  DrawMoving(ball_pos, ball_vel, ball_present, figure, opponent_racket);
+  // A burst's frame takes the ordinary drop's draw too: the drops of a clean camera stay where they were.
+  if (fate == CameraFaultState::Fate::kBurst) return false;
+  delivered_ = true;
+  BallSample blob_sample;
+  if (has_blob) {
+    blob_sample.centre = Eigen::Vector2d(blob.u * (camera_.width - 1), blob.v * (camera_.height - 1));
+    blob_sample.radius_px = camera_.fx * ball_radius_ / blob.depth_m;
+    blob_sample.depth = 0.06;  // in front of the whole static scene: never hidden
+  }
+  DrawMoving(ball_pos, ball_vel, ball_present, figure, opponent_racket, has_blob ? &blob_sample : nullptr);
   *image = &frame_;
   return true;
 }
 
 void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen::Vector3d& ball_vel,
                                     bool ball_present, const OpponentFigure* figure,
-                                    const sim::RacketState* racket) {
+                                    const sim::RacketState* racket, const BallSample* blob) {
   CapsuleItem caps[kMaxCapsules];
   PolygonItem polys[kMaxPolygons];
   Item items[kMaxCapsules + kMaxPolygons + 1];
@@ -255,11 +275,17 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
     }
     ball_box = PixelRect::Around(xlo - 2, ylo - 2, xhi + 2, yhi + 2, scene_.cols, scene_.rows);
   }
+  PixelRect blob_box;
+  if (blob)
+    blob_box = PixelRect::Around(blob->centre.x() - blob->radius_px - 2, blob->centre.y() - blob->radius_px - 2,
+                                 blob->centre.x() + blob->radius_px + 2, blob->centre.y() + blob->radius_px + 2,
+                                 scene_.cols, scene_.rows);
   auto overlap = [](const PixelRect& a, const PixelRect& b) {
     return !a.empty() && !b.empty() && a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
   };
   for (int i = 0; i < n_figure_rects_ && !redraw; ++i)
-    redraw = overlap(figure_rects_[i], ball_box) || overlap(figure_rects_[i], ball_rect_);
+    redraw = overlap(figure_rects_[i], ball_box) || overlap(figure_rects_[i], ball_rect_) ||
+             overlap(figure_rects_[i], blob_box) || overlap(figure_rects_[i], blob_rect_);
 
   auto restore = [&](const PixelRect& r) {
     if (r.empty()) return;  // e.g. a ball beside the image
@@ -268,6 +294,8 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
   };
   restore(ball_rect_);
   ball_rect_ = PixelRect{};
+  restore(blob_rect_);
+  blob_rect_ = PixelRect{};
   const int band_end = std::min(scene_.rows, band_row_ + config_.gain_band_rows);
   ExposeRows(band_row_, band_end, figure_rects_.data(), redraw ? 0 : n_figure_rects_);
   band_row_ = band_end >= scene_.rows ? 0 : band_end;
@@ -298,6 +326,11 @@ void BallCameraRenderer::DrawMoving(const Eigen::Vector3d& ball_pos, const Eigen
       r = canvas_.ConvexPolygon(p.v, p.n, p.z, p.bgr);
     }
     if (!r.empty() && n_figure_rects_ < kMaxDirty) figure_rects_[n_figure_rects_++] = r;
+  }
+  if (blob) {
+    double visible = 0;
+    blob_rect_ = sprite_.Draw(blob, 1, light_cam, config_.ball_bgr.data(), config_.ambient, config_.diffuse, &canvas_,
+                              &visible);
   }
 }
 

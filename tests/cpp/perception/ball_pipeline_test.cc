@@ -41,9 +41,9 @@ struct Rig {
     int c = 0;
     for (const auto& cfg : sim::CameraRig{}.ball_cameras) {
       cameras.push_back(CameraModel::FromConfig(cfg));
-      sim::ProjectedBallConfig p = pc;
-      if (c == dead) p.dead_after_s = 0.0;
-      projected.emplace_back(cameras.back(), kRadius, p, 11 + c);
+      sim::CameraFaultPlan faults;
+      if (c == dead) faults.dead_from_s = 0.0;
+      projected.emplace_back(cameras.back(), kRadius, pc, 11 + c, faults);
       ++c;
     }
   }

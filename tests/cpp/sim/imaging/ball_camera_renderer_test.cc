@@ -2,7 +2,8 @@
 // projected centre (with and without lens distortion, blurred or not), the blur streak as long
 // as the image motion over the exposure, the frame restored to the background when the moving
 // parts are gone, the table hiding a ball under it, dropped frames and a dead camera as
-// configured, and no heap allocation per frame.
+// configured, the world's faults (a frozen camera bit for bit, bursts of exactly 10 frames,
+// ball-coloured false blobs in ~5 % of frames), and no heap allocation per frame.
 #include "sim/imaging/ball_camera_renderer.h"
 
 #include <gtest/gtest.h>
@@ -154,21 +155,116 @@ TEST(BallCameraRenderer, DroppedFramesAndDeadCamera) {
   EXPECT_THROW(BallCameraRenderer(cam, models::TableConfig{}, kBallRadius, bad, 1), std::invalid_argument);
 }
 
+// The world's faults in the image mode (imaging/camera_fault_state.h).
+TEST(BallCameraRenderer, FrozenCameraRepeatsItsLastFrameBitForBit) {
+  const perception::CameraModel cam = perception::CameraModel::FromConfig(sim::CameraRig{}.ball_cameras[0]);
+  CameraFaultsConfig f;
+  f.frozen_ball_cameras = {0};
+  f.frozen_from_s = 0.1;
+  BallCameraRenderer frozen(cam, models::TableConfig{}, kBallRadius, BallImageConfig{}, 4, BallCameraFaultPlan(f, 0, 200), 1);
+  BallCameraRenderer live(cam, models::TableConfig{}, kBallRadius, BallImageConfig{}, 4);
+  cv::Mat last;
+  int repeated = 0;
+  double live_change = 0;
+  for (int i = 0; i < 60; ++i) {
+    const double t = 0.005 * i;
+    const Eigen::Vector3d p(-1.0 + 4.0 * t, 0.0, 1.0), v(4.0, 0.0, 0.0);
+    const cv::Mat *img = nullptr, *live_img = nullptr;
+    ASSERT_TRUE(frozen.Render(t, p, v, true, nullptr, nullptr, &img));
+    ASSERT_TRUE(live.Render(t, p, v, true, nullptr, nullptr, &live_img));
+    if (t < 0.1 - 1e-9) {
+      last = img->clone();
+      continue;
+    }
+    EXPECT_EQ(cv::norm(*img, last, cv::NORM_INF), 0.0) << t;
+    live_change = std::max(live_change, cv::norm(*live_img, last, cv::NORM_INF));
+    ++repeated;
+  }
+  EXPECT_EQ(repeated, 40);
+  EXPECT_GT(live_change, 50.0);  // the ball moved on: a live camera's frames are not the frozen one
+}
+
+TEST(BallCameraRenderer, BurstsDropExactlyTenConsecutiveFrames) {
+  const perception::CameraModel cam = perception::CameraModel::FromConfig(sim::CameraRig{}.ball_cameras[3]);
+  CameraFaultsConfig f;
+  f.drop_burst_interval_s = 0.5;
+  BallImageConfig c;
+  c.frame_drop_probability = 0.0;  // only the bursts
+  BallCameraRenderer r(cam, models::TableConfig{}, kBallRadius, c, 4, BallCameraFaultPlan(f, 3, 200), 2);
+  int run = 0, bursts = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const cv::Mat* img = nullptr;
+    if (!r.Render(0.005 * i, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero(), true, nullptr, nullptr, &img)) {
+      ++run;
+    } else if (run > 0) {
+      ASSERT_EQ(run, 10);
+      ++bursts, run = 0;
+    }
+  }
+  std::printf("%d bursts of 10 frames in 20 s (configured one per 0.5 s)\n", bursts);
+  const double p = 1.0 / 100.0, expected = p * 4000 / (1 + 11 * p);
+  EXPECT_NEAR(bursts, expected, 4 * std::sqrt(expected));
+}
+
+TEST(BallCameraRenderer, FalseBlobsAreBallColouredInFivePercentOfFrames) {
+  const perception::CameraModel cam = perception::CameraModel::FromConfig(sim::CameraRig{}.ball_cameras[2]);
+  BallImageConfig c;
+  c.static_distractors = 0;
+  c.moving_distractors = false;
+  CameraFaultsConfig f;
+  f.false_blob_probability = 0.05;
+  BallCameraRenderer r(cam, models::TableConfig{}, kBallRadius, c, 4, BallCameraFaultPlan(f, 2, 200), 6);
+  // A blob pixel: ball-orange (ITTF orange, shaded) where the static scene is not.
+  auto orange_pixels = [&](const cv::Mat& img) {
+    int n = 0;
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x), s = r.static_scene().at<cv::Vec3b>(y, x);
+        const int diff = std::abs(p[0] - s[0]) + std::abs(p[1] - s[1]) + std::abs(p[2] - s[2]);
+        n += diff > 60 && p[2] > p[1] + 40 && p[2] > p[0] + 80;
+      }
+    return n;
+  };
+  const int n = 2500;
+  int with_blob = 0, agree = 0;
+  for (int i = 0; i < n; ++i) {
+    const cv::Mat* img = nullptr;
+    ASSERT_TRUE(r.Render(0.005 * i, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), false, nullptr, nullptr, &img));
+    const bool seen = orange_pixels(*img) > 0;
+    with_blob += seen;
+    agree += seen == !r.last_false_blob().empty();
+  }
+  const double rate = static_cast<double>(with_blob) / n, sd = std::sqrt(0.05 * 0.95 / n);
+  std::printf("ball-coloured blobs in %.4f of %d frames (configured 0.05 +- %.4f)\n", rate, n, sd);
+  EXPECT_NEAR(rate, 0.05, 4 * sd);
+  EXPECT_EQ(agree, n);  // and only in the frames the fault drew one into (the last one is restored)
+  EXPECT_EQ(r.faults().false_blobs(), with_blob);
+}
+
 TEST(BallCameraRenderer, NoAllocationPerFrame) {
   const perception::CameraModel cam = perception::CameraModel::FromConfig(sim::CameraRig{}.ball_cameras[0]);
-  BallCameraRenderer r(cam, models::TableConfig{}, kBallRadius, BallImageConfig{}, 9);
-  sim::RacketState racket;
-  const cv::Mat* img = nullptr;
-  auto frame = [&](int i) {
-    const double t = 0.005 * i;
-    racket.center = Eigen::Vector3d(2.0, -0.3 + 0.3 * std::sin(t), 1.0);
-    const OpponentFigure figure = PoseOpponentFigure(racket, models::RacketGeometry{});
-    r.Render(t, Eigen::Vector3d(1.5 - 6 * t, 0.1, 1.0), Eigen::Vector3d(-6, 0, 0), true, &figure, &racket, &img);
-  };
-  frame(0);
-  const long before = test_support::Allocations();
-  for (int i = 1; i < 100; ++i) frame(i);
-  EXPECT_EQ(test_support::Allocations() - before, 0);
+  CameraFaultsConfig f;  // and with faults: blobs, bursts and a freeze late in the run
+  f.false_blob_probability = 0.3;
+  f.drop_burst_interval_s = 0.1;
+  f.frozen_ball_cameras = {0};
+  f.frozen_from_s = 0.4;
+  for (const bool faulty : {false, true}) {
+    BallCameraRenderer r(cam, models::TableConfig{}, kBallRadius, BallImageConfig{}, 9,
+                         faulty ? BallCameraFaultPlan(f, 0, 200) : CameraFaultPlan{}, 3);
+    sim::RacketState racket;
+    const cv::Mat* img = nullptr;
+    auto frame = [&](int i) {
+      const double t = 0.005 * i;
+      racket.center = Eigen::Vector3d(2.0, -0.3 + 0.3 * std::sin(t), 1.0);
+      const OpponentFigure figure = PoseOpponentFigure(racket, models::RacketGeometry{});
+      r.Render(t, Eigen::Vector3d(1.5 - 6 * t, 0.1, 1.0), Eigen::Vector3d(-6, 0, 0), true, &figure, &racket, &img);
+    };
+    frame(0);
+    const long before = test_support::Allocations();
+    for (int i = 1; i < 100; ++i) frame(i);
+    EXPECT_EQ(test_support::Allocations() - before, 0) << faulty;
+    if (faulty) EXPECT_GT(r.faults().false_blobs() + r.faults().burst_frames_dropped(), 0);
+  }
 }
 
 }  // namespace
