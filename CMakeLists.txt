@@ -13,6 +13,7 @@ endif()
 
 option(TTBOT_BUILD_TESTS "Build the C++ tests (ctest)" OFF)
 option(TTBOT_BUILD_PYTHON "Build the Python extension ttbot._core" ON)
+option(TTBOT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; everything under ASan and UBSan)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
@@ -26,9 +27,18 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 
 include(cmake/messages.cmake)
 
+if(TTBOT_FUZZ)
+  include(cmake/fuzz.cmake)  # sanitizer flags for every target below: before add_subdirectory(cpp)
+endif()
+
 add_subdirectory(cpp)
 
 if(TTBOT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+
+if(TTBOT_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()

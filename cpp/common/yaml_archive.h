@@ -45,12 +45,18 @@ class YamlReader {
     Read(child, Path(name), value, limits);
   }
 
-  /// Throws if the mapping holds a key that no Visit call named.
+  /// Throws if the mapping holds a key that no Visit call named, a key twice (YAML forbids it,
+  /// yaml-cpp lets it through and Visit would read the first), or a key that is not a name.
   void CheckNoUnknownKeys() const {
     if (!node_ || node_.IsNull()) return;
-    if (!node_.IsMap()) Fail(prefix_.empty() ? "<root>" : prefix_, "expected a mapping");
+    const std::string here = prefix_.empty() ? "<root>" : prefix_;
+    if (!node_.IsMap()) Fail(here, "expected a mapping");
+    std::set<std::string> keys;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) Fail(here, "a key is not a name (a list, a mapping or null)");
+      const std::string& key = kv.first.Scalar();
+      if (key.empty()) Fail(here, "an empty key");
+      if (!keys.insert(key).second) Fail(Path(key.c_str()), "duplicate key");
       if (!seen_.count(key)) Fail(Path(key.c_str()), "unknown key");
     }
   }

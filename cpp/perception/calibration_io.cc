@@ -17,15 +17,23 @@ namespace {
 cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const char* key, int rows, int cols) {
   const cv::FileNode node = fs[key];
   if (node.empty()) Fail(path, key, "missing");
+  auto wrong_size = [&](const std::string& got) {
+    Fail(path, key, "expected " + std::to_string(rows) + "x" + std::to_string(cols) + " values, got " + got);
+  };
+  // The declared size before reading: OpenCV allocates rows x cols first, whatever the data holds.
+  if (node.isMap()) {
+    const cv::FileNode r = node["rows"], k = node["cols"];
+    if (!r.isInt() || !k.isInt()) wrong_size("no integer rows and cols");
+    if (static_cast<long long>(static_cast<int>(r)) * static_cast<int>(k) != static_cast<long long>(rows) * cols)
+      wrong_size(std::to_string(static_cast<int>(r)) + "x" + std::to_string(static_cast<int>(k)));
+  }
   cv::Mat m;
   try {
     node >> m;
   } catch (const cv::Exception& e) {
     Fail(path, key, std::string("not a matrix (") + e.what() + ")");
   }
-  if (m.total() != static_cast<std::size_t>(rows * cols))
-    Fail(path, key, "expected " + std::to_string(rows) + "x" + std::to_string(cols) + " values, got " +
-                        std::to_string(m.rows) + "x" + std::to_string(m.cols));
+  if (m.total() != static_cast<std::size_t>(rows * cols)) wrong_size(std::to_string(m.rows) + "x" + std::to_string(m.cols));
   m.convertTo(m, CV_64F);
   m = m.reshape(1, rows);
   for (int r = 0; r < rows; ++r)
@@ -58,15 +66,22 @@ void WriteCalibration(const std::string& path, const std::string& camera_name, c
   fs << "camera_matrix" << K << "distortion_coefficients" << D << "rotation_matrix" << R << "translation_vector" << t;
 }
 
-CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such calibration file");
-  cv::FileStorage fs;
+namespace {
+
+// `source`: a file name, or a whole file's text with FileStorage::MEMORY in `flags`; `path`
+// names it in errors.
+void OpenStorage(const std::string& source, int flags, const std::string& path, cv::FileStorage* fs) {
   try {
-    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
-  } catch (const cv::Exception& e) {
+    fs->open(source, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO | flags);
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error from OpenCV 4.6's parser
     throw std::runtime_error(path + ": not an OpenCV FileStorage file (" + e.what() + ")");
   }
-  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot be read as an OpenCV FileStorage file");
+  if (!fs->isOpened()) throw std::runtime_error(path + ": cannot be read as an OpenCV FileStorage file");
+}
+
+CameraModel ReadFrom(const cv::FileStorage& fs, const std::string& path, std::string* camera_name) {
+  // FileStorage's lookup of a key asserts (throws cv::Exception) on anything but a mapping.
+  if (!fs.root().isMap()) throw std::runtime_error(path + ": not a mapping of calibration keys");
   CameraModel c;
   if (camera_name) {
     const cv::FileNode n = fs["camera_name"];
@@ -92,6 +107,21 @@ CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
   if ((c.R * c.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || c.R.determinant() < 0)
     Fail(path, "rotation_matrix", "not a rotation");
   return c;
+}
+
+}  // namespace
+
+CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such calibration file");
+  cv::FileStorage fs;
+  OpenStorage(path, 0, path, &fs);
+  return ReadFrom(fs, path, camera_name);
+}
+
+CameraModel ParseCalibration(const std::string& text, const std::string& source, std::string* camera_name) {
+  cv::FileStorage fs;
+  OpenStorage(text, cv::FileStorage::MEMORY, source, &fs);
+  return ReadFrom(fs, source, camera_name);
 }
 
 namespace {

@@ -27,6 +27,8 @@ void WriteCalibration(const std::string& path, const std::string& camera_name, c
 
 /// Reads one calibration; `camera_name` receives the file's name (may be null).
 CameraModel ReadCalibration(const std::string& path, std::string* camera_name = nullptr);
+/// The same from the file's text (errors name `source` in place of the path).
+CameraModel ParseCalibration(const std::string& text, const std::string& source, std::string* camera_name = nullptr);
 
 /// `dir`/<name>.yaml for each camera of the rig's list, from the rig's geometry (no distortion):
 /// the calibrations of the simulated cameras. Returns the paths written.

@@ -64,6 +64,18 @@ TEST(YamlArchive, ErrorsNameFileAndKey) {
   EXPECT_EQ(ErrorOf("inner:\n  gain: .nan\n"), "test.yaml: inner.gain: must be finite");
 }
 
+// Found by the mutated configs (tests/python/test_config_fuzz.py) and the fuzz target
+// tests/fuzz/system_config_fuzz.cc: a key that is not a scalar made yaml-cpp's conversion throw
+// past ConfigError (ttbot-rt aborted), and a duplicate key loaded its first value silently.
+TEST(YamlArchive, KeysMustBeDistinctNames) {
+  EXPECT_EQ(ErrorOf("count: 2\ncount: 4\n"), "test.yaml: count: duplicate key");
+  EXPECT_EQ(ErrorOf("inner:\n  gain: 1\n  gain: 1\n"), "test.yaml: inner.gain: duplicate key");
+  EXPECT_EQ(ErrorOf("? [a, b]\n: 1\n"), "test.yaml: <root>: a key is not a name (a list, a mapping or null)");
+  EXPECT_EQ(ErrorOf("inner:\n  {a: 1}: 2\n"), "test.yaml: inner: a key is not a name (a list, a mapping or null)");
+  EXPECT_EQ(ErrorOf("~: 1\n"), "test.yaml: <root>: a key is not a name (a list, a mapping or null)");
+  EXPECT_EQ(ErrorOf("inner:\n  \"\": 1\n"), "test.yaml: inner: an empty key");
+}
+
 TEST(YamlArchive, PrintedYamlLoadsBackExactly) {
   Outer o;
   o.inner.gain = 0.1 + 0.2;  // not representable in few digits

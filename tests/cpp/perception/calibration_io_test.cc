@@ -114,5 +114,115 @@ TEST(CalibrationIo, BadFilesNameTheFileAndKey) {
   std::filesystem::remove_all(dir);
 }
 
+// A calibration's text reads as its file does (the fuzz target tests/fuzz/calibration_fuzz.cc
+// reads texts), and its errors name the source given.
+TEST(CalibrationIo, TextReadsAsItsFile) {
+  const std::string dir = TempDir(), path = dir + "/cam.yaml";
+  const sim::CameraRig rig;
+  CameraModel c = CameraModel::FromConfig(rig.ball_cameras[1]);
+  c.distortion = {-0.2, 0.05, 1e-3, -1e-3, 0.01};
+  WriteCalibration(path, "cam", c);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string name;
+  const CameraModel a = ReadCalibration(path), b = ParseCalibration(text, "text", &name);
+  EXPECT_EQ(name, "cam");
+  EXPECT_EQ(b.fx, a.fx);
+  EXPECT_EQ(b.cy, a.cy);
+  EXPECT_EQ(b.distortion, a.distortion);
+  EXPECT_EQ(b.R, a.R);
+  EXPECT_EQ(b.t, a.t);
+  std::string t1 = text;
+  t1.replace(t1.find("image_height"), std::string("image_height").size(), "image_heigth");
+  try {
+    ParseCalibration(t1, "the text");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "the text: image_height: missing or not an integer");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Found by tests/fuzz/calibration_fuzz.cc: a file whose top level is not a mapping made
+// FileStorage's key lookup throw cv::Exception past the reader (ttbot-rt exited 1 with OpenCV's
+// assertion text, naming neither the file nor a key).
+TEST(CalibrationIo, ATopLevelThatIsNotAMappingNamesTheFile) {
+  const char kFound[] = "%YAML:1.0\n--camera_\x8e""atrix: !!opencv-mat\xff""\x00""rhx\n   .5969261394882484e+00 ]\n";
+  const std::string found(kFound, sizeof kFound - 1);  // with its NUL byte
+  for (const std::string& text : {std::string("%YAML:1.0\n---\n[1, 2]\n"), found}) {
+    try {
+      ParseCalibration(text, "cam.yaml");
+      FAIL() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("cam.yaml: ", 0), 0u) << e.what();
+    }
+  }
+}
+
+// Found by tests/fuzz/calibration_fuzz.cc: "cols:,5" declared a matrix of 2^31 columns, which
+// OpenCV allocated (16 GB) before reading its five values. The declared size is checked first.
+TEST(CalibrationIo, AMatrixDeclaredOfTheWrongSizeIsRefusedUnread) {
+  const std::string dir = TempDir(), path = dir + "/cam.yaml";
+  const sim::CameraRig rig;
+  WriteCalibration(path, "cam", CameraModel::FromConfig(rig.ball_cameras[0]));
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("cols: 5");
+  ASSERT_NE(at, std::string::npos);
+  for (const auto& [cols, error] : {std::pair{"cols:,5", "no integer rows and cols"},
+                                    std::pair{"cols: 2000000000", "1x2000000000"}, std::pair{"cols: 4", "1x4"}}) {
+    std::string t = text;
+    t.replace(at, 7, cols);
+    try {
+      ParseCalibration(t, "cam.yaml");
+      FAIL() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), std::string("cam.yaml: distortion_coefficients: expected 1x5 values, got ") + error);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Found by tests/fuzz/calibration_fuzz.cc: OpenCV 4.6's parser throws std::length_error on this
+// text, which went past the reader's catch of cv::Exception.
+TEST(CalibrationIo, AnyErrorOfTheParserNamesTheFile) {
+  const std::string found = "%YAML:1.0\n"
+      "---\n"
+      "camera_name: ball_cam_0\n"
+      "image_width: 640\n"
+      "im\x9f""ge_height: 480\n"
+      "camera_matrix: !!opencv-matrix\n"
+      "   rows: 2\n"
+      "   cols: 3\n"
+      "   dt: d\n"
+      "   data: [ 4.1569219381653056e+02, 0., 3.1950000000000000e+02, 0.,\n"
+      "       4.1569219381653056e+02, 2.3950000000000000e+02, 0., 0., 1. ]\n"
+      "distortion_coefficients: !!opencv-matrix\n"
+      "   rows: 1\n"
+      "   cols: 5\n"
+      "   dt: d\n"
+      "   :aadt [ 0., 0., 0., 0.\xff""\xff"", 0. ]\n"
+      "rotation_matrix: !!opencv-matrix\n"
+      "   rows: 3\n"
+      "   cols: 3\n"
+      "   dt: d\n"
+      "   data: [ -7.0710678118654757e-01, -7.0710678118654757e-01, 0.,\n"
+      "       -4.2473462376432153e-01, 4.247346237643215533220267005868e-01,\n"
+      "       -5.6533220267005868e-01, -6.0066546533693732e-01 ]\n"
+      "translation_vector: !!opencv-matrix\n"
+      "   rows: 3\n"
+      "   cols: 1\n"
+      "   dt: d\n"
+      "   data: [ -2.800000141303783e-01, 5.4965657193029882e-01,\n"
+      "       3.5969261394882484e+00 ]\n"
+      "";
+  try {
+    ParseCalibration(found, "cam.yaml");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("cam.yaml: ", 0), 0u) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace ttbot::perception

@@ -1,0 +1,15 @@
+// TT_MODEL_GP (and a perception.target_model file): DecodeGpModel and the GP target predictor built from it (rt/gp_kind.h).
+// The bytes are a message as received on the kind's channel; fuzz_kinds.h lets a message whose
+// only fault is its checksum reach the field checks and the construction.
+
+#include <ttbot_msgs/model_status_t.hpp>
+#include <ttbot_msgs/gp_target_model_t.hpp>
+
+#include "fuzz_kinds.h"
+#include "wire/gp_model_message.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  static const ttbot::wire::ModelKind kind = ttbot::fuzz::RobotModelKind(ttbot_msgs::model_status_t::KIND_GP);
+  ttbot::fuzz::BuildFixingChecksum<ttbot_msgs::gp_target_model_t>(kind, data, size, ttbot::wire::GpModelChecksum);
+  return 0;
+}

@@ -1,0 +1,15 @@
+// TT_MODEL_POLICY (and a strike.policy_model file): DecodePolicyModel and the LSPI policy built from it (rt/policy_kind.h).
+// The bytes are a message as received on the kind's channel; fuzz_kinds.h lets a message whose
+// only fault is its checksum reach the field checks and the construction.
+
+#include <ttbot_msgs/model_status_t.hpp>
+#include <ttbot_msgs/policy_model_t.hpp>
+
+#include "fuzz_kinds.h"
+#include "wire/policy_model_message.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  static const ttbot::wire::ModelKind kind = ttbot::fuzz::RobotModelKind(ttbot_msgs::model_status_t::KIND_POLICY);
+  ttbot::fuzz::BuildFixingChecksum<ttbot_msgs::policy_model_t>(kind, data, size, ttbot::wire::PolicyModelChecksum);
+  return 0;
+}
