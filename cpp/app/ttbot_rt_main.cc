@@ -2,10 +2,13 @@
 //
 //   ttbot-rt --config FILE [--clock realtime|fast] [--duration SECONDS] [--seed N]
 //            [--lcm-url URL] [--summary PATH] [--log PATH] [--status-interval SECONDS]
-//            [--print-config]
+//            [--print-config] [--check-config]
 //
 // --print-config prints the merged configuration (the defaults without --config) as commented
 // YAML and exits; the build writes the package's default config this way.
+// --check-config loads and checks the configuration as a run does — the file, the overrides,
+// then the whole System built (the model and calibration files it names, the cross-section
+// checks), the wire opened on the config's URL — and exits 0 without running.
 //
 // Exit codes: 0 success, 2 bad command line or configuration, 1 runtime failure.
 
@@ -32,7 +35,7 @@ void OnSignal(int) { g_stop.store(true); }
                "ttbot-rt: %s\n"
                "usage: ttbot-rt --config FILE [--clock realtime|fast] [--duration SECONDS] [--seed N]\n"
                "                [--lcm-url URL] [--summary PATH] [--log PATH] [--status-interval SECONDS]\n"
-               "                [--print-config]\n",
+               "                [--print-config] [--check-config]\n",
                why);
   std::exit(2);
 }
@@ -61,7 +64,7 @@ int main(int argc, char** argv) {
   std::optional<double> duration;
   std::optional<long long> seed;
   double status_interval = 0;
-  bool print_config = false;
+  bool print_config = false, check_config = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
@@ -77,6 +80,7 @@ int main(int argc, char** argv) {
     else if (a == "--log") log_path = value();
     else if (a == "--status-interval") status_interval = ParseDouble("--status-interval", value());
     else if (a == "--print-config") print_config = true;
+    else if (a == "--check-config") check_config = true;
     else if (a == "--help" || a == "-h") Usage("help");
     else Usage(("unknown argument '" + a + "'").c_str());
   }
@@ -110,6 +114,7 @@ int main(int argc, char** argv) {
     options.log_path = log_path;
     options.status_interval_s = status_interval;
     ttbot::rt::System system(config, options);
+    if (check_config) return 0;
     system.Run(&g_stop);
     std::fputs(system.SummaryText().c_str(), stdout);
     if (!summary_path.empty()) {
