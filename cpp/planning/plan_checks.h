@@ -36,6 +36,7 @@
 // The first problem found is reported: safety problems (earliest sample; joint limits before
 // geometry) take precedence over feasibility problems. Allocation-free.
 
+#include "kinematics/table_clearance.h"
 #include <cstdint>
 
 #include "common/serialize.h"
@@ -56,7 +57,7 @@ struct PlanLimitsConfig {
   double sample_step = 0.004;          ///< [s] time between safety samples
   int segment_points = 3;              ///< interior points per link segment (≤ kMaxSegmentPoints)
 
-  static constexpr int kMaxSegmentPoints = 16;
+  static constexpr int kMaxSegmentPoints = kinematics::kMaxClearanceSegmentPoints;
 
   template <class A> void Serialize(A* a) {
     using common::Limits;

@@ -68,6 +68,11 @@ void StrikePlanner::StartFlight(int track_id, double t) {
   last_strike_t_ = -1e9;
 }
 
+void StrikePlanner::RecoverFrom(const JointState& rest, double t, double duration) {
+  sequencer_.ReturnFrom(rest, t, duration);
+  cancelled_ = true;
+}
+
 const JointState& StrikePlanner::Desired(double t) {
   if (scheduled_ && !scheduled_started_ && t >= scheduled_t_ && sequencer_.phase() == Phase::kAwaiting) {
     StartPreparation(scheduled_pose_, t);

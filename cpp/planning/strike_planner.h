@@ -166,6 +166,10 @@ class StrikePlanner {
   /// as decided. Once per planner.
   void SchedulePreparation(decision::PreparationPose pose, double t);
 
+  /// After a safety fault (robot/robot.h: Reset): back to the awaiting pose from `rest`; the flight
+  /// being played gets no further plan.
+  void RecoverFrom(const JointState& rest, double t, double duration);
+
   /// The desired joint state at time t (control rate; advance t monotonically).
   /// A ready arm that got no hitting state goes back to the awaiting pose shortly after the
   /// last striking point it was given.

@@ -105,6 +105,13 @@ void StrokeSequencer::SafeStop(double t) {
   StartMove(rest, config_.follow_through_s, t, Phase::kSafeStop);
 }
 
+void StrokeSequencer::ReturnFrom(const JointState& from, double t, double duration) {
+  has_target_ = false;
+  pose_ = decision::PreparationPose::kNone;
+  desired_ = from;
+  StartMove(awaiting_, duration, t, Phase::kReturning);
+}
+
 const JointState& StrokeSequencer::Desired(double t) {
   const double tau = t - move_t0_;
   switch (phase_) {

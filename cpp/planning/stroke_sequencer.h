@@ -80,6 +80,9 @@ class StrokeSequencer {
   void ClearHitTarget() { has_target_ = false; }
   /// Stops where the reference is (zero velocity over follow_through_s) and stays there.
   void SafeStop(double t);
+  /// After a safety fault: forgets any hit and moves from `from` (where the arm came to rest) back
+  /// to the awaiting pose in `duration`.
+  void ReturnFrom(const JointState& from, double t, double duration);
 
   /// Joint range the follow-through must stay in (default: unbounded) [rad].
   void SetJointLimits(const JointVector& lower, const JointVector& upper);

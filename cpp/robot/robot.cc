@@ -29,6 +29,9 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts part
   arm_model_ = std::make_unique<models::MujocoModel>(
       models::BuildArmDynamicsMjcf(config_.racket, config_.wam, config_.control_dt), "wam_dynamics.xml");
   controller_ = std::make_unique<control::InverseDynamicsController>(arm_model_->model(), config_.controller);
+  supervisor_ = std::make_unique<control::SafetySupervisor>(config_.safety.supervisor, config_.wam, config_.table,
+                                                            config_.racket, config_.control_period);
+  fault_msg_.name.reserve(32);  // fault names are short: assigning one in a tick never allocates
   planner_ = std::make_unique<planning::StrikePlanner>(config_.strike, config_.wam, config_.table, config_.racket,
                                                        std::move(parts.policy), std::move(parts.selector));
   decision_msg_.n_state = decision::kDecisionStateSize;
@@ -57,38 +60,100 @@ Robot::~Robot() = default;
 void Robot::Control() {
   const ArmMeasurement& s = ports_.arm->Read();
   const double t = ports_.clock->Now();
-  const planning::JointState& d = planner_->Desired(t);
-  const auto& out = controller_->Compute(s.q, s.qd, d.q, d.qd, d.qdd);
-  ports_.arm->CommandTorque(out.torque);
+  // The reference: the planner's, or the supervisor's stop while it holds a fault (plans refused).
+  const bool was_faulted = supervisor_->faulted();
+  if (!was_faulted) {
+    const planning::JointState& d = planner_->Desired(t);
+    q_des_ = d.q;
+    qd_des_ = d.qd;
+    qdd_des_ = d.qdd;
+  } else {
+    supervisor_->StopReference(s.q, s.qd, &q_des_, &qd_des_, &qdd_des_);
+  }
+  const control::ControllerOutput* out = &controller_->Compute(s.q, s.qd, q_des_, qd_des_, qdd_des_);
+  control::SafetyTick tick;
+  tick.t = t;
+  tick.q = &s.q;
+  tick.qd = &s.qd;
+  tick.q_des = &q_des_;
+  tick.qd_des = &qd_des_;
+  tick.qdd_des = &qdd_des_;
+  tick.torque = &out->torque;
+  tick.stroke_running = !was_faulted && planner_->phase() == planning::Phase::kHitting &&
+                        t < planner_->sequencer().hit_time();
+  tick.ball_age = t - last_ball_t_;
+  if (supervisor_->Check(tick) && !was_faulted) {
+    // Entered this tick: this very command is already the stop's.
+    PublishFault(true, t);
+    supervisor_->StopReference(s.q, s.qd, &q_des_, &qd_des_, &qdd_des_);
+    out = &controller_->Compute(supervisor_->last_finite_q(), supervisor_->last_finite_qd(), q_des_, qd_des_,
+                                qdd_des_);
+  } else if (was_faulted && !s.q.allFinite()) {
+    out = &controller_->Compute(supervisor_->last_finite_q(), supervisor_->last_finite_qd(), q_des_, qd_des_,
+                                qdd_des_);
+  }
+  // The last line: a command that is still not finite is no command at all.
+  command_ = out->torque;
+  if (!command_.allFinite()) command_.setZero();
+  ports_.arm->CommandTorque(command_);
   for (int j = 0; j < 7; ++j)
-    max_torque_ratio_ = std::max(max_torque_ratio_, std::abs(out.torque[j]) / config_.wam.torque_limit[j]);
+    max_torque_ratio_ = std::max(max_torque_ratio_, std::abs(command_[j]) / config_.wam.torque_limit[j]);
 
   const int64_t utime = wire::ToUtime(t);
   robot_command_.utime = utime;
   robot_command_.mode = ttbot_msgs::robot_command_t::MODE_TRACK;
   robot_state_.utime = utime;
   for (int j = 0; j < 7; ++j) {
-    robot_command_.torque[j] = out.torque[j];
-    robot_command_.q_des[j] = d.q[j];
-    robot_command_.qd_des[j] = d.qd[j];
-    robot_command_.qdd_des[j] = d.qdd[j];
+    robot_command_.torque[j] = command_[j];
+    robot_command_.q_des[j] = q_des_[j];
+    robot_command_.qd_des[j] = qd_des_[j];
+    robot_command_.qdd_des[j] = qdd_des_[j];
     robot_state_.q[j] = s.q[j];
     robot_state_.qd[j] = s.qd[j];
-    robot_state_.torque[j] = out.torque[j];
-    robot_state_.q_des[j] = d.q[j];
-    robot_state_.qd_des[j] = d.qd[j];
+    robot_state_.torque[j] = command_[j];
+    robot_state_.q_des[j] = q_des_[j];
+    robot_state_.qd_des[j] = qd_des_[j];
   }
-  robot_state_.phase = static_cast<int8_t>(planner_->phase());
-  robot_state_.fault_flags = (out.any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0) |
-                             (planner_->refused() ? ttbot_msgs::robot_state_t::FAULT_UNSAFE_PLAN : 0);
+  const bool faulted = supervisor_->faulted();
+  robot_state_.phase = faulted ? static_cast<int8_t>(planning::Phase::kSafeStop) : static_cast<int8_t>(planner_->phase());
+  robot_state_.fault_flags = (out->any_saturated ? ttbot_msgs::robot_state_t::FAULT_TORQUE_SATURATED : 0) |
+                             (planner_->refused() ? ttbot_msgs::robot_state_t::FAULT_UNSAFE_PLAN : 0) |
+                             (faulted ? ttbot_msgs::robot_state_t::FAULT_SUPERVISOR : 0);
   // The racket where the robot's own kinematics puts it (its measured joints).
   kinematics::WamFrames frames;
-  kinematics::WamForwardKinematics(s.q, config_.wam.base(), config_.wam.tool(), &frames);
+  kinematics::WamForwardKinematics(supervisor_->last_finite_q(), config_.wam.base(), config_.wam.tool(), &frames);
   wire::CopyVec3(frames.tool.translation(), robot_state_.racket_pos);
   wire::CopyVec3(frames.tool.linear().col(2), robot_state_.racket_normal);
-  own_reward_.OnControl(t, frames, s.qd);
+  own_reward_.OnControl(t, frames, supervisor_->last_finite_qd());
   publisher_->Publish(wire::kRobotState, robot_state_);
   publisher_->Publish(wire::kRobotCommand, robot_command_);
+}
+
+void Robot::PublishFault(bool active, double t) {
+  const control::SafetyVerdict& f = supervisor_->fault();
+  fault_msg_.utime = wire::ToUtime(t);
+  fault_msg_.active = active;
+  fault_msg_.fault = static_cast<int8_t>(f.fault);
+  fault_msg_.name = control::SafetyFaultName(f.fault);  // fits the reserved capacity: no allocation
+  fault_msg_.index = static_cast<int16_t>(f.index);
+  fault_msg_.value = f.value;
+  fault_msg_.limit = f.limit;
+  fault_msg_.fault_utime = wire::ToUtime(f.t);
+  fault_msg_.count = static_cast<int32_t>(supervisor_->faults());
+  publisher_->Publish(wire::kFault, fault_msg_);
+}
+
+bool Robot::Reset() {
+  if (!supervisor_->faulted()) return true;
+  const double t = ports_.clock->Now();
+  if (!supervisor_->Reset(t)) return false;
+  // Back to the awaiting pose from where the arm came to rest; the flight that was being played
+  // gets no new plan.
+  planning::JointState rest;
+  rest.q = q_des_;
+  planner_->RecoverFrom(rest, t, config_.safety.recover_duration_s);
+  PublishFault(false, t);
+  return true;
 }
 
 void Robot::PublishDetections(const BallFrameSet& set) {
@@ -169,12 +234,14 @@ bool Robot::BallCameras(bool lockstep) {
   int track = 0;  // perception's (or the source's) count of flights
   const bool have = ball_pipeline_ ? PerceiveBall(now, lockstep, &est, &track) : SenseBall(now, &est, &track);
   if (!have) return false;
+  last_ball_t_ = est.t;
   have_ball_ = true;
   ball_pos_ = est.pos;
   ball_vel_ = est.vel;
   own_reward_.OnBall(est.t, incoming_.open() ? incoming_.flight_id() : 0, est.pos, est.vel);
 
-  // The striking pipeline replans from every ball state.
+  // The striking pipeline replans from every ball state; while the supervisor holds a fault, plans are refused.
+  if (supervisor_->faulted()) return false;
   prediction::StrikingPoint truth;
   bool have_truth = false;
   if (planner_->needs_truth() && planner_->deciding())
@@ -320,7 +387,7 @@ void Robot::RacketCameras(bool lockstep) {
   if (!incoming_.open()) return;
   PredictTarget(frame_t, seen);
   // A decision step while the policy has not moved for this ball; its context carries target_.
-  if (planner_->decided(incoming_.flight_id())) return;
+  if (planner_->decided(incoming_.flight_id()) || supervisor_->faulted()) return;
   FillDecisionContext(frame_t, &context_);
   if (planner_->needs_truth()) {
     prediction::StrikingPoint truth;

@@ -35,6 +35,7 @@
 #include <ttbot_msgs/ball_position_t.hpp>
 #include <ttbot_msgs/ball_state_t.hpp>
 #include <ttbot_msgs/decision_t.hpp>
+#include <ttbot_msgs/fault_t.hpp>
 #include <ttbot_msgs/racket_pose_t.hpp>
 #include <ttbot_msgs/robot_command_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
@@ -42,6 +43,8 @@
 #include <ttbot_msgs/target_prediction_t.hpp>
 
 #include "control/inverse_dynamics_controller.h"
+#include "control/safety_supervisor.h"
+#include "robot/robot_safety_config.h"
 #include "models/mujoco_model.h"
 #include "models/racket_geometry.h"
 #include "models/table.h"
@@ -66,6 +69,8 @@ struct RobotConfig {
   models::WamConfig wam;
   double ball_radius = 0.02;  ///< [m]
   double control_dt = 0.002;  ///< of the controller's dynamics model [s]
+  double control_period = 0.002;  ///< of the control task [s] (the supervisor's watchdog)
+  RobotSafetyConfig safety;
   control::ControllerConfig controller;
   planning::StrikeConfig strike;
   prediction::StrikingRewardConfig reward;  ///< the striking-point paper's reward (own_stroke_reward.h)
@@ -133,6 +138,11 @@ class Robot {
   void RacketCameras(bool lockstep);
   /// The outcome hook: how the stroke for robot flight outcome.flight_id ended.
   void OnStrokeOutcome(const prediction::StrokeOutcomeReport& outcome);
+  /// A RESET command: leaves the supervisor's fault state once the arm is at rest and returns to
+  /// the awaiting pose; publishes the cleared TT_FAULT. False while the arm is still moving (the
+  /// fault stays).
+  bool Reset();
+  const control::SafetySupervisor& supervisor() const { return *supervisor_; }
 
   /// An experiment's forced reaction (planning::StrikePlanner::SchedulePreparation).
   void SchedulePreparation(decision::PreparationPose pose, double t) { planner_->SchedulePreparation(pose, t); }
@@ -162,6 +172,7 @@ class Robot {
   bool PerceiveBall(double now, bool lockstep, prediction::BallSample* est, int* flight_id);
   bool SenseBall(double now, prediction::BallSample* est, int* flight_id);
   void PublishDetections(const BallFrameSet& set);
+  void PublishFault(bool active, double t);
   // The decision context at t: everything but the ball-path fields the planner fills in.
   void FillDecisionContext(double t, decision::DecisionInput* in) const;
   void PublishDecision();
@@ -175,6 +186,10 @@ class Robot {
   wire::Publisher* publisher_;
   std::unique_ptr<models::MujocoModel> arm_model_;  // the controller's own dynamics model of the arm
   std::unique_ptr<control::InverseDynamicsController> controller_;
+  std::unique_ptr<control::SafetySupervisor> supervisor_;
+  kinematics::JointVector q_des_ = kinematics::JointVector::Zero(), qd_des_ = kinematics::JointVector::Zero(),
+                          qdd_des_ = kinematics::JointVector::Zero(), command_ = kinematics::JointVector::Zero();
+  double last_ball_t_ = -1e9;  // exposure of the newest ball state [s]
   std::unique_ptr<planning::StrikePlanner> planner_;
   std::unique_ptr<perception::BallPipeline> ball_pipeline_;
   std::unique_ptr<RacketTracking> racket_tracking_;
@@ -205,6 +220,7 @@ class Robot {
   ttbot_msgs::racket_pose_t racket_msg_{};
   ttbot_msgs::decision_t decision_msg_{};
   ttbot_msgs::target_prediction_t target_msg_{};
+  ttbot_msgs::fault_t fault_msg_{};
 };
 
 }  // namespace ttbot::robot

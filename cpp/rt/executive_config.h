@@ -27,6 +27,10 @@ struct ExecutiveConfig {
   /// first serve: any), i.e. the learner's answer to that stroke. rt/system.h.
   bool serve_hold = false;
   double serve_hold_timeout_s = 30.0;  ///< wall time a held serve waits at most
+  /// The simulated lab's operator: a safety fault (robot/robot.h) is RESET once the arm has been
+  /// at rest this long (simulated time), as a person at the robot would after checking it; < 0:
+  /// never (the fault holds until a RESET on TT_CONTROL, as on the real robot).
+  double operator_reset_s = 1.0;
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -47,6 +51,9 @@ struct ExecutiveConfig {
              "fast clock: each launcher serve waits for a striking database pushed after every stroke (striking learn)");
     a->Visit("serve_hold_timeout_s", &serve_hold_timeout_s, "wall time a held serve waits at most [s]",
              Limits::Range(0.01, 3600.0));
+    a->Visit("operator_reset_s", &operator_reset_s,
+             "simulated operator: RESET a safety fault after the arm has rested this long, < 0: never (sim time) [s]",
+             Limits::Range(-1, 3600.0));
   }
 };
 

@@ -18,6 +18,7 @@
 #include "rt/policy_kind.h"
 #include "rt/striking_kind.h"
 #include "rt/sim_messages.h"
+#include "sim/imaging/miscalibration.h"
 #include "wire/channels.h"
 #include "wire/gp_model_message.h"
 #include "wire/policy_model_message.h"
@@ -163,13 +164,16 @@ void System::MakePorts() {
   arm_ = std::make_unique<SimArm>(world_.get());
   truth_ = std::make_unique<SimTruth>(world_.get());
   sensing_ = std::make_unique<SimSensing>(world_.get(), referee_.get(), config_.sensing, seed ^ 0x5e45ull);
+  const auto& faults = config_.faults;
+  faults.CheckAgainstRig(static_cast<int>(rig.size()), static_cast<int>(config_.world.cameras.opponent_cameras.size()));
   if (p.ball_source == BallSource::kProjected)
-    ball_cameras_ = std::make_unique<SimProjectedBallCameras>(world_.get(), rig, p, config_.world.ball.nominal.radius, seed);
+    ball_cameras_ =
+        std::make_unique<SimProjectedBallCameras>(world_.get(), rig, p, config_.world.ball.nominal.radius, seed, faults);
   else if (p.ball_source == BallSource::kImages)
-    ball_cameras_ = std::make_unique<SimBallCameraImages>(world_.get(), rig, p, config_.world, seed);
+    ball_cameras_ = std::make_unique<SimBallCameraImages>(world_.get(), rig, p, config_.world, seed, faults);
   if (p.racket.source != RacketSource::kTruthPlusNoise)
     opponent_cameras_ = std::make_unique<SimOpponentCameras>(world_.get(), config_.world.cameras.opponent_cameras,
-                                                             p.racket, config_.world, seed * 104729u + 3u);
+                                                             p.racket, config_.world, seed * 104729u + 3u, faults);
 }
 
 robot::RobotConfig System::MakeRobotConfig() const {
@@ -181,6 +185,8 @@ robot::RobotConfig System::MakeRobotConfig() const {
   r.wam = w.wam;
   r.ball_radius = w.ball.nominal.radius;
   r.control_dt = 1.0 / config_.executive.physics_hz;
+  r.control_period = 1.0 / config_.executive.control_hz;
+  r.safety = config_.safety;
   r.controller = config_.controller;
   r.strike = config_.strike;
   r.reward = config_.reward;
@@ -189,6 +195,11 @@ robot::RobotConfig System::MakeRobotConfig() const {
   r.swing = config_.perception.swing;
   // Perception sees the cameras through their calibrations.
   r.ball_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.ball_cameras);
+  // The world's miscalibration fault: what perception believes of a bumped camera (faults.*).
+  const auto& f = config_.faults;
+  if (f.miscalibrated_ball_camera >= 0 && f.miscalibrated_ball_camera < static_cast<int>(r.ball_cameras.size()))
+    r.ball_cameras[f.miscalibrated_ball_camera] =
+        sim::Miscalibrate(r.ball_cameras[f.miscalibrated_ball_camera], f.miscalibration_offset_m, f.miscalibration_rotation_deg);
   r.opponent_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.opponent_cameras);
   r.seed = static_cast<uint64_t>(config_.executive.seed);
   return r;
@@ -201,6 +212,22 @@ System::~System() {
   publisher_.reset();
 }
 
+void System::OperatorReset() {
+  const double wait = config_.executive.operator_reset_s;
+  const control::SafetySupervisor& sup = robot_->supervisor();
+  if (wait < 0 || !sup.faulted() || !sup.at_rest()) {
+    rest_since_ = -1.0;
+    return;
+  }
+  const double now = world_->time();
+  if (rest_since_ < 0) rest_since_ = now;
+  if (now - rest_since_ >= wait && robot_->Reset()) {
+    std::fprintf(stderr, "[ttbot-rt] %.3f s: safety fault %s reset by the simulated operator (%.1f s at rest)\n", now,
+                 control::SafetyFaultName(sup.fault().fault), now - rest_since_);
+    rest_since_ = -1.0;
+  }
+}
+
 void System::Run(const std::atomic<bool>* stop) {
   ApplySchedulingPolicy(config_.executive);
   run_wall_start_ns_ = MonotonicNowNs();
@@ -209,6 +236,9 @@ void System::Run(const std::atomic<bool>* stop) {
   executive_.Run(config_.executive.duration_s, &stop_now, [&] {
     if ((stop && stop->load()) || (commands_ && commands_->shutdown_requested()) || episode_done_) stop_now.store(true);
     for (int n = commands_ ? commands_->TakeServeRequests() : 0; n > 0; --n) world_->ServeNow();
+    if (commands_ && commands_->TakeResetRequests() > 0 && !robot_->Reset())
+      std::fprintf(stderr, "[ttbot-rt] RESET refused: the arm is not at rest yet (send it again)\n");
+    OperatorReset();
     // Rallies: the opponent plays, the launcher rests; an episode brings its own ball.
     world_->set_serving((!commands_ || commands_->running()) && !referee_ && !episode_on_);
     if (lockstep()) publisher_->WaitBelow(publisher_->capacity() / 2);
@@ -502,6 +532,10 @@ std::string System::SummaryJson() const {
   j["realtime_factor"] = world_->time() / std::max(wall, 1e-12);
   j["messages"] = {{"published", publisher_->published()}, {"dropped", publisher_->dropped()}};
   j["world"] = {{"flights", world_->flight_id()}, {"max_torque_ratio", robot_->max_abs_torque_ratio()}};
+  const control::SafetySupervisor& sup = robot_->supervisor();
+  j["safety"] = {{"faults", sup.faults()},
+                 {"last_fault", control::SafetyFaultName(sup.fault().fault)},
+                 {"faulted_at_end", sup.faulted()}};
   j["strokes"] = {{"judged", st.judged},
                   {"hit", st.hit},
                   {"over_net", st.over_net},

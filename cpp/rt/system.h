@@ -110,6 +110,9 @@ class System {
   }
 
  private:
+  // The simulated operator's RESET of a safety fault (executive.operator_reset_s).
+  void OperatorReset();
+  double rest_since_ = -1.0;  // sim time the faulted arm came to rest (−1: not resting in a fault)
   void Control(const Tick& tick);
   void BallCameras(const Tick& tick);
   void RacketCameras(const Tick& tick);

@@ -5,8 +5,10 @@
 #include "common/serialize.h"
 #include "control/inverse_dynamics_controller.h"
 #include "planning/strike_planner.h"
+#include "robot/robot_safety_config.h"
 #include "rt/executive_config.h"
 #include "rt/perception_config.h"
+#include "sim/imaging/camera_faults.h"
 #include "sim/world/stroke_judge.h"
 #include "sim/world/world_config.h"
 
@@ -37,8 +39,10 @@ struct SystemConfig {
   control::ControllerConfig controller;
   SensingConfig sensing;
   PerceptionConfig perception;
+  sim::CameraFaultsConfig faults;
   planning::StrikeConfig strike;
   prediction::StrikingRewardConfig reward;
+  robot::RobotSafetyConfig safety;
 
   template <class A> void Serialize(A* a) {
     a->Visit("executive", &executive, "realtime executive: clock, task rates, scheduling");
@@ -47,8 +51,10 @@ struct SystemConfig {
     a->Visit("controller", &controller, "inverse-dynamics joint controller");
     a->Visit("sensing", &sensing, "truth-plus-noise sensing (when perception is switched off)");
     a->Visit("perception", &perception, "cameras, ball detection, triangulation, Kalman filter");
+    a->Visit("faults", &faults, "faults of the world's cameras: dead, frozen, bursts of dropped frames, false blobs, miscalibration");
     a->Visit("strike", &strike, "the striking pipeline: prediction, decision, hitting state, IK, plans");
     a->Visit("reward", &reward, "the striking-point paper's stroke reward (eqs. 10-15), on the robot's own data and on the truth");
+    a->Visit("safety", &safety, "the safety supervisor: limits watched every control tick, the arm stopped and held on a violation until RESET");
   }
 };
 

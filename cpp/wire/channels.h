@@ -27,6 +27,7 @@ inline constexpr const char kStrikePlan[] = "TT_STRIKE_PLAN";
 inline constexpr const char kStrokeResult[] = "TT_STROKE_RESULT";
 inline constexpr const char kLoopStats[] = "TT_LOOP_STATS";
 inline constexpr const char kControl[] = "TT_CONTROL";
+inline constexpr const char kFault[] = "TT_FAULT";
 inline constexpr const char kModelRacketTracker[] = "TT_MODEL_RACKET_TRACKER";
 inline constexpr const char kModelGp[] = "TT_MODEL_GP";
 inline constexpr const char kModelPolicy[] = "TT_MODEL_POLICY";
@@ -50,7 +51,8 @@ inline constexpr ChannelInfo kChannels[] = {
     {kStrikePlan, "strike_plan_t", "every striking decision"},
     {kStrokeResult, "stroke_result_t", "outcome of each robot stroke"},
     {kLoopStats, "loop_stats_t", "executive statistics per task"},
-    {kControl, "control_command_t", "operator commands to ttbot-rt (start, stop, serve, shutdown)"},
+    {kControl, "control_command_t", "operator commands to ttbot-rt (start, stop, serve, shutdown, reset)"},
+    {kFault, "fault_t", "the safety supervisor's faults: entered (what, which joint, value, limit) and cleared by RESET"},
     {kModelRacketTracker, "racket_tracker_model_t", "racket CRF tracker model pushed to ttbot-rt (ttbot model push)"},
     {kModelGp, "gp_target_model_t", "GP target predictor model pushed to ttbot-rt (ttbot model push gp)"},
     {kModelPolicy, "policy_model_t", "learned reaction policy pushed to ttbot-rt (ttbot model push policy)"},

@@ -40,6 +40,7 @@ void CommandListener::OnMessage(const lcm_recv_buf_t* rbuf, const char*, void* u
     case ttbot_msgs::control_command_t::STOP: self->running_.store(false); break;
     case ttbot_msgs::control_command_t::SERVE: self->serves_.fetch_add(1); break;
     case ttbot_msgs::control_command_t::SHUTDOWN: self->shutdown_.store(true); break;
+    case ttbot_msgs::control_command_t::RESET: self->resets_.fetch_add(1); break;
     default: self->stats_.Refused("unknown command " + std::to_string(cmd.command));
   }
 }

@@ -23,6 +23,8 @@ class CommandListener {
   bool running() const { return running_.load(); }  ///< START/STOP; starts true
   /// Number of SERVE commands not yet taken; taking them resets the count.
   int TakeServeRequests() { return serves_.exchange(0); }
+  /// Number of RESET commands (clear a safety fault) not yet taken; taking them resets the count.
+  int TakeResetRequests() { return resets_.exchange(0); }
   int received() const { return received_.load(); }
   /// Messages that arrived on TT_CONTROL and those refused.
   const InboundStats& stats() const { return stats_; }
@@ -36,6 +38,7 @@ class CommandListener {
   std::atomic<bool> shutdown_{false};
   std::atomic<bool> running_{true};
   std::atomic<int> serves_{0};
+  std::atomic<int> resets_{0};
   std::atomic<int> received_{0};
   std::atomic<bool> stop_{false};
   InboundStats stats_;

@@ -169,6 +169,9 @@ void World::Step() {
 
   // Arm: one MuJoCo step under the held torques (mj_step1 of the current state ran at the end
   // of the previous step; actuation only enters in mj_step2), then the racket pose at t + dt.
+  const ArmPushConfig& push = config_.arm_push;
+  const bool pushed = push.at_s >= 0 && time() >= push.at_s && time() < push.at_s + push.duration_s;
+  data_->qfrc_applied[push.joint] = pushed ? push.torque : 0.0;
   mj_step2(m, data_);
   mj_step1(m, data_);
   ReadArm();

@@ -30,6 +30,23 @@ struct OpponentRacketConfig {
   }
 };
 
+/// A push on the arm (someone bumps it): an external torque on one joint for a while, applied in
+/// the physics (MuJoCo's qfrc_applied). The safety tests' physical fault; off by default.
+struct ArmPushConfig {
+  double at_s = -1.0;       ///< start (sim time); < 0: never [s]
+  double duration_s = 0.03; ///< [s]
+  int joint = 4;            ///< 0-based joint index
+  double torque = 40.0;     ///< [N m]
+
+  template <class A> void Serialize(A* a) {
+    using common::Limits;
+    a->Visit("at_s", &at_s, "sim time of a push on the arm, < 0: none [s]", Limits::Range(-1, 1e9));
+    a->Visit("duration_s", &duration_s, "how long the push lasts [s]", Limits::Range(0, 10));
+    a->Visit("joint", &joint, "the pushed joint (0-based)", Limits::Range(0, 6));
+    a->Visit("torque", &torque, "external torque on that joint [N m]", Limits::Range(-1000, 1000));
+  }
+};
+
 struct WorldConfig {
   TableConfig table;
   RacketGeometry racket;
@@ -39,6 +56,7 @@ struct WorldConfig {
   CameraRig cameras;
   OpponentRacketConfig opponent_racket;
   OpponentConfig opponent;
+  ArmPushConfig arm_push;
 
   template <class A> void Serialize(A* a) {
     a->Visit("table", &table, "ITTF table and net");
@@ -49,6 +67,7 @@ struct WorldConfig {
     a->Visit("cameras", &cameras, "camera placement");
     a->Visit("opponent_racket", &opponent_racket, "the opponent's racket");
     a->Visit("opponent", &opponent, "the simulated human opponent and rallies");
+    a->Visit("arm_push", &arm_push, "a push on the arm (an external joint torque) at a given time: a fault for the safety tests");
   }
 };
 
