@@ -22,6 +22,7 @@
 #include <ttbot_msgs/ball_state_t.hpp>
 #include <ttbot_msgs/ball_truth_t.hpp>
 #include <ttbot_msgs/control_command_t.hpp>
+#include <ttbot_msgs/fault_t.hpp>
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/decision_t.hpp>
 #include <ttbot_msgs/gp_target_model_t.hpp>
@@ -138,6 +139,24 @@ void ExpectEqual(const control_command_t& got, const control_command_t& want) {
 }
 int EncodedSize(const control_command_t&) { return 8 + 8 + 1; }
 constexpr uint64_t Fingerprint(const control_command_t*) { return 0x622b926a802c232dull; }
+
+void Fill(fault_t* m) {
+  m->utime = 1'700'000'000'000'015;
+  m->active = true;
+  m->fault = fault_t::FAULT_JOINT_VELOCITY;
+  m->name = "joint_velocity";
+  m->index = 4;
+  m->value = -41.75;
+  m->limit = 40.0;
+  m->fault_utime = 1'700'000'000'000'014;
+  m->count = 3;
+}
+void ExpectEqual(const fault_t& got, const fault_t& want) {
+  EXPECT_FIELD(utime); EXPECT_FIELD(active); EXPECT_FIELD(fault); EXPECT_FIELD(name); EXPECT_FIELD(index);
+  EXPECT_FIELD(value); EXPECT_FIELD(limit); EXPECT_FIELD(fault_utime); EXPECT_FIELD(count);
+}
+int EncodedSize(const fault_t& m) { return 8 + 8 + 1 + 1 + 4 + static_cast<int>(m.name.size()) + 1 + 2 + 8 + 8 + 8 + 4; }
+constexpr uint64_t Fingerprint(const fault_t*) { return 0xff93a7bc164d4e13ull; }
 
 void Fill(loop_stats_t* m) {
   m->utime = 1'700'000'000'000'006;
@@ -572,7 +591,7 @@ class LcmRoundtrip : public ::testing::Test {};
 // compares it with the structs of msgs/.
 #define TTBOT_COVERED_MESSAGE_TYPES                                                        \
   ball_detections_t, ball_position_t, ball_state_t, ball_truth_t, control_command_t,       \
-      decision_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, policy_model_t,       \
+      decision_t, fault_t, gp_target_model_t, loop_stats_t, model_status_t, opponent_stroke_t, policy_model_t,       \
       striking_model_t,                                                                    \
       racket_pose_t, racket_tracker_model_t, rally_t, robot_command_t, robot_state_t, strike_plan_t,       \
       stroke_result_t, target_prediction_t
