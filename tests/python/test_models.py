@@ -358,7 +358,7 @@ def control_message(i):
     if k == 1:
         return control[:rng.randrange(8, len(control))]  # the right fingerprint, the body cut
     c = msgs.control_command_t(); c.utime = i
-    c.command = rng.choice([0, 5, 6, 42, 127, -1, -128])  # not START, STOP, SERVE or SHUTDOWN
+    c.command = rng.choice([0, 6, 7, 42, 127, -1, -128])  # not START, STOP, SERVE, SHUTDOWN or RESET
     return c.encode()
 def model_message(i):
     k = i % 3
