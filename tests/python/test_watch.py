@@ -381,11 +381,13 @@ def test_watch_under_tmux_beside_ttbot_rt(rt, tmp_path):
     log, summary = tmp_path / "rt.lcmlog", tmp_path / "rt.summary.json"
     exit_file = tmp_path / "watch.exit"
     env = dict(_child_env(), TERM="xterm-256color")
-    # Niced up: on the fast clock ttbot-rt publishes ~10000 datagrams/s flat out, every one of them
-    # reaching the watch's socket; on a shared 2-core machine a starved watch would lose strokes
-    # (the kernel's count of its drops is in the failure message below).
-    watch = shlex.join(["nice", "-n", "-10", sys.executable, "-m", "ttbot", "watch", "--lcm-url", URL,
-                        "--stale", "1.5"])
+    # On the fast clock ttbot-rt publishes ~10000 datagrams/s flat out, every one of them reaching
+    # the watch's socket; on a shared 2-core machine a starved watch loses strokes (the kernel's
+    # count of its drops is in the failure message below). So it runs SCHED_FIFO when this process
+    # may (it blocks on its socket between messages, so it starves nobody), else niced up.
+    boost = ["chrt", "--fifo", "10"] if subprocess.run(["chrt", "--fifo", "10", "true"],
+                                                        capture_output=True).returncode == 0 else ["nice", "-n", "-10"]
+    watch = shlex.join([*boost, sys.executable, "-m", "ttbot", "watch", "--lcm-url", URL, "--stale", "1.5"])
     # The exit code goes to a file, and the pane stays open afterwards for the last screen.
     command = f"{watch}; echo $? > {shlex.quote(str(exit_file))}; sleep 120"
     v = 1_000_000
