@@ -26,7 +26,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 #: Kinds of mutation, each about equally likely.
 KINDS = ("wrong_type", "huge", "negative", "non_finite", "deep_nesting", "unknown_key", "list_length",
-         "empty_key", "duplicate_key", "non_utf8", "not_a_mapping")
+         "empty_key", "duplicate_key", "non_utf8", "not_a_mapping", "nearby")
 
 _HUGE = ("1.0e+308", "-1.0e+308", "1e30", "9223372036854775807", "9223372036854775808",
          "-9223372036854775809", "1" + "0" * 100, "4294967296", "2147483648")
@@ -151,7 +151,7 @@ def make_mutant(base: Dict[str, Any], seed: int, index: int) -> Mutant:
     leaves = [p for p in places if not isinstance(p[1][p[2]], dict)]
     numbers = [p for p in leaves if isinstance(p[1][p[2]], (int, float)) and not isinstance(p[1][p[2]], bool)]
     lists = [p for p in leaves if isinstance(p[1][p[2]], list)]
-    path, parent, key = rng.choice(numbers if kind in ("huge", "negative", "non_finite") else
+    path, parent, key = rng.choice(numbers if kind in ("huge", "negative", "non_finite", "nearby") else
                                    lists if kind == "list_length" else places)
     expect = _naming(path)
 
@@ -162,6 +162,10 @@ def make_mutant(base: Dict[str, Any], seed: int, index: int) -> Mutant:
     elif kind == "negative":
         v = parent[key]
         text = _with_token(cfg, parent, key, repr(-abs(v) - rng.choice((1, 1e-9, 1e6))))
+    elif kind == "nearby":  # a value a little off its default: mostly accepted, so the System is built
+        v = parent[key]
+        text = _with_token(cfg, parent, key, repr(v + rng.choice((-1, 1)) if isinstance(v, int) else
+                                                  v * (1 + rng.uniform(-0.2, 0.2)) + rng.uniform(-1e-3, 1e-3)))
     elif kind == "non_finite":
         text = _with_token(cfg, parent, key, rng.choice(_NON_FINITE))
     elif kind == "deep_nesting":
@@ -192,18 +196,26 @@ def make_mutant(base: Dict[str, Any], seed: int, index: int) -> Mutant:
         name = lines[i].strip().split(":", 1)[0].lstrip("- ")
         path, expect = name, [[name]]
     elif kind == "non_utf8":
+        # Bad bytes in the first line that holds the key's name: inside the name (the key becomes
+        # one no field has, and the refusal must print it: both its pieces), or after its value.
         text = _dump(cfg).encode()
         name = _name(path).encode()
         at = text.find(name + b":")
         bad = rng.choice(_BAD_BYTES)
-        if rng.random() < 0.5 and at >= 0:  # inside the key: it becomes a key no field has
-            cut = at + rng.randrange(1, len(name) + 1)
-        else:  # in the value after the key
-            at = max(at, 0)
-            cut = text.find(b"\n", at)
-        line = text[:cut].count(b"\n") + 1
-        text = text[:cut] + bad + text[cut:]
-        expect.append([f"line {line}"])
+        if at < 0:
+            at = 0
+        line = text[:at].count(b"\n") + 1
+        if rng.random() < 0.5 and len(name) > 1:
+            k = rng.randrange(1, len(name))
+            text = text[:at + k] + bad + text[at + k:]
+            expect = [[name[:k].decode(), name[k:].decode()]]
+        else:
+            end = text.find(b"\n", at)
+            text = text[:end] + bad + text[end:]
+            expect = [[name.decode()]]
+        path = f"{path} (line {line})"
+        # A syntax error: yaml-cpp names the line where it noticed, this one or the next.
+        expect += [[f"line {line}"], [f"line {line + 1}"]]
     else:  # not_a_mapping: a section, or the whole document, of another shape
         if rng.random() < 0.2:
             text = rng.choice((b"[1, 2, 3]\n", b"just text\n", b"- a\n- b\n", b"42\n"))

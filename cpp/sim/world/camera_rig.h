@@ -4,6 +4,9 @@
 // half. Each camera is a position and a point it looks at, with the world z axis as "up"; the
 // MJCF scene (sim/world/scene_mjcf.h) turns that into MuJoCo's camera frame (looking along −z, y up).
 
+#include <set>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "common/serialize.h"
@@ -32,6 +35,15 @@ struct CameraRig {
   template <class A> void Serialize(A* a) {
     a->Visit("ball_cameras", &ball_cameras, "cameras that track the ball (200 fps)");
     a->Visit("opponent_cameras", &opponent_cameras, "cameras that track the opponent's racket (60 fps)");
+  }
+
+  /// Camera names are distinct across both lists: the MJCF scene names its cameras by them (MuJoCo
+  /// refuses a repeated name) and a calibration is <name>.yaml.
+  void Check() const {
+    std::set<std::string> names;
+    for (const auto* list : {&ball_cameras, &opponent_cameras})
+      for (const CameraConfig& c : *list)
+        if (!names.insert(c.name).second) throw std::invalid_argument("two cameras are named '" + c.name + "'");
   }
 };
 

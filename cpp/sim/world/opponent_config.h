@@ -121,7 +121,9 @@ struct OpponentConfig {
   int PlayerIndex() const {
     for (std::size_t i = 0; i < profiles.size(); ++i)
       if (profiles[i].name == player) return static_cast<int>(i);
-    throw std::invalid_argument("no profile named '" + player + "'");
+    std::string names;
+    for (const auto& p : profiles) names += (names.empty() ? "" : ", ") + p.name;
+    throw std::invalid_argument("player '" + player + "' is none of the profiles {" + names + "}");
   }
   void Check() const {
     if (profiles.empty()) throw std::invalid_argument("profiles must not be empty");
