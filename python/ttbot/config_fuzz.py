@@ -214,8 +214,15 @@ def make_mutant(base: Dict[str, Any], seed: int, index: int) -> Mutant:
             text = text[:end] + bad + text[end:]
             expect = [[name.decode()]]
         path = f"{path} (line {line})"
-        # A syntax error: yaml-cpp names the line where it noticed, this one or the next.
-        expect += [[f"line {line}"], [f"line {line + 1}"]]
+        # A syntax error: yaml-cpp names the line where it noticed, from this one to the next key
+        # of the same or an outer level.
+        lines = text.split(b"\n")
+        indent = len(lines[line - 1]) - len(lines[line - 1].lstrip())
+        end = line
+        while end < len(lines) and (lines[end].lstrip().startswith(b"-") or
+                                    len(lines[end]) - len(lines[end].lstrip()) > indent):
+            end += 1
+        expect += [[f"line {n}"] for n in range(line, end + 2)]
     else:  # not_a_mapping: a section, or the whole document, of another shape
         if rng.random() < 0.2:
             text = rng.choice((b"[1, 2, 3]\n", b"just text\n", b"- a\n- b\n", b"42\n"))

@@ -4,9 +4,10 @@
 // half. Each camera is a position and a point it looks at, with the world z axis as "up"; the
 // MJCF scene (sim/world/scene_mjcf.h) turns that into MuJoCo's camera frame (looking along −z, y up).
 
-#include <set>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/serialize.h"
@@ -40,10 +41,13 @@ struct CameraRig {
   /// Camera names are distinct across both lists: the MJCF scene names its cameras by them (MuJoCo
   /// refuses a repeated name) and a calibration is <name>.yaml.
   void Check() const {
-    std::set<std::string> names;
-    for (const auto* list : {&ball_cameras, &opponent_cameras})
-      for (const CameraConfig& c : *list)
-        if (!names.insert(c.name).second) throw std::invalid_argument("two cameras are named '" + c.name + "'");
+    std::map<std::string, std::string> where;  // name -> "ball_cameras[i]"
+    for (const auto& [key, list] : {std::pair{"ball_cameras", &ball_cameras}, std::pair{"opponent_cameras", &opponent_cameras}})
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        const std::string here = std::string(key) + "[" + std::to_string(i) + "]";
+        const auto [it, fresh] = where.emplace((*list)[i].name, here);
+        if (!fresh) throw std::invalid_argument(it->second + " and " + here + " are both named '" + it->first + "'");
+      }
   }
 };
 

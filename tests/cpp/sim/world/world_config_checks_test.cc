@@ -25,9 +25,9 @@ std::string ErrorOf(const std::string& yaml) {
 TEST(WorldConfigChecks, CameraNamesAreDistinct) {
   const std::string cam = "{name: cam_a, position: [-2, 1.6, 2.6], target: [-0.4, 0, 0.9]}";
   EXPECT_EQ(ErrorOf("cameras:\n  ball_cameras: [" + cam + ", " + cam + "]\n"),
-            "world.yaml: cameras: two cameras are named 'cam_a'");
+            "world.yaml: cameras: ball_cameras[0] and ball_cameras[1] are both named 'cam_a'");
   EXPECT_EQ(ErrorOf("cameras:\n  ball_cameras: [" + cam + "]\n  opponent_cameras: [" + cam + "]\n"),
-            "world.yaml: cameras: two cameras are named 'cam_a'");
+            "world.yaml: cameras: ball_cameras[0] and opponent_cameras[0] are both named 'cam_a'");
   EXPECT_EQ(ErrorOf("cameras:\n  ball_cameras: [" + cam + "]\n"), "");
 }
 
