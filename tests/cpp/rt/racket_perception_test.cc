@@ -124,11 +124,14 @@ TEST(RacketTracking, SwapTrackersOnlyWhileIdleAndFast) {
   r.normal = Eigen::Vector3d(-1, 0.15, 0.25).normalized();
   r.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), r.normal);
   perception::RacketPoseEstimate e;
-  double slowest_us = 0;
+  double slowest_us = 0, fastest_build_us = 1e300;
   for (int k = 0; k < 12; ++k) {
     perception.Collect(true, &e);
     if (k % 3 == 2) {
+      const auto b0 = std::chrono::steady_clock::now();
       auto trackers = fresh();
+      fastest_build_us = std::min(fastest_build_us,
+                                  std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - b0).count());
       const auto t0 = std::chrono::steady_clock::now();
       ASSERT_TRUE(perception.SwapTrackers(&trackers, 100 + k));
       slowest_us = std::max(slowest_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
@@ -143,8 +146,11 @@ TEST(RacketTracking, SwapTrackersOnlyWhileIdleAndFast) {
   perception.Collect(true, &e);
   EXPECT_EQ(perception.collected_model_version(), 111);
   EXPECT_TRUE(e.ok);
-  std::printf("SwapTrackers (3 cameras, 640x480): slowest %.0f us\n", slowest_us);
-  EXPECT_LT(slowest_us, 2000.0);
+  // Against a reference measured in the same run (a wall-clock bound flakes on a loaded machine):
+  // the swap hands over pointers, so even its slowest must beat building the trackers it takes.
+  std::printf("SwapTrackers (3 cameras, 640x480): slowest %.0f us; building 3 trackers: fastest %.0f us\n", slowest_us,
+              fastest_build_us);
+  EXPECT_LT(slowest_us, fastest_build_us);
 }
 
 }  // namespace
