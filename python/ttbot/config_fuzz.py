@@ -239,7 +239,9 @@ def check(rt: Path, m: Mutant, workdir: Path, timeout: float = 120.0) -> Outcome
     f = workdir / f"mutant_{m.index}.yaml"
     f.write_bytes(m.text)
     try:
-        p = subprocess.run([str(rt), "--config", str(f), "--check-config"], capture_output=True, timeout=timeout)
+        # cwd: MuJoCo writes MUJOCO_LOG.TXT where it runs when a mutant's arm is singular.
+        p = subprocess.run([str(rt), "--config", str(f), "--check-config"], capture_output=True, timeout=timeout,
+                           cwd=workdir)
         rc: Optional[int] = p.returncode
         err = p.stderr.decode("utf-8", errors="replace")
     except subprocess.TimeoutExpired:
