@@ -30,9 +30,9 @@ def send(command: str, lcm_url: str) -> None:
 
 def _cmd_control(args) -> int:
     if args.netns:
-        from ttbot.watch.loop import enter_namespace
+        from ttbot import netns
 
-        enter_namespace(args.netns)
+        netns.enter(args.netns)
     send(args.command, args.lcm_url)
     print(f"sent {args.command.upper()} on TT_CONTROL ({args.lcm_url})")
     return 0

@@ -15,6 +15,7 @@ Creating one needs root or CAP_NET_ADMIN and iproute2 (``ip``); :func:`available
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import secrets
 import shutil
@@ -117,6 +118,28 @@ class Namespace:
     def pids(self) -> List[int]:
         """Processes still running inside the namespace."""
         return [int(p) for p in _ip("netns", "pids", self.name).split()]
+
+
+_CLONE_NEWNET = 0x40000000  # linux/sched.h
+
+
+def enter(name: str) -> None:
+    """Moves this (single-threaded so far) process into network namespace `name`, as
+    `ip netns exec` would, so that the LCM sockets opened afterwards live in it."""
+    if not exists(name):
+        raise ValueError(f"no network namespace {name!r} (see `ip netns list`)")
+    path = f"/run/netns/{name}"
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.setns(fd, _CLONE_NEWNET) != 0:
+            err = ctypes.get_errno()
+            raise NetnsError(f"setns into network namespace {name}: {os.strerror(err)} (needs root)")
+    finally:
+        os.close(fd)
+    # Multicast must never go out on the host's network: make sure, before any socket is opened.
+    if os.stat("/proc/thread-self/ns/net").st_ino != os.stat(path).st_ino:
+        raise NetnsError(f"setns into network namespace {name} did not take effect")
 
 
 def create(name: Optional[str] = None) -> Namespace:

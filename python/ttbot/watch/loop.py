@@ -7,7 +7,6 @@ refresh thread is not used: ``auto_refresh=False``). The state is touched by the
 
 from __future__ import annotations
 
-import ctypes
 import os
 import queue
 import threading
@@ -19,7 +18,6 @@ from ttbot import msgs, netns
 from ttbot.watch import view
 from ttbot.watch.state import CHANNELS, WatchState
 
-_CLONE_NEWNET = 0x40000000  # linux/sched.h
 
 #: The socket receive buffer asked for on a udpm URL that names none. One udpm socket receives
 #: every channel's datagrams (~7000/s on the fast clock), and the kernel's default 208 KB holds
@@ -36,25 +34,6 @@ class WatchOptions:
     once: bool = False  # print one frame at the end instead of a live view
     refresh_hz: float = 4.0
     stale_after_s: float = 3.0
-
-
-def enter_namespace(name: str) -> None:
-    """Moves this (single-threaded so far) process into network namespace `name`, as
-    `ip netns exec` would, so that the LCM sockets opened afterwards live in it."""
-    if not netns.exists(name):
-        raise ValueError(f"no network namespace {name!r} (see `ip netns list`)")
-    path = f"/run/netns/{name}"
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        if libc.setns(fd, _CLONE_NEWNET) != 0:
-            err = ctypes.get_errno()
-            raise netns.NetnsError(f"setns into network namespace {name}: {os.strerror(err)} (needs root)")
-    finally:
-        os.close(fd)
-    # Multicast must never go out on the host's network: make sure, before any socket is opened.
-    if os.stat("/proc/thread-self/ns/net").st_ino != os.stat(path).st_ino:
-        raise netns.NetnsError(f"setns into network namespace {name} did not take effect")
 
 
 def with_receive_buffer(url: str) -> str:
@@ -146,7 +125,7 @@ def watch(opts: WatchOptions, console=None) -> int:
     if opts.refresh_hz <= 0:
         raise ValueError(f"--refresh must be > 0 (got {opts.refresh_hz})")
     if opts.netns:
-        enter_namespace(opts.netns)  # before any socket and any thread
+        netns.enter(opts.netns)  # before any socket and any thread
     types = decoders()
     lc = open_lcm(opts.lcm_url)
     state = WatchState()
