@@ -20,30 +20,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ttbot.replay.log_tracks import LogTracks
+from ttbot.replay.log_tracks import LogTracks, TruthScene
 from ttbot.replay.overlays import CYAN, GREEN, MAGENTA, RED, YELLOW, _text
 
 BALL_FPS = 200.0
 OPPONENT_FPS = 60.0
-
-
-class _Scene:
-    """The logged truth at a time, as the renderers take it."""
-
-    def __init__(self, tracks: LogTracks):
-        self.balls = tracks["TT_BALL_TRUTH"]
-        self.rackets = tracks["TT_OPPONENT_RACKET_TRUTH"]
-
-    def at(self, t: float) -> dict:
-        j = self.balls.last_index(t)
-        ball = vel = None
-        if j >= 0 and self.balls["in_play"][j]:
-            ball, vel = self.balls.interpolate("pos", t), self.balls.interpolate("vel", t)
-            if ball is None or (j + 1 < len(self.balls) and self.balls["flight_id"][j + 1] != self.balls["flight_id"][j]):
-                ball, vel = np.asarray(self.balls["pos"][j], float), np.asarray(self.balls["vel"][j], float)
-        c = self.rackets.interpolate("center", t)
-        return {"ball_pos": ball, "ball_vel": vel, "racket_center": c, "racket_normal": self.rackets.interpolate("normal", t),
-                "racket_velocity": self.rackets.interpolate("velocity", t)}
 
 
 class CameraFrames:
@@ -53,7 +34,7 @@ class CameraFrames:
         self.tracks, self.index = tracks, index
         self.kind = "ball" if kind == "ball-camera" else "opponent"
         self.camera = _core.CameraReplay(str(config_path), self.kind, index, seed)
-        self.scene = _Scene(tracks)
+        self.scene = TruthScene(tracks)
         if self.kind == "ball":
             det = tracks["TT_BALL_DETECTIONS"]
             mine = np.asarray(det["camera_id"]) == index

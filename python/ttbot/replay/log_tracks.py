@@ -96,3 +96,23 @@ def read_log_tracks(path: Path) -> LogTracks:
         tracks[channel] = Track(channel, (utime[order] - zero) * 1e-6,
                                 {k: v[order] for k, v in cols.items()})
     return LogTracks(path, zero, float(tracks["TT_ROBOT_STATE"].t[-1]), tracks)
+
+
+class TruthScene:
+    """The logged truth at a time, as the renderers draw it (drawing only, never the robot): the
+    ball in play (not blended across a change of flight) and the opponent's racket."""
+
+    def __init__(self, tracks: LogTracks):
+        self.balls = tracks["TT_BALL_TRUTH"]
+        self.rackets = tracks["TT_OPPONENT_RACKET_TRUTH"]
+
+    def at(self, t: float) -> dict:
+        j = self.balls.last_index(t)
+        ball = vel = None
+        if j >= 0 and self.balls["in_play"][j]:
+            ball, vel = self.balls.interpolate("pos", t), self.balls.interpolate("vel", t)
+            if ball is None or (j + 1 < len(self.balls) and self.balls["flight_id"][j + 1] != self.balls["flight_id"][j]):
+                ball, vel = np.asarray(self.balls["pos"][j], float), np.asarray(self.balls["vel"][j], float)
+        c = self.rackets.interpolate("center", t)
+        return {"ball_pos": ball, "ball_vel": vel, "racket_center": c, "racket_normal": self.rackets.interpolate("normal", t),
+                "racket_velocity": self.rackets.interpolate("velocity", t)}

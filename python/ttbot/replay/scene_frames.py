@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ttbot.replay.log_tracks import LogTracks
+from ttbot.replay.log_tracks import LogTracks, TruthScene
 from ttbot.replay.overlays import SceneOverlay
 from ttbot.replay.scene_view import SceneView
 
@@ -13,6 +13,7 @@ from ttbot.replay.scene_view import SceneView
 class SceneFrames:
     def __init__(self, tracks: LogTracks, config: dict, width: int, height: int):
         self.tracks = tracks
+        self.truth = TruthScene(tracks)
         self.view = SceneView(config, width, height)
         self.overlay = SceneOverlay(tracks, float(config["strike"]["prediction"]["hitting_plane_x"]))
 
@@ -21,17 +22,8 @@ class SceneFrames:
         state = self.tracks["TT_ROBOT_STATE"]
         i = state.last_index(t)
         q = state["q"][max(i, 0)]
-        balls = self.tracks["TT_BALL_TRUTH"]
-        j = balls.last_index(t)
-        ball = None
-        if j >= 0 and balls["in_play"][j]:
-            ball = balls.interpolate("pos", t)
-            # Across a contact the two samples belong to different flights: do not blend them.
-            if ball is None or (j + 1 < len(balls) and balls["flight_id"][j + 1] != balls["flight_id"][j]):
-                ball = np.asarray(balls["pos"][j], dtype=float)
-        rackets = self.tracks["TT_OPPONENT_RACKET_TRUTH"]
-        center, normal = rackets.interpolate("center", t), rackets.interpolate("normal", t)
-        self.view.pose(q, ball, center, normal)
+        scene = self.truth.at(t)
+        self.view.pose(q, scene["ball_pos"], scene["racket_center"], scene["racket_normal"])
 
     def __call__(self, t: float) -> np.ndarray:
         self.pose_at(t)
