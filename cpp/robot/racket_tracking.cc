@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/yaml_archive.h"
 #include "perception/racket_tracker_model.h"
 
 namespace ttbot::robot {
@@ -18,8 +19,14 @@ RacketTracking::RacketTracking(OpponentCameraPort* cameras, const std::vector<pe
   estimator_ = std::make_unique<perception::RacketPoseEstimator>(calibrated.data(), static_cast<int>(calibrated.size()),
                                                                  config_.pose, seed ^ 0x9e3779b97f4a7c15ull);
   if (cameras_->delivers_images()) {
-    const perception::RacketTrackerModel model = perception::LoadRacketTrackerModel(
-        config_.tracker_model.empty() ? perception::DefaultRacketTrackerModelPath() : config_.tracker_model);
+    const std::string path =
+        config_.tracker_model.empty() ? perception::DefaultRacketTrackerModelPath() : config_.tracker_model;
+    perception::RacketTrackerModel model;
+    try {
+      model = perception::LoadRacketTrackerModel(path);
+    } catch (const std::exception& e) {  // this part's config is the section perception.racket
+      throw common::ConfigError(std::string("perception.racket.tracker_model: ") + e.what());
+    }
     for (const auto& cam : calibrated_)
       trackers_.push_back(std::make_unique<perception::RacketCrfTracker>(model, cam.width, cam.height));
   }

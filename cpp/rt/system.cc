@@ -194,13 +194,17 @@ robot::RobotConfig System::MakeRobotConfig() const {
   r.racket_tracking = RobotPart(config_.perception.racket);
   r.swing = config_.perception.swing;
   // Perception sees the cameras through their calibrations.
-  r.ball_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.ball_cameras);
+  try {
+    r.ball_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.ball_cameras);
+    r.opponent_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.opponent_cameras);
+  } catch (const std::exception& e) {  // a missing or unreadable calibration is the config's error
+    throw common::ConfigError(std::string("perception.calibration_dir: ") + e.what());
+  }
   // The world's miscalibration fault: what perception believes of a bumped camera (faults.*).
   const auto& f = config_.faults;
   if (f.miscalibrated_ball_camera >= 0 && f.miscalibrated_ball_camera < static_cast<int>(r.ball_cameras.size()))
     r.ball_cameras[f.miscalibrated_ball_camera] =
         sim::Miscalibrate(r.ball_cameras[f.miscalibrated_ball_camera], f.miscalibration_offset_m, f.miscalibration_rotation_deg);
-  r.opponent_cameras = perception::ReadRigCalibrations(config_.perception.calibration_dir, w.cameras.opponent_cameras);
   r.seed = static_cast<uint64_t>(config_.executive.seed);
   return r;
 }

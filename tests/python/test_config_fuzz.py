@@ -8,6 +8,8 @@ import subprocess
 import textwrap
 import time
 
+import pytest
+
 from ttbot import config_fuzz
 
 
@@ -39,6 +41,19 @@ def test_check_config_builds_the_system(rt, tmp_path):
     bad.write_text("lcm:\n  url: memq://\nstrike:\n  policy: learned\n")
     p = subprocess.run([str(rt), "--config", str(bad), "--check-config"], capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and "strike.policy_model" in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("key,yaml", [
+    ("perception.racket.tracker_model", "perception:\n  racket:\n    tracker_model: /nonexistent/tracker.bin\n"),
+    ("perception.calibration_dir", "perception:\n  calibration_dir: /nonexistent\n"),
+])
+def test_a_missing_file_the_config_names_exits_2_naming_its_key(rt, tmp_path, key, yaml):
+    # Files are read only when the System is built, after the YAML checks; their errors must
+    # still be configuration errors that say which key named the file.
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("lcm:\n  url: memq://\n" + yaml)
+    p = subprocess.run([str(rt), "--config", str(bad), "--check-config"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and key in p.stderr, (p.returncode, p.stderr)
 
 
 def test_a_refusal_not_naming_the_key_is_a_failure(rt, tmp_path):
