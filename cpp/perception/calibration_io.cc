@@ -79,7 +79,7 @@ void OpenStorage(const std::string& source, int flags, const std::string& path, 
   if (!fs->isOpened()) throw std::runtime_error(path + ": cannot be read as an OpenCV FileStorage file");
 }
 
-CameraModel ReadFrom(const cv::FileStorage& fs, const std::string& path, std::string* camera_name) {
+CameraModel ReadFields(const cv::FileStorage& fs, const std::string& path, std::string* camera_name) {
   // FileStorage's lookup of a key asserts (throws cv::Exception) on anything but a mapping.
   if (!fs.root().isMap()) throw std::runtime_error(path + ": not a mapping of calibration keys");
   CameraModel c;
@@ -107,6 +107,16 @@ CameraModel ReadFrom(const cv::FileStorage& fs, const std::string& path, std::st
   if ((c.R * c.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || c.R.determinant() < 0)
     Fail(path, "rotation_matrix", "not a rotation");
   return c;
+}
+
+CameraModel ReadFrom(const cv::FileStorage& fs, const std::string& path, std::string* camera_name) {
+  try {
+    return ReadFields(fs, path, camera_name);
+  } catch (const cv::Exception& e) {
+    // A key missing from the first document is looked up in every later one, and a later one
+    // that is not a mapping asserts; any other of OpenCV's errors is the file's error too.
+    throw std::runtime_error(path + ": not a calibration file (" + e.what() + ")");
+  }
 }
 
 }  // namespace

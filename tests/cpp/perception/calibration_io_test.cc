@@ -149,7 +149,10 @@ TEST(CalibrationIo, TextReadsAsItsFile) {
 TEST(CalibrationIo, ATopLevelThatIsNotAMappingNamesTheFile) {
   const char kFound[] = "%YAML:1.0\n--camera_\x8e""atrix: !!opencv-mat\xff""\x00""rhx\n   .5969261394882484e+00 ]\n";
   const std::string found(kFound, sizeof kFound - 1);  // with its NUL byte
-  for (const std::string& text : {std::string("%YAML:1.0\n---\n[1, 2]\n"), found}) {
+  // FileStorage looks a key missing from the first document up in every later one, so a later
+  // document that is not a mapping asserts as well (found by the fuzzer in make test's run).
+  const std::string second_not_a_map = "%YAML:1.0\n---\ncamera_name: cam\n...\n---\n- 1\n";
+  for (const std::string& text : {std::string("%YAML:1.0\n---\n[1, 2]\n"), found, second_not_a_map}) {
     try {
       ParseCalibration(text, "cam.yaml");
       FAIL() << "no error";
