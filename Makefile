@@ -10,13 +10,14 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
 	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev \
 	nlohmann-json3-dev \
-	libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 tmux xvfb default-jre
+	libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 tmux xvfb default-jre \
+	clang libclang-rt-14-dev
 # Python packages come from pyproject.toml only: its build requirements first (the build runs
 # without isolation, in the venv), then the package with its [dev] extra.
 BUILD_REQUIRES = $(shell python3 -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
 BUILD_DIR := build/pip
 
-.PHONY: demo test deps venv build wheel cpp-test py-test bench figures figures-rerun clean
+.PHONY: demo test deps venv build wheel cpp-test py-test fuzz-test bench figures figures-rerun clean
 
 demo: build
 	$(VENV)/bin/ttbot run --clock fast --duration 20 --log out/demo.lcmlog
@@ -24,7 +25,7 @@ demo: build
 	$(VENV)/bin/ttbot rallies --duration 60
 	$(VENV)/bin/ttbot replay out/demo-rallies.lcmlog --video out/demo-rallies.mp4 --to 20
 
-test: build cpp-test py-test
+test: build cpp-test py-test fuzz-test
 
 deps: .stamp-deps
 .stamp-deps: Makefile
@@ -60,6 +61,15 @@ cpp-test: build
 
 py-test: build wheel
 	TTBOT_WHEEL_DIR=$(WHEEL_DIR) $(VENV)/bin/pytest -q tests/python
+
+# The libFuzzer targets (tests/fuzz/), a short run of each from its seeds: a second build with
+# clang, ASan + UBSan (no Python module). `ttbot fuzz` is the nightly-size run, in the same folder.
+FUZZ_DIR := build/fuzz
+fuzz-test: deps
+	cmake -S . -B $(FUZZ_DIR) -G Ninja -DTTBOT_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  -DTTBOT_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake --build $(FUZZ_DIR) --target ttbot_fuzz -j2
+	ctest --test-dir $(FUZZ_DIR) -L fuzz --output-on-failure -j2 --no-tests=error
 
 bench: build
 	$(VENV)/bin/ttbot bench

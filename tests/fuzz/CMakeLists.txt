@@ -8,8 +8,12 @@
 set(TTBOT_FUZZ_TARGETS control_command model_listener gp_model policy_model racket_tracker_model striking_model
     system_config calibration)
 set(TTBOT_FUZZ_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/corpus)
-# Executions of each target in ctest: seconds each, a smoke test of the targets and the seeds.
+# Executions of each target in ctest: seconds each, a smoke test of the targets and the seeds,
+# from a fixed seed so that make test repeats itself (ttbot fuzz draws a new one every night).
 set(TTBOT_FUZZ_TEST_RUNS 20000 CACHE STRING "executions per fuzz target in ctest")
+# ... or this many seconds, whichever comes first: an input that reaches a slow path (a large
+# tracker palette runs at ~30 executions a second under the sanitizers) must not stall make test.
+set(TTBOT_FUZZ_TEST_SECONDS 60 CACHE STRING "seconds per fuzz target in ctest, at most")
 
 add_executable(fuzz_make_seeds make_seeds.cc)
 target_link_libraries(fuzz_make_seeds PRIVATE ttbot_core)
@@ -32,7 +36,7 @@ foreach(t ${TTBOT_FUZZ_TARGETS})
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/work/${t})
   # A target's own flags (the config's dictionary and length bound), if the seed maker wrote any.
   add_test(NAME fuzz_${t}
-    COMMAND sh -c "rm -rf \"$0\" && mkdir -p \"$0\" && b=$1 && f=$2 && shift 2 && exec \"$b\" -runs=${TTBOT_FUZZ_TEST_RUNS} -timeout=25 -print_final_stats=1 -artifact_prefix=\"$0/\" $(cat \"$f\" 2>/dev/null) \"$@\""
+    COMMAND sh -c "rm -rf \"$0\" && mkdir -p \"$0\" && b=$1 && f=$2 && shift 2 && exec \"$b\" -runs=${TTBOT_FUZZ_TEST_RUNS} -max_total_time=${TTBOT_FUZZ_TEST_SECONDS} -seed=1 -timeout=25 -print_final_stats=1 -artifact_prefix=\"$0/\" $(cat \"$f\" 2>/dev/null) \"$@\""
             ${_work} $<TARGET_FILE:fuzz_${t}> ${TTBOT_FUZZ_CORPUS}/${t}.flags ${_work} ${TTBOT_FUZZ_CORPUS}/${t})
   set_tests_properties(fuzz_${t} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()
