@@ -12,6 +12,7 @@
     ttbot figures    ttbot.plots    redraw every PNG of docs/figures from its saved JSON (--plot PNG: one figure)
     ttbot watch      ttbot.watch    terminal dashboard of a running ttbot-rt (strokes, loop, models, decision)
     ttbot fuzz       ttbot.fuzz     the libFuzzer targets for a nightly count; `ttbot config fuzz`: mutated configs
+    ttbot soak       ttbot.soak     long run on the fast clock (memory trend, drops, NaN, missed deadlines, swaps)
 
 Results (tables, JSON, figures) go to stdout; messages go through `logging` to stderr (INFO, or
 DEBUG with ``--debug``), and the long jobs draw a progress bar there when it is a terminal.
@@ -480,6 +481,9 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot.watch import commands as watch_commands
 
     watch_commands.add_parser(sub)
+    from ttbot.soak import commands as soak_commands
+
+    soak_commands.add_parser(sub)
 
     mo = sub.add_parser("model", help="models of a running ttbot-rt").add_subparsers(
         dest="model_command", required=True, metavar="COMMAND")

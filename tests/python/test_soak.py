@@ -1,0 +1,153 @@
+"""`ttbot soak` (issue 13, part 6), two minutes of it, and the parts it counts with.
+
+The 2-minute soak: ttbot-rt plays rallies on the fast clock in a private namespace while the soak
+pushes a model every 4 s (each kind in turn, two variants each) and decodes everything published.
+It must show 0 NaN/Inf, 0 publisher drops, nothing lost on receive (received = ttbot-rt's own
+published count, no gap in the 500 Hz robot state or in any camera's frame numbers), every push
+accepted, 0 missed deadlines on the fast clock, and the robot state received at the control rate
+of the simulated time it covered (the independent check that the counts are the loop's).
+
+Memory: ttbot-rt locks its memory (mlockall), so RSS follows its allocations. The bound here is on
+the rise after a 40 s warm-up over the remaining ~80 s: 8 MB. RSS moves in steps of an allocator's
+arena growth (~3 MB steps seen in the first minute), so a slope fitted over 80 s carries an error
+of tens of MB/h and cannot test the 1 MB/h goal (80 s at 1 MB/h is 0.02 MB); that is the 1-hour
+command's job (README). What 8 MB in 80 s catches is a leak per message or per frame (a few
+hundred bytes a message at ~8000 messages a second is > 100 MB), or a model per swap kept alive
+at scale.
+"""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from ttbot import msgs
+from ttbot.soak import memory
+from ttbot.soak.monitor import SequenceGaps, SoakMonitor
+from ttbot.soak.nonfinite import count_nonfinite
+from test_netns import _child_env
+
+needs_netns = pytest.mark.usefixtures("netns_required")
+
+DURATION_S = 120
+WARMUP_S = 40
+SWAP_EVERY_S = 4
+RSS_RISE_BOUND_MB = 8.0
+
+
+# --- the parts ---------------------------------------------------------------------------------
+
+def test_nonfinite_counts_every_nan_and_inf_in_a_message():
+    m = msgs.loop_stats_t()
+    m.n_tasks = 3
+    m.name = ["a", "b", "c"]
+    m.rate_hz = [1.0, math.nan, 2.0]
+    m.ticks = [1, 2, 3]
+    m.period_error_mean_ms = [math.inf, -math.inf, 0.0]  # fsum of inf and -inf raises: counted one by one
+    m.period_error_p99_ms = [1e308, 1e308, 0.0]  # finite values whose sum overflows: none counted
+    m.period_error_max_ms = m.exec_time_mean_ms = m.exec_time_max_ms = [0.0] * 3
+    m.missed = [0, 0, 0]
+    m.n_inputs, m.input_channel, m.input_received, m.input_refused = 0, [], [], []
+    m.sim_time_s, m.wall_time_s = math.nan, 1.0
+    assert count_nonfinite(m) == 4
+    r = msgs.robot_state_t()
+    assert count_nonfinite(r) == 0
+    r.q = [0.0] * 6 + [math.nan]
+    r.racket_normal = [math.inf, 0.0, 1.0]
+    assert count_nonfinite(r) == 2
+    # Decoding keeps NaN: what the soak counts is what came over the wire.
+    assert count_nonfinite(msgs.robot_state_t.decode(r.encode())) == 2
+
+
+def test_slope_and_its_error_against_scipy():
+    from scipy import stats
+
+    rng = np.random.default_rng(3)
+    t = np.sort(rng.uniform(0, 3600, 400))
+    y = 170.0 + 0.5 / 3600 * t + rng.normal(0, 0.2, len(t))
+    b, se = memory.slope(t.tolist(), y.tolist())
+    ref = stats.linregress(t, y)
+    assert b == pytest.approx(ref.slope, rel=1e-9) and se == pytest.approx(ref.stderr, rel=1e-9)
+    # The trend in MB/h finds the 0.5 MB/h put in, within 3 standard errors.
+    tr = memory.trend(list(zip(t, y)), warmup_s=360.0)
+    assert abs(tr["slope_mb_per_h"] - 0.5) < 3 * tr["slope_se_mb_per_h"] < 0.5
+    assert tr["samples_after_warmup"] == int((t >= 360).sum())
+
+
+def test_sequence_gaps_count_the_missing_members():
+    g = SequenceGaps(2000)
+    for u in [0, 2000, 4000, 10000, 12000, 12000, 14000]:  # 6000 and 8000 missing, 12000 twice
+        g.add(u)
+    assert (g.missing, g.out_of_order) == (2, 1)
+
+
+def test_monitor_reads_the_loop_and_the_answers():
+    mon = SoakMonitor()
+    s = msgs.model_status_t()
+    s.kind, s.version, s.accepted, s.reason = 2, 7, True, ""
+    mon.on_message("TT_MODEL_STATUS", s)
+    res = msgs.stroke_result_t()
+    res.hit, res.over_net, res.on_opponent_half = True, True, False
+    mon.on_message("TT_STROKE_RESULT", res)
+    assert (mon.strokes, mon.returned, len(mon.statuses)) == (1, 0, 1)
+
+
+# --- two minutes of it ---------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def soaked(rt, netns_required, tmp_path_factory):
+    out = tmp_path_factory.mktemp("soak") / "soak.json"
+    env = _child_env()
+    env["TTBOT_RT"] = str(rt)
+    p = subprocess.run([sys.executable, "-m", "ttbot", "soak", "--duration", str(DURATION_S), "--warmup", str(WARMUP_S),
+                        "--swap-every", str(SWAP_EVERY_S), "--sample-every", "1", "--progress-every", "30",
+                        "--json", str(out)], capture_output=True, text=True, env=env, timeout=DURATION_S + 240)
+    print(p.stdout)
+    assert p.returncode == 0, p.stdout + p.stderr
+    return json.loads(out.read_text())
+
+
+@needs_netns
+def test_soak_nothing_lost_no_nan(soaked):
+    m = soaked["messages"]
+    assert soaked["nonfinite"]["total"] == 0, soaked["nonfinite"]
+    assert m["publisher_dropped"] == 0 and m["publisher_dropped_summary"] == 0
+    assert m["undecodable"] == 0
+    assert m["kernel_drops"]["soak_subscriber"] == 0
+    assert m["published"] == m["received"] > 100_000, "every message ttbot-rt published was received"
+    assert m["robot_state_gaps"] == 0 and m["robot_state_out_of_order"] == 0
+    assert len(m["camera_frame_gaps"]) == 4 and not any(m["camera_frame_gaps"].values())
+    # The robot state comes every control tick: as many as 500 Hz x the simulated time covered.
+    sim = soaked["sim_time_s"]
+    assert sim > 60, "the fast clock covered less than a minute in two"
+    assert abs(m["per_channel"]["TT_ROBOT_STATE"] - 500 * sim) <= 500 * 0.01 * sim
+    assert soaked["tasks"]["control"]["ticks"] == pytest.approx(500 * sim, rel=0.01)
+
+
+@needs_netns
+def test_soak_every_swap_accepted_no_deadline_missed(soaked):
+    sw = soaked["swaps"]
+    assert sw["pushed"] >= DURATION_S // SWAP_EVERY_S - 3
+    assert sw["accepted"] == sw["pushed"], sw["refusal_reasons"]
+    assert all(k["pushed"] >= 4 and k["accepted"] == k["pushed"] for k in sw["per_kind"].values()), sw["per_kind"]
+    # ttbot-rt's own input counters saw each push arrive once, none refused.
+    pushed_per_channel = {"TT_MODEL_RACKET_TRACKER": "racket_tracker", "TT_MODEL_GP": "gp",
+                          "TT_MODEL_POLICY": "policy", "TT_MODEL_STRIKING": "striking"}
+    for channel, kind in pushed_per_channel.items():
+        row = soaked["inputs"][channel]
+        assert row["refused"] == 0 and row["received"] == sw["per_kind"][kind]["pushed"], (channel, row)
+    assert soaked["tasks"] and all(t["missed"] == 0 for t in soaked["tasks"].values()), soaked["tasks"]
+    assert soaked["play"]["rallies"] > 5 and soaked["play"]["strokes"] > 5
+
+
+@needs_netns
+def test_soak_memory_bounded_after_warmup(soaked):
+    mem = soaked["memory"]
+    assert mem["samples_after_warmup"] >= 0.8 * (DURATION_S - WARMUP_S)
+    print(f"RSS {mem['rss_after_warmup_mb']:.1f} MB after warm-up, max {mem['max_above_warmup_mb']:+.2f} MB above, "
+          f"slope {mem['slope_mb_per_h']:+.1f} +- {mem['slope_se_mb_per_h']:.1f} MB/h")
+    assert 50 < mem["rss_after_warmup_mb"] < 2000, "not ttbot-rt's resident memory"
+    assert mem["max_above_warmup_mb"] < RSS_RISE_BOUND_MB
