@@ -100,6 +100,19 @@ else()
   install(TARGETS ttbot-bench RUNTIME DESTINATION bin)
 endif()
 
+# The executive with one task that does nothing: the host's own timer behaviour beside ttbot-rt's
+# control task, same machine, same time (`ttbot soak --realtime`). Built from the executive's own
+# sources rather than the rt layer, so that nothing else (world, cameras, wire) is linked in.
+add_executable(ttbot-bare-loop app/ttbot_bare_loop_main.cc rt/clock.cc rt/executive.cc rt/period_stats.cc
+  common/tick_scope.cc)
+add_dependencies(ttbot-bare-loop ttbot_app_includes)
+target_include_directories(ttbot-bare-loop PRIVATE ${PROJECT_SOURCE_DIR}/cpp)
+if(DEFINED SKBUILD_SCRIPTS_DIR)
+  install(TARGETS ttbot-bare-loop RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+else()
+  install(TARGETS ttbot-bare-loop RUNTIME DESTINATION bin)
+endif()
+
 if(TTBOT_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)

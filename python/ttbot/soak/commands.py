@@ -62,8 +62,8 @@ def add_parser(sub) -> None:
     s.add_argument("--json", metavar="PATH", help="write every figure and the RSS samples here")
     s.add_argument("--plot", metavar="PNG", help="resident memory over time, with the trend after the warm-up")
     s.add_argument("--realtime", action="store_true",
-                   help="instead: ttbot-rt on the realtime clock (rallies) and a bare timer loop at the same time; "
-                        "missed deadlines and period errors side by side")
+                   help="instead: ttbot-rt on the realtime clock (rallies) and ttbot-bare-loop (the executive, one empty task) at the same time; "
+                        "missed deadlines and period errors side by side (default 300 s)")
     s.add_argument("--rt-priority", type=int, default=0, metavar="N",
                    help="--realtime: SCHED_FIFO priority of both loops (ttbot-rt's executive.rt_priority, chrt for "
                         "the bare loop); 0: normal scheduling (default)")

@@ -2,19 +2,15 @@
 both on this machine at the same time.
 
 ttbot-rt plays rallies on the realtime clock (in-process wire, ``memq://``: nothing leaves it)
-for `duration` seconds while ``ttbot-bench --only timer_sleep_spin`` runs a loop that does no
-work: the same 500 Hz release on absolute deadlines with the executive's own wait
-(rt::ExecutiveClock: clock_nanosleep to ``spin_us`` before the release, then a busy wait, with
-the config's ``executive.spin_us``), under the same scheduling policy and priority as ttbot-rt's
-loop thread (``--rt-priority N``: SCHED_FIFO N for both, ``executive.rt_priority`` for ttbot-rt and
-``chrt --fifo N`` for the loop; 0: normal scheduling for both). Whatever the host does to a
-sleeping, waking thread shows in both; what the control task shows beyond the bare loop is what
-the loop itself adds (its other tasks, its execution time, its own allocations or locks).
-
-Missed deadlines: the executive counts a tick that ends after the next release (and the releases
-it skips after an overrun, rt/executive.cc); the bare loop does no work, so its count is the
-wake-ups later than one period (``over_one_period``). Period error = start lateness against the
-absolute release, both.
+for `duration` seconds while ``ttbot-bare-loop`` (cpp/app/ttbot_bare_loop_main.cc) runs the
+executive itself with one task that does nothing: the control task's rate (``executive.control_hz``),
+the same absolute releases and wait (clock_nanosleep to ``executive.spin_us`` before the release,
+then a busy wait: rt/clock.h), the same counting of period errors and missed deadlines
+(rt/executive.cc, rt/period_stats.h), the same scheduling as ttbot-rt's loop (mlockall, and with
+``--rt-priority N`` SCHED_FIFO N for both: ``executive.rt_priority`` for ttbot-rt; 0: normal
+scheduling for both). Whatever the host does to a sleeping, waking thread shows in both; what the
+control task shows beyond the bare loop is what the loop itself adds (its other tasks sharing the
+thread, its execution time, anything it blocks on).
 """
 
 from __future__ import annotations
@@ -32,7 +28,24 @@ from ttbot import paths
 from ttbot import overrides as ov
 
 CONTROL_TASK = "control"
-BARE_LOOP = "timer_sleep_spin"
+BARE_LOOP_ENV = "TTBOT_BARE_LOOP"  # overrides where ttbot-bare-loop is looked for
+
+
+def bare_loop_binary(rt: Path) -> Path:
+    """$TTBOT_BARE_LOOP, else ttbot-bare-loop beside ttbot-rt (both are built and installed together),
+    else on PATH."""
+    import shutil
+
+    env = os.environ.get(BARE_LOOP_ENV)
+    if env:
+        if not Path(env).is_file():
+            raise FileNotFoundError(f"${BARE_LOOP_ENV} = {env} does not exist")
+        return Path(env)
+    for p in (rt.parent / "ttbot-bare-loop", shutil.which("ttbot-bare-loop")):
+        if p and Path(p).is_file():
+            return Path(p)
+    raise FileNotFoundError(f"ttbot-bare-loop not found beside {rt} nor on PATH (build its target, or set "
+                            f"${BARE_LOOP_ENV})")
 
 
 @dataclass
@@ -55,7 +68,18 @@ def _policy(pid: int) -> str:
             os.SCHED_RR: f"SCHED_RR {prio}"}.get(policy, f"policy {policy}")
 
 
-def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bench: Optional[Path] = None) -> dict:
+def _wait_for_loop(proc: subprocess.Popen, err_path: Path, timeout_s: float) -> None:
+    """Returns once ttbot-rt has printed its first status line (its loop runs)."""
+    deadline = time.monotonic() + timeout_s
+    while "[ttbot-rt] sim" not in err_path.read_text():
+        if proc.poll() is not None:
+            raise RuntimeError(f"ttbot-rt exited with {proc.returncode} before its loop: {err_path.read_text()[-2000:]}")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"ttbot-rt's loop did not start within {timeout_s:g} s")
+        time.sleep(0.05)
+
+
+def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optional[Path] = None) -> dict:
     from ttbot import _core
 
     if not opts.duration > 0:
@@ -63,7 +87,7 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bench: Option
     if not 0 <= opts.rt_priority <= 99:
         raise ValueError(f"--rt-priority must be in [0, 99], got {opts.rt_priority}")
     rt = Path(rt or paths.ttbot_rt())
-    bench = Path(bench or paths.ttbot_bench())
+    bare = Path(bare or bare_loop_binary(rt))
     base = Path(opts.config) if opts.config else paths.default_config()
     with tempfile.TemporaryDirectory(prefix="ttbot-soak-rt-") as tmp:
         tmp = Path(tmp)
@@ -74,46 +98,58 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bench: Option
         cfg.write_text(_core.config_yaml(str(base), ov.dump(over)))
         config = _core.load_config(str(cfg))
         spin_us = float(config["executive"]["spin_us"])
-        chrt = ["chrt", "--fifo", str(opts.rt_priority)] if opts.rt_priority > 0 else []
         rt_cmd = [str(rt), "--config", str(cfg), "--lcm-url", "memq://", "--summary", str(tmp / "summary.json"),
-                  "--status-interval", "0"]
-        bench_cmd = chrt + [str(bench), "--only", BARE_LOOP, "--seconds", f"{opts.duration:g}",
-                            "--spin-us", f"{spin_us:g}", "--json", str(tmp / "bench.json")]
-        t0 = time.monotonic()
-        p_rt = subprocess.Popen(rt_cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        p_bench = subprocess.Popen(bench_cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(min(2.0, opts.duration / 2))
-        policies = {"ttbot-rt": _policy(p_rt.pid), "bare loop": _policy(p_bench.pid)}
-        out_rt, err_rt = p_rt.communicate(timeout=opts.duration + 300)
-        out_b, err_b = p_bench.communicate(timeout=opts.duration + 300)
-        wall = time.monotonic() - t0
+                  "--status-interval", "1"]
+        err_path = tmp / "ttbot-rt.stderr"
+        with open(err_path, "w") as err:
+            p_rt = subprocess.Popen(rt_cmd, stdout=subprocess.DEVNULL, stderr=err)
+            try:
+                # The bare loop starts with ttbot-rt's loop (its first status line, 1 s in) and ends
+                # with it, so that both see the same minutes of the host.
+                _wait_for_loop(p_rt, err_path, timeout_s=300.0)
+                rt_policy = _policy(p_rt.pid)  # System::Run applied it on the loop's thread
+                bare_cmd = [str(bare), "--seconds", f"{max(opts.duration - 1.0, 1.0):g}",
+                            "--rate-hz", f"{config['executive']['control_hz']:g}", "--spin-us", f"{spin_us:g}",
+                            "--rt-priority", str(opts.rt_priority), "--json", str(tmp / "bare.json")]
+                if not config["executive"]["lock_memory"]:
+                    bare_cmd.append("--no-lock-memory")
+                t0 = time.monotonic()
+                bare_run = subprocess.run(bare_cmd, capture_output=True, text=True, timeout=opts.duration + 300)
+                wall = time.monotonic() - t0
+                p_rt.wait(timeout=opts.duration + 300)
+            finally:
+                if p_rt.poll() is None:
+                    p_rt.kill()
+                    p_rt.wait()
+        err_rt = err_path.read_text()
         if p_rt.returncode != 0:
             raise RuntimeError(f"ttbot-rt exited with {p_rt.returncode}: {err_rt[-2000:]}")
-        if p_bench.returncode != 0:
-            raise RuntimeError(f"ttbot-bench exited with {p_bench.returncode}: {err_b[-2000:]}")
+        if bare_run.returncode != 0:
+            raise RuntimeError(f"ttbot-bare-loop exited with {bare_run.returncode}: {bare_run.stderr[-2000:]}")
         summary = json.loads((tmp / "summary.json").read_text())
-        loop = json.loads((tmp / "bench.json").read_text())["benchmarks"][0]
+        loop = json.loads((tmp / "bare.json").read_text())
     task = summary["tasks"][CONTROL_TASK]
     result = {
         "options": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(opts).items()},
-        "wall_time_s": wall, "spin_us": spin_us, "scheduling": policies,
-        "mlockall": "mlockall not permitted" not in err_rt,
+        "wall_time_s": wall, "spin_us": spin_us,
+        "scheduling": {"ttbot-rt": rt_policy, "bare loop": loop["scheduling"]},
+        "mlockall": {"ttbot-rt": "mlockall not permitted" not in err_rt, "bare loop": loop["mlockall"]},
         "control": {"rate_hz": task["rate_hz"], "ticks": task["ticks"], "missed": task["missed"],
                     "period_error_mean_ms": task["period_error_mean_ms"],
                     "period_error_p99_ms": task["period_error_p99_ms"],
                     "period_error_max_ms": task["period_error_max_ms"],
                     "exec_time_mean_ms": task["exec_time_mean_ms"], "exec_time_max_ms": task["exec_time_max_ms"]},
-        "bare_loop": {"rate_hz": 1e6 / loop["period_us"], "ticks": loop["n"], "missed": loop["over_one_period"],
-                      "period_error_mean_ms": loop["mean"] * 1e-3, "period_error_p50_ms": loop["p50"] * 1e-3,
-                      "period_error_p99_ms": loop["p99"] * 1e-3, "period_error_p999_ms": loop["p999"] * 1e-3,
-                      "period_error_max_ms": loop["max"] * 1e-3},
+        "bare_loop": loop,
         "other_tasks": {n: {"missed": t["missed"], "ticks": t["ticks"], "period_error_p99_ms": t["period_error_p99_ms"]}
                         for n, t in summary["tasks"].items() if n != CONTROL_TASK},
         "strokes": summary.get("strokes", {}),
         "load_average": os.getloadavg(),
     }
     c, b = result["control"], result["bare_loop"]
-    result["missed_beyond_host"] = c["missed"] - b["missed"]
+    # Per minute of each loop's own run: the bare loop's is 1 s shorter.
+    c["missed_per_min"] = c["missed"] / (summary["sim_time_s"] / 60.0)
+    b["missed_per_min"] = b["missed"] / (b["seconds"] / 60.0)
+    result["missed_per_min_beyond_host"] = c["missed_per_min"] - b["missed_per_min"]
     if opts.json:
         from ttbot.dataset.table import write_atomic
 
@@ -123,18 +159,20 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bench: Option
 
 def format_result(r: dict) -> str:
     c, b = r["control"], r["bare_loop"]
-    rows = [("control task (ttbot-rt)", c), ("bare timer loop", b)]
-    lines = [f"realtime, side by side: {r['options']['duration']:g} s each, at the same time; "
+    rows = [("control task (ttbot-rt)", c), ("bare loop (ttbot-bare-loop)", b)]
+    lines = [f"realtime, side by side: {r['options']['duration']:g} s of ttbot-rt's loop (rallies vs "
+             f"{r['options']['player']}), the bare loop over the same time from its second 1 on; "
              f"scheduling ttbot-rt {r['scheduling']['ttbot-rt']}, bare loop {r['scheduling']['bare loop']}; "
              f"spin {r['spin_us']:g} us; load average {', '.join(f'{x:.2f}' for x in r['load_average'])}",
              f"  {'':<24} {'ticks':>8} {'missed':>7} {'mean [ms]':>10} {'p99 [ms]':>9} {'max [ms]':>9}"]
     for label, t in rows:
         lines.append(f"  {label:<24} {t['ticks']:>8} {t['missed']:>7} {t['period_error_mean_ms']:>10.3f} "
                      f"{t['period_error_p99_ms']:>9.3f} {t['period_error_max_ms']:>9.3f}")
-    lines.append(f"  bare loop p50 {b['period_error_p50_ms']:.4f} ms, p999 {b['period_error_p999_ms']:.3f} ms; "
+    lines.append(f"  bare loop p50 {b['period_error_p50_ms']:.3f} ms, p999 {b['period_error_p999_ms']:.3f} ms; "
                  f"control exec mean {c['exec_time_mean_ms']:.3f} ms, max {c['exec_time_max_ms']:.3f} ms")
-    lines.append(f"  missed beyond the host's: {r['missed_beyond_host']:+d} "
-                 f"(goal: none, i.e. <= 0) -> {'met' if r['missed_beyond_host'] <= 0 else 'NOT met'}")
+    lines.append(f"  missed per minute: control {c['missed_per_min']:.2f}, bare loop {b['missed_per_min']:.2f}; beyond "
+                 f"the host's {r['missed_per_min_beyond_host']:+.2f} (goal: none, <= 0) -> "
+                 f"{'met' if r['missed_per_min_beyond_host'] <= 0 else 'NOT met'}")
     others = ", ".join(f"{n} {t['missed']}/{t['ticks']}" for n, t in r["other_tasks"].items())
     lines.append(f"  other tasks missed: {others}")
     return "\n".join(lines)

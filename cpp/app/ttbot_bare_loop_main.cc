@@ -1,0 +1,135 @@
+// ttbot-bare-loop: the realtime executive with one task that does nothing, for comparison with
+// ttbot-rt's control task on the same machine at the same time (`ttbot soak --realtime`).
+//
+//   ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] [--no-lock-memory]
+//                   [--json PATH]
+//
+// The loop is rt::Executive itself on the realtime clock (absolute releases, clock_nanosleep to
+// spin_us before each, then a busy wait: rt/clock.h), so its period errors and missed deadlines
+// are counted exactly as ttbot-rt counts the control task's (rt/executive.cc, rt/period_stats.h):
+// a tick ending after the next release is missed, and after an overrun of more than a period the
+// releases already past are skipped and counted missed. It takes ttbot-rt's scheduling as
+// rt/system.cc applies it: mlockall when permitted, SCHED_FIFO N when N > 0. What the host does
+// to a waking thread shows here; what the control task shows beyond it is the loop's own.
+//
+// Exit codes: 0 success, 2 bad command line, 1 runtime failure.
+
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "rt/executive.h"
+#include "rt/executive_config.h"
+
+namespace {
+
+[[noreturn]] void Usage(const std::string& why) {
+  std::fprintf(stderr,
+               "ttbot-bare-loop: %s\n"
+               "usage: ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] "
+               "[--no-lock-memory] [--json PATH]\n",
+               why.c_str());
+  std::exit(2);
+}
+
+double ParseNumber(const std::string& flag, const char* text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
+    Usage(flag + " expects a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + text + "'");
+  return v;
+}
+
+struct Options {
+  double seconds = 0.0;
+  double rate_hz = ttbot::rt::ExecutiveConfig{}.control_hz;
+  double spin_us = ttbot::rt::ExecutiveConfig{}.spin_us;
+  int rt_priority = 0;
+  bool lock_memory = true;
+  std::string json;
+};
+
+Options Parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) Usage(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--seconds") {
+      o.seconds = ParseNumber(a, value(), 1e-3, 1e6);
+    } else if (a == "--rate-hz") {
+      o.rate_hz = ParseNumber(a, value(), 1, 1e5);
+    } else if (a == "--spin-us") {
+      o.spin_us = ParseNumber(a, value(), 0, 5000);
+    } else if (a == "--rt-priority") {
+      o.rt_priority = static_cast<int>(ParseNumber(a, value(), 0, 99));
+    } else if (a == "--no-lock-memory") {
+      o.lock_memory = false;
+    } else if (a == "--json") {
+      o.json = value();
+    } else {
+      Usage("unknown argument '" + a + "'");
+    }
+  }
+  if (o.seconds <= 0) Usage("--seconds is required");
+  return o;
+}
+
+std::string PolicyName() {
+  const int p = sched_getscheduler(0);
+  sched_param param{};
+  sched_getparam(0, &param);
+  if (p == SCHED_FIFO) return "SCHED_FIFO " + std::to_string(param.sched_priority);
+  if (p == SCHED_RR) return "SCHED_RR " + std::to_string(param.sched_priority);
+  return p == SCHED_OTHER ? "SCHED_OTHER" : "policy " + std::to_string(p);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = Parse(argc, argv);
+  const bool locked = o.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  if (o.lock_memory && !locked) std::fprintf(stderr, "ttbot-bare-loop: mlockall not permitted\n");
+  if (o.rt_priority > 0) {
+    sched_param p{};
+    p.sched_priority = o.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
+      std::fprintf(stderr, "ttbot-bare-loop: SCHED_FIFO %d not permitted; normal scheduling\n", o.rt_priority);
+  }
+  try {
+    ttbot::rt::Executive exec(ttbot::rt::ClockMode::kRealtime, static_cast<int64_t>(std::llround(o.spin_us * 1e3)));
+    exec.AddTask("bare", o.rate_hz, [](const ttbot::rt::Tick&) {});
+    exec.Run(o.seconds, nullptr);
+    const ttbot::rt::PeriodStats& s = exec.task_stats(0);
+    char buf[1024];
+    std::snprintf(buf, sizeof(buf),
+                  "{\"rate_hz\": %.6g, \"seconds\": %.6g, \"wall_s\": %.6f, \"spin_us\": %.6g, \"scheduling\": \"%s\", "
+                  "\"mlockall\": %s, \"ticks\": %lld, \"missed\": %lld, \"period_error_mean_ms\": %.6f, "
+                  "\"period_error_p50_ms\": %.6f, \"period_error_p99_ms\": %.6f, \"period_error_p999_ms\": %.6f, "
+                  "\"period_error_max_ms\": %.6f, \"exec_time_max_ms\": %.6f}\n",
+                  o.rate_hz, o.seconds, exec.wall_s(), o.spin_us, PolicyName().c_str(), locked ? "true" : "false",
+                  static_cast<long long>(s.ticks()), static_cast<long long>(s.missed()), s.lateness_mean_ms(),
+                  s.lateness_quantile_ms(0.5), s.lateness_quantile_ms(0.99), s.lateness_quantile_ms(0.999),
+                  s.lateness_max_ms(), s.exec_max_ms());
+    std::fputs(buf, stdout);
+    if (!o.json.empty()) {
+      std::ofstream f(o.json);
+      f << buf;
+      if (!f) {
+        std::fprintf(stderr, "ttbot-bare-loop: cannot write %s\n", o.json.c_str());
+        return 1;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ttbot-bare-loop: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
