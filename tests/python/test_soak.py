@@ -95,6 +95,24 @@ def test_monitor_reads_the_loop_and_the_answers():
     assert (mon.strokes, mon.returned, len(mon.statuses)) == (1, 0, 1)
 
 
+def test_bare_loop_accounts_for_every_release(rt):
+    """ttbot-bare-loop (the realtime side-by-side's reference loop) over 2 s at 250 Hz: 500 releases,
+    each either run as a tick or skipped after an overrun and counted missed (a missed tick that
+    ran is in both), and the executive's time ends at the last release before 2 s."""
+    from ttbot.soak.realtime import bare_loop_binary
+
+    p = subprocess.run([str(bare_loop_binary(rt)), "--seconds", "2", "--rate-hz", "250", "--no-lock-memory"],
+                       capture_output=True, text=True, timeout=30)
+    assert p.returncode == 0, p.stderr
+    r = json.loads(p.stdout)
+    assert r["rate_hz"] == 250 and r["scheduling"] == "SCHED_OTHER" and r["mlockall"] is False
+    assert 500 - r["missed"] <= r["ticks"] <= 500
+    assert r["period_error_p50_ms"] <= r["period_error_p99_ms"] <= r["period_error_p999_ms"] <= r["period_error_max_ms"]
+    assert 1.99 <= r["wall_s"] < 2.5
+    bad = subprocess.run([str(bare_loop_binary(rt)), "--seconds", "1", "--rate-hz", "0"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--rate-hz" in bad.stderr
+
+
 # --- two minutes of it ---------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
