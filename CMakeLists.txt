@@ -21,6 +21,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)  # calibrations (FileStorage), rendering, detection
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # the summary JSON
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # HMAC-SHA256 of commands and models (wire/message_auth.h)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)

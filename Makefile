@@ -9,7 +9,7 @@ DEB_PACKAGES := build-essential cmake ninja-build pkg-config git iproute2 \
 	python3 python3-dev python3-venv \
 	libmujoco-dev libqhull-dev liblcm-dev liblcm-bin liblcm-java libglib2.0-dev \
 	libeigen3-dev libyaml-cpp-dev libgtest-dev default-jdk-headless libopencv-dev \
-	nlohmann-json3-dev \
+	nlohmann-json3-dev libssl-dev \
 	libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 tmux xvfb default-jre \
 	clang libclang-rt-14-dev
 # Python packages come from pyproject.toml only: its build requirements first (the build runs

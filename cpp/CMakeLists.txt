@@ -20,7 +20,7 @@ endfunction()
 set(TTBOT_LAYER_EXTERNALS_common Eigen3::Eigen yaml-cpp Threads::Threads ${CMAKE_DL_LIBS})  # dladdr: common/shipped_file
 set(TTBOT_LAYER_EXTERNALS_models Eigen3::Eigen mujoco::mujoco)
 set(TTBOT_LAYER_EXTERNALS_perception opencv_core opencv_imgproc)
-set(TTBOT_LAYER_EXTERNALS_wire PkgConfig::LCM Threads::Threads)
+set(TTBOT_LAYER_EXTERNALS_wire PkgConfig::LCM Threads::Threads OpenSSL::Crypto)
 set(TTBOT_LAYER_EXTERNALS_sim mujoco::mujoco opencv_core opencv_imgproc)
 set(TTBOT_LAYER_EXTERNALS_rt Threads::Threads nlohmann_json::nlohmann_json)
 set(TTBOT_LAYER_EXTERNALS_robot opencv_core)

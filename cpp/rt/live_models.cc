@@ -10,14 +10,15 @@
 namespace ttbot::rt {
 
 LiveModels::LiveModels(const std::string& url, const std::vector<models::CameraConfig>& opponent_cameras,
-                       const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed)
+                       const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed,
+                       const wire::AuthPolicy& auth)
     : publisher_(publisher) {
   std::vector<wire::ModelKind> kinds;
   kinds.push_back(RacketTrackerKind(opponent_cameras, racket && racket->uses_trackers()));
   kinds.push_back(GpKind());
   kinds.push_back(PolicyModelKind(seed));
   kinds.push_back(StrikingModelKind(seed));
-  listener_ = std::make_unique<wire::ModelListener>(url, std::move(kinds));
+  listener_ = std::make_unique<wire::ModelListener>(url, std::move(kinds), stderr, auth);
   racket_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_RACKET_TRACKER);
   gp_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_GP);
   policy_kind_ = listener_->IndexOf(ttbot_msgs::model_status_t::KIND_POLICY);

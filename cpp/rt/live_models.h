@@ -56,9 +56,11 @@ class LiveModels final : public robot::ModelUpdates {
 
   /// Subscribes to every model channel on its own LCM instance of `url` (wire/model_listener.h).
   /// `opponent_cameras`: the rig's (their image sizes); `racket`: null without racket perception;
-  /// `seed`: the run's (the exploration streams of pushed policies, rt/policy_kind.h).
+  /// `seed`: the run's (the exploration streams of pushed policies, rt/policy_kind.h); `auth`:
+  /// which pushes must be signed, and the key (wire/message_auth.h).
   LiveModels(const std::string& url, const std::vector<models::CameraConfig>& opponent_cameras,
-             const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed);
+             const robot::RacketTracking* racket, wire::Publisher* publisher, uint64_t seed,
+             const wire::AuthPolicy& auth = {});
 
   /// The robot's racket tick (robot::ModelUpdates): PublishRefusals, SwapRacketTracker,
   /// SwapTargetPredictor, SwapPolicy, SwapSelector.

@@ -19,6 +19,7 @@
 #include "rt/striking_kind.h"
 #include "rt/sim_messages.h"
 #include "sim/imaging/miscalibration.h"
+#include "wire/auth_key.h"
 #include "wire/channels.h"
 #include "wire/gp_model_message.h"
 #include "wire/policy_model_message.h"
@@ -97,7 +98,14 @@ System::System(const SystemConfig& config, const RunOptions& options)
     publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
   else
     publisher_ = std::make_unique<wire::Publisher>(wire::Publisher::DiscardAll{});
-  if (options_.listen) commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm());
+  // Who may command the robot (wire/message_auth.h): checked on the listeners' threads.
+  wire::AuthPolicy auth;
+  if (options_.listen) {
+    const auto start = std::chrono::system_clock::now().time_since_epoch();
+    auth = wire::InboundAuthPolicy(config_.security,
+                                   static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(start).count()));
+    commands_ = std::make_unique<wire::CommandListener>(publisher_->lcm(), auth);
+  }
   judge_ = std::make_unique<sim::StrokeJudge>(config_.world.table, config_.reward, config_.world.ball.nominal.radius);
   if (config_.world.opponent.enabled) {
     referee_ = std::make_unique<sim::RallyReferee>(config_.world, config_.strike.prediction, config_.strike.hitting,
@@ -126,7 +134,7 @@ System::System(const SystemConfig& config, const RunOptions& options)
   if (options_.listen)
     models_ = std::make_unique<LiveModels>(config_.lcm.url, config_.world.cameras.opponent_cameras,
                                            robot_->racket_tracking(), publisher_.get(),
-                                           static_cast<uint64_t>(config_.executive.seed));
+                                           static_cast<uint64_t>(config_.executive.seed), auth);
   robot_->set_model_updates(models_.get());
 
   const auto& e = config_.executive;

@@ -11,6 +11,7 @@
 #include "sim/imaging/camera_faults.h"
 #include "sim/world/stroke_judge.h"
 #include "sim/world/world_config.h"
+#include "wire/security_config.h"
 
 namespace ttbot::rt {
 
@@ -43,6 +44,7 @@ struct SystemConfig {
   planning::StrikeConfig strike;
   prediction::StrikingRewardConfig reward;
   robot::RobotSafetyConfig safety;
+  wire::SecurityConfig security;
 
   template <class A> void Serialize(A* a) {
     a->Visit("executive", &executive, "realtime executive: clock, task rates, scheduling");
@@ -55,6 +57,7 @@ struct SystemConfig {
     a->Visit("strike", &strike, "the striking pipeline: prediction, decision, hitting state, IK, plans");
     a->Visit("reward", &reward, "the striking-point paper's stroke reward (eqs. 10-15), on the robot's own data and on the truth");
     a->Visit("safety", &safety, "the safety supervisor: limits watched every control tick, the arm stopped and held on a violation until RESET");
+    a->Visit("security", &security, "who may command the robot: the HMAC-SHA256 key and which inbound messages must be signed with it");
   }
 };
 

@@ -7,8 +7,24 @@
 #include "wire/channels.h"
 
 namespace ttbot::wire {
+namespace {
 
-CommandListener::CommandListener(lcm_t* lcm) : lcm_(lcm), stats_(kControl) {
+std::string CommandName(int8_t c) {
+  using C = ttbot_msgs::control_command_t;
+  switch (c) {
+    case C::START: return "START";
+    case C::STOP: return "STOP";
+    case C::SERVE: return "SERVE";
+    case C::SHUTDOWN: return "SHUTDOWN";
+    case C::RESET: return "RESET";
+  }
+  return "command " + std::to_string(c);
+}
+
+}  // namespace
+
+CommandListener::CommandListener(lcm_t* lcm, const AuthPolicy& auth)
+    : lcm_(lcm), stats_(kControl), auth_(auth), verifier_(kControl, auth) {
   subscription_ = lcm_subscribe(lcm_, kControl, &CommandListener::OnMessage, this);
   thread_ = std::thread([this] { Loop(); });
 }
@@ -29,9 +45,18 @@ void CommandListener::Loop() {
 void CommandListener::OnMessage(const lcm_recv_buf_t* rbuf, const char*, void* user) {
   auto* self = static_cast<CommandListener*>(user);
   self->stats_.Received();
+  std::size_t size = 0;
+  const AuthVerdict auth = self->verifier_.Check(static_cast<const uint8_t*>(rbuf->data), rbuf->data_size, &size);
   ttbot_msgs::control_command_t cmd;
-  if (cmd.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
+  if (cmd.decode(rbuf->data, 0, static_cast<int>(size)) < 0) {
     self->stats_.Refused("undecodable (" + std::to_string(rbuf->data_size) + " bytes, not a control_command_t)");
+    return;
+  }
+  const bool must_sign = self->auth_.sign_all_commands ||
+                         (self->auth_.sign_shutdown_reset && (cmd.command == ttbot_msgs::control_command_t::SHUTDOWN ||
+                                                              cmd.command == ttbot_msgs::control_command_t::RESET));
+  if (AuthRefuses(auth, must_sign)) {
+    self->stats_.Refused(CommandName(cmd.command) + ": " + AuthVerdictText(auth));
     return;
   }
   self->received_.fetch_add(1);

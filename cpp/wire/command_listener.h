@@ -2,6 +2,11 @@
 // Receives TT_CONTROL commands on its own thread (never in a tick) and exposes them as atomics
 // that the executive reads between ticks. Undecodable messages and unknown commands are refused:
 // counted (stats(), in TT_LOOP_STATS) and reported on stderr at most once a second (inbound_stats.h).
+//
+// Authentication (wire/message_auth.h), checked here before a command acts: a message with a
+// trailer whose MAC, counter or key fails is refused whatever its command; one without a trailer
+// is refused when its command must be signed (SHUTDOWN and RESET with sign_shutdown_reset, every
+// command with sign_all_commands) and acts otherwise.
 
 #include <lcm/lcm.h>
 
@@ -9,12 +14,14 @@
 #include <thread>
 
 #include "wire/inbound_stats.h"
+#include "wire/message_auth.h"
 
 namespace ttbot::wire {
 
 class CommandListener {
  public:
-  explicit CommandListener(lcm_t* lcm);  ///< subscribes to TT_CONTROL and starts the thread
+  /// Subscribes to TT_CONTROL and starts the thread. The default policy asks no signature.
+  explicit CommandListener(lcm_t* lcm, const AuthPolicy& auth = {});
   ~CommandListener();
   CommandListener(const CommandListener&) = delete;
   CommandListener& operator=(const CommandListener&) = delete;
@@ -42,6 +49,8 @@ class CommandListener {
   std::atomic<int> received_{0};
   std::atomic<bool> stop_{false};
   InboundStats stats_;
+  AuthPolicy auth_;
+  MessageVerifier verifier_;  // listener thread only
   std::thread thread_;
 };
 

@@ -6,11 +6,13 @@
 
 namespace ttbot::wire {
 
-ModelListener::ModelListener(const std::string& url, std::vector<ModelKind> kinds, std::FILE* log) {
+ModelListener::ModelListener(const std::string& url, std::vector<ModelKind> kinds, std::FILE* log,
+                             const AuthPolicy& auth)
+    : sign_models_(auth.sign_models) {
   lcm_ = lcm_create(url.empty() ? nullptr : url.c_str());
   if (!lcm_) throw std::runtime_error("model listener: cannot open LCM with URL '" + url + "'");
   for (ModelKind& k : kinds) {
-    kinds_.push_back(std::make_unique<Kind>(std::move(k), log));
+    kinds_.push_back(std::make_unique<Kind>(std::move(k), log, auth));
     Kind* kind = kinds_.back().get();
     kind->owner = this;
     kind->subscription = lcm_subscribe(lcm_, kind->kind.channel, &ModelListener::OnMessage, kind);
@@ -55,6 +57,14 @@ void ModelListener::OnMessage(const lcm_recv_buf_t* rbuf, const char*, void* use
 void ModelListener::Handle(Kind* k, const uint8_t* data, std::size_t size) {
   const ModelKind& kind = k->kind;
   k->stats.Received();
+  if (size > kind.max_bytes + kAuthTrailerBytes)
+    return Refuse(k, -1, "too large: " + std::to_string(size) + " bytes, a " + kind.name + " model has at most " +
+                             std::to_string(kind.max_bytes) + " (and a signature)");
+  const AuthVerdict auth = k->verifier.Check(data, size, &size);
+  if (AuthRefuses(auth, sign_models_)) {
+    ModelHeader unchecked;
+    return Refuse(k, PeekModelHeader(data, size, &unchecked) ? unchecked.version : -1, AuthVerdictText(auth));
+  }
   if (size > kind.max_bytes)
     return Refuse(k, -1, "too large: " + std::to_string(size) + " bytes, a " + kind.name + " model has at most " +
                              std::to_string(kind.max_bytes));

@@ -4,7 +4,12 @@
 // model built and ready to swap in, or a refusal — never on the realtime thread.
 //
 // For each message on kind k's channel, in this order (the first failing check is the reason):
-//   size       at most k.max_bytes (so a huge message is refused before anything is decoded)
+//   size       at most k.max_bytes plus a signature trailer (so a huge message is refused before
+//              anything is decoded)
+//   signature  the trailer of wire/message_auth.h: a trailer whose MAC, counter or key fails is
+//              refused, and so is a message without one when the policy's sign_models asks for it
+//              (the version in the refusal is the header's, unauthenticated, so that the pusher
+//              gets its answer); the kind's checks below see the encoding without the trailer
 //   header     the common model header (model_header.h): k's fingerprint, k's kind value
 //   version    strictly newer than every version of k that passed validation before (in use or
 //              pending): a re-push of the same version is refused as "not newer"
@@ -33,6 +38,7 @@
 
 #include "common/spsc_ring.h"
 #include "wire/inbound_stats.h"
+#include "wire/message_auth.h"
 #include "wire/model_header.h"
 #include "wire/model_slot.h"
 
@@ -64,8 +70,10 @@ struct ModelRefusal {
 class ModelListener {
  public:
   /// Opens its own LCM instance on `url`, subscribes to every kind's channel and starts the
-  /// thread. Throws std::runtime_error when LCM cannot be opened.
-  ModelListener(const std::string& url, std::vector<ModelKind> kinds, std::FILE* log = stderr);
+  /// thread. Throws std::runtime_error when LCM cannot be opened. The default policy asks no
+  /// signature.
+  ModelListener(const std::string& url, std::vector<ModelKind> kinds, std::FILE* log = stderr,
+                const AuthPolicy& auth = {});
   ~ModelListener();
   ModelListener(const ModelListener&) = delete;
   ModelListener& operator=(const ModelListener&) = delete;
@@ -94,12 +102,16 @@ class ModelListener {
 
  private:
   struct Kind {
-    Kind(ModelKind k, std::FILE* log)
-        : kind(std::move(k)), stats(kind.channel, 1'000'000'000, log), newest(kind.initial_version) {
+    Kind(ModelKind k, std::FILE* log, const AuthPolicy& auth)
+        : kind(std::move(k)),
+          stats(kind.channel, 1'000'000'000, log),
+          verifier(kind.channel, auth),
+          newest(kind.initial_version) {
       active_version.store(kind.initial_version);
     }
     ModelKind kind;
     InboundStats stats;
+    MessageVerifier verifier;  // listener thread only
     ModelSlot slot;
     int64_t newest;  // listener thread only: the newest version that passed validation
     std::atomic<int64_t> active_version{0};
@@ -113,6 +125,7 @@ class ModelListener {
   void Loop();
 
   std::vector<std::unique_ptr<Kind>> kinds_;
+  bool sign_models_ = false;
   lcm_t* lcm_ = nullptr;
   common::SpscRing<ModelRefusal> refusals_{256};
   std::atomic<int64_t> refusals_dropped_{0};

@@ -103,6 +103,9 @@ SystemConfig RallyConfig(double seconds) {
   c.lcm.url = "memq://";
   c.world.opponent.enabled = true;
   c.perception.ball_source = BallSource::kProjected;  // the ball's fast vision mode; the racket from images
+  // The pushes here are unsigned: signatures have their own tests (wire/message_auth_test.cc,
+  // tests/python/test_auth.py); these test what a model does once it passed them.
+  c.security.sign_models = c.security.sign_shutdown_reset = false;
   return c;
 }
 

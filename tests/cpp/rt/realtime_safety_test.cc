@@ -232,6 +232,9 @@ SystemConfig FastConfig(double seconds) {
   config.executive.clock = ClockMode::kFast;
   config.executive.duration_s = seconds;
   config.lcm.url = "memq://";
+  // The model pushes below are unsigned (signatures are checked on the listener thread, never in
+  // a tick; wire/message_auth_test.cc tests them).
+  config.security.sign_models = config.security.sign_shutdown_reset = false;
   return config;
 }
 
