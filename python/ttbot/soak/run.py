@@ -24,7 +24,6 @@ import json
 import logging
 import math
 import os
-import queue
 import signal
 import subprocess
 import sys
@@ -102,76 +101,58 @@ def _inside(name: str):
         os.close(home)
 
 
-#: SCHED_FIFO priority of the soak's own threads (its receiver and its decoder): both block or
-#: sleep whenever the queue is empty, so they take only what decoding every message costs; at
-#: normal priority on a loaded machine a wake-up late by ~0.2 s (what the socket buffer holds at
-#: the fast clock's rate), or the decoder preempted while it holds the GIL the receiver needs,
-#: loses datagrams.
+#: SCHED_FIFO priority of the soak's thread: it blocks on its socket between datagrams, so it takes
+#: only what decoding every message costs; at normal priority on a loaded machine a wake-up late by
+#: ~0.5 s (what the socket buffer holds at the fast clock's rate) loses datagrams.
 FIFO_PRIORITY = 10
 
 
-def _boost(*thread_ids: int) -> str:
-    """SCHED_FIFO for these threads when permitted, else nice -10, else nothing; says which.
+def _boost(thread_id: int) -> str:
+    """SCHED_FIFO for this thread when permitted, else nice -10, else nothing; says which.
     Called once ttbot-rt has started, so that it does not inherit the policy."""
     try:
-        for tid in thread_ids:
-            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(FIFO_PRIORITY))
+        os.sched_setscheduler(thread_id, os.SCHED_FIFO, os.sched_param(FIFO_PRIORITY))
         return f"SCHED_FIFO {FIFO_PRIORITY}"
     except OSError:
         pass
     try:
-        for tid in thread_ids:
-            os.setpriority(os.PRIO_PROCESS, tid, -10)
+        os.setpriority(os.PRIO_PROCESS, thread_id, -10)
         return "nice -10"
     except OSError:
         return "normal"
 
 
-class _Receiver:
-    """LCM on its own thread: only queues (channel, bytes), so the socket is drained while the
-    main thread decodes (the pattern of ttbot.watch.loop.Receiver)."""
+class _Listener:
+    """LCM on the soak's one thread: each message decoded and counted in its callback. One thread,
+    not a receiver beside a decoder: with two, the receiver needs the GIL back after every
+    datagram and waits up to the interpreter's switch interval (5 ms) each time the decoder holds
+    it, a convoy that let the socket overflow on a loaded machine (19335 datagrams in 5 minutes)."""
 
-    def __init__(self, lc, channels):
-        self._lc = lc
-        self.messages: "queue.SimpleQueue" = queue.SimpleQueue()
-        self._stop = threading.Event()
-        for c in channels:
-            sub = lc.subscribe(c, lambda channel, data: self.messages.put((channel, data)))
+    def __init__(self, lc, types: dict, monitor: SoakMonitor):
+        self._lc, self._types, self._monitor = lc, types, monitor
+        for c in types:
+            sub = lc.subscribe(c, self._on_message)
             # liblcm queues at most 30 messages per subscription between reads and drops the rest
             # silently: 15 ms of the four cameras' detections on the fast clock.
             sub.set_queue_capacity(SUBSCRIPTION_QUEUE)
-        self._thread = threading.Thread(target=self._run, name="ttbot-soak-lcm", daemon=True)
-        self._thread.start()
-        self.native_id = self._thread.native_id
 
-    def _run(self) -> None:
-        while not self._stop.is_set():
-            self._lc.handle_timeout(100)
+    def _on_message(self, channel: str, data: bytes) -> None:
+        try:
+            m = self._types[channel].decode(data)
+        except Exception:
+            self._monitor.on_undecodable(channel)
+            return
+        self._monitor.on_message(channel, m)
 
-    def drain(self, monitor: SoakMonitor, types: dict, budget_s: float = math.inf) -> int:
-        """Decodes queued messages into `monitor` for at most `budget_s`; returns how many."""
-        end = time.monotonic() + budget_s
+    def handle_for(self, seconds: float) -> int:
+        """Handles messages for `seconds`; returns how many."""
+        end = time.monotonic() + seconds
         n = 0
-        while time.monotonic() < end:
-            try:
-                channel, data = self.messages.get_nowait()
-            except queue.Empty:
-                break
-            try:
-                m = types[channel].decode(data)
-            except Exception:
-                monitor.on_undecodable(channel)
-            else:
-                monitor.on_message(channel, m)
-            n += 1
-        return n
-
-    def backlog(self) -> int:
-        return self.messages.qsize()
-
-    def stop(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=1.0)
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                return n
+            n += 1 if self._lc.handle_timeout(max(1, int(left * 1000))) > 0 else 0
 
 
 class _Pusher:
@@ -230,14 +211,14 @@ def _swap_figures(pushed, statuses, now: float) -> dict:
                                    {(kv, v) for _, kv, v, _ in pushed})}
 
 
-def _progress(t: float, sim: float, rss: float, mon: SoakMonitor, pusher: _Pusher, backlog: int) -> str:
+def _progress(t: float, sim: float, rss: float, mon: SoakMonitor, pusher: _Pusher, kernel_drops: dict) -> str:
     dropped = mon.publisher_dropped()
     missed = sum(r["missed"] for r in mon.tasks().values())
     accepted = sum(1 for s in mon.statuses if s.accepted)
     return (f"[soak] wall {t:7.0f} s  sim {sim:8.1f} s  RSS {rss:7.1f} MB  msgs {mon.received_total}  "
             f"NaN {mon.nonfinite_total}  dropped {dropped}  gaps {mon.gaps_total}  missed {missed}  "
             f"swaps {accepted}/{len(pusher.pushed)}  rallies {mon.rallies}  returns {mon.returned}/{mon.strokes}  "
-            f"backlog {backlog}")
+            f"kernel drops {kernel_drops['soak_subscriber']} / ttbot-rt {kernel_drops['ttbot_rt_sockets']}")
 
 
 def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
@@ -256,10 +237,10 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
         cfg.write_text(_core.config_yaml(str(base), ov.dump(config_overrides(opts))))
         config = _core.load_config(str(cfg))
         types = output_channels()
-        listen = lcm.LCM(LCM_URL)
-        receiver = _Receiver(listen, types)
-        pusher = _Pusher(lcm.LCM(netns.UDPM_URL))
         monitor = SoakMonitor(control_period_us=round(1e6 / config["executive"]["control_hz"]))
+        listen = lcm.LCM(LCM_URL)
+        listener = _Listener(listen, types, monitor)
+        pusher = _Pusher(listen)  # publishing needs no socket of its own: liblcm sends from this one's
         summary_path = tmp / "summary.json"
         cmd = [str(rt), "--config", str(cfg), "--lcm-url", LCM_URL, "--summary", str(summary_path),
                "--status-interval", "0"]
@@ -267,9 +248,10 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
         logger.info("network namespace %s; $ %s", ns.name, " ".join(cmd))
         samples = []  # (wall s, sim s, RSS MB)
         kernel_drops = {"soak_subscriber": 0, "ttbot_rt_sockets": 0}
+        drop_samples = []  # (wall s, soak subscriber, ttbot-rt's sockets), when either changed
         with open(stderr_path, "w") as err:
             proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
-            scheduling = _boost(threading.get_native_id(), receiver.native_id)
+            scheduling = _boost(threading.get_native_id())
             try:
                 t0 = time.monotonic()
                 end = t0 + opts.duration
@@ -279,7 +261,11 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
                     if now >= end or proc.poll() is not None:
                         break
                     if now >= next_sample:
+                        before = kernel_drops
                         kernel_drops = _kernel_drops(proc.pid, kernel_drops)
+                        if kernel_drops != before:
+                            drop_samples.append((round(now - t0, 3), kernel_drops["soak_subscriber"],
+                                                 kernel_drops["ttbot_rt_sockets"]))
                         kb = memory.rss_kb(proc.pid)
                         if kb is not None:
                             sim = monitor.loop.sim_time_s if monitor.loop is not None else 0.0
@@ -291,11 +277,9 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
                     if now >= next_progress:
                         print(_progress(now - t0, samples[-1][1] if samples else 0.0,
                                         samples[-1][2] if samples else math.nan, monitor, pusher,
-                                        receiver.backlog()), file=sys.stderr, flush=True)
+                                        kernel_drops), file=sys.stderr, flush=True)
                         next_progress += opts.progress_every
-                    receiver.drain(monitor, types, budget_s=0.05)
-                    if receiver.backlog() == 0:
-                        time.sleep(0.01)
+                    listener.handle_for(0.02)
                 wall = time.monotonic() - t0
                 kernel_drops = _kernel_drops(proc.pid, kernel_drops)
                 if proc.poll() is None:
@@ -306,17 +290,13 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
                     proc.kill()
                     proc.wait()
         # What was still in flight: the last messages, answers to the last pushes.
-        quiet_until = time.monotonic() + 2.0
-        while time.monotonic() < quiet_until:
-            if receiver.drain(monitor, types, budget_s=0.1) == 0:
-                time.sleep(0.05)
+        listener.handle_for(2.0)
         kernel_drops = _kernel_drops(None, kernel_drops)
-        receiver.stop()
-        receiver.drain(monitor, types)
         summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
         stderr_tail = stderr_path.read_text()[-4000:]
     result = _figures(opts, monitor, pusher, samples, summary, wall, rc, cmd, stderr_tail)
     result["messages"]["kernel_drops"] = kernel_drops
+    result["messages"]["kernel_drop_samples"] = drop_samples
     result["messages"]["soak_scheduling"] = scheduling
     result["messages"]["soak_cpu_s"] = time.process_time()
     if opts.json:
