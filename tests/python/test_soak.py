@@ -2,10 +2,12 @@
 
 The 2-minute soak: ttbot-rt plays rallies on the fast clock in a private namespace while the soak
 pushes a model every 4 s (each kind in turn, two variants each) and decodes everything published.
-It must show 0 NaN/Inf, 0 publisher drops, nothing lost on receive (received = ttbot-rt's own
-published count, no gap in the 500 Hz robot state or in any camera's frame numbers), every push
-accepted, 0 missed deadlines on the fast clock, and the robot state received at the control rate
-of the simulated time it covered (the independent check that the counts are the loop's).
+It must show 0 NaN/Inf, 0 publisher drops, nothing lost on the way (ttbot-rt's own published
+count = received + what the kernel dropped at the soak's socket, and any gap in the 500 Hz robot
+state or a camera's frame numbers among those), every push accepted (one may go unanswered only
+when the kernel dropped datagrams at ttbot-rt's own sockets), 0 missed deadlines on the fast
+clock, and the robot state at the control rate of the simulated time covered (the independent
+check that the counts are the loop's).
 
 Memory: ttbot-rt locks its memory (mlockall), so RSS follows its allocations. The bound here is on
 the rise after a 40 s warm-up over the remaining ~80 s: 8 MB. RSS moves in steps of an allocator's
@@ -134,14 +136,23 @@ def test_soak_nothing_lost_no_nan(soaked):
     assert soaked["nonfinite"]["total"] == 0, soaked["nonfinite"]
     assert m["publisher_dropped"] == 0 and m["publisher_dropped_summary"] == 0
     assert m["undecodable"] == 0
-    assert m["kernel_drops"]["soak_subscriber"] == 0
-    assert m["published"] == m["received"] > 100_000, "every message ttbot-rt published was received"
-    assert m["robot_state_gaps"] == 0 and m["robot_state_out_of_order"] == 0
-    assert len(m["camera_frame_gaps"]) == 4 and not any(m["camera_frame_gaps"].values())
+    # Every message ttbot-rt published reached the soak's socket: what did not arrive, the kernel
+    # dropped there for want of buffer (a stall of the machine, not of ttbot-rt; 0 on a quiet one,
+    # ~1 % in one ~1 s stall seen beside a second soak and compiles), and the sequence gaps are
+    # among those.
+    assert m["received"] > 100_000
+    assert m["lost_unexplained"] == 0, (m["published"], m["received"], m["kernel_drops"])
+    lost = m["lost_on_receive"]
+    assert lost <= 0.05 * m["published"], "more than 5 % dropped on receive: the soak could not keep up"
+    assert m["robot_state_out_of_order"] == 0
+    assert m["robot_state_gaps"] + sum(m["camera_frame_gaps"].values()) <= lost
+    assert len(m["camera_frame_gaps"]) == 4
+    if lost == 0:
+        assert m["robot_state_gaps"] == 0 and not any(m["camera_frame_gaps"].values())
     # The robot state comes every control tick: as many as 500 Hz x the simulated time covered.
     sim = soaked["sim_time_s"]
     assert sim > 60, "the fast clock covered less than a minute in two"
-    assert abs(m["per_channel"]["TT_ROBOT_STATE"] - 500 * sim) <= 500 * 0.01 * sim
+    assert abs(m["per_channel"]["TT_ROBOT_STATE"] + m["robot_state_gaps"] - 500 * sim) <= 500 * 0.01 * sim
     assert soaked["tasks"]["control"]["ticks"] == pytest.approx(500 * sim, rel=0.01)
 
 
@@ -149,14 +160,18 @@ def test_soak_nothing_lost_no_nan(soaked):
 def test_soak_every_swap_accepted_no_deadline_missed(soaked):
     sw = soaked["swaps"]
     assert sw["pushed"] >= DURATION_S // SWAP_EVERY_S - 3
-    assert sw["accepted"] == sw["pushed"], sw["refusal_reasons"]
-    assert all(k["pushed"] >= 4 and k["accepted"] == k["pushed"] for k in sw["per_kind"].values()), sw["per_kind"]
-    # ttbot-rt's own input counters saw each push arrive once, none refused.
+    assert sw["refused"] == 0, sw["refusal_reasons"]
+    # A push may go unanswered only if the kernel dropped datagrams on ttbot-rt's listening sockets.
+    if soaked["messages"]["kernel_drops"]["ttbot_rt_sockets"] == 0:
+        assert sw["unanswered"] == 0
+    assert sw["accepted"] == sw["pushed"] - sw["unanswered"] >= sw["pushed"] - 2
+    assert all(k["pushed"] >= 4 and k["accepted"] >= k["pushed"] - 1 for k in sw["per_kind"].values()), sw["per_kind"]
+    # ttbot-rt's own input counters saw each answered push arrive once, none refused.
     pushed_per_channel = {"TT_MODEL_RACKET_TRACKER": "racket_tracker", "TT_MODEL_GP": "gp",
                           "TT_MODEL_POLICY": "policy", "TT_MODEL_STRIKING": "striking"}
     for channel, kind in pushed_per_channel.items():
-        row = soaked["inputs"][channel]
-        assert row["refused"] == 0 and row["received"] == sw["per_kind"][kind]["pushed"], (channel, row)
+        row, k = soaked["inputs"][channel], sw["per_kind"][kind]
+        assert row["refused"] == 0 and row["received"] == k["accepted"], (channel, row)
     assert soaked["tasks"] and all(t["missed"] == 0 for t in soaked["tasks"].values()), soaked["tasks"]
     assert soaked["play"]["rallies"] > 5 and soaked["play"]["strokes"] > 5
 

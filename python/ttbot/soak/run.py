@@ -296,6 +296,9 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
         stderr_tail = stderr_path.read_text()[-4000:]
     result = _figures(opts, monitor, pusher, samples, summary, wall, rc, cmd, stderr_tail)
     result["messages"]["kernel_drops"] = kernel_drops
+    # What the kernel did not drop for want of buffer, yet never arrived: a loss on the way.
+    lost = result["messages"]["lost_on_receive"]
+    result["messages"]["lost_unexplained"] = None if lost is None else lost - kernel_drops["soak_subscriber"]
     result["messages"]["kernel_drop_samples"] = drop_samples
     result["messages"]["soak_scheduling"] = scheduling
     result["messages"]["soak_cpu_s"] = time.process_time()
@@ -361,8 +364,8 @@ def format_result(r: dict) -> str:
         f"  messages          {msg['received']} received of {msg['published']} published "
         f"(lost on receive {msg['lost_on_receive']}; publisher drops {msg['publisher_dropped']}; "
         f"undecodable {msg['undecodable']})",
-        f"  kernel drops      soak subscriber {msg['kernel_drops']['soak_subscriber']}, ttbot-rt's listening "
-        f"sockets {msg['kernel_drops']['ttbot_rt_sockets']}",
+        f"  kernel drops      soak subscriber {msg['kernel_drops']['soak_subscriber']} (loss not dropped by the "
+        f"kernel: {msg.get('lost_unexplained')}), ttbot-rt's listening sockets {msg['kernel_drops']['ttbot_rt_sockets']}",
         f"  sequence gaps     robot state {msg['robot_state_gaps']}, camera frames "
         + ", ".join(f"cam {k}: {v}" for k, v in msg["camera_frame_gaps"].items()),
         f"  NaN / Inf         {r['nonfinite']['total']}"
