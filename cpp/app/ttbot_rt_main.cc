@@ -17,11 +17,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
 
+#include "common/atomic_file.h"
 #include "common/yaml_archive.h"
 #include "rt/system.h"
 
@@ -117,11 +117,7 @@ int main(int argc, char** argv) {
     if (check_config) return 0;
     system.Run(&g_stop);
     std::fputs(system.SummaryText().c_str(), stdout);
-    if (!summary_path.empty()) {
-      std::ofstream out(summary_path);
-      if (!out) throw std::runtime_error("cannot write the summary to '" + summary_path + "'");
-      out << system.SummaryJson();
-    }
+    if (!summary_path.empty()) ttbot::common::WriteFileAtomically(summary_path, system.SummaryJson());
   } catch (const ttbot::common::ConfigError& e) {  // a file the config names, e.g. a bad model
     std::fprintf(stderr, "ttbot-rt: configuration error: %s\n", e.what());
     return 2;

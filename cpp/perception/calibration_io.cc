@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "common/atomic_file.h"
+
 namespace ttbot::perception {
 namespace {
 
@@ -51,8 +53,9 @@ int ReadInt(const cv::FileStorage& fs, const std::string& path, const char* key)
 }  // namespace
 
 void WriteCalibration(const std::string& path, const std::string& camera_name, const CameraModel& c) {
-  cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot open for writing");
+  // Into memory, then atomically to `path` (common/atomic_file.h).
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  if (!fs.isOpened()) throw std::runtime_error(path + ": OpenCV cannot open a FileStorage to write");
   fs << "camera_name" << camera_name;
   fs << "image_width" << c.width << "image_height" << c.height;
   const cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
@@ -64,6 +67,7 @@ void WriteCalibration(const std::string& path, const std::string& camera_name, c
     for (int k = 0; k < 3; ++k) R.at<double>(r, k) = c.R(r, k);
   }
   fs << "camera_matrix" << K << "distortion_coefficients" << D << "rotation_matrix" << R << "translation_vector" << t;
+  common::WriteFileAtomically(path, fs.releaseAndGetString());
 }
 
 namespace {

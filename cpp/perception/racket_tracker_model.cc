@@ -1,9 +1,9 @@
 #include "perception/racket_tracker_model.h"
 
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 
+#include "common/atomic_file.h"
 #include "common/shipped_file.h"
 #include "common/yaml_archive.h"
 
@@ -32,11 +32,9 @@ RacketTrackerModel LoadRacketTrackerModel(const std::string& path) {
 
 void SaveRacketTrackerModel(const std::string& path, const RacketTrackerModel& model) {
   model.Check();
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot write the file");
-  f << "# Racket CRF tracker model (perception/racket_tracker_model.h), written by ttbot train-racket\n"
-    << common::ToYaml(model);
-  if (!f) throw std::runtime_error(path + ": write failed");
+  common::WriteFileAtomically(
+      path, "# Racket CRF tracker model (perception/racket_tracker_model.h), written by ttbot train-racket\n" +
+                common::ToYaml(model));
 }
 
 std::string DefaultRacketTrackerModelPath() {

@@ -232,7 +232,8 @@ def run_cli(opts: BenchOptions) -> int:
     except BenchStepError as e:
         logger.error("ttbot bench: %s", e)
         return 1
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    from ttbot import atomic_io
+
+    atomic_io.write_json(out, result)
     logger.info("wrote %s", out)
     return 0

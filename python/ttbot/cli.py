@@ -12,6 +12,8 @@
     ttbot figures    ttbot.plots    redraw every PNG of docs/figures from its saved JSON (--plot PNG: one figure)
     ttbot watch      ttbot.watch    terminal dashboard of a running ttbot-rt (strokes, loop, models, decision)
     ttbot fuzz       ttbot.fuzz     the libFuzzer targets for a nightly count; `ttbot config fuzz`: mutated configs
+    ttbot manifest check  ttbot.file_manifest  every file a long job's manifest lists, against its SHA-256
+    ttbot kill-test  ttbot.kill_jobs  SIGKILL each long job at random moments; files complete, resumed results identical
     ttbot soak       ttbot.soak     long run on the fast clock (memory trend, drops, NaN, missed deadlines, swaps)
 
 Results (tables, JSON, figures) go to stdout; messages go through `logging` to stderr (INFO, or
@@ -39,10 +41,9 @@ def _write_json(path: Optional[Path], text: str) -> None:
     """Writes `text` to `path` (if given), creating its folder; atomically, so an interrupted
     command never leaves a truncated result behind."""
     if path:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.partial{os.getpid()}")
-        tmp.write_text(text + "\n")
-        os.replace(tmp, path)
+        from ttbot import atomic_io
+
+        atomic_io.write_text(path, text + "\n")
 
 
 def _plot(png: Optional[Path], module: str, text: str) -> None:
@@ -77,7 +78,7 @@ def _cmd_log_info(args) -> int:
     info = logs.log_info(args.file, strict=False)  # show what is readable, then fail
     print(logs.format_info(info))
     if args.json:
-        Path(args.json).write_text(json.dumps(info, indent=2) + "\n")
+        _write_json(Path(args.json), json.dumps(info, indent=2))
     return 1 if info["error"] else 0
 
 
@@ -233,9 +234,13 @@ def _cmd_dataset_cues(args) -> int:
 
 
 def _cmd_calib_write(args) -> int:
-    from ttbot import _core
+    from ttbot import _core, atomic_io, file_manifest
 
-    for path in _core.write_rig_calibrations(str(args.dir)):
+    args.dir.mkdir(parents=True, exist_ok=True)
+    atomic_io.clean_temps(args.dir)  # a killed run's
+    with file_manifest.updating(args.dir) as written:  # DIR/manifest.json
+        written += _core.write_rig_calibrations(str(args.dir))
+    for path in written:
         print(path)
     return 0
 
@@ -481,6 +486,10 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot.watch import commands as watch_commands
 
     watch_commands.add_parser(sub)
+    from ttbot import file_manifest, kill_jobs
+
+    file_manifest.add_parser(sub)  # ttbot manifest check
+    kill_jobs.add_parser(sub)  # ttbot kill-test
     from ttbot.soak import commands as soak_commands
 
     soak_commands.add_parser(sub)

@@ -295,7 +295,9 @@ def _cmd_config_fuzz(args) -> int:
     r = fuzz_configs(rt, args.n, args.seed, args.jobs, args.keep)
     print(format_report(r))
     if args.json:
-        Path(args.json).write_text(json.dumps(asdict(r), indent=2) + "\n")
+        from ttbot import atomic_io
+
+        atomic_io.write_json(args.json, asdict(r))
     return 1 if r.failures else 0
 
 

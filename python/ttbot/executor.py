@@ -7,7 +7,8 @@ machine"): a local process pool by default, Dask distributed when a scheduler ad
         results = ex.map(run_one, jobs)
 
 `map` keeps the order of `jobs` and, with `desc`, shows a progress bar of finished jobs
-(:mod:`ttbot.progress`). Functions and jobs must be picklable (module-level functions).
+(:mod:`ttbot.progress`); `on_result` is called in the caller's process with each job's result
+as it finishes (a job's manifest records each file then, ttbot.file_manifest). Functions and jobs must be picklable (module-level functions).
 
 Ctrl-C: the local workers ignore SIGINT (the terminal sends it to the whole process group), so
 only the caller sees KeyboardInterrupt; leaving the ``with`` block on it cancels the jobs not
@@ -57,18 +58,21 @@ class LocalExecutor:
                 proc.terminate()
         self._pool.shutdown(wait=True, cancel_futures=True)
 
-    def map(self, fn: Callable, jobs: Iterable, desc: Optional[str] = None) -> List:
+    def map(self, fn: Callable, jobs: Iterable, desc: Optional[str] = None,
+            on_result: Optional[Callable] = None) -> List:
         jobs = list(jobs)
+        done = on_result or (lambda r: None)
         with progress.bar(len(jobs), desc, unit="job") as bar:
             if self._pool is None:  # one worker: no process start-up cost, easier to debug
                 results = []
                 for j in jobs:
                     results.append(fn(j))
+                    done(results[-1])
                     bar.update()
                 return results
             futures = [self._pool.submit(fn, j) for j in jobs]
             for f in as_completed(futures):
-                f.result()  # the first failure ends the sweep
+                done(f.result())  # the first failure ends the sweep
                 bar.update()
             return [f.result() for f in futures]
 
@@ -91,14 +95,16 @@ class DaskExecutor:
             self._client.cancel(self._futures)
         self._client.close()
 
-    def map(self, fn: Callable, jobs: Iterable, desc: Optional[str] = None) -> List:
+    def map(self, fn: Callable, jobs: Iterable, desc: Optional[str] = None,
+            on_result: Optional[Callable] = None) -> List:
         from dask.distributed import as_completed as dask_completed
 
         jobs = list(jobs)
+        done = on_result or (lambda r: None)
         self._futures = self._client.map(fn, jobs, pure=False)
         with progress.bar(len(jobs), desc, unit="job") as bar:
             for f in dask_completed(self._futures):
-                f.result()  # raises the job's exception here, with its traceback
+                done(f.result())  # raises the job's exception here, with its traceback
                 bar.update()
         results = self._client.gather(self._futures)
         self._futures = []

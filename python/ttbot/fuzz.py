@@ -24,6 +24,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
+from ttbot import atomic_io
+
 _REPO_ROOT = Path(__file__).resolve().parents[2]  # python/ttbot/fuzz.py -> repository
 DEFAULT_BUILD = _REPO_ROOT / "build" / "fuzz"  # the Makefile's fuzz-test build
 
@@ -116,7 +118,7 @@ def run_target(build: Path, target: str, runs: int, seconds: Optional[float]) ->
     r.exec_per_s = r.executions / r.seconds if r.seconds > 0 else 0.0
     r.artifacts = sorted(str(a) for a in artifacts.iterdir() if _ARTIFACT.match(a.name))
     log = fuzz_dir / "nightly" / target / "fuzz.log"
-    log.write_text(p.stdout)
+    atomic_io.write_text(log, p.stdout)
     r.log = str(log)
     return r
 
@@ -156,8 +158,7 @@ def _cmd_fuzz(args) -> int:
     results = run_all(build, targets, args.runs, args.seconds, args.jobs)
     print(format_results(results, args.runs, args.seconds))
     if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(to_json(results, args.runs, args.seconds), indent=2) + "\n")
+        atomic_io.write_json(args.json, to_json(results, args.runs, args.seconds))
     return 1 if any(r.failed(args.runs, args.seconds) for r in results) else 0
 
 

@@ -72,8 +72,9 @@ def resolve(opts: RunOptions) -> RunOptions:
         from ttbot import _core
 
         merged = log.with_suffix(".config.yaml")
-        merged.parent.mkdir(parents=True, exist_ok=True)
-        merged.write_text(_core.config_yaml(str(config), text))
+        from ttbot import atomic_io
+
+        atomic_io.write_text(merged, _core.config_yaml(str(config), text))
         config = merged
     return RunOptions(
         config=config,

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ttbot import progress
+from ttbot import file_manifest, progress
 from ttbot.anticipation import cross_validation as cv
 from ttbot.anticipation import fit as gp_fit
 from ttbot.anticipation import samples as smp
@@ -39,7 +39,8 @@ def cmd_fit(args) -> int:
     t0 = time.monotonic()
     s = smp.samples(kb)
     model = gp_fit.fit(s, options(args))
-    model.save(args.out)
+    with file_manifest.updating(args.out):  # OUT.manifest.json
+        model.save(args.out)
     print(f"{args.out}: {model.n_strokes} strokes, {len(model.U)} samples, B = {model.n_inducing}, "
           f"{model.part.n_blocks} blocks (<= {model.axes[0].max_block}); fitted in {time.monotonic() - t0:.1f} s")
     return 0
@@ -50,7 +51,8 @@ def cmd_update(args) -> int:
     table = cv.load_sets(args.data, [args.set])[args.set]
     s = smp.samples(table)
     grown = gp_fit.update(model, s, refit=args.refit, opt=options(args))
-    grown.save(args.out)
+    with file_manifest.updating(args.out):
+        grown.save(args.out)
     print(f"{args.out}: {grown.n_strokes} strokes ({grown.n_strokes - model.n_strokes} new), {len(grown.U)} samples, "
           f"B = {grown.n_inducing}, {grown.part.n_blocks} blocks (<= {grown.axes[0].max_block})")
     return 0
@@ -79,8 +81,9 @@ def cmd_eval(args) -> int:
             logger.warning("no scaling figure: %s", e)
         print(sve.format_report(out["sparse_vs_exact"], scale))
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=2) + "\n")
+        from ttbot import atomic_io
+
+        atomic_io.write_json(args.json, out)
     if args.plot and "x_error_cm" in out:
         from ttbot.anticipation import plot
 

@@ -4,8 +4,6 @@ checks a file and a push alike; written atomically (a temporary file renamed ove
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Union
 
@@ -15,19 +13,9 @@ class ModelFileError(ValueError):
 
 
 def write_atomic(path: Union[str, Path], data: bytes) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    from ttbot import atomic_io
+
+    return atomic_io.write_bytes(path, data)
 
 
 def read_message(path: Union[str, Path], msg_type):

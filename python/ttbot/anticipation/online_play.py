@@ -39,6 +39,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from ttbot import atomic_io
 from ttbot.anticipation import lspi, lstdq
 from ttbot.anticipation.episodes import CONTINUOUS, S0, S1, WAIT, Samples
 from ttbot.anticipation.in_play import learned_overrides, rally_overrides, returned, wilson
@@ -284,7 +285,7 @@ def run(r: OnlineRun) -> dict:
     start_file = start.save(out / f"{tag}_start.policy", version=version)
     url = netns.UDPM_URL
     cfg = out / f"{tag}.config.yaml"
-    cfg.write_text(_core.config_yaml(str(paths.default_config()), ov.dump(play_overrides(r, start_file, url))))
+    atomic_io.write_text(cfg, _core.config_yaml(str(paths.default_config()), ov.dump(play_overrides(r, start_file, url))))
     env = dict(os.environ)
     env["OPENBLAS_NUM_THREADS"] = "1"  # the learner's d x d updates: BLAS threads only slow them (online_lstdq.py)
     ready = out / f"{tag}.ready"
@@ -331,7 +332,9 @@ def plot(online: dict, frozen: dict, path: Path, window: int = 50) -> None:
     ax.set_title("online adaptation (Algorithm 2)")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    from ttbot.plots import save
+
+    save(fig, path, dpi=110)
     plt.close(fig)
 
 

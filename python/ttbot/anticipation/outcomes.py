@@ -49,6 +49,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from ttbot import atomic_io, file_manifest
 from ttbot import overrides as ov
 from ttbot import paths
 from ttbot.anticipation import samples as smp
@@ -237,6 +238,13 @@ def _check_settings(out: Path, settings: Settings, data_manifest: dict) -> None:
     tbl.write_json(f, meta)
 
 
+def _resume_manifest(out: Path) -> None:
+    """Before simulating: what a killed run left behind tidied (file_manifest.resume); a stroke
+    file that does not match its manifest entry is removed, so it is simulated again."""
+    for problem in file_manifest.resume(out, sorted(out.glob("*/*.npz")) + [out / "outcomes.json"]):
+        logger.warning("%s: simulated again", problem)
+
+
 def compute(data: Path, out: Path, settings: Settings = Settings(), sets: Sequence[str] = SETS,
             workers: Optional[int] = None, scheduler: Optional[str] = None,
             limit: Optional[int] = None) -> List[dict]:
@@ -256,6 +264,7 @@ def compute_tables(tables: Dict[str, tbl.Table], out: Path, settings: Settings =
     settings.check()
     out = Path(out)
     _check_settings(out, settings, data_manifest or {})
+    _resume_manifest(out)
     config = str(paths.find_default_config())
     jobs = []
     for name, table in tables.items():
@@ -265,7 +274,7 @@ def compute_tables(tables: Dict[str, tbl.Table], out: Path, settings: Settings =
         jobs += stroke_jobs(table, name, settings, config, out)
     logger.info("%d strokes to simulate", len(jobs))
     with make_executor(workers, scheduler) as ex:
-        return ex.map(run_stroke, jobs, desc="strokes")
+        return ex.map(run_stroke, jobs, desc="strokes", on_result=lambda r: file_manifest.record(out, [r["path"]]))
 
 
 @dataclass

@@ -60,6 +60,7 @@ def figure7(r: dict, path: Path) -> None:
         ax.legend(h1 + h2, l1 + l2, fontsize=8)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    from ttbot.plots import save
+
+    save(fig, path, dpi=110)
     plt.close(fig)

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ttbot import file_manifest
 from ttbot.anticipation import outcomes as oc
 
 logger = logging.getLogger(__name__)
@@ -88,7 +89,8 @@ def cmd_learn(args) -> int:
     wall = time.monotonic() - t0
     samples = from_episodes(train.episodes)
     policy = PolicyModel(np.asarray(mdp_states.STATE_INDEX), basis, res.weights, 0.0, len(samples))
-    policy.save(args.out)
+    with file_manifest.updating(args.out):  # OUT.manifest.json
+        policy.save(args.out)
     summary = {"policy": str(args.out), "episodes": len(train), "samples": len(samples),
                "state": [mdp_states.STATE_NAMES[i] for i in mdp_states.STATE_INDEX],
                "K": basis.K, "sigma_s": basis.sigma, "ridge": report["best"]["ridge"],

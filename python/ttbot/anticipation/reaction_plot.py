@@ -55,5 +55,7 @@ def figures(r: dict, path: Path) -> None:
     ax.set_title("Fig. 8: success against reaction time (test set)")
     ax.legend(loc="lower left")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    from ttbot.plots import save
+
+    save(fig, path, dpi=110)
     plt.close(fig)

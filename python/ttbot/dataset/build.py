@@ -21,7 +21,7 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
-from ttbot import logs, paths
+from ttbot import atomic_io, logs, paths
 from ttbot.dataset import manifest as mf
 from ttbot.dataset import record, sets
 from ttbot.dataset import table as tbl
@@ -113,6 +113,7 @@ def build(out, seed: int = 1, workers: Optional[int] = None, scheduler: Optional
     specs = list(specs) if specs is not None else sets.default_sets()
     config_yaml = recorder.config_text()  # fails here, before any job, on a config without opponent
     out.mkdir(parents=True, exist_ok=True)
+    atomic_io.clean_temps(out)  # a killed build's
     manifest = _start_manifest(out, seed, config_yaml)
     n_workers = record.default_workers(workers)
     t_build = time.monotonic()

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Dict, List, Union
 
 import ttbot
+from ttbot import file_manifest
 from ttbot.dataset import table as tbl
 
 PathLike = Union[str, Path]
@@ -39,12 +40,7 @@ class ManifestError(ValueError):
     """A data set directory that does not match its manifest."""
 
 
-def sha256_file(path: PathLike) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+sha256_file = file_manifest.sha256_file  # one checksum for every manifest
 
 
 def config_hash(config_yaml: str) -> str:

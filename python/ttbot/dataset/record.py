@@ -88,9 +88,10 @@ class SimRecorder:
             raise
 
     def record(self, job: Job) -> None:
-        from ttbot import _core
+        from ttbot import _core, atomic_io
 
-        _core.run_system(self.config, ov.dump(self.overrides(job)), job.log_path)
+        with atomic_io.replacing(job.log_path) as tmp:  # a killed recording leaves no log cut short
+            _core.run_system(self.config, ov.dump(self.overrides(job)), str(tmp))
 
 
 def _run_job(task) -> tuple:

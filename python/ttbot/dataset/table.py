@@ -16,7 +16,6 @@ time), so the same table gives the same bytes; they load with plain ``np.load``.
 from __future__ import annotations
 
 import io
-import os
 import zipfile
 from pathlib import Path
 from typing import Dict, Sequence, Union
@@ -143,13 +142,9 @@ def to_bytes(table: Table) -> bytes:
 def write_atomic(path: PathLike, data: bytes) -> None:
     """Writes `data` to a temporary file beside `path`, then renames it over `path`: a reader
     (or a crash) sees the old file or the new one, never half of one."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    from ttbot import atomic_io
+
+    atomic_io.write_bytes(path, data)
 
 
 def write_json(path: PathLike, obj) -> None:

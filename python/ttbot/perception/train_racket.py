@@ -21,7 +21,6 @@ ships as config/racket_tracker.yaml (``ttbot train-racket --out config/racket_tr
 from __future__ import annotations
 
 import logging
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +30,7 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.optimize import minimize
 
-from ttbot import progress
+from ttbot import file_manifest, progress
 
 logger = logging.getLogger(__name__)
 
@@ -161,18 +160,16 @@ def save_model(out, model: Dict) -> None:
     half a model that ttbot-rt would refuse."""
     from ttbot import _core
 
-    out = Path(out)
-    tmp = out.with_name(f".{out.name}.partial{os.getpid()}")
-    try:
-        _core.save_racket_tracker_model(str(tmp), model)
-        os.replace(tmp, out)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from ttbot import atomic_io
+
+    atomic_io.clean_stale(out)  # the C++ writer is atomic (common/atomic_file.h); a killed one's leftovers go
+    _core.save_racket_tracker_model(str(out), model)
 
 
 def run_cli(out: str, strokes: int, seed: int) -> int:
     r = train(TrainOptions(strokes=strokes, seed=seed))
-    save_model(out, r.model)
+    with file_manifest.updating(out):  # OUT.manifest.json
+        save_model(out, r.model)
     ll = r.log_likelihood_per_frame
     print(f"{out}: {r.frames} labelled frames in {r.sequences} sequences ({r.cuts} cuts) from {strokes} strokes; "
           f"log-likelihood per frame {ll[0]:.3f} -> {ll[-1]:.3f} in {len(ll) - 1} iterations; "

@@ -37,13 +37,12 @@ def new_figure(width: float, height: float):
 def save(fig, path, dpi: int = 110) -> Path:
     """Writes `fig` to `path` as PNG, creating its folder; atomically (the project's write_atomic),
     so an interrupted command never leaves half a PNG."""
-    from ttbot.dataset.table import write_atomic
+    from ttbot import atomic_io
 
     path = Path(path)
     buf = io.BytesIO()
     fig.savefig(buf, dpi=dpi, format="png")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, buf.getvalue())
+    atomic_io.write_bytes(path, buf.getvalue())
     return path
 
 

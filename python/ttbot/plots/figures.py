@@ -19,9 +19,10 @@ from __future__ import annotations
 import importlib
 import json
 import logging
-import os
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
+
+from ttbot import atomic_io
 
 logger = logging.getLogger(__name__)
 
@@ -96,15 +97,12 @@ def draw_one(name: str, data: Path, out: Path) -> Path:
         raise ValueError(f"{src}: not JSON: {e}") from None
     png = out / f"{name}.png"
     out.mkdir(parents=True, exist_ok=True)
-    tmp = png.with_name(f".{name}.partial{os.getpid()}.png")  # .png: matplotlib takes the format from it
     try:
-        FIGURES[name](result, tmp)
-        os.replace(tmp, png)
+        with atomic_io.replacing(png, suffix=".png") as tmp:  # .png: matplotlib takes the format from it
+            FIGURES[name](result, tmp)
     except (KeyError, IndexError, TypeError, ValueError, AttributeError) as e:
         what = f"lacks {e}" if isinstance(e, KeyError) else f"{type(e).__name__}: {e}"
         raise ValueError(f"{src}: not a {name} result ({what})") from None
-    finally:
-        tmp.unlink(missing_ok=True)
     return png
 
 

@@ -8,7 +8,6 @@ file and renamed when complete, so an interrupted replay leaves no truncated vid
 
 from __future__ import annotations
 
-import os
 import re
 import time
 from dataclasses import dataclass
@@ -18,7 +17,7 @@ from typing import Optional
 import cv2
 import numpy as np
 
-from ttbot import progress
+from ttbot import atomic_io, progress
 from ttbot.replay.log_tracks import LogTracks, ReplayLogError, read_log_tracks
 
 VIEW_KINDS = ("scene", "ball-camera", "opponent-camera")
@@ -114,27 +113,22 @@ def replay(opts: ReplayOptions, out=None) -> dict:
     render = make_renderer(view, tracks, config, config_path, opts)
 
     opts.video.parent.mkdir(parents=True, exist_ok=True)
-    tmp = opts.video.with_name(f".{opts.video.stem}.partial{os.getpid()}.mp4")
     writer = None
-    try:
-        with progress.bar(len(times), f"replay {view}", unit="frame") as bar:
-            for t in times:
-                frame = render(float(t))
-                if writer is None:
-                    h, w = frame.shape[:2]
-                    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), opts.fps, (w, h))
-                    if not writer.isOpened():
-                        raise ReplayError(f"{tmp}: OpenCV cannot write MPEG-4 video here")
-                writer.write(frame)
-                bar.update(1)
-        writer.release()
-        writer = None
-        os.replace(tmp, opts.video)
-    finally:
-        if writer is not None:
-            writer.release()
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_io.replacing(opts.video, suffix=".mp4") as tmp:
+        try:
+            with progress.bar(len(times), f"replay {view}", unit="frame") as bar:
+                for t in times:
+                    frame = render(float(t))
+                    if writer is None:
+                        h, w = frame.shape[:2]
+                        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), opts.fps, (w, h))
+                        if not writer.isOpened():
+                            raise ReplayError(f"{tmp}: OpenCV cannot write MPEG-4 video here")
+                    writer.write(frame)
+                    bar.update(1)
+        finally:
+            if writer is not None:
+                writer.release()  # the file is complete only once released
     return {"path": str(opts.video), "frames": len(times), "fps": opts.fps, "seconds": len(times) / opts.fps,
             "view": str(view), "from": float(times[0]), "config": str(config_path),
             "wall_s": time.monotonic() - t_wall}

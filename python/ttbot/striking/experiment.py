@@ -35,6 +35,7 @@ from typing import List, Optional
 
 import numpy as np
 
+from ttbot import atomic_io
 from ttbot.anticipation.in_play import returned
 from ttbot.striking import learner as lrn
 from ttbot.striking.database import DEFAULT_CAPACITY, DEFAULT_GAMMA, DEFAULT_SIGMA_H_INV2
@@ -121,8 +122,8 @@ def _segment(s: LearnSettings, r: int, out: Path, done: int) -> dict:
     seed = s.run_seed(r) + RESUME_SEED_STEP * done
     url = netns.UDPM_URL
     cfg = out / f"learn_{done}.config.yaml"
-    cfg.write_text(_core.config_yaml(str(paths.default_config()),
-                                     ov.dump(run_overrides(s, s.trials - done, seed, "learned", url=url))))
+    atomic_io.write_text(cfg, _core.config_yaml(str(paths.default_config()),
+                                                ov.dump(run_overrides(s, s.trials - done, seed, "learned", url=url))))
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
     ready = out / "learner.ready"
     ready.unlink(missing_ok=True)
@@ -288,6 +289,7 @@ def plot(result: dict, path: Path) -> None:
     b.set_ylim(0, 105)
     b.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    from ttbot.plots import save
+
+    save(fig, path, dpi=120)
     plt.close(fig)

@@ -35,6 +35,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
+from ttbot import file_manifest
 from ttbot.anticipation.in_play import returned
 from ttbot.striking.database import Database
 
@@ -78,7 +79,8 @@ class LearnerState:
             db = Database(int(d["capacity"]), np.asarray(d["sigma_h_inv2"]), float(d["gamma"]),
                           np.asarray(d["positions"], float).reshape(-1, 3), np.asarray(d["rewards"], float))
             state = cls(directory, db, [Trial(**t) for t in saved["trials"]])
-            state.database.save(db_file, version=state.done)  # the export may be one stroke behind
+            with file_manifest.updating(directory, [db_file]):
+                state.database.save(db_file, version=state.done)  # the export may be one stroke behind
             return state
         return cls(directory, fresh)
 
@@ -91,11 +93,14 @@ class LearnerState:
         from ttbot.dataset import table as tbl
 
         db = self.database
-        tbl.write_json(self.directory / TRIALS_FILE, {
-            "trials": [asdict(t) for t in self.trials],
-            "database": {"capacity": int(db.capacity), "sigma_h_inv2": db.sigma_h_inv2.tolist(),
-                         "gamma": float(db.gamma), "positions": db.positions.tolist(), "rewards": db.rewards.tolist()}})
-        db.save(self.directory / DATABASE_FILE, version=self.done)
+        files = [self.directory / TRIALS_FILE, self.directory / DATABASE_FILE]
+        with file_manifest.updating(self.directory, files):  # DIR/manifest.json lists both after
+            tbl.write_json(files[0], {
+                "trials": [asdict(t) for t in self.trials],
+                "database": {"capacity": int(db.capacity), "sigma_h_inv2": db.sigma_h_inv2.tolist(),
+                             "gamma": float(db.gamma), "positions": db.positions.tolist(),
+                             "rewards": db.rewards.tolist()}})
+            db.save(files[1], version=self.done)
 
 
 class StrikingLearner:

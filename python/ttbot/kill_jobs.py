@@ -1,0 +1,116 @@
+"""The long jobs at a small size, for the kill test (ttbot.kill_resume), and ``ttbot kill-test``.
+
+Each job is its command as a user types it (``ttbot ...``; the data set build through its
+function, as the command records the paper's full sets), writing into the folder the test gives
+it. They run in this order, later ones reading what earlier ones made (their reference runs):
+
+    dataset      ttbot.dataset.build: a knowledge base of 6 strokes and 3 training rallies
+    calib        ttbot calib write DIR (the C++ writer, common/atomic_file.h)
+    gp-fit       ttbot gp fit DATA --out gp.model (a small budget)
+    gp-update    ttbot gp update gp.model DATA --set train --refit --out gp2.model
+    outcomes     ttbot anticipation outcomes DATA --sets train --reps 1 --step 6 (two workers)
+    train-racket ttbot train-racket --strokes 2 --out racket.yaml (~50 s a run)
+    striking     ttbot striking learn --runs 1 --trials 6 (ttbot-rt and the learner in a private
+                 network namespace; resumed runs are not expected identical, see the README)
+
+    ttbot kill-test [--kills 20] [--jobs NAME ...] [--root DIR] [--seed 1] [--json PATH]
+
+exits 1 when any check failed, naming it.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import tempfile
+from pathlib import Path
+from typing import Dict, List, Sequence
+
+from ttbot.kill_resume import Job, KillReport, format_reports, kill_test, to_json
+
+logger = logging.getLogger(__name__)
+
+ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket", "striking")
+
+_DATASET_SCRIPT = """
+import sys
+from ttbot.dataset import build, sets
+specs = [sets.SetSpec('knowledge_base', sets.STROKES, (sets.Part('A', 6, 0),), 20.0, 4.0),
+         sets.SetSpec('train', sets.RALLIES, (sets.Part('A', 3, 1),), 20.0, 2.0)]
+build.build(sys.argv[1], seed=3, workers=1, specs=specs)
+"""
+
+
+def _ttbot(*args: str) -> List[str]:
+    return [sys.executable, "-m", "ttbot", "--no-progress", *args]
+
+
+def jobs(root: Path) -> Dict[str, Job]:
+    """The jobs; inputs come from the reference runs of the jobs before (ROOT/<job>/reference)."""
+    data = str(root / "dataset" / "reference" / "data")
+    gp = str(root / "gp-fit" / "reference" / "gp.model")
+    return {j.name: j for j in [
+        Job("dataset", lambda d: [sys.executable, "-c", _DATASET_SCRIPT, str(d / "data")]),
+        Job("calib", lambda d: _ttbot("calib", "write", str(d / "calib"))),
+        Job("gp-fit", lambda d: _ttbot("gp", "fit", data, "--out", str(d / "gp.model"), "--budget", "30",
+                                       "--n-opt", "300", "--restarts", "2")),
+        Job("gp-update", lambda d: _ttbot("gp", "update", gp, data, "--set", "train", "--refit", "--out",
+                                          str(d / "gp2.model"), "--budget", "30", "--n-opt", "300",
+                                          "--restarts", "2")),
+        Job("outcomes", lambda d: _ttbot("anticipation", "outcomes", data, "--out", str(d / "outcomes"),
+                                         "--sets", "train", "--reps", "1", "--step", "6", "--workers", "2")),
+        Job("train-racket", lambda d: _ttbot("train-racket", "--strokes", "2", "--out", str(d / "racket.yaml"))),
+        Job("striking", lambda d: _ttbot("striking", "learn", "--runs", "1", "--trials", "6", "--frozen-serves",
+                                         "2", "--workers", "1", "--out", str(d / "striking")),
+            volatile=("striking/*.lcmlog", "striking/*.txt", "striking/*.json", "striking/run*/*.lcmlog",
+                      "striking/run*/*.txt", "striking/run*/*.yaml", "striking/run*/learner_*.json",
+                      "striking/run*/*.ready"),
+            netns=True),
+    ]}
+
+
+def run_suite(root: Path, names: Sequence[str], kills: int, seed: int) -> List[KillReport]:
+    """kill_test of each named job in ORDER (the inputs of a job are made when it needs them)."""
+    root = Path(root).resolve()
+    catalogue = jobs(root)
+    unknown = [n for n in names if n not in catalogue]
+    if unknown:
+        raise ValueError(f"--jobs: unknown {', '.join(unknown)} (known: {', '.join(ORDER)})")
+    needs = {"gp-fit": ["dataset"], "gp-update": ["dataset", "gp-fit"], "outcomes": ["dataset"]}
+    reports = []
+    for name in ORDER:
+        if name not in names:
+            continue
+        for dep in needs.get(name, []):
+            if not (root / dep / "reference").is_dir():
+                raise ValueError(f"job {name} needs {dep}'s reference run: list {dep} in --jobs too")
+        rep = kill_test(catalogue[name], root, kills, seed)
+        logger.info("%s: %d kills, %d rounds, %s", name, rep.kills, rep.rounds, "ok" if rep.ok else rep.problems[:3])
+        reports.append(rep)
+    return reports
+
+
+def add_parser(sub) -> None:
+    k = sub.add_parser("kill-test", help="SIGKILL each long job at random moments: files complete, "
+                                         "resumed results identical")
+    k.add_argument("--kills", type=int, default=20, help="SIGKILLs per job, at least (default 20)")
+    k.add_argument("--jobs", nargs="+", default=list(ORDER), metavar="NAME",
+                   help="jobs to test (default: all): " + ", ".join(ORDER))
+    k.add_argument("--root", type=Path, help="work folder (default: a temporary one, removed after)")
+    k.add_argument("--seed", type=int, default=1, help="of the kill delays")
+    k.add_argument("--json", type=Path, metavar="PATH")
+    k.set_defaults(func=cmd_kill_test)
+
+
+def cmd_kill_test(args) -> int:
+    from ttbot import atomic_io
+
+    if args.kills < 1:
+        raise ValueError(f"--kills: {args.kills}, needs at least 1")
+    with tempfile.TemporaryDirectory(prefix="ttbot-kill-test-") as tmp:
+        root = args.root or Path(tmp)
+        reports = run_suite(root, args.jobs, args.kills, args.seed)
+    print(format_reports(reports))
+    if args.json:
+        atomic_io.write_json(args.json, to_json(reports))
+    return 0 if all(r.ok for r in reports) else 1
