@@ -8,6 +8,7 @@ writes with ``--json`` (parsed), so a figure can be redrawn from a saved result:
     cue_plot             ttbot dataset cues               the ridge reference's X error against time to the hit
     perception_plot      ttbot eval perception            ball, filter, hitting-point and racket error curves
     rallies_plot         ttbot rallies                    per-player return rates, rally lengths, regions
+    soak_plot            ttbot soak                       ttbot-rt's resident memory over the soak, its trend after the warm-up
 
 The figures of the learning jobs stay next to them (``anticipation.plot``, ``anticipation.reaction_plot``,
 ``anticipation.online_play``, ``striking.experiment``); :mod:`ttbot.plots.figures` maps every
