@@ -46,6 +46,7 @@
 #include "app/bench_planning.h"
 #include "app/bench_racket.h"
 #include "app/bench_racket3d.h"
+#include "common/atomic_file.h"
 #include "control/inverse_dynamics_controller.h"
 #include "kinematics/wam_dh.h"
 #include "rt/clock.h"
@@ -571,7 +572,7 @@ int main(int argc, char** argv) {
   if (!report.empty()) std::printf("\n%s", report.c_str());
 
   if (!o.json.empty()) {
-    std::ofstream out(o.json);
+    std::ostringstream out;
     out << "{\n  \"version\": \"" << TTBOT_VERSION << "\", \"seconds\": " << Num(o.seconds)
         << ", \"clocksource\": \"" << clocksource << "\", \"cpus\": " << cpus << ",\n  \"benchmarks\": [";
     for (std::size_t i = 0; i < results.size(); ++i) {
@@ -582,8 +583,10 @@ int main(int argc, char** argv) {
           << (r.extra_json.empty() ? "" : ", ") << r.extra_json << "}";
     }
     out << "\n  ]\n}\n";
-    if (!out) {
-      std::fprintf(stderr, "ttbot-bench: cannot write '%s'\n", o.json.c_str());
+    try {
+      ttbot::common::WriteFileAtomically(o.json, out.str());
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "ttbot-bench: %s\n", e.what());
       return 1;
     }
   }

@@ -9,6 +9,7 @@
     ttbot dataset    ttbot.dataset  build the anticipation data sets from recordings; their stats
     ttbot train-racket  ttbot.perception.train_racket  learn the opponent-racket CRF tracker's model
     ttbot model push ttbot.models   push a model to a running ttbot-rt; exits 1 with the reason if refused
+    ttbot key init   ttbot.auth     make the key (mode 0600) that signs commands and model pushes
     ttbot figures    ttbot.plots    redraw every PNG of docs/figures from its saved JSON (--plot PNG: one figure)
     ttbot watch      ttbot.watch    terminal dashboard of a running ttbot-rt (strokes, loop, models, decision)
     ttbot fuzz       ttbot.fuzz     the libFuzzer targets for a nightly count; `ttbot config fuzz`: mutated configs
@@ -465,6 +466,9 @@ def _parser() -> argparse.ArgumentParser:
     from ttbot import control as control_commands
 
     control_commands.add_parser(sub)
+    from ttbot import auth as key_commands
+
+    key_commands.add_parser(sub)  # ttbot key init
     from ttbot.replay import commands as replay_commands
 
     replay_commands.add_parser(sub)

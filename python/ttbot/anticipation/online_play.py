@@ -157,7 +157,7 @@ def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float,
 
     import lcm
 
-    from ttbot import models, msgs
+    from ttbot import auth, models, msgs
 
     lc = lcm.LCM(url)
     lc.subscribe("TT_DECISION", lambda ch, data: learner.on_decision(msgs.decision_t.decode(data)))
@@ -194,7 +194,7 @@ def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float,
         while new:
             p = new.pop(0)
             if p is not None:
-                lc.publish(channel, p.message(version=learner.version).encode())
+                auth.publish(lc, channel, p.message(version=learner.version).encode())
                 pushes["sent"] += 1
 
 
@@ -272,7 +272,7 @@ def run(r: OnlineRun) -> dict:
     import os
     import subprocess
 
-    from ttbot import _core, netns, paths
+    from ttbot import _core, auth, netns, paths
     from ttbot import overrides as ov
     from ttbot.anticipation import policy_model
 
@@ -286,7 +286,7 @@ def run(r: OnlineRun) -> dict:
     url = netns.UDPM_URL
     cfg = out / f"{tag}.config.yaml"
     atomic_io.write_text(cfg, _core.config_yaml(str(paths.default_config()), ov.dump(play_overrides(r, start_file, url))))
-    env = dict(os.environ)
+    env = auth.launcher_env(dict(os.environ))  # the key ttbot-rt and the learner share
     env["OPENBLAS_NUM_THREADS"] = "1"  # the learner's d x d updates: BLAS threads only slow them (online_lstdq.py)
     ready = out / f"{tag}.ready"
     ready.unlink(missing_ok=True)

@@ -114,7 +114,7 @@ def _segment(s: LearnSettings, r: int, out: Path, done: int) -> dict:
     """ttbot-rt and the learner for the serves still to play (module doc)."""
     import signal
 
-    from ttbot import _core, netns, paths
+    from ttbot import _core, auth, netns, paths
     from ttbot import overrides as ov
 
     state_dir = out / "state"
@@ -124,7 +124,7 @@ def _segment(s: LearnSettings, r: int, out: Path, done: int) -> dict:
     cfg = out / f"learn_{done}.config.yaml"
     atomic_io.write_text(cfg, _core.config_yaml(str(paths.default_config()),
                                                 ov.dump(run_overrides(s, s.trials - done, seed, "learned", url=url))))
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    env = auth.launcher_env(dict(os.environ, OPENBLAS_NUM_THREADS="1"))  # the key ttbot-rt and the learner share
     ready = out / "learner.ready"
     ready.unlink(missing_ok=True)
     worker = [sys.executable, "-m", "ttbot.striking.learner", "--state", str(state_dir), "--url", url,
