@@ -57,17 +57,16 @@ void ModelListener::OnMessage(const lcm_recv_buf_t* rbuf, const char*, void* use
 void ModelListener::Handle(Kind* k, const uint8_t* data, std::size_t size) {
   const ModelKind& kind = k->kind;
   k->stats.Received();
-  if (size > kind.max_bytes + kAuthTrailerBytes)
-    return Refuse(k, -1, "too large: " + std::to_string(size) + " bytes, a " + kind.name + " model has at most " +
-                             std::to_string(kind.max_bytes) + " (and a signature)");
+  AuthTrailer trailer;  // its bytes are not the model's: the bound is on the encoding
+  const std::size_t encoding_size = ParseAuthTrailer(data, size, &trailer) ? trailer.payload_size : size;
+  if (encoding_size > kind.max_bytes)
+    return Refuse(k, -1, "too large: " + std::to_string(encoding_size) + " bytes, a " + kind.name +
+                             " model has at most " + std::to_string(kind.max_bytes));
   const AuthVerdict auth = k->verifier.Check(data, size, &size);
   if (AuthRefuses(auth, sign_models_)) {
     ModelHeader unchecked;
     return Refuse(k, PeekModelHeader(data, size, &unchecked) ? unchecked.version : -1, AuthVerdictText(auth));
   }
-  if (size > kind.max_bytes)
-    return Refuse(k, -1, "too large: " + std::to_string(size) + " bytes, a " + kind.name + " model has at most " +
-                             std::to_string(kind.max_bytes));
   ModelHeader h;
   if (!PeekModelHeader(data, size, &h))
     return Refuse(k, -1, "truncated: " + std::to_string(size) + " bytes, shorter than a model header");

@@ -4,8 +4,8 @@
 // model built and ready to swap in, or a refusal — never on the realtime thread.
 //
 // For each message on kind k's channel, in this order (the first failing check is the reason):
-//   size       at most k.max_bytes plus a signature trailer (so a huge message is refused before
-//              anything is decoded)
+//   size       the encoding (without a signature trailer) at most k.max_bytes (so a huge message
+//              is refused before anything is decoded or hashed)
 //   signature  the trailer of wire/message_auth.h: a trailer whose MAC, counter or key fails is
 //              refused, and so is a message without one when the policy's sign_models asks for it
 //              (the version in the refusal is the header's, unauthenticated, so that the pusher

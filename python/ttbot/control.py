@@ -3,7 +3,8 @@ ttbot-rt on ``TT_CONTROL`` (``control_command_t``): start or stop the launcher, 
 reset a safety fault (``TT_FAULT``; ttbot-rt accepts it once the arm is at rest), shut down.
 
 The URL defaults to the project's multicast one (``ttl=0``); ``--netns`` enters a private network
-namespace first (``ttbot run --netns`` prints its name), so nothing goes out on the host.
+namespace first (``ttbot run --netns`` prints its name), so nothing goes out on the host. Every
+command is signed with the key (``ttbot.auth``; ttbot-rt refuses an unsigned SHUTDOWN or RESET).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ COMMANDS = ("start", "stop", "serve", "shutdown", "reset")
 def send(command: str, lcm_url: str) -> None:
     import lcm
 
-    from ttbot import msgs
+    from ttbot import auth, msgs
 
     if command not in COMMANDS:
         raise ValueError(f"unknown command {command!r}; one of {', '.join(COMMANDS)}")
@@ -25,7 +26,7 @@ def send(command: str, lcm_url: str) -> None:
     msg = msgs.control_command_t()
     msg.utime = int(time.time() * 1e6)
     msg.command = getattr(msgs.control_command_t, command.upper())
-    lcm.LCM(lcm_url).publish("TT_CONTROL", msg.encode())
+    auth.publish(lcm.LCM(lcm_url), "TT_CONTROL", msg.encode())  # signed with the key (ttbot key init)
 
 
 def _cmd_control(args) -> int:

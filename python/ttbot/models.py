@@ -237,7 +237,7 @@ class StatusListener:
     publishing: LCM drops what arrives before a subscription)::
 
         with models.StatusListener(lc) as answers:
-            lc.publish(channel, data)
+            auth.publish(lc, channel, data)
             status = answers.wait(kind, version)
     """
 
@@ -275,13 +275,15 @@ class StatusListener:
 
 def push_bytes(kind_name: str, data: bytes, version: int, lcm_url: str, timeout: float = 5.0) -> Status:
     """Publishes an encoded model message (any bytes: tests push malformed ones) on the kind's
-    channel and waits for ttbot-rt's answer about `version`."""
+    channel, signed (ttbot.auth), and waits for ttbot-rt's answer about `version`."""
     import lcm
+
+    from ttbot import auth
 
     k = kind(kind_name)
     lc = lcm.LCM(lcm_url)
     with StatusListener(lc) as answers:
-        lc.publish(k.channel, data)
+        auth.publish(lc, k.channel, data)
         return answers.wait(k.kind, version, timeout)
 
 

@@ -1,11 +1,28 @@
 """What several test files need, and fail without: a missing binary, namespace support or Dask
 is a broken test environment (``make test`` provides all three), never a reason to skip."""
 
+import os
 import subprocess
 
 import pytest
 
 from ttbot import netns, paths
+
+
+@pytest.fixture(scope="session", autouse=True)
+def signing_key(tmp_path_factory):
+    """The tests' own key (ttbot.auth), never the user's: named in $TTBOT_KEY_FILE, so ttbot-rt,
+    the in-process System and every sender started by a test sign and verify with it."""
+    from ttbot import auth
+
+    path = auth.init_key(tmp_path_factory.mktemp("key") / "key")
+    old = os.environ.get(auth.KEY_ENV)
+    os.environ[auth.KEY_ENV] = str(path)
+    yield path
+    if old is None:
+        os.environ.pop(auth.KEY_ENV, None)
+    else:
+        os.environ[auth.KEY_ENV] = old
 
 
 @pytest.fixture(scope="session")

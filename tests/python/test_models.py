@@ -117,12 +117,12 @@ def test_the_shipped_model_is_found_inside_the_package():
 PUSHER = r"""
 import json, sys, time
 import lcm
-from ttbot import models
+from ttbot import auth, models
 lc = lcm.LCM(sys.argv[1])
 for p in json.load(open(sys.argv[2])):
     with models.StatusListener(lc) as answers:
         t0 = time.monotonic()
-        lc.publish(p["channel"], bytes.fromhex(p["hex"]))
+        auth.publish(lc, p["channel"], bytes.fromhex(p["hex"]))
         try:
             s = answers.wait(p["kind"], p["version"], p["timeout"])
             out = {"name": p["name"], "status": s.__dict__, "latency_s": time.monotonic() - t0}

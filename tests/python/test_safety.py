@@ -25,7 +25,7 @@ PUSH_AT = 5.0
 OPERATOR = r"""
 import sys, time
 import lcm
-from ttbot import msgs
+from ttbot import auth, msgs
 url = sys.argv[1]
 lc = lcm.LCM(url)
 state = {"fault": None, "now": 0, "sent": []}
@@ -40,7 +40,7 @@ lc.subscribe("TT_ROBOT_STATE", on_state)
 print("ready", flush=True)
 def reset():
     c = msgs.control_command_t(); c.utime = state["now"]; c.command = msgs.control_command_t.RESET
-    lc.publish("TT_CONTROL", c.encode()); state["sent"].append(state["now"])
+    auth.publish(lc, "TT_CONTROL", c.encode()); state["sent"].append(state["now"])
     print("reset", state["now"], flush=True)
 deadline = time.monotonic() + 120
 while time.monotonic() < deadline:

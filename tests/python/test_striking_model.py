@@ -89,11 +89,11 @@ def test_bad_databases_are_refused_with_the_reason():
 PUSHER = r"""
 import json, sys, time
 import lcm
-from ttbot import models
+from ttbot import auth, models
 lc = lcm.LCM(sys.argv[1])
 for p in json.load(open(sys.argv[2])):
     with models.StatusListener(lc) as answers:
-        lc.publish("TT_MODEL_STRIKING", bytes.fromhex(p["hex"]))
+        auth.publish(lc, "TT_MODEL_STRIKING", bytes.fromhex(p["hex"]))
         s = answers.wait(models.kind("striking").kind, p["version"], 5.0)
     print(json.dumps({"name": p["name"], "accepted": s.accepted, "reason": s.reason, "utime": s.utime}), flush=True)
     time.sleep(p.get("then", 0.0))

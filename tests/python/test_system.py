@@ -133,7 +133,7 @@ def start_in_namespace(ns, cmd):
 COMMANDER = r"""
 import sys, time
 import lcm
-from ttbot import msgs
+from ttbot import auth, msgs
 lc = lcm.LCM(sys.argv[1])
 for i, name in enumerate(sys.argv[2:]):
     if i:
@@ -141,7 +141,7 @@ for i, name in enumerate(sys.argv[2:]):
     m = msgs.control_command_t()
     m.utime = int(time.time() * 1e6)
     m.command = getattr(msgs.control_command_t, name)
-    lc.publish("TT_CONTROL", m.encode())
+    auth.publish(lc, "TT_CONTROL", m.encode())  # signed: SHUTDOWN must be
 """
 
 

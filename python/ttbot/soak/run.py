@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Optional
 
-from ttbot import models, netns, paths
+from ttbot import auth, models, netns, paths
 from ttbot import overrides as ov
 from ttbot.soak import memory, swap_models, udp_drops
 from ttbot.soak.monitor import SoakMonitor, output_channels
@@ -171,7 +171,7 @@ class _Pusher:
         variant = (self._n // len(kinds)) % 2
         version = max(models.new_version(), self.pushed[-1][2] + 1 if self.pushed else 0)
         m = models.message(name, self._variants[name][variant], version=version)
-        self._lc.publish(models.kind(name).channel, m.encode())
+        auth.publish(self._lc, models.kind(name).channel, m.encode())  # signed: ttbot-rt refuses unsigned models
         self.pushed.append((name, models.kind(name).kind, version, time.monotonic()))
         self._n += 1
 
@@ -229,6 +229,7 @@ def soak(opts: SoakOptions, rt: Optional[Path] = None) -> dict:
     from ttbot import _core
 
     rt = Path(rt or paths.ttbot_rt())
+    auth.launcher_env(os.environ)  # the key this process signs its pushes with, and ttbot-rt (a child) checks them with
     base = Path(opts.config) if opts.config else paths.default_config()
     with tempfile.TemporaryDirectory(prefix="ttbot-soak-") as tmp, netns.private_namespace("soak") as ns, \
             _inside(ns.name):  # this process's sockets, and ttbot-rt (a child), live in the namespace

@@ -162,7 +162,7 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
 
     import lcm
 
-    from ttbot import models, msgs
+    from ttbot import auth, models, msgs
 
     sep = "&" if "?" in url else "?"
     lc = lcm.LCM(f"{url}{sep}recv_buf_size={RECV_BUF_BYTES}" if url.startswith("udpm://") else url)
@@ -204,7 +204,7 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
         sent_at[m.version] = (t_result, trial)
         pending.clear()
         pending.update(version=m.version, data=m.encode(), at=time.monotonic())
-        lc.publish(channel, pending["data"])
+        auth.publish(lc, channel, pending["data"])  # signed anew: a re-send is no replay
         pushes["sent"] += 1
 
     def drain():
@@ -224,7 +224,7 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
                 pending.clear()  # answered
             elif pending and time.monotonic() - pending["at"] > RESEND_S:
                 pending["at"] = time.monotonic()
-                lc.publish(channel, pending["data"])
+                auth.publish(lc, channel, pending["data"])  # signed anew: a re-send is no replay
                 pushes["resent"] += 1
             while results and learner.state.done < trials:
                 drain()  # every plan published before the result
