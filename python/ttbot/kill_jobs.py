@@ -50,7 +50,9 @@ def jobs(root: Path) -> Dict[str, Job]:
     data = str(root / "dataset" / "reference" / "data")
     gp = str(root / "gp-fit" / "reference" / "gp.model")
     return {j.name: j for j in [
-        Job("dataset", lambda d: [sys.executable, "-c", _DATASET_SCRIPT, str(d / "data")]),
+        # The recordings (data/logs) are renamed into place when complete and deleted once the
+        # set is extracted: the reference run ends without them, so they are not compared.
+        Job("dataset", lambda d: [sys.executable, "-c", _DATASET_SCRIPT, str(d / "data")], volatile=("data/logs/*",)),
         Job("calib", lambda d: _ttbot("calib", "write", str(d / "calib"))),
         Job("gp-fit", lambda d: _ttbot("gp", "fit", data, "--out", str(d / "gp.model"), "--budget", "30",
                                        "--n-opt", "300", "--restarts", "2")),
