@@ -91,7 +91,7 @@ endif()
 
 # Latency and throughput of every stage of the realtime core (`ttbot bench` runs it).
 add_executable(ttbot-bench app/ttbot_bench_main.cc app/bench_planning.cc app/bench_perception.cc
-  app/bench_racket.cc app/bench_racket3d.cc app/bench_gp.cc app/bench_policy.cc app/bench_striking.cc)
+  app/bench_racket.cc app/bench_racket3d.cc app/bench_gp.cc app/bench_auth.cc app/bench_policy.cc app/bench_striking.cc)
 add_dependencies(ttbot-bench ttbot_app_includes)
 target_link_libraries(ttbot-bench PRIVATE ttbot_core)
 if(DEFINED SKBUILD_SCRIPTS_DIR)

@@ -38,6 +38,7 @@
 #include <ttbot_msgs/loop_stats_t.hpp>
 #include <ttbot_msgs/robot_state_t.hpp>
 
+#include "app/bench_auth.h"
 #include "app/bench_gp.h"
 #include "app/bench_policy.h"
 #include "app/bench_striking.h"
@@ -432,6 +433,10 @@ constexpr Bench kBenches[] = {
     {"policy_step", "LspiPolicy::Decide: one racket-frame step of the learned policy, 7 state entries, K 200"},
     {"striking_select", "LearnedStrikingSelector::Select: eqs. (2)-(7) over |H| 256, database N 99 of U_N 100"},
     {"opponent_update", "Opponent::Update per 1 ms physics step (perception, aim, swing)"},
+    {"decode_control", "control_command_t decode of one TT_CONTROL message (beside verify_control)"},
+    {"verify_control", "MessageVerifier::Check of one signed TT_CONTROL message (HMAC-SHA256, counter)"},
+    {"decode_racket_model", "racket_tracker_model_t decode of the shipped model (beside verify_racket_model)"},
+    {"verify_racket_model", "MessageVerifier::Check of the same model, signed"},
     {"system_fast", "rt::System on the fast clock for --sim-seconds (realtime factor, task exec)"},
     {"timer_sleep", "500 Hz clock_nanosleep(TIMER_ABSTIME), lateness of each wake-up"},
     {"timer_sleep_spin", "same, then busy wait from --spin-us before the release"},
@@ -516,6 +521,10 @@ Result Run(const std::string& n, const Options& o, std::string* report) {
   if (n == "replan") return BenchReplan(s);
   if (n == "opponent_update") return BenchOpponent(s);
   if (n == "gp_query") return BenchGpQuery(s);
+  if (n == "decode_control") return BenchDecodeControl(s);
+  if (n == "verify_control") return BenchVerifyControl(s);
+  if (n == "decode_racket_model") return BenchDecodeRacketModel(s);
+  if (n == "verify_racket_model") return BenchVerifyRacketModel(s);
   if (n == "policy_step") return BenchPolicyStep(s);
   if (n == "striking_select") return BenchStrikingSelect(s);
   if (n == "render_opponent_camera") return BenchRenderOpponentCamera(s);
