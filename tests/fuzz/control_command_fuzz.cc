@@ -1,5 +1,8 @@
 // TT_CONTROL as the robot receives it: the bytes are published on an in-process LCM (memq://)
-// to one wire::CommandListener, which decodes and acts on them on its own thread as in a run.
+// to one wire::CommandListener, which decodes and acts on them on its own thread as in a run,
+// with the default security (SHUTDOWN and RESET signed) and a key, so that the signature trailer
+// (wire/message_auth.h: its parse, the MAC, the counters) is fuzzed too; the seeds hold signed
+// commands (make_seeds.cc, with fuzz::kAuthKey).
 //
 // Each input is followed by an empty sentinel message, and the target waits until the listener
 // has begun the sentinel: it handles messages one at a time, so by then the input is handled to
@@ -13,12 +16,20 @@
 
 #include "wire/channels.h"
 #include "wire/command_listener.h"
+#include "fuzz_kinds.h"
 
 namespace {
 
+ttbot::wire::AuthPolicy Policy() {
+  ttbot::wire::AuthPolicy p;
+  p.key = std::make_shared<ttbot::wire::AuthKey>(ttbot::fuzz::kAuthKey);
+  p.sign_models = p.sign_shutdown_reset = true;
+  return p;
+}
+
 struct Fixture {
   lcm_t* lcm = lcm_create("memq://");
-  ttbot::wire::CommandListener listener{lcm};
+  ttbot::wire::CommandListener listener{lcm, Policy()};
 };
 
 }  // namespace

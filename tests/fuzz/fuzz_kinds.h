@@ -16,9 +16,14 @@
 #include "rt/system_config.h"
 #include "wire/model_fields.h"
 #include "wire/model_header.h"
+#include "wire/message_auth.h"
 #include "wire/model_listener.h"
 
 namespace ttbot::fuzz {
+
+/// The key of the target that checks signatures (control_command_fuzz.cc) and of its signed seeds.
+inline const wire::AuthKey kAuthKey = {1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16,
+                                       17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
 
 /// One small opponent camera for the racket tracker kind: a model's trackers are built per
 /// camera, at its image size, which with the default rig's three takes about a second under

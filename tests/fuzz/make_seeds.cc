@@ -31,7 +31,9 @@
 #include "rt/system_config.h"
 #include "support/random_gp_model.h"
 #include "support/random_policy_model.h"
+#include "wire/channels.h"
 #include "wire/gp_model_message.h"
+#include "wire/message_auth.h"
 #include "wire/policy_model_message.h"
 #include "wire/racket_tracker_model_message.h"
 #include "wire/striking_model_message.h"
@@ -125,6 +127,9 @@ int main(int argc, char** argv) {
     cmd.utime = 1234567;
     cmd.command = c;
     Write("control_command", "command_" + std::to_string(c), wire::EncodeMessage(cmd));
+    const std::vector<uint8_t> e = wire::EncodeMessage(cmd);
+    Write("control_command", "signed_command_" + std::to_string(c),
+          wire::SignMessage(fuzz::kAuthKey, wire::kControl, 1'000'000'000'000'000'000ull + c, e.data(), e.size()));
   }
 
   for (const auto& [name, n, inducing, blocks] :
