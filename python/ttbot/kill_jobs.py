@@ -10,8 +10,10 @@ it. They run in this order, later ones reading what earlier ones made (their ref
     gp-update    ttbot gp update gp.model DATA --set train --refit --out gp2.model
     outcomes     ttbot anticipation outcomes DATA --sets train --reps 1 --step 6 (two workers)
     train-racket ttbot train-racket --strokes 2 --out racket.yaml (~50 s a run)
-    striking     ttbot striking learn --runs 1 --trials 6 (ttbot-rt and the learner in a private
-                 network namespace; resumed runs are not expected identical, see the README)
+
+Not here: ``ttbot striking learn`` (it resumes from its last stroke, but the serves after the
+resumption come from a ttbot-rt seeded for that point, so its results are known to differ from an
+uninterrupted run's), ``ttbot anticipation online`` and ``play`` (they do not resume).
 
     ttbot kill-test [--kills 20] [--jobs NAME ...] [--root DIR] [--seed 1] [--json PATH]
 
@@ -30,7 +32,7 @@ from ttbot.kill_resume import Job, KillReport, format_reports, kill_test, to_jso
 
 logger = logging.getLogger(__name__)
 
-ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket", "striking")
+ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket")
 
 _DATASET_SCRIPT = """
 import sys
@@ -62,12 +64,6 @@ def jobs(root: Path) -> Dict[str, Job]:
         Job("outcomes", lambda d: _ttbot("anticipation", "outcomes", data, "--out", str(d / "outcomes"),
                                          "--sets", "train", "--reps", "1", "--step", "6", "--workers", "2")),
         Job("train-racket", lambda d: _ttbot("train-racket", "--strokes", "2", "--out", str(d / "racket.yaml"))),
-        Job("striking", lambda d: _ttbot("striking", "learn", "--runs", "1", "--trials", "6", "--frozen-serves",
-                                         "2", "--workers", "1", "--out", str(d / "striking")),
-            volatile=("striking/*.lcmlog", "striking/*.txt", "striking/*.json", "striking/run*/*.lcmlog",
-                      "striking/run*/*.txt", "striking/run*/*.yaml", "striking/run*/learner_*.json",
-                      "striking/run*/*.ready"),
-            netns=True),
     ]}
 
 

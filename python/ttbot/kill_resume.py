@@ -52,7 +52,6 @@ class Job:
     argv: Callable[[Path], List[str]]
     volatile: Tuple[str, ...] = ()  # globs (relative paths) of files not compared: logs, timings
     timeout_s: float = 900.0
-    netns: bool = False  # the job makes network namespaces (ttbot-<pid>-*): a kill leaves them
 
 
 @dataclass
@@ -156,17 +155,6 @@ def _group_gone(pgid: int, timeout_s: float = 10.0) -> None:
         time.sleep(0.01)
 
 
-def _delete_namespaces_of(pid: int) -> None:
-    """The namespaces a killed job made (ttbot.netns names them <prefix>-<pid>-<hex>)."""
-    from ttbot import netns
-
-    res = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True)
-    for line in res.stdout.splitlines():
-        name = line.split()[0] if line.strip() else ""
-        if f"-{pid}-" in name:
-            netns.delete(name, grace_s=0.5)
-
-
 class _Run:
     """One start of a job's command in its own process group (session)."""
 
@@ -192,8 +180,6 @@ class _Run:
             pass
         self.proc.wait()
         _group_gone(self.proc.pid)
-        if self.job.netns:
-            _delete_namespaces_of(self.proc.pid)
 
     def close(self) -> None:
         self._log.close()
