@@ -25,14 +25,18 @@ RALLIES = {"world": {"opponent": {"enabled": True}}, "perception": {"ball_source
 BAD_VERSION, GOOD_VERSION = 41, 42
 
 # Inside the namespace, beside ttbot-rt: each attack, then the signed model and SHUTDOWN; prints
-# one JSON line with the answers and the robot's time (TT_ROBOT_STATE utime) at each step.
+# one JSON line with the answers and the robot's time (TT_ROBOT_STATE utime) at each step. The
+# socket buffer is raised (ttbot-rt on the fast clock sends thousands of datagrams a second, which
+# a busy machine's kernel drops otherwise). A datagram lost on a loaded machine is not a refusal:
+# the signed model is pushed again under a newer version until one is answered, and the signed
+# SHUTDOWN sent again (a new counter) while ttbot-rt still runs.
 SENDER = r"""
 import json, struct, sys, time
 import lcm
 from ttbot import auth, models, msgs
 url, model_file, bad_v, good_v = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 channel = "TT_MODEL_RACKET_TRACKER"
-lc = lcm.LCM(url)
+lc = lcm.LCM(url + "&recv_buf_size=4194304")
 key = auth.load_key()
 wrong = bytes(b ^ 0x5A for b in key)
 seen = {"now": 0, "results": 0}
@@ -66,11 +70,23 @@ lc.publish(channel, auth.sign(channel, model, wrong))
 out["bad_model"] = answers.wait(models.kind("racket_tracker").kind, bad_v, 30).__dict__
 out["play_after"] = results_after(2)
 out["t_after"] = seen["now"]
-good = models.encode("racket_tracker", json.load(open(model_file)), version=good_v)
-auth.publish(lc, channel, good)
-out["good_model"] = answers.wait(models.kind("racket_tracker").kind, good_v, 30).__dict__
+for v in range(good_v, good_v + 5):
+    auth.publish(lc, channel, models.encode("racket_tracker", json.load(open(model_file)), version=v))
+    try:
+        out["good_model"] = answers.wait(models.kind("racket_tracker").kind, v, 10).__dict__
+        break
+    except models.NoAnswer:
+        pass
 out["t_shutdown"] = seen["now"]
-auth.publish(lc, "TT_CONTROL", command("SHUTDOWN"))
+out["shutdowns_sent"] = 0
+while out["shutdowns_sent"] < 5:
+    auth.publish(lc, "TT_CONTROL", command("SHUTDOWN"))
+    out["shutdowns_sent"] += 1
+    last, deadline = seen["now"], time.monotonic() + 3
+    while time.monotonic() < deadline:
+        lc.handle_timeout(50)
+    if seen["now"] == last:  # no robot state for 3 s: ttbot-rt has stopped
+        break
 print(json.dumps(out), flush=True)
 """
 
@@ -116,7 +132,7 @@ def test_unsigned_wrongly_signed_and_replayed_messages_are_refused_and_play_goes
     assert after, "no TT_LOOP_STATS after the attacks"
     inputs = {c: (r, f) for c, r, f in zip(after[-1].input_channel, after[-1].input_received, after[-1].input_refused)}
     # TT_CONTROL: unsigned SHUTDOWN, replayed START, the older SHUTDOWN, the stale one refused;
-    # the signed START accepted (the final SHUTDOWN may come after this message).
+    # the signed START accepted (the final SHUTDOWN may come before this message).
     assert inputs["TT_CONTROL"][1] == 4 and inputs["TT_CONTROL"][0] >= 5, inputs
     assert inputs[CHANNEL][1] == 1, inputs
     for channel, (received, refused) in inputs.items():
@@ -136,16 +152,16 @@ def test_unsigned_wrongly_signed_and_replayed_messages_are_refused_and_play_goes
     print(f"\n  attacks at t = {out['t_attacks'] * 1e-6:.2f} s: TT_CONTROL (received, refused) {inputs['TT_CONTROL']}, "
           f"{CHANNEL} {inputs[CHANNEL]}; {sum(t > out['t_attacks'] for t in results)} strokes judged after them; "
           f"stderr lines for TT_CONTROL: {len(lines)} for {refused_cmds} refusals; "
-          f"shut down at t = {states[-1] * 1e-6:.2f} s by the signed SHUTDOWN")
+          f"shut down at t = {states[-1] * 1e-6:.2f} s by the signed SHUTDOWN (sent {out['shutdowns_sent']}x)")
 
 
 @needs_netns
 def test_a_correctly_signed_model_and_shutdown_are_accepted(attacked_run):
     out, err, events = attacked_run
     good = out["good_model"]
-    assert good["accepted"] and good["version"] == GOOD_VERSION, good
+    assert good["accepted"] and GOOD_VERSION <= good["version"] < GOOD_VERSION + 5, good
     poses = [msgs.racket_pose_t.decode(d) for _, _, c, d in events if c == "TT_OPPONENT_RACKET"]
-    assert any(p.model_version == GOOD_VERSION for p in poses)
+    assert any(p.model_version == good["version"] for p in poses)
     assert not any(p.model_version == BAD_VERSION for p in poses)
     # The run ended by the SHUTDOWN (duration 0: nothing else ends it), soon after it was sent.
     last = max(t for _, t, _, _ in events)
