@@ -82,10 +82,12 @@ out["shutdowns_sent"] = 0
 while out["shutdowns_sent"] < 5:
     auth.publish(lc, "TT_CONTROL", command("SHUTDOWN"))
     out["shutdowns_sent"] += 1
-    last, deadline = seen["now"], time.monotonic() + 3
-    while time.monotonic() < deadline:
+    last, quiet_since, deadline = seen["now"], time.monotonic(), time.monotonic() + 4
+    while time.monotonic() < deadline and time.monotonic() - quiet_since < 1.5:
         lc.handle_timeout(50)
-    if seen["now"] == last:  # no robot state for 3 s: ttbot-rt has stopped
+        if seen["now"] != last:  # the states it published before it stopped may still come
+            last, quiet_since = seen["now"], time.monotonic()
+    if time.monotonic() - quiet_since >= 1.5:  # no robot state for 1.5 s: ttbot-rt has stopped
         break
 print(json.dumps(out), flush=True)
 """
