@@ -3,8 +3,9 @@ namespace, while ttbot-rt plays rallies on the fast clock, an unsigned SHUTDOWN,
 with a wrong key, a replayed signed START, a SHUTDOWN signed before it (older counter) and one
 signed long before ttbot-rt started are all refused and counted (TT_LOOP_STATS, TT_MODEL_STATUS,
 rate-limited stderr), and play goes on; then a model and a SHUTDOWN signed with the key are
-accepted (the Python signer and the C++ verifier agree). Also: ``ttbot key init`` makes a key
-of mode 0600 and will not overwrite one, and every default LCM URL keeps ttl=0."""
+accepted (the Python signer and the C++ verifier agree; the SHUTDOWN is ``ttbot control
+shutdown``'s). Also: ``ttbot key init`` makes a key of mode 0600 and will not overwrite one, and
+every default LCM URL keeps ttl=0."""
 
 import json
 import os
@@ -31,7 +32,7 @@ BAD_VERSION, GOOD_VERSION = 41, 42
 # the signed model is pushed again under a newer version until one is answered, and the signed
 # SHUTDOWN sent again (a new counter) while ttbot-rt still runs.
 SENDER = r"""
-import json, struct, sys, time
+import json, struct, subprocess, sys, time
 import lcm
 from ttbot import auth, models, msgs
 url, model_file, bad_v, good_v = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
@@ -80,7 +81,9 @@ for v in range(good_v, good_v + 5):
 out["t_shutdown"] = seen["now"]
 out["shutdowns_sent"] = 0
 while out["shutdowns_sent"] < 5:
-    auth.publish(lc, "TT_CONTROL", command("SHUTDOWN"))
+    sent = subprocess.run([sys.executable, "-m", "ttbot", "control", "shutdown", "--lcm-url", url],
+                          capture_output=True, text=True)  # the operator's command, signed by the CLI
+    assert sent.returncode == 0, sent.stderr
     out["shutdowns_sent"] += 1
     last, quiet_since, deadline = seen["now"], time.monotonic(), time.monotonic() + 4
     while time.monotonic() < deadline and time.monotonic() - quiet_since < 1.5:
