@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import logging
 import sys
-import tempfile
 from pathlib import Path
-from typing import Dict, List, Sequence
+from typing import TYPE_CHECKING, Dict, List, Sequence
 
-from ttbot.kill_resume import Job, KillReport, format_reports, kill_test, to_json
+if TYPE_CHECKING:  # the harness is imported when a kill test runs, not when the CLI starts
+    from ttbot.kill_resume import Job, KillReport
 
 logger = logging.getLogger(__name__)
 
@@ -49,6 +49,8 @@ def _ttbot(*args: str) -> List[str]:
 
 def jobs(root: Path) -> Dict[str, Job]:
     """The jobs; inputs come from the reference runs of the jobs before (ROOT/<job>/reference)."""
+    from ttbot.kill_resume import Job  # noqa: F811
+
     data = str(root / "dataset" / "reference" / "data")
     gp = str(root / "gp-fit" / "reference" / "gp.model")
     return {j.name: j for j in [
@@ -69,6 +71,8 @@ def jobs(root: Path) -> Dict[str, Job]:
 
 def run_suite(root: Path, names: Sequence[str], kills: int, seed: int) -> List[KillReport]:
     """kill_test of each named job in ORDER (the inputs of a job are made when it needs them)."""
+    from ttbot.kill_resume import kill_test
+
     root = Path(root).resolve()
     catalogue = jobs(root)
     unknown = [n for n in names if n not in catalogue]
@@ -101,7 +105,10 @@ def add_parser(sub) -> None:
 
 
 def cmd_kill_test(args) -> int:
+    import tempfile
+
     from ttbot import atomic_io
+    from ttbot.kill_resume import format_reports, to_json
 
     if args.kills < 1:
         raise ValueError(f"--kills: {args.kills}, needs at least 1")
