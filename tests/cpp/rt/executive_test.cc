@@ -62,10 +62,13 @@ TEST(Executive, RealtimeClockKeepsItsRate) {
   int n = 0;
   ex.AddTask("t", 500, [&](const Tick&) { ++n; });
   ex.Run(0.2, nullptr);
-  // 100 releases lie before 0.2 s; a late one still runs, only a skipped one (counted missed)
-  // would not, and a loaded machine may skip a few.
-  EXPECT_GE(n, 95);
+  // 100 releases lie before 0.2 s; a late one still runs, a skipped one does not and is counted
+  // missed. How many a loaded machine skips is the host's (ttbot soak --realtime measures it
+  // beside a bare timer loop); what the executive owes is that every release is run or counted.
+  const int64_t missed = ex.task_stats(0).missed();
   EXPECT_LE(n, 100);
+  EXPECT_GE(n + missed, 100);
+  EXPECT_GE(n, 1);
   EXPECT_GE(ex.wall_s(), 0.198);
 }
 
