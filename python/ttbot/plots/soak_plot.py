@@ -24,7 +24,7 @@ def draw(result: dict, path) -> None:
         ta = s[after, 0]
         fit = np.polyfit(ta, rss[after], 1)
         ax.plot(ta / 60.0, np.polyval(fit, ta), "-", color="C3",
-                label=f"trend {m['slope_mb_per_h']:+.3f} ± {m['slope_se_mb_per_h']:.3f} MB/h")
+                label=f"trend {m['slope_mb_per_h']:+.3f} ± {m['slope_se_mb_per_h']:.2g} MB/h")
     lo = rss[after].min() if after.any() else rss.min()
     hi = rss.max()
     ax.set_ylim(lo - 0.05 * max(hi - lo, 1.0), hi + 0.05 * max(hi - lo, 1.0))

@@ -360,7 +360,7 @@ def format_result(r: dict) -> str:
         + (f" (realtime factor {rf:.2f})" if rf else "") + f", ttbot-rt exit {r['ttbot_rt']['exit_code']}",
         f"  resident memory   {m['rss_first_mb']:.1f} MB at start, {m['rss_after_warmup_mb']:.1f} MB after the "
         f"{m['warmup_s']:.0f} s warm-up, {m['rss_last_mb']:.1f} MB at the end (max {m['rss_max_mb']:.1f})",
-        f"  memory slope      {m['slope_mb_per_h']:+.3f} +- {m['slope_se_mb_per_h']:.3f} MB/h after the warm-up "
+        f"  memory slope      {m['slope_mb_per_h']:+.3f} +- {m['slope_se_mb_per_h']:.2g} MB/h after the warm-up "
         f"({m['samples_after_warmup']} samples; growth {m['growth_after_warmup_mb']:+.2f} MB)",
         f"  messages          {msg['received']} received of {msg['published']} published "
         f"(lost on receive {msg['lost_on_receive']}; publisher drops {msg['publisher_dropped']}; "
