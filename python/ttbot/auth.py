@@ -54,18 +54,36 @@ def key_path(path: Optional[PathLike] = None) -> Path:
 
 def init_key(path: Optional[PathLike] = None, force: bool = False) -> Path:
     """Makes a new key file (32 random bytes as hex) created with mode 0600, its folder with 0700
-    when it has to be made. Refuses to overwrite an existing file unless `force`."""
+    when it has to be made. Refuses to overwrite an existing file unless `force`.
+
+    The key is written whole into a hidden temporary (created 0600, fsynced) and then put in place
+    at once: linked to the name, which fails if a file got there meanwhile, or with `force`
+    renamed over it. A kill at any moment leaves the old key or the new one, never an empty file."""
+    from ttbot import atomic_io
+
     p = key_path(path)
     if p.exists() and not force:
         raise FileExistsError(f"{p} exists; ttbot key init --force replaces it (every sender needs the new key)")
     p.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
-    if force:
-        p.unlink(missing_ok=True)  # created anew below, so the mode is 0600 whatever the old one was
-    fd = os.open(p, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-    with os.fdopen(fd, "w") as f:
-        f.write(secrets.token_hex(KEY_BYTES) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+    atomic_io.clean_stale(p)
+    tmp = atomic_io.temp_name(p, os.getpid())
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(secrets.token_hex(KEY_BYTES) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+        if force:
+            os.replace(tmp, p)
+        else:
+            try:
+                os.link(tmp, p)
+            except FileExistsError:
+                raise FileExistsError(f"{p} exists; ttbot key init --force replaces it "
+                                      "(every sender needs the new key)") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+    atomic_io.fsync_dir(p.parent)
     return p
 
 

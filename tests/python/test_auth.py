@@ -195,6 +195,28 @@ def test_key_init_makes_a_private_key_and_refuses_to_overwrite_it(tmp_path):
     assert stat.S_IMODE(p.stat().st_mode) == 0o600 and auth.read_key(p) != key
 
 
+def test_key_init_interrupted_leaves_no_key_file(tmp_path, monkeypatch):
+    # The key is put in place whole: a failure while it is made (here: drawing the random bytes)
+    # leaves no file under the key's name, so no sender or ttbot-rt ever reads an empty key, and no
+    # temporary is left beside it. With --force the old key stays until the new one is complete.
+    key = tmp_path / "k" / "key"
+
+    def fail(_n):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(auth.secrets, "token_hex", fail)
+    with pytest.raises(KeyboardInterrupt):
+        auth.init_key(key)
+    assert not key.exists() and list(key.parent.iterdir()) == []
+    monkeypatch.undo()
+    auth.init_key(key)
+    old = key.read_text()
+    monkeypatch.setattr(auth.secrets, "token_hex", fail)
+    with pytest.raises(KeyboardInterrupt):
+        auth.init_key(key, force=True)
+    assert key.read_text() == old and [p.name for p in key.parent.iterdir()] == ["key"]
+
+
 def test_ttbot_rt_refuses_a_key_others_can_read(rt, tmp_path):
     p = tmp_path / "key"
     auth.init_key(p)
