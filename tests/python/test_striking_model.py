@@ -113,7 +113,11 @@ def test_a_pushed_database_is_swapped_in_and_a_refused_one_changes_nothing(rt, t
             {"name": "good", "hex": db.message(version=6).encode().hex(), "version": 6, "then": 5.0}]
     (tmp_path / "plan.json").write_text(json.dumps(plan))
     cfg = tmp_path / "learned.yaml"
-    cfg.write_text(json.dumps({"strike": {"selector": "learned"}, "perception": {"ball_source": "projected"}}))
+    # On the realtime clock a loaded host stalls the loop; the supervisor's watchdog would stop the
+    # arm at every stall (loop_overrun) and no plan would be made. This test is about the swap, so
+    # the watchdog waits its longest here (the supervisor's own tests trip it).
+    cfg.write_text(json.dumps({"strike": {"selector": "learned"}, "perception": {"ball_source": "projected"},
+                               "safety": {"overrun_periods": 1000}}))
     log = tmp_path / "rt.lcmlog"
     cmd = [str(rt), "--config", str(cfg), "--clock", "realtime", "--duration", "0", "--lcm-url", netns.UDPM_URL,
            "--log", str(log), "--status-interval", "0.5", "--seed", "4"]

@@ -547,7 +547,12 @@ def test_signal_stops_realtime_run_cleanly(rt, config_path, tmp_path, sig):
            "--lcm-url", MEMQ, "--log", str(log), "--summary", str(summary)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(1.5)
+        # The loop has started once the log holds its first events (a loaded host can take more
+        # than a second to get there); then it runs 1 s of wall clock before the signal.
+        deadline = time.monotonic() + 30
+        while not (log.exists() and log.stat().st_size > 0) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        time.sleep(1.0)
         assert proc.poll() is None, "ttbot-rt ended on its own"
         sent = time.monotonic()
         proc.send_signal(sig)
@@ -560,8 +565,8 @@ def test_signal_stops_realtime_run_cleanly(rt, config_path, tmp_path, sig):
     assert proc.returncode == 0, err
     assert out.startswith("ttbot-rt: realtime clock,") and "physics" in out, out
     s = json.loads(summary.read_text())
-    # It ran on the wall clock until the signal (1.5 s after the start, less its start-up).
-    assert s["clock"] == "realtime" and 0.5 < s["sim_time_s"] < 3.5, s["sim_time_s"]
+    # It ran on the wall clock until the signal (1 s after its first events) and stopped at it.
+    assert s["clock"] == "realtime" and 0.9 < s["sim_time_s"] < 1.0 + took + 1.0, (s["sim_time_s"], took)
     final = check_complete_log(log)
     assert final.sim_time_s == pytest.approx(s["sim_time_s"], abs=1e-9)
     assert dict(zip(final.name, final.ticks)) == {n: t["ticks"] for n, t in s["tasks"].items()}
