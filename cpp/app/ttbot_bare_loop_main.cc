@@ -9,22 +9,22 @@
 // are counted exactly as ttbot-rt counts the control task's (rt/executive.cc, rt/period_stats.h):
 // a tick ending after the next release is missed, and after an overrun of more than a period the
 // releases already past are skipped and counted missed. It takes ttbot-rt's scheduling as
-// rt/system.cc applies it: mlockall when permitted, SCHED_FIFO N when N > 0. What the host does
+// rt/scheduling.h applies it to both: mlockall when permitted, SCHED_FIFO N when N > 0. What the host does
 // to a waking thread shows here; what the control task shows beyond it is the loop's own.
 //
 // Exit codes: 0 success, 2 bad command line, 1 runtime failure.
 
 #include <sched.h>
-#include <sys/mman.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <string>
 
+#include "common/atomic_file.h"
 #include "rt/executive.h"
 #include "rt/executive_config.h"
+#include "rt/scheduling.h"
 
 namespace {
 
@@ -95,14 +95,7 @@ std::string PolicyName() {
 
 int main(int argc, char** argv) {
   const Options o = Parse(argc, argv);
-  const bool locked = o.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-  if (o.lock_memory && !locked) std::fprintf(stderr, "ttbot-bare-loop: mlockall not permitted\n");
-  if (o.rt_priority > 0) {
-    sched_param p{};
-    p.sched_priority = o.rt_priority;
-    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
-      std::fprintf(stderr, "ttbot-bare-loop: SCHED_FIFO %d not permitted; normal scheduling\n", o.rt_priority);
-  }
+  const bool locked = ttbot::rt::ApplySchedulingPolicy("ttbot-bare-loop", o.lock_memory, o.rt_priority, -1);
   try {
     ttbot::rt::Executive exec(ttbot::rt::ClockMode::kRealtime, static_cast<int64_t>(std::llround(o.spin_us * 1e3)));
     exec.AddTask("bare", o.rate_hz, [](const ttbot::rt::Tick&) {});
@@ -119,14 +112,7 @@ int main(int argc, char** argv) {
                   s.lateness_quantile_ms(0.5), s.lateness_quantile_ms(0.99), s.lateness_quantile_ms(0.999),
                   s.lateness_max_ms(), s.exec_max_ms());
     std::fputs(buf, stdout);
-    if (!o.json.empty()) {
-      std::ofstream f(o.json);
-      f << buf;
-      if (!f) {
-        std::fprintf(stderr, "ttbot-bare-loop: cannot write %s\n", o.json.c_str());
-        return 1;
-      }
-    }
+    if (!o.json.empty()) ttbot::common::WriteFileAtomically(o.json, buf);  // throws naming the path
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ttbot-bare-loop: %s\n", e.what());
     return 1;

@@ -1,8 +1,5 @@
 #include "rt/system.h"
 
-#include <sched.h>
-#include <sys/mman.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +13,7 @@
 #include "prediction/gp_target_predictor.h"
 #include "planning/configured_parts.h"
 #include "rt/policy_kind.h"
+#include "rt/scheduling.h"
 #include "rt/striking_kind.h"
 #include "rt/sim_messages.h"
 #include "sim/imaging/miscalibration.h"
@@ -27,24 +25,6 @@
 
 namespace ttbot::rt {
 namespace {
-
-void ApplySchedulingPolicy(const ExecutiveConfig& c) {
-  if (c.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    std::fprintf(stderr, "ttbot-rt: mlockall not permitted; page faults may delay ticks\n");
-  if (c.rt_priority > 0) {
-    sched_param p{};
-    p.sched_priority = c.rt_priority;
-    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
-      std::fprintf(stderr, "ttbot-rt: SCHED_FIFO %d not permitted; normal scheduling\n", c.rt_priority);
-  }
-  if (c.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(c.cpu, &set);
-    if (sched_setaffinity(0, sizeof(set), &set) != 0)
-      std::fprintf(stderr, "ttbot-rt: cannot pin to CPU %d\n", c.cpu);
-  }
-}
 
 // The target predictor at start: the model file of perception.target_model, or none.
 std::unique_ptr<prediction::TargetPredictor> StartTargetPredictor(const std::string& path) {
@@ -241,7 +221,8 @@ void System::OperatorReset() {
 }
 
 void System::Run(const std::atomic<bool>* stop) {
-  ApplySchedulingPolicy(config_.executive);
+  ApplySchedulingPolicy("ttbot-rt", config_.executive.lock_memory, config_.executive.rt_priority,
+                        config_.executive.cpu);
   run_wall_start_ns_ = MonotonicNowNs();
   last_status_wall_ns_ = run_wall_start_ns_;
   std::atomic<bool> stop_now{false};
