@@ -27,6 +27,17 @@ from typing import Iterator, List, Optional, Sequence
 #: The LCM URL to use inside a namespace; ttl=0 keeps packets on the loopback device anyway.
 UDPM_URL = "udpm://239.255.76.67:7667?ttl=0"
 
+#: The receive buffer a subscriber that must not drop asks for (the kernel caps it at
+#: net.core.rmem_max); liblcm's default loses datagrams of a busy ttbot-rt on a loaded machine.
+RECV_BUF_SIZE = 4 * 1024 * 1024
+
+
+def with_receive_buffer(url: str) -> str:
+    """`url`, with recv_buf_size=RECV_BUF_SIZE added when it is udpm and names no buffer size."""
+    if not url.startswith("udpm://") or "recv_buf_size=" in url:
+        return url
+    return f"{url}{'&' if '?' in url else '?'}recv_buf_size={RECV_BUF_SIZE}"
+
 _CAP_NET_ADMIN = 12  # bit of CapEff in /proc/self/status (linux/capability.h)
 
 

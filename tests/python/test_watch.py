@@ -246,11 +246,11 @@ def _watch_cli(*args, timeout=60):
 
 
 def test_a_udpm_url_gets_a_larger_receive_buffer():
-    assert loop.with_receive_buffer(URL) == f"{URL}&recv_buf_size={loop.RECV_BUF_SIZE}"
-    assert loop.with_receive_buffer("udpm://239.255.76.67:7667") == \
-        f"udpm://239.255.76.67:7667?recv_buf_size={loop.RECV_BUF_SIZE}"
-    assert loop.with_receive_buffer(f"{URL}&recv_buf_size=1000") == f"{URL}&recv_buf_size=1000"
-    assert loop.with_receive_buffer("file:///a.lcmlog?speed=0") == "file:///a.lcmlog?speed=0"
+    assert netns.with_receive_buffer(URL) == f"{URL}&recv_buf_size={netns.RECV_BUF_SIZE}"
+    assert netns.with_receive_buffer("udpm://239.255.76.67:7667") == \
+        f"udpm://239.255.76.67:7667?recv_buf_size={netns.RECV_BUF_SIZE}"
+    assert netns.with_receive_buffer(f"{URL}&recv_buf_size=1000") == f"{URL}&recv_buf_size=1000"
+    assert netns.with_receive_buffer("file:///a.lcmlog?speed=0") == "file:///a.lcmlog?speed=0"
 
 
 def test_bad_urls_are_one_clear_line():

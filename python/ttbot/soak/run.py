@@ -46,8 +46,7 @@ logger = logging.getLogger(__name__)
 #: datagrams a second on the fast clock, and the kernel's default (~200 KB) holds ~20 ms of them.
 #: ttbot-rt's listening sockets (TT_CONTROL, the models) dropped datagrams with the default on a
 #: loaded machine; a model push among them would be lost.
-RECV_BUF_SIZE = 4 * 1024 * 1024
-LCM_URL = f"{netns.UDPM_URL}&recv_buf_size={RECV_BUF_SIZE}"
+LCM_URL = netns.with_receive_buffer(netns.UDPM_URL)
 #: Messages liblcm may hold per subscription before this process takes them (its default is 30).
 SUBSCRIPTION_QUEUE = 100_000
 #: Wall time an answer to a push may take before it counts as unanswered [s].

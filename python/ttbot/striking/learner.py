@@ -41,7 +41,6 @@ from ttbot.striking.database import Database
 
 DATABASE_FILE = "database.striking"
 RESEND_S = 0.25  # an unanswered push is sent again after this long [s]
-RECV_BUF_BYTES = 4 << 20  # the learner's socket buffer (the kernel caps it at net.core.rmem_max)
 TRIALS_FILE = "trials.json"
 
 
@@ -156,16 +155,15 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
 
     A reader thread drains the socket all the time (ttbot-rt on the fast clock sends thousands of
     datagrams a second, which a learner busy with an update would otherwise let the kernel drop,
-    results among them); the receive buffer is raised to RECV_BUF_BYTES as well."""
+    results among them); the receive buffer is raised to netns.RECV_BUF_SIZE as well."""
     import collections
     import threading
 
     import lcm
 
-    from ttbot import auth, models, msgs
+    from ttbot import auth, models, msgs, netns
 
-    sep = "&" if "?" in url else "?"
-    lc = lcm.LCM(f"{url}{sep}recv_buf_size={RECV_BUF_BYTES}" if url.startswith("udpm://") else url)
+    lc = lcm.LCM(netns.with_receive_buffer(url))
     plans: collections.deque = collections.deque()
     results: collections.deque = collections.deque()
     statuses: collections.deque = collections.deque()

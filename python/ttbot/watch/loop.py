@@ -23,7 +23,6 @@ from ttbot.watch.state import CHANNELS, WatchState
 #: every channel's datagrams (~7000/s on the fast clock), and the kernel's default 208 KB holds
 #: ~20 ms of them: one late wake-up of this process and strokes are lost. The kernel caps the
 #: request at net.core.rmem_max.
-RECV_BUF_SIZE = 4 * 1024 * 1024
 
 
 @dataclass
@@ -36,13 +35,6 @@ class WatchOptions:
     stale_after_s: float = 3.0
 
 
-def with_receive_buffer(url: str) -> str:
-    """`url`, with recv_buf_size=RECV_BUF_SIZE added when it is udpm and names no buffer size."""
-    if not url.startswith("udpm://") or "recv_buf_size=" in url:
-        return url
-    return f"{url}{'&' if '?' in url else '?'}recv_buf_size={RECV_BUF_SIZE}"
-
-
 def open_lcm(url: str):
     """lcm.LCM(url), with a usable error: liblcm itself only prints why to stderr."""
     import lcm
@@ -52,7 +44,7 @@ def open_lcm(url: str):
                          f"(e.g. {netns.UDPM_URL}, with ttbot run --netns and ttbot watch --netns NAME) "
                          "or replay a log with file:///path/to.lcmlog?speed=1")
     try:
-        return lcm.LCM(with_receive_buffer(url))
+        return lcm.LCM(netns.with_receive_buffer(url))
     except RuntimeError as e:
         raise ValueError(f"cannot open LCM URL {url!r} ({e}; liblcm's reason is on the line above). "
                          f"Expected e.g. {netns.UDPM_URL} or file:///path/to.lcmlog?speed=1") from None
