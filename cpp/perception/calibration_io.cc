@@ -2,9 +2,13 @@
 
 #include <Eigen/LU>  // determinant
 #include <opencv2/core.hpp>
-#include <opencv2/core/persistence.hpp>
+#include <opencv2/core/persistence.hpp>  // the writer: OpenCV's own FileStorage YAML
+#include <yaml-cpp/yaml.h>                  // the reader (see ParseYaml)
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "common/atomic_file.h"
@@ -12,42 +16,55 @@
 namespace ttbot::perception {
 namespace {
 
+// A calibration is a few hundred bytes; anything far larger is not one (and is not parsed).
+constexpr std::size_t kMaxCalibrationBytes = 1 << 20;
+
 [[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& what) {
   throw std::runtime_error(path + ": " + key + ": " + what);
 }
 
-cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const char* key, int rows, int cols) {
-  const cv::FileNode node = fs[key];
-  if (node.empty()) Fail(path, key, "missing");
+// An OpenCV matrix node (`!!opencv-matrix`: rows, cols, dt, data), read by yaml-cpp: the declared
+// size must be the expected one, and data must hold exactly that many finite numbers. The tag
+// and dt are not required (ROS's camera_info YAML has neither); the values are read as double.
+Eigen::MatrixXd ReadMatrix(const YAML::Node& root, const std::string& path, const char* key, int rows, int cols) {
+  const YAML::Node node = root[key];
+  if (!node) Fail(path, key, "missing");
+  if (!node.IsMap()) Fail(path, key, "not a matrix (a mapping of rows, cols and data)");
   auto wrong_size = [&](const std::string& got) {
     Fail(path, key, "expected " + std::to_string(rows) + "x" + std::to_string(cols) + " values, got " + got);
   };
-  // The declared size before reading: OpenCV allocates rows x cols first, whatever the data holds.
-  if (node.isMap()) {
-    const cv::FileNode r = node["rows"], k = node["cols"];
-    if (!r.isInt() || !k.isInt()) wrong_size("no integer rows and cols");
-    if (static_cast<long long>(static_cast<int>(r)) * static_cast<int>(k) != static_cast<long long>(rows) * cols)
-      wrong_size(std::to_string(static_cast<int>(r)) + "x" + std::to_string(static_cast<int>(k)));
-  }
-  cv::Mat m;
+  long long r = 0, c = 0;
   try {
-    node >> m;
-  } catch (const cv::Exception& e) {
-    Fail(path, key, std::string("not a matrix (") + e.what() + ")");
+    r = node["rows"].as<long long>();
+    c = node["cols"].as<long long>();
+  } catch (const YAML::Exception&) {  // absent, or not an integer
+    wrong_size("no integer rows and cols");
   }
-  if (m.total() != static_cast<std::size_t>(rows * cols)) wrong_size(std::to_string(m.rows) + "x" + std::to_string(m.cols));
-  m.convertTo(m, CV_64F);
-  m = m.reshape(1, rows);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c)
-      if (!std::isfinite(m.at<double>(r, c))) Fail(path, key, "not finite");
+  if (r != rows || c != cols) wrong_size(std::to_string(r) + "x" + std::to_string(c));
+  const YAML::Node data = node["data"];
+  if (!data || !data.IsSequence()) Fail(path, key, "data: missing or not a list");
+  if (data.size() != static_cast<std::size_t>(rows) * cols) wrong_size(std::to_string(data.size()) + " values");
+  Eigen::MatrixXd m(rows, cols);
+  for (int i = 0; i < rows * cols; ++i) {
+    double v = 0.0;
+    try {
+      v = data[i].as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(path, key, "data[" + std::to_string(i) + "]: not a number");
+    }
+    if (!std::isfinite(v)) Fail(path, key, "not finite");
+    m(i / cols, i % cols) = v;  // row-major, as OpenCV writes it
+  }
   return m;
 }
 
-int ReadInt(const cv::FileStorage& fs, const std::string& path, const char* key) {
-  const cv::FileNode node = fs[key];
-  if (node.empty() || !node.isInt()) Fail(path, key, "missing or not an integer");
-  return static_cast<int>(node);
+int ReadInt(const YAML::Node& root, const std::string& path, const char* key) {
+  const YAML::Node node = root[key];
+  try {
+    if (node && node.IsScalar()) return node.as<int>();
+  } catch (const YAML::Exception&) {
+  }
+  Fail(path, key, "missing or not an integer");
 }
 
 }  // namespace
@@ -72,53 +89,51 @@ void WriteCalibration(const std::string& path, const std::string& camera_name, c
 
 namespace {
 
-// `source`: a file name, or a whole file's text with FileStorage::MEMORY in `flags`; `path`
-// names it in errors.
-void OpenStorage(const std::string& source, int flags, const std::string& path, cv::FileStorage* fs) {
+// The reader is yaml-cpp's, not cv::FileStorage: OpenCV 4.6's YAML parser hangs on some malformed
+// input (found by tests/fuzz/calibration_fuzz.cc; tests/cpp/perception/calibration_io_test.cc
+// keeps the file) and asserts on others. yaml-cpp reads OpenCV's output as it is: the
+// `%YAML:1.0` line is a directive it ignores, `!!opencv-matrix` a tag. Only the first document
+// of a file is read.
+YAML::Node ParseYaml(const std::string& text, const std::string& path) {
+  if (text.size() > kMaxCalibrationBytes)
+    throw std::runtime_error(path + ": " + std::to_string(text.size()) + " bytes, larger than a calibration (" +
+                             std::to_string(kMaxCalibrationBytes) + " at most)");
   try {
-    fs->open(source, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO | flags);
-  } catch (const std::exception& e) {  // cv::Exception, and std::length_error from OpenCV 4.6's parser
-    throw std::runtime_error(path + ": not an OpenCV FileStorage file (" + e.what() + ")");
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {  // parse errors, and too deep nesting (DeepRecursion)
+    throw std::runtime_error(path + ": not a YAML file (" + e.what() + ")");
   }
-  if (!fs->isOpened()) throw std::runtime_error(path + ": cannot be read as an OpenCV FileStorage file");
 }
 
-CameraModel ReadFields(const cv::FileStorage& fs, const std::string& path, std::string* camera_name) {
-  // FileStorage's lookup of a key asserts (throws cv::Exception) on anything but a mapping.
-  if (!fs.root().isMap()) throw std::runtime_error(path + ": not a mapping of calibration keys");
+CameraModel ReadFields(const YAML::Node& root, const std::string& path, std::string* camera_name) {
+  if (!root.IsMap()) throw std::runtime_error(path + ": not a mapping of calibration keys");
   CameraModel c;
   if (camera_name) {
-    const cv::FileNode n = fs["camera_name"];
-    *camera_name = n.isString() ? static_cast<std::string>(n) : std::string();
+    const YAML::Node n = root["camera_name"];
+    *camera_name = n && n.IsScalar() ? n.Scalar() : std::string();
   }
-  c.width = ReadInt(fs, path, "image_width");
-  c.height = ReadInt(fs, path, "image_height");
+  c.width = ReadInt(root, path, "image_width");
+  c.height = ReadInt(root, path, "image_height");
   if (c.width <= 0 || c.height <= 0) Fail(path, "image_width", "image size must be positive");
-  const cv::Mat K = ReadMatrix(fs, path, "camera_matrix", 3, 3);
-  c.fx = K.at<double>(0, 0);
-  c.fy = K.at<double>(1, 1);
-  c.cx = K.at<double>(0, 2);
-  c.cy = K.at<double>(1, 2);
+  const Eigen::MatrixXd K = ReadMatrix(root, path, "camera_matrix", 3, 3);
+  c.fx = K(0, 0);
+  c.fy = K(1, 1);
+  c.cx = K(0, 2);
+  c.cy = K(1, 2);
   if (!(c.fx > 0 && c.fy > 0)) Fail(path, "camera_matrix", "focal lengths must be positive");
-  const cv::Mat D = ReadMatrix(fs, path, "distortion_coefficients", 1, 5);
-  for (int i = 0; i < 5; ++i) c.distortion[i] = D.at<double>(0, i);
-  const cv::Mat R = ReadMatrix(fs, path, "rotation_matrix", 3, 3);
-  const cv::Mat t = ReadMatrix(fs, path, "translation_vector", 3, 1);
-  for (int r = 0; r < 3; ++r) {
-    c.t[r] = t.at<double>(r, 0);
-    for (int k = 0; k < 3; ++k) c.R(r, k) = R.at<double>(r, k);
-  }
+  const Eigen::MatrixXd D = ReadMatrix(root, path, "distortion_coefficients", 1, 5);
+  for (int i = 0; i < 5; ++i) c.distortion[i] = D(0, i);
+  c.R = ReadMatrix(root, path, "rotation_matrix", 3, 3);
+  c.t = ReadMatrix(root, path, "translation_vector", 3, 1);
   if ((c.R * c.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || c.R.determinant() < 0)
     Fail(path, "rotation_matrix", "not a rotation");
   return c;
 }
 
-CameraModel ReadFrom(const cv::FileStorage& fs, const std::string& path, std::string* camera_name) {
+CameraModel ReadFrom(const YAML::Node& root, const std::string& path, std::string* camera_name) {
   try {
-    return ReadFields(fs, path, camera_name);
-  } catch (const cv::Exception& e) {
-    // A key missing from the first document is looked up in every later one, and a later one
-    // that is not a mapping asserts; any other of OpenCV's errors is the file's error too.
+    return ReadFields(root, path, camera_name);
+  } catch (const YAML::Exception& e) {  // any lookup yaml-cpp refuses is the file's error too
     throw std::runtime_error(path + ": not a calibration file (" + e.what() + ")");
   }
 }
@@ -127,15 +142,20 @@ CameraModel ReadFrom(const cv::FileStorage& fs, const std::string& path, std::st
 
 CameraModel ReadCalibration(const std::string& path, std::string* camera_name) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such calibration file");
-  cv::FileStorage fs;
-  OpenStorage(path, 0, path, &fs);
-  return ReadFrom(fs, path, camera_name);
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxCalibrationBytes)
+    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes, larger than a calibration (" +
+                             std::to_string(kMaxCalibrationBytes) + " at most)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be opened");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ReadFrom(ParseYaml(text.str(), path), path, camera_name);
 }
 
 CameraModel ParseCalibration(const std::string& text, const std::string& source, std::string* camera_name) {
-  cv::FileStorage fs;
-  OpenStorage(text, cv::FileStorage::MEMORY, source, &fs);
-  return ReadFrom(fs, source, camera_name);
+  return ReadFrom(ParseYaml(text, source), source, camera_name);
 }
 
 namespace {

@@ -15,6 +15,7 @@
 //
 // Camera axes are OpenCV's (x right, y down, z along the optical axis); the world frame is the
 // project's (docs/architecture.md). Errors name the file and the key (std::runtime_error).
+// OpenCV writes the files; yaml-cpp reads them (OpenCV 4.6's parser hangs on some malformed files).
 
 #include <string>
 #include <vector>

@@ -144,13 +144,14 @@ TEST(CalibrationIo, TextReadsAsItsFile) {
 }
 
 // Found by tests/fuzz/calibration_fuzz.cc: a file whose top level is not a mapping made
-// FileStorage's key lookup throw cv::Exception past the reader (ttbot-rt exited 1 with OpenCV's
-// assertion text, naming neither the file nor a key).
+// FileStorage's key lookup throw cv::Exception past the (then OpenCV) reader (ttbot-rt exited 1
+// with OpenCV's assertion text, naming neither the file nor a key).
 TEST(CalibrationIo, ATopLevelThatIsNotAMappingNamesTheFile) {
   const char kFound[] = "%YAML:1.0\n--camera_\x8e""atrix: !!opencv-mat\xff""\x00""rhx\n   .5969261394882484e+00 ]\n";
   const std::string found(kFound, sizeof kFound - 1);  // with its NUL byte
-  // FileStorage looks a key missing from the first document up in every later one, so a later
-  // document that is not a mapping asserts as well (found by the fuzzer in make test's run).
+  // FileStorage looked a key missing from the first document up in every later one, so a later
+  // document that is not a mapping asserted as well (found by the fuzzer in make test's run); the
+  // reader reads the first document only.
   const std::string second_not_a_map = "%YAML:1.0\n---\ncamera_name: cam\n...\n---\n- 1\n";
   for (const std::string& text : {std::string("%YAML:1.0\n---\n[1, 2]\n"), found, second_not_a_map}) {
     try {
@@ -163,31 +164,81 @@ TEST(CalibrationIo, ATopLevelThatIsNotAMappingNamesTheFile) {
 }
 
 // Found by tests/fuzz/calibration_fuzz.cc: "cols:,5" declared a matrix of 2^31 columns, which
-// OpenCV allocated (16 GB) before reading its five values. The declared size is checked first.
+// OpenCV's reader allocated (16 GB) before reading its five values. The declared size is checked
+// before any value is read, and a count of values that is not the declared one is refused.
 TEST(CalibrationIo, AMatrixDeclaredOfTheWrongSizeIsRefusedUnread) {
   const std::string dir = TempDir(), path = dir + "/cam.yaml";
   const sim::CameraRig rig;
   WriteCalibration(path, "cam", CameraModel::FromConfig(rig.ball_cameras[0]));
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string prefix = "cam.yaml: distortion_coefficients: ";
   const std::size_t at = text.find("cols: 5");
   ASSERT_NE(at, std::string::npos);
-  for (const auto& [cols, error] : {std::pair{"cols:,5", "no integer rows and cols"},
-                                    std::pair{"cols: 2000000000", "1x2000000000"}, std::pair{"cols: 4", "1x4"}}) {
+  for (const auto& [cols, error] : {std::pair{"cols: five", "expected 1x5 values, got no integer rows and cols"},
+                                    std::pair{"cols: 2000000000", "expected 1x5 values, got 1x2000000000"},
+                                    std::pair{"cols: 4", "expected 1x5 values, got 1x4"}}) {
     std::string t = text;
     t.replace(at, 7, cols);
     try {
       ParseCalibration(t, "cam.yaml");
       FAIL() << "no error";
     } catch (const std::runtime_error& e) {
-      EXPECT_EQ(std::string(e.what()), std::string("cam.yaml: distortion_coefficients: expected 1x5 values, got ") + error);
+      EXPECT_EQ(std::string(e.what()), prefix + error);
+    }
+  }
+  // Five values declared, four given; a value that is not a number.
+  const std::size_t data = text.find("[ 0., 0., 0., 0., 0. ]");
+  ASSERT_NE(data, std::string::npos);
+  for (const auto& [values, error] : {std::pair{"[ 0., 0., 0., 0. ]", "expected 1x5 values, got 4 values"},
+                                      std::pair{"[ 0., 0., x, 0., 0. ]", "data[2]: not a number"},
+                                      std::pair{"[ 0., 0., .inf, 0., 0. ]", "not finite"}}) {
+    std::string t = text;
+    t.replace(data, std::string("[ 0., 0., 0., 0., 0. ]").size(), values);
+    try {
+      ParseCalibration(t, "cam.yaml");
+      FAIL() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), prefix + error);
     }
   }
   std::filesystem::remove_all(dir);
 }
 
-// Found by tests/fuzz/calibration_fuzz.cc: OpenCV 4.6's parser throws std::length_error on this
-// text, which went past the reader's catch of cv::Exception.
+// Found by tests/fuzz/calibration_fuzz.cc's nightly run: on these 141 bytes OpenCV 4.6's
+// cv::FileStorage parser never returned (the fuzzer's timeout), so a broken calibration file hung
+// ttbot-rt at start. The reader is yaml-cpp's now, which refuses the text at once.
+TEST(CalibrationIo, TheTextThatHungOpenCvsParserIsRefused) {
+  const char kFound[] =
+      "%YAML:1.0e: `a\366\226\222\236\230\232\240\216%YAidth:280 !!opev\n"
+      "   rows:05570#\n"
+      "   cML:ols: 3888\n"
+      " 1.0-era_matrix: !!opev\n"
+      "   rows:05570#\n"
+      "   cML:ols: 3888\n"
+      " 1.0-\n"
+      "r:\n"
+      " a%";
+  const std::string found(kFound, sizeof kFound - 1);
+  ASSERT_EQ(found.size(), 141u);
+  try {
+    ParseCalibration(found, "cam.yaml");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("cam.yaml: not a YAML file (", 0), 0u) << e.what();
+  }
+}
+
+// A file far larger than a calibration is refused before it is parsed.
+TEST(CalibrationIo, AHugeFileIsRefusedUnparsed) {
+  const std::string dir = TempDir(), path = dir + "/cam.yaml";
+  Write(path, "camera_name: x\n#" + std::string(2u << 20, 'a') + "\n");
+  EXPECT_NE(ErrorOf(path).find("larger than a calibration"), std::string::npos) << ErrorOf(path);
+  std::filesystem::remove_all(dir);
+}
+
+// Found by tests/fuzz/calibration_fuzz.cc: OpenCV 4.6's parser threw std::length_error on this
+// text, which went past the reader's catch of cv::Exception (kept for the yaml-cpp reader).
 TEST(CalibrationIo, AnyErrorOfTheParserNamesTheFile) {
   const std::string found = "%YAML:1.0\n"
       "---\n"
