@@ -10,10 +10,16 @@ it. They run in this order, later ones reading what earlier ones made (their ref
     gp-update    ttbot gp update gp.model DATA --set train --refit --out gp2.model
     outcomes     ttbot anticipation outcomes DATA --sets train --reps 1 --step 6 (two workers)
     train-racket ttbot train-racket --strokes 2 --out racket.yaml (~50 s a run)
+    striking-learn ttbot striking learn --runs 1 --trials 12 --capacity 5 --frozen-serves 6 (~15 s;
+                 a private network namespace, so root; the resume replays the saved trials)
 
-Not here: ``ttbot striking learn`` (it resumes from its last stroke, but the serves after the
-resumption come from a ttbot-rt seeded for that point, so its results are known to differ from an
-uninterrupted run's), ``ttbot anticipation online`` and ``play`` (they do not resume).
+Volatile (not compared): striking learn's LCM logs (streams, cut short by a kill, their event
+times the wall clock's), its ttbot-rt and learner output, the learner's summary, the name of the
+namespace a start runs in, and ``striking.timings.json`` (wall-clock figures).
+
+Not here: ``ttbot anticipation learn`` (LSPI, ~6 s on the full training set: its cross validation
+needs at least 25 distinct training states per fold, and the outcomes job's 3 rallies at every
+6th frame have 23 in all), ``ttbot anticipation online`` and ``play`` (they do not resume).
 
     ttbot kill-test [--kills 20] [--jobs NAME ...] [--root DIR] [--seed 1] [--json PATH]
 
@@ -32,7 +38,7 @@ if TYPE_CHECKING:  # the harness is imported when a kill test runs, not when the
 
 logger = logging.getLogger(__name__)
 
-ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket")
+ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket", "striking-learn")
 
 _DATASET_SCRIPT = """
 import sys
@@ -66,6 +72,11 @@ def jobs(root: Path) -> Dict[str, Job]:
         Job("outcomes", lambda d: _ttbot("anticipation", "outcomes", data, "--out", str(d / "outcomes"),
                                          "--sets", "train", "--reps", "1", "--step", "6", "--workers", "2")),
         Job("train-racket", lambda d: _ttbot("train-racket", "--strokes", "2", "--out", str(d / "racket.yaml"))),
+        Job("striking-learn", lambda d: _ttbot("striking", "learn", "--runs", "1", "--trials", "12", "--capacity", "5",
+                                               "--frozen-serves", "6", "--seed", "3", "--workers", "1",
+                                               "--out", str(d / "striking")),
+            volatile=("striking/run*/*.lcmlog", "striking/run*/*.txt", "striking/run*/learner.json",
+                      "striking/run*/learner.ready", "striking/run*/learn.netns", "striking/*.timings.json")),
     ]}
 
 

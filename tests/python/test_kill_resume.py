@@ -211,3 +211,13 @@ def test_a_long_job_killed_again_and_again_ends_with_the_uninterrupted_results(k
     assert r.kills >= TEST_KILLS[job]
     assert r.problems == [], r.problems
     assert r.identical and r.compared_files >= 2  # a result and its manifest at least
+
+
+@pytest.mark.usefixtures("rt", "netns_required")
+def test_striking_learn_killed_again_and_again_replays_to_the_uninterrupted_results(tmp_path):
+    # ttbot-rt and the learner in a private namespace: the kills land before, during and after
+    # learning; each resume replays the saved trials (checking every one) and learns on.
+    r = kill_jobs.run_suite(tmp_path, ["striking-learn"], 3, seed=11)[0]
+    assert r.kills >= 3 and r.problems == [], r.problems
+    # Compared: striking.json, the ttbot-rt config, trials.json, database.striking and their manifest.
+    assert r.identical and r.compared_files == 5

@@ -83,3 +83,70 @@ def test_the_saved_state_reopens_as_it_was_and_the_file_is_its_database(tmp_path
     Database(capacity=50, gamma=0.3).save(tmp_path / lrn.DATABASE_FILE)
     lrn.LearnerState.open(tmp_path, None)
     assert Database.load(tmp_path / lrn.DATABASE_FILE).N == 7
+
+
+def _strokes(n, seed=4):
+    rng = np.random.default_rng(seed)
+    return [(_plan(k + 1, k, [-1.6 + 0.1 * rng.random(), -0.4 + 0.1 * rng.random(), 1.0]),
+             _result(k + 1, k, float(rng.random()), valid=k != 2)) for k in range(n)]
+
+
+def test_a_resumed_learner_replays_its_trials_pushing_each_database_then_learns_on(tmp_path):
+    strokes = _strokes(6)
+    first = lrn.StrikingLearner(lrn.LearnerState.open(tmp_path / "a", Database(capacity=3)))
+    pushed = [first.message()]
+    for p, r in strokes:
+        first.on_plan(p)
+        first.on_result(r)
+        pushed.append(first.message())
+    # Killed after 4 strokes: the state on disk is the first 4 trials'.
+    killed = lrn.StrikingLearner(lrn.LearnerState.open(tmp_path / "b", Database(capacity=3)))
+    for p, r in strokes[:4]:
+        killed.on_plan(p)
+        killed.on_result(r)
+    saved = (tmp_path / "b" / lrn.TRIALS_FILE).read_bytes()
+    resumed = lrn.StrikingLearner(lrn.LearnerState.open(tmp_path / "b", Database(capacity=3)))
+    assert resumed.replaying and resumed.message().n_entries == 0  # the empty database, version 1
+    again = [resumed.message()]
+    for k, (p, r) in enumerate(strokes):
+        resumed.on_plan(p)
+        resumed.on_result(r)
+        again.append(resumed.message())
+        if k < 3:  # still replaying: nothing saved, the database as it stood after trial k
+            assert (tmp_path / "b" / lrn.TRIALS_FILE).read_bytes() == saved
+    # Every push (version, entries) is the uninterrupted learner's; the state ends the same.
+    assert [(m.version, m.positions, m.rewards) for m in again] == [(m.version, m.positions, m.rewards) for m in pushed]
+    assert (tmp_path / "b" / lrn.TRIALS_FILE).read_bytes() == (tmp_path / "a" / lrn.TRIALS_FILE).read_bytes()
+    assert resumed.unjoined == first.unjoined == 1 and len(resumed.timings) == 6
+
+
+def test_a_replayed_trial_heard_otherwise_is_reported_and_the_recorded_database_pushed(tmp_path):
+    strokes = _strokes(4)
+    L = lrn.StrikingLearner(lrn.LearnerState.open(tmp_path, Database(capacity=3)))
+    pushed = [L.message()]
+    for p, r in strokes:
+        L.on_plan(p)
+        L.on_result(r)
+        pushed.append(L.message())
+    resumed = lrn.StrikingLearner(lrn.LearnerState.open(tmp_path, Database(capacity=3)))
+    for k, (p, r) in enumerate(strokes[:3]):
+        if k == 1:  # another striking point than recorded (a lost replan, or another run)
+            p.hit_pos = [p.hit_pos[0] + 1e-12, p.hit_pos[1], p.hit_pos[2]]
+        resumed.on_plan(p)
+        resumed.on_result(r)
+        assert resumed.message().positions == pushed[k + 1].positions  # the record's database all the same
+    assert [(d["trial"], d["field"]) for d in resumed.replay_differences] == [(1, "position")]
+    # A saved database that is not its trials' is an error once the replay is over.
+    state = lrn.LearnerState.open(tmp_path, Database(capacity=3))
+    state.database.rewards[0] += 0.5
+    broken = lrn.StrikingLearner(state)
+    for p, r in strokes:
+        broken.on_plan(p)
+        if r is strokes[-1][1]:
+            with pytest.raises(lrn.ReplayMismatch, match="rebuilt from the 4 recorded trials differs"):
+                broken.on_result(r)
+        else:
+            broken.on_result(r)
+    # And a resumed run with other settings than the saved state's is refused, naming the key.
+    with pytest.raises(ValueError, match="saved with capacity 3, this run has 4"):
+        lrn.LearnerState.open(tmp_path, Database(capacity=4))

@@ -4,7 +4,10 @@
                          [--out DIR] [--json PATH] [--plot PNG] [--scheduler ADDRESS]
         runs of the paper's experiment, each from an empty database: ttbot-rt with the learned
         selector and the learner over LCM (learner.py), the virtual plane on the same serves, and
-        the frozen database against the virtual plane on new serves (experiment.py)
+        the frozen database against the virtual plane on new serves (experiment.py); the results
+        in DIR/striking.json (or --json), their wall-clock figures in striking.timings.json beside
+        it. Run again on the same DIR, a killed run resumes (ttbot-rt from the first serve, the
+        saved trials replayed and checked) and ends with the results of an uninterrupted run
     ttbot striking both --policy POLICY --gp MODEL --striking DB [--player A] [--duration 300]
                         [--seeds 1 2 3] [--vision images] [--json PATH]
         rallies with both papers' learned parts, each alone and neither (both_papers.py)
@@ -22,7 +25,12 @@ from ttbot.striking.database import DEFAULT_CAPACITY, DEFAULT_GAMMA
 logger = logging.getLogger(__name__)
 
 
-def _print(r: dict) -> None:
+def timings_path(results_json: Path) -> Path:
+    """Where the wall-clock figures of a results file go: NAME.timings.json beside it."""
+    return results_json.with_name(results_json.name.removesuffix(".json") + ".timings.json")
+
+
+def _print(r: dict, t: dict) -> None:
     f = r["frozen"]
     print(f"reward, first quarter {['%.3f' % v for v in r['first_quarter_mean']]}, "
           f"last quarter {['%.3f' % v for v in r['last_quarter_mean']]} (per run); "
@@ -36,8 +44,8 @@ def _print(r: dict) -> None:
     lo, hi = f["difference_ci95_points"]
     print(f"difference {f['difference_points']:+.1f} points [{lo:+.1f}, {hi:+.1f}]; reward AUC {r['reward_auc']:.3f} "
           f"(returned / not: {r['reward_auc_n']}); database sizes {r['database_size']}, unjoined {r['unjoined']}")
-    print(f"update + push: update ≤ {r['update_ms_max']:.1f} ms, answer median {r['answer_ms_median']:.1f} ms, "
-          f"max {r['answer_ms_max']:.1f} ms (serves every 2.5 s)")
+    print(f"update + push: update ≤ {t['update_ms_max']:.1f} ms, answer median {t['answer_ms_median']:.1f} ms, "
+          f"max {t['answer_ms_max']:.1f} ms (serves every 2.5 s)")
 
 
 def cmd_learn(args) -> int:
@@ -52,11 +60,13 @@ def cmd_learn(args) -> int:
                          gamma=args.gamma, seed=args.seed, frozen_serves=args.frozen_serves, launcher=launcher,
                          react_at=args.react_at)
     out = args.out or Path("striking_learn")
-    r = ex.experiment(s, out, args.workers, args.scheduler)
-    _print(r)
+    r, t = ex.experiment(s, out, args.workers, args.scheduler)
+    _print(r, t)
     from ttbot.dataset import table as tbl
 
-    tbl.write_json(args.json or out / "striking.json", r)
+    results = args.json or out / "striking.json"
+    tbl.write_json(timings_path(results), t)
+    tbl.write_json(results, r)
     if args.plot:
         ex.plot(r, args.plot)
     return 0
@@ -96,8 +106,10 @@ def add_parser(sub) -> None:
     le.add_argument("--spin", type=float, help="launcher mean spin [rad/s] (a harder setting; default 40)")
     le.add_argument("--backspin", action="store_true", help="launcher spin axis (0, 1, 0): backspin (default topspin)")
     le.add_argument("--react-at", type=float, help="strike.react_after_s [s] (a late reaction; default 0.05)")
-    le.add_argument("--out", type=Path, metavar="DIR", help="runs' logs and state (default ./striking_learn)")
-    le.add_argument("--json", type=Path, metavar="PATH", help="the figures as JSON (default DIR/striking.json)")
+    le.add_argument("--out", type=Path, metavar="DIR",
+                    help="runs' logs and state (default ./striking_learn); a killed run resumes from it")
+    le.add_argument("--json", type=Path, metavar="PATH",
+                    help="the results as JSON (default DIR/striking.json; wall-clock figures: NAME.timings.json)")
     le.add_argument("--plot", type=Path, metavar="PNG", help="Fig. 2 and the return rates")
     le.add_argument("--workers", type=int, help="parallel runs (default: CPU count)")
     le.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")

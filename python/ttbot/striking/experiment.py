@@ -14,10 +14,25 @@ alone (memq, in process):
   serves, and the virtual plane on the same serves: return rates with Wilson intervals.
 
 Runs are independent and go through the project's executor (process pool, or Dask with a
-scheduler). A run's state directory (RUN/state) resumes a killed run from its last stroke: the
-remaining serves are played by a ttbot-rt seeded for that resumption point (seed + 7919 · done),
-so an interrupted run keeps its database and trials but its later serves differ from an
-uninterrupted one's (documented in README).
+scheduler). A killed run resumes with the results of an uninterrupted one (deterministic replay,
+learner.py): its ttbot-rt starts again from the first serve with the run's seed and config
+(RUN/learn.config.yaml), the learner replays the trials saved in RUN/state, checking each against
+its record and pushing the database as it stood after it, then learns from trial `done` on.
+
+The learner hears ttbot-rt over UDP multicast, which drops datagrams when it is starved of CPU for
+a few tenths of a second (a lost replan: a trial joined with another striking point; a lost
+result: a serve whose hold runs out, the trials after it shifted). ttbot-rt's own log of the
+segment has every message, so after each segment the saved trials are held against it
+(log_check.py): from the first trial the learner heard wrongly on, the trials are dropped and the
+next segment replays the rest and plays them again (at most 10 segments). A replayed trial the
+learner heard otherwise than recorded while ttbot-rt's log agrees with the record was a datagram
+lost in the replay (the learner pushed the recorded databases all the same); a saved trial that
+ttbot-rt itself played otherwise (its reward, flight, hit) is the run's non-determinism: the
+state is put back as it was before the segment and the error names the trial and the field.
+
+The results (``striking.json``) hold nothing that depends on the wall clock or on how often the
+run was started; those figures (update and answer times, learning wall time, segments, the
+learner's push counts) go beside it to ``striking.timings.json`` (:func:`timings`).
 
 Fig. 2: the mean of every `block` (6) consecutive rewards, 20 points per run, mean and standard
 deviation over the runs; the return rate per block beside it.
@@ -26,22 +41,27 @@ deviation over the runs; the return rate per block beside it.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 import numpy as np
 
 from ttbot import atomic_io
 from ttbot.anticipation.in_play import returned
 from ttbot.striking import learner as lrn
-from ttbot.striking.database import DEFAULT_CAPACITY, DEFAULT_GAMMA, DEFAULT_SIGMA_H_INV2
+from ttbot.striking.database import DEFAULT_CAPACITY, DEFAULT_GAMMA, DEFAULT_SIGMA_H_INV2, Database
+
+logger = logging.getLogger(__name__)
 
 REGION_POSE = {"forehand": "forehand", "middle": "middle", "backhand": "backhand", "spread": "oracle"}
-RESUME_SEED_STEP = 7919
+MAX_SEGMENTS = 10
+#: A trial's fields that ttbot-rt decides (the rest are the learner's join and update).
+ROBOT_FIELDS = ("flight_id", "reward", "truth_reward", "returned", "hit")
 
 
 @dataclass
@@ -95,70 +115,147 @@ def _done(state_dir: Path) -> int:
 
 
 def learn(s: LearnSettings, r: int, out: Path) -> dict:
-    """Run r's learning (module doc); resumes from OUT/state, and plays segments until `trials`
-    trials are done (a result the learner never received costs a segment). Returns the learner's
-    summaries, one per segment."""
+    """Run r's learning (module doc); resumes from OUT/state (a replay, then learning), and plays
+    segments until `trials` trials are done, each checked against ttbot-rt's log (a datagram the
+    learner lost costs a segment). Returns the learner's summaries, one per segment this call played."""
     out.mkdir(parents=True, exist_ok=True)
     segments = []
-    for _ in range(10):
+    for _ in range(MAX_SEGMENTS):
         done = _done(out / "state")
         if done >= s.trials:
             break
-        segments.append(_segment(s, r, out, done))
+        segments.append(_segment(s, r, out))
+        _hold_against_log(s, r, out, done, segments[-1])
     else:
-        raise RuntimeError(f"run {r}: {_done(out / 'state')} of {s.trials} trials after 10 segments")
-    return {"segments": segments, "unjoined": sum(g.get("unjoined", 0) for g in segments)}
+        raise RuntimeError(f"run {r}: {_done(out / 'state')} of {s.trials} trials after {MAX_SEGMENTS} segments")
+    return {"segments": segments}
 
 
-def _segment(s: LearnSettings, r: int, out: Path, done: int) -> dict:
-    """ttbot-rt and the learner for the serves still to play (module doc)."""
+def _empty_database(s: LearnSettings) -> Database:
+    return Database(s.capacity, np.asarray(s.sigma_h_inv2, float), s.gamma)
+
+
+def _hold_against_log(s: LearnSettings, r: int, out: Path, done_before: int, segment: dict) -> None:
+    """The saved trials against ttbot-rt's log of the segment (log_check.py): from the first one
+    the learner heard wrongly, the trials are dropped (the next segment plays them again); a trial
+    saved before the segment that ttbot-rt played otherwise this time is the run's
+    non-determinism: the state is put back as it was and the error names the trial and field."""
+    from ttbot.striking import log_check
+
+    state_dir = out / "state"
+    saved = lrn.LearnerState.open(state_dir, None)
+    bad = log_check.first_unheard(saved.trials, log_check.logged_trials(out / "learn.lcmlog", _empty_database(s)))
+    heard = segment.get("replay_differences", [])
+    if bad is None:
+        if heard:
+            logger.warning("run %d: the replaying learner heard %d trials otherwise than recorded (first: trial %d, "
+                           "%s); ttbot-rt's log has them as recorded: datagrams the learner lost", r, len(heard),
+                           heard[0]["trial"], heard[0]["field"])
+        return
+    j, field = bad
+    if j < done_before and field in ROBOT_FIELDS:
+        _keep(s, saved, done_before)
+        raise RuntimeError(f"run {r}: trial {j} of {state_dir / lrn.TRIALS_FILE}: {field} in ttbot-rt's log of the "
+                           f"resumed run ({out / 'learn.lcmlog'}) differs from the record. The run is not deterministic "
+                           "(or a result the learner never received shifted the record before a kill), so it cannot "
+                           "be resumed exactly; remove the state to play it again")
+    logger.warning("run %d: trial %d: the learner's %s differs from ttbot-rt's log (a datagram it lost); "
+                   "trials %d-%d dropped, played again", r, j, field, j, saved.done - 1)
+    _keep(s, saved, j)
+
+
+def _keep(s: LearnSettings, state: lrn.LearnerState, n: int) -> None:
+    """Cuts `state` to its first `n` trials, the database rebuilt from them (Sec. II-B), and saves it."""
+    db = _empty_database(s)
+    for t in state.trials[:n]:
+        if t.joined:
+            db.update(np.asarray(t.position), t.reward)
+    state.trials, state.database = state.trials[:n], db
+    state.save()
+
+
+def _segment(s: LearnSettings, r: int, out: Path) -> dict:
+    """ttbot-rt from the first serve and the learner, which replays what is saved (module doc)."""
     import signal
+    import subprocess
 
     from ttbot import _core, auth, netns, paths
     from ttbot import overrides as ov
 
     state_dir = out / "state"
-    summary = out / f"learner_{done}.json"
-    seed = s.run_seed(r) + RESUME_SEED_STEP * done
+    summary = out / "learner.json"
     url = netns.UDPM_URL
-    cfg = out / f"learn_{done}.config.yaml"
+    cfg = out / "learn.config.yaml"
     atomic_io.write_text(cfg, _core.config_yaml(str(paths.default_config()),
-                                                ov.dump(run_overrides(s, s.trials - done, seed, "learned", url=url))))
+                                                ov.dump(run_overrides(s, s.trials, s.run_seed(r), "learned", url=url))))
     env = auth.launcher_env(dict(os.environ, OPENBLAS_NUM_THREADS="1"))  # the key ttbot-rt and the learner share
     ready = out / "learner.ready"
     ready.unlink(missing_ok=True)
+    summary.unlink(missing_ok=True)
     worker = [sys.executable, "-m", "ttbot.striking.learner", "--state", str(state_dir), "--url", url,
               "--trials", str(s.trials), "--capacity", str(s.capacity), "--gamma", repr(float(s.gamma)),
               "--sigma-h-inv2", *[repr(float(x)) for x in s.sigma_h_inv2], "--ready", str(ready),
               "--out", str(summary)]
-    rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--lcm-url", url, "--log", str(out / f"learn_{done}.lcmlog"),
+    rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--lcm-url", url, "--log", str(out / "learn.lcmlog"),
               "--status-interval", "0"]
-    with netns.private_namespace() as ns:
-        w = ns.popen_ready(worker, ready, 120, "the striking learner", env=env)
-        with open(out / f"learn_{done}.rt.txt", "w") as rt_out:
-            rc = ns.run(rt_cmd, env=env, stdout=rt_out, stderr=rt_out).returncode
-        if rc != 0:
+    rt_txt, learner_txt, ns_file = out / "learn.rt.txt", out / "learner.txt", out / "learn.netns"
+    _delete_killed_namespace(ns_file)
+    with netns.private_namespace() as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
+        atomic_io.write_text(ns_file, ns.name + "\n")
+        w = ns.popen_ready(worker, ready, 120, "the striking learner", env=env, stderr=w_out)
+        rt = ns.popen(rt_cmd, env=env, stdout=rt_out, stderr=rt_out)
+        while rt.poll() is None:
+            if w.poll() not in (None, 0):  # nothing left to answer ttbot-rt's held serves
+                rt.kill()
+                rt.wait()
+                raise RuntimeError(f"run {r}: the striking learner exited with {w.returncode}: "
+                                   f"{_last_line(learner_txt)}")
+            time.sleep(0.05)
+        if rt.returncode != 0:
             w.kill()
-            raise RuntimeError(f"ttbot-rt exited with {rc} (see {out / f'learn_{done}.rt.txt'})")
+            raise RuntimeError(f"ttbot-rt exited with {rt.returncode} (see {rt_txt})")
         try:
             w.wait(timeout=10)  # it ends by itself once the last result is in
-        except Exception:
+        except subprocess.TimeoutExpired:
             w.send_signal(signal.SIGTERM)  # a result it never received: ttbot-rt is done anyway
         if w.wait(timeout=60) != 0:
-            raise RuntimeError(f"the striking learner exited with {w.returncode}")
+            raise RuntimeError(f"run {r}: the striking learner exited with {w.returncode}: {_last_line(learner_txt)}")
+    ns_file.unlink()
     return json.loads(summary.read_text())
 
 
+def _delete_killed_namespace(ns_file: Path) -> None:
+    """The namespace of a start that was killed: its processes died with it, but a namespace lives
+    on until deleted (netns.private_namespace's cleanup never ran)."""
+    from ttbot import netns
+
+    if not ns_file.is_file():
+        return
+    name = ns_file.read_text().strip()
+    if netns.exists(name) and not netns.Namespace(name).pids():
+        netns.delete(name)
+    ns_file.unlink()
+
+
+def _last_line(path: Path) -> str:
+    lines = [x for x in path.read_text(errors="replace").splitlines() if x.strip()]
+    return lines[-1] if lines else f"nothing in {path}"
+
+
 def one_run(job) -> dict:
-    """Learning, the virtual plane on the same serves, and the frozen comparison of run r."""
+    """Learning, the virtual plane on the same serves, and the frozen comparison of run r; its
+    wall-clock figures under "timings" (module doc)."""
     from ttbot.anticipation.cross_validation import wilson95
 
     s, r, out = job
     out = Path(out)
     t0 = time.monotonic()
-    summary = learn(s, r, out)
+    segments = learn(s, r, out)["segments"]
     learn_s = time.monotonic() - t0
     state = lrn.LearnerState.open(out / "state", None)
+    # The last learner's summary: it handled every trial (replayed or learned). A run whose learning
+    # ended in an earlier start that was killed before the summary was written has none.
+    summary = json.loads((out / "learner.json").read_text()) if (out / "learner.json").is_file() else {}
     trials = state.trials[:s.trials]
     vhp = play(s, s.trials, s.run_seed(r), "virtual_plane", out / "vhp.lcmlog")
     new_seed = s.run_seed(r) + 500_000
@@ -171,17 +268,18 @@ def one_run(job) -> dict:
         return {"returned": k, "n": len(results), "rate": k / max(len(results), 1), "ci95": wilson95(k, len(results))}
 
     return {
-        "run": r, "seed": s.run_seed(r), "learn_wall_s": learn_s, "learner": summary,
-        "segments": len(summary["segments"]),
+        "run": r, "seed": s.run_seed(r),
         "rewards": [t.reward for t in trials], "returned": [t.returned for t in trials],
         "truth_rewards": [t.truth_reward for t in trials], "joined": [t.joined for t in trials],
-        "updates": [t.update for t in trials], "update_ms": [t.update_ms for t in trials],
-        "answer_ms": [t.answer_ms for t in trials], "database_size": state.database.N,
+        "updates": [t.update for t in trials], "database_size": state.database.N,
         "vhp_rewards": [float(x.reward) for x in vhp], "vhp_returned": [returned(x) for x in vhp],
         "frozen": {"learned": rate(frozen_l), "virtual_plane": rate(frozen_v),
                    "learned_rewards": [float(x.reward) for x in frozen_l],
                    "learned_returned": [returned(x) for x in frozen_l],
                    "vhp_rewards": [float(x.reward) for x in frozen_v]},
+        "timings": {"learn_wall_s": learn_s, "segments": len(segments), "learner": summary,
+                    "update_ms": summary.get("update_ms", [])[:s.trials],
+                    "answer_ms": summary.get("answer_ms", [])[:s.trials]},
     }
 
 
@@ -219,8 +317,6 @@ def summarise(s: LearnSettings, runs: List[dict]) -> dict:
     all_y = [v for x in runs for v in x["returned"] + x["frozen"]["learned_returned"]]
     own = np.array([v for x in runs for v in x["rewards"]])
     truth = np.array([v for x in runs for v in x["truth_rewards"]])
-    answers = [a for x in runs for a in x["answer_ms"] if a is not None]
-    updates = [u for x in runs for u in x["update_ms"]]
     return {
         "settings": asdict(s),
         "runs": [{"rewards": x["rewards"], "returned": x["returned"]} for x in runs],
@@ -241,16 +337,30 @@ def summarise(s: LearnSettings, runs: List[dict]) -> dict:
         "own_vs_truth_reward": {"mean_abs_difference": float(np.mean(np.abs(own - truth))),
                                 "correlation": float(np.corrcoef(own, truth)[0, 1]) if own.std() > 0 else float("nan")},
         "database_size": [x["database_size"] for x in runs],
-        "unjoined": [x["learner"].get("unjoined", 0) for x in runs],
-        "segments": [x["segments"] for x in runs],
-        "update_ms_max": max(updates) if updates else float("nan"),
-        "answer_ms_median": float(np.median(answers)) if answers else float("nan"),
-        "answer_ms_max": float(np.max(answers)) if answers else float("nan"),
-        "learn_wall_s": [x["learn_wall_s"] for x in runs],
+        "unjoined": [sum(not j for j in x["joined"]) for x in runs],
     }
 
 
-def experiment(s: LearnSettings, out: Path, workers: Optional[int] = None, scheduler: Optional[str] = None) -> dict:
+def timings(runs: List[dict]) -> dict:
+    """The runs' wall-clock figures (kept out of the results, module doc): the update and the
+    answer to each push [ms], learning's wall time, segments played by the last start, and each
+    run's last learner summary (push counts)."""
+    t = [x["timings"] for x in runs]
+    answers = [a for x in t for a in x["answer_ms"] if a is not None]
+    updates = [u for x in t for u in x["update_ms"]]
+    return {
+        "update_ms_max": max(updates) if updates else float("nan"),
+        "answer_ms_median": float(np.median(answers)) if answers else float("nan"),
+        "answer_ms_max": float(np.max(answers)) if answers else float("nan"),
+        "learn_wall_s": [x["learn_wall_s"] for x in t],
+        "segments": [x["segments"] for x in t],
+        "runs": t,
+    }
+
+
+def experiment(s: LearnSettings, out: Path, workers: Optional[int] = None,
+               scheduler: Optional[str] = None) -> Tuple[dict, dict]:
+    """(the results, their wall-clock figures) of `s.runs` runs (module doc)."""
     from ttbot.executor import make_executor
 
     out = Path(out)
@@ -258,7 +368,7 @@ def experiment(s: LearnSettings, out: Path, workers: Optional[int] = None, sched
     jobs = [(s, r, str(out / f"run{r}")) for r in range(s.runs)]
     with make_executor(workers, scheduler) as ex:
         runs = ex.map(one_run, jobs, desc="striking runs")
-    return summarise(s, runs)
+    return summarise(s, runs), timings(runs)
 
 
 def plot(result: dict, path: Path) -> None:
