@@ -230,8 +230,9 @@ class StrikingLearner:
         if name is not None:
             d = {"trial": j, "field": name, "heard": getattr(heard, name), "recorded": getattr(record, name)}
             self.replay_differences.append(d)
-            print(f"ttbot striking learner: trial {j}: {name} replayed {d['heard']!r}, recorded {d['recorded']!r} "
-                  "(held against ttbot-rt's log after the segment)", file=sys.stderr, flush=True)
+            if len(self.replay_differences) <= 3:  # the rest follow from the first
+                print(f"ttbot striking learner: trial {j}: {name} replayed {d['heard']!r}, recorded "
+                      f"{d['recorded']!r} (held against ttbot-rt's log after the segment)", file=sys.stderr, flush=True)
         if record.joined:
             self.replay_db.update(np.asarray(record.position), record.reward)
         return record
@@ -257,7 +258,8 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
 
     A reader thread drains the socket all the time (ttbot-rt on the fast clock sends thousands of
     datagrams a second, which a learner busy with an update would otherwise let the kernel drop,
-    results among them); the receive buffer is raised to netns.RECV_BUF_SIZE as well."""
+    results among them); the receive buffer is raised to netns.RECV_BUF_SIZE as well. A learner
+    starved of CPU loses some all the same; experiment.py finds them in ttbot-rt's log."""
     import collections
     import threading
 
