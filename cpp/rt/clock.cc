@@ -25,13 +25,13 @@ int64_t ExecutiveClock::NowNs() const {
   return mode_ == ClockMode::kFast ? sim_ns_ : MonotonicNowNs() - origin_ns_;
 }
 
-void ExecutiveClock::SleepUntilNs(int64_t t_ns) {
+void ExecutiveClock::SleepUntilNs(int64_t t_ns, bool spin) {
   if (mode_ == ClockMode::kFast) {
     if (t_ns > sim_ns_) sim_ns_ = t_ns;
     return;
   }
   const int64_t abs_ns = origin_ns_ + t_ns;
-  const int64_t wake_ns = abs_ns - spin_ns_;
+  const int64_t wake_ns = spin ? abs_ns - spin_ns_ : abs_ns;
   if (MonotonicNowNs() < wake_ns) {
     timespec ts{static_cast<time_t>(wake_ns / 1000000000LL), static_cast<long>(wake_ns % 1000000000LL)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {

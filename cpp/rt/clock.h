@@ -32,8 +32,9 @@ class ExecutiveClock {
   ClockMode mode() const { return mode_; }
   /// Nanoseconds since Start().
   int64_t NowNs() const;
-  /// Returns when NowNs() >= t_ns (realtime: sleeps; fast: sets the clock to t_ns).
-  void SleepUntilNs(int64_t t_ns);
+  /// Returns when NowNs() >= t_ns (realtime: sleeps; fast: sets the clock to t_ns). spin false:
+  /// realtime sleeps to t_ns itself, no busy wait (for a task whose start may be a wake-up late).
+  void SleepUntilNs(int64_t t_ns, bool spin = true);
   void Start();
 
  private:

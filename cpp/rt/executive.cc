@@ -9,7 +9,7 @@ namespace ttbot::rt {
 
 Executive::Executive(ClockMode mode, int64_t spin_ns) : clock_(mode, spin_ns) {}
 
-int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up) {
+int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up, bool spin) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
     throw std::invalid_argument("task '" + name + "': rate must be positive");
   Task t;
@@ -18,6 +18,7 @@ int Executive::AddTask(const std::string& name, double rate_hz, TaskFn fn, bool 
   t.period_ns = 1e9 / rate_hz;
   t.fn = std::move(fn);
   t.catch_up = catch_up;
+  t.spin = spin;
   tasks_.push_back(std::move(t));
   return static_cast<int>(tasks_.size()) - 1;
 }
@@ -29,6 +30,7 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
   clock_.Start();
   bool reached_end = false;
   while (!(stop && stop->load(std::memory_order_relaxed))) {
+    // The earliest release; of equal ones, the task added first.
     Task* next = &tasks_[0];
     int64_t release = next->Release(next->k);
     for (auto& t : tasks_) {
@@ -37,7 +39,18 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
     }
     if (release >= end_ns) { reached_end = true; break; }
     if (between_ticks) between_ticks();
-    clock_.SleepUntilNs(release);
+    // Of the releases already past (realtime clock, after a stall or a long tick), the task
+    // added first runs first: the control task does not queue behind the cameras or the world's
+    // physics catching up. On the fast clock only equal releases are ever due together, so the
+    // order is the one above.
+    if (clock_.mode() == ClockMode::kRealtime && release <= clock_.NowNs()) {
+      const int64_t now = clock_.NowNs();
+      for (auto& t : tasks_) {
+        const int64_t r = t.Release(t.k);
+        if (r <= now && r < end_ns) { release = r; next = &t; break; }
+      }
+    }
+    clock_.SleepUntilNs(release, next->spin);
 
     const int64_t start = clock_.NowNs();
     const int64_t exec0 = MonotonicNowNs();
@@ -50,12 +63,12 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
 
     const int64_t deadline = next->Release(next->k + 1);
     const int64_t done = clock_.NowNs();
-    if (clock_.mode() == ClockMode::kRealtime && done > deadline) next->stats.AddMissed(1);
+    if (clock_.mode() == ClockMode::kRealtime && done > deadline) next->stats.AddMissed(1, MonotonicNowNs());
     ++next->k;
     // Re-synchronise after an overrun of more than a period: releases already past are skipped.
     if (clock_.mode() == ClockMode::kRealtime && !next->catch_up && done > next->Release(next->k) + next->period_ns) {
       const int64_t k_now = static_cast<int64_t>(std::floor(done / next->period_ns));
-      next->stats.AddMissed(k_now - next->k);
+      next->stats.AddMissed(k_now - next->k, MonotonicNowNs());
       next->k = k_now;
     }
   }

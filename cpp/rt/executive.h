@@ -7,7 +7,9 @@
 //   clock.Start()
 //   while not stopped and min_i r_i(k_i) < duration:
 //     between_ticks()                       // outside any tick: command handling, back-pressure
-//     i = argmin_i r_i(k_i)                 // ties: the task added first (physics) runs first
+//     i = argmin_i r_i(k_i)                 // ties: the task added first runs first
+//     if realtime and r_i(k_i) <= now:      // several releases already past (a stall):
+//       i = the first added of the tasks due   //   the first added (control) goes first
 //     clock.SleepUntil(r_i(k_i))            // realtime: sleep; fast: jump the simulated clock
 //     t0 = now; { TickScope; task_i(tick) }; t1 = now
 //     stats_i.Record(lateness = t0 - r_i(k_i), exec = t1 - t0)
@@ -46,8 +48,10 @@ class Executive {
   explicit Executive(ClockMode mode, int64_t spin_ns = 0);
 
   /// Adds a task; returns its index. Call before Run(). catch_up: after an overrun, run the late
-  /// releases back to back instead of skipping them.
-  int AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up = false);
+  /// releases back to back instead of skipping them. spin: wait for its releases with the clock's
+  /// busy wait (precise starts, one core busy spin_ns each period); false: a plain sleep, a
+  /// wake-up latency late (rt/clock.h).
+  int AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up = false, bool spin = true);
   /// Runs until `duration_s` of executive time has passed (<= 0: forever) or *stop is true.
   void Run(double duration_s, const std::atomic<bool>* stop, const std::function<void()>& between_ticks = {});
 
@@ -68,6 +72,7 @@ class Executive {
     double period_ns;
     TaskFn fn;
     bool catch_up = false;
+    bool spin = true;
     int64_t k = 0;
     PeriodStats stats;
     int64_t Release(int64_t k_) const { return static_cast<int64_t>(std::llround(k_ * period_ns)); }

@@ -18,7 +18,7 @@ struct ExecutiveConfig {
   double ball_camera_hz = 200.0;
   double racket_camera_hz = 60.0;
   double stats_hz = 1.0;
-  double spin_us = 300.0;     ///< busy wait before each release (realtime clock), see rt/clock.h
+  double spin_us = 300.0;     ///< busy wait before each control release (realtime clock), see rt/clock.h
   int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
   int cpu = -1;               ///< pin the loop thread to this CPU; -1: no pinning
@@ -42,7 +42,7 @@ struct ExecutiveConfig {
     a->Visit("ball_camera_hz", &ball_camera_hz, "ball camera frame rate [Hz]", Limits::Range(1, 1000));
     a->Visit("racket_camera_hz", &racket_camera_hz, "opponent camera frame rate [Hz]", Limits::Range(1, 1000));
     a->Visit("stats_hz", &stats_hz, "TT_LOOP_STATS publication rate [Hz]", Limits::Range(0.01, 100));
-    a->Visit("spin_us", &spin_us, "busy wait before each release to hide wake-up latency [us] (realtime clock)",
+    a->Visit("spin_us", &spin_us, "busy wait before each control-task release to hide wake-up latency [us] (realtime clock; the other tasks sleep to theirs)",
              Limits::Range(0, 5000));
     a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none", Limits::Range(0, 99));
     a->Visit("lock_memory", &lock_memory, "lock the process memory (mlockall) when permitted");

@@ -1,7 +1,9 @@
 #pragma once
 // Statistics of one periodic task: period error (start lateness against the absolute release
 // time), execution time, missed deadlines. Percentiles come from a fixed histogram (1 us bins up
-// to 100 ms) allocated at construction, so Record() never allocates.
+// to 100 ms) allocated at construction, so Record() never allocates. Missed deadlines are also
+// kept as events (CLOCK_MONOTONIC time, count; the first kMaxMissEvents), so that two loops on one
+// machine can be compared in time (`ttbot soak --realtime`: which misses the host caused in both).
 
 #include <cstdint>
 #include <vector>
@@ -13,7 +15,8 @@ class PeriodStats {
   PeriodStats();
   /// lateness_ns: start time minus release time (>= 0); exec_ns: time spent in the callback.
   void Record(int64_t lateness_ns, int64_t exec_ns);
-  void AddMissed(int64_t n) { missed_ += n; }
+  /// n deadlines missed, found at `monotonic_ns` (CLOCK_MONOTONIC; <= 0: not kept as an event).
+  void AddMissed(int64_t n, int64_t monotonic_ns = 0);
 
   int64_t ticks() const { return ticks_; }
   int64_t missed() const { return missed_; }
@@ -24,10 +27,19 @@ class PeriodStats {
   double exec_mean_ms() const;
   double exec_max_ms() const { return exec_max_ns_ * 1e-6; }
 
+  struct MissEvent {
+    int64_t monotonic_ns;
+    int64_t count;
+  };
+  static constexpr int kMaxMissEvents = 16384;
+  /// The first kMaxMissEvents miss events, in time order.
+  const std::vector<MissEvent>& miss_events() const { return miss_events_; }
+
  private:
   static constexpr int64_t kBinNs = 1000;
   static constexpr int kBins = 100000;
   std::vector<int64_t> histogram_;  // lateness histogram, kBins bins of kBinNs
+  std::vector<MissEvent> miss_events_;  // capacity reserved at construction
   int64_t ticks_ = 0;
   int64_t missed_ = 0;
   double lateness_sum_ns_ = 0;

@@ -118,12 +118,19 @@ System::System(const SystemConfig& config, const RunOptions& options)
   robot_->set_model_updates(models_.get());
 
   const auto& e = config_.executive;
+  // Control is added first: at equal releases, and of releases already past, it runs first
+  // (rt/executive.h). Only its releases are waited for with the busy wait (executive.spin_us):
+  // the others sleep to their release, so the loop's thread spins no more than a bare control
+  // loop does (on a virtual machine a spinning vCPU is the one the host preempts).
   executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
-  executive_.AddTask("ball_cameras", e.ball_camera_hz, [this](const Tick& t) { BallCameras(t); });
-  executive_.AddTask("racket_cameras", e.racket_camera_hz, [this](const Tick& t) { RacketCameras(t); });
-  executive_.AddTask("stats", e.stats_hz, [this](const Tick& t) { Stats(t); });
+  executive_.AddTask("ball_cameras", e.ball_camera_hz, [this](const Tick& t) { BallCameras(t); }, /*catch_up=*/false,
+                     /*spin=*/false);
+  executive_.AddTask("racket_cameras", e.racket_camera_hz, [this](const Tick& t) { RacketCameras(t); },
+                     /*catch_up=*/false, /*spin=*/false);
+  executive_.AddTask("stats", e.stats_hz, [this](const Tick& t) { Stats(t); }, /*catch_up=*/false, /*spin=*/false);
   // Physics catches up after a stall, so simulated time stays locked to the wall clock.
-  executive_.AddTask("physics", e.physics_hz, [this](const Tick& t) { Physics(t); }, /*catch_up=*/true);
+  executive_.AddTask("physics", e.physics_hz, [this](const Tick& t) { Physics(t); }, /*catch_up=*/true,
+                     /*spin=*/false);
 
   // Variable-length message fields are sized once here, so ticks never allocate.
   const int n = executive_.num_tasks();
@@ -558,6 +565,11 @@ std::string System::SummaryJson() const {
                                       {"exec_time_mean_ms", ps.exec_mean_ms()},
                                       {"exec_time_max_ms", ps.exec_max_ms()},
                                       {"missed", ps.missed()}};
+    if (executive_.mode() == ClockMode::kRealtime) {  // when, for a comparison in time (period_stats.h)
+      ordered_json events = ordered_json::array();
+      for (const auto& e : ps.miss_events()) events.push_back({e.monotonic_ns * 1e-9, e.count});
+      tasks[executive_.task_name(i)]["missed_events_monotonic_s"] = events;
+    }
   }
   j["tasks"] = tasks;
   return j.dump(2) + "\n";

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -94,6 +95,58 @@ TEST(Executive, OverrunSkipsOrCatchesUp) {
       EXPECT_GE(ex.task_stats(0).missed(), 18);
     }
   }
+}
+
+// After a stall on the realtime clock several releases are past at once: the task added first
+// (ttbot-rt's control) runs first, not the one whose release is oldest (the world's physics
+// catching up), and the others then run every past release as before.
+TEST(Executive, AfterAStallTheFirstAddedTaskRunsFirst) {
+  Executive ex(ClockMode::kRealtime);
+  std::vector<int> order;
+  order.reserve(4096);
+  int64_t stall_end = 0;
+  ex.AddTask("control", 500, [&](const Tick&) { order.push_back(0); });
+  ex.AddTask("physics", 1000, [&](const Tick&) { order.push_back(1); }, /*catch_up=*/true);
+  ex.AddTask("stall", 100, [&](const Tick& t) {
+    order.push_back(2);
+    if (t.index == 2) {  // 10.5 ms of work at 20 ms: every task's release passes meanwhile
+      const int64_t until = MonotonicNowNs() + 10500000;
+      while (MonotonicNowNs() < until) {
+      }
+      stall_end = static_cast<int64_t>(order.size());
+    }
+  });
+  ex.Run(0.06, nullptr);
+  ASSERT_GT(stall_end, 0);
+  ASSERT_LT(stall_end, static_cast<int64_t>(order.size()));
+  // Physics' oldest release (20 ms + 1 ms) is ~9 ms older than control's latest, yet control goes first.
+  EXPECT_EQ(order[stall_end], 0);
+  // Physics catches up: every one of its 60 releases ran.
+  EXPECT_EQ(std::count(order.begin(), order.end(), 1), 60);
+}
+
+// A task added with spin false sleeps to its releases: the loop's thread does not busy-wait for
+// them (ttbot-rt spins only for the control task's). The thread's CPU time tells the two apart.
+TEST(Executive, OnlySpinningTasksBusyWait) {
+  auto thread_cpu_s = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+  };
+  double cpu[2];
+  for (bool spin : {false, true}) {
+    Executive ex(ClockMode::kRealtime, /*spin_ns=*/500000);
+    int n = 0;
+    ex.AddTask("t", 1000, [&](const Tick&) { ++n; }, /*catch_up=*/false, spin);
+    const double c0 = thread_cpu_s();
+    ex.Run(0.2, nullptr);
+    cpu[spin] = thread_cpu_s() - c0;
+    EXPECT_GE(n + ex.task_stats(0).missed(), 200);
+  }
+  // Spinning: ~0.5 ms of every 1 ms period, 0.1 s (less when the thread is preempted); sleeping:
+  // the ticks and the wake-ups only.
+  EXPECT_LT(cpu[0], 0.03) << "spin false busy-waited";
+  EXPECT_GT(cpu[1], 3.0 * cpu[0]);
 }
 
 TEST(PeriodStats, QuantilesMatchASortedReference) {
