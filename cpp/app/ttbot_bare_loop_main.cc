@@ -1,8 +1,8 @@
 // ttbot-bare-loop: the realtime executive with one task that does nothing, for comparison with
 // ttbot-rt's control task on the same machine at the same time (`ttbot soak --realtime`).
 //
-//   ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] [--no-lock-memory]
-//                   [--json PATH]
+//   ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] [--cpu C]
+//                   [--no-lock-memory] [--json PATH]
 //
 // The loop is rt::Executive itself on the realtime clock (absolute releases, clock_nanosleep to
 // spin_us before each, then a busy wait: rt/clock.h), so its period errors and missed deadlines
@@ -31,7 +31,7 @@ namespace {
 [[noreturn]] void Usage(const std::string& why) {
   std::fprintf(stderr,
                "ttbot-bare-loop: %s\n"
-               "usage: ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] "
+               "usage: ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] [--cpu C] "
                "[--no-lock-memory] [--json PATH]\n",
                why.c_str());
   std::exit(2);
@@ -50,6 +50,7 @@ struct Options {
   double rate_hz = ttbot::rt::ExecutiveConfig{}.control_hz;
   double spin_us = ttbot::rt::ExecutiveConfig{}.spin_us;
   int rt_priority = 0;
+  int cpu = -1;  // pinned to this CPU; -1: not pinned
   bool lock_memory = true;
   std::string json;
 };
@@ -70,6 +71,8 @@ Options Parse(int argc, char** argv) {
       o.spin_us = ParseNumber(a, value(), 0, 5000);
     } else if (a == "--rt-priority") {
       o.rt_priority = static_cast<int>(ParseNumber(a, value(), 0, 99));
+    } else if (a == "--cpu") {
+      o.cpu = static_cast<int>(ParseNumber(a, value(), 0, 4095));
     } else if (a == "--no-lock-memory") {
       o.lock_memory = false;
     } else if (a == "--json") {
@@ -95,7 +98,7 @@ std::string PolicyName() {
 
 int main(int argc, char** argv) {
   const Options o = Parse(argc, argv);
-  const bool locked = ttbot::rt::ApplySchedulingPolicy("ttbot-bare-loop", o.lock_memory, o.rt_priority, -1);
+  const bool locked = ttbot::rt::ApplySchedulingPolicy("ttbot-bare-loop", o.lock_memory, o.rt_priority, o.cpu);
   try {
     ttbot::rt::Executive exec(ttbot::rt::ClockMode::kRealtime, static_cast<int64_t>(std::llround(o.spin_us * 1e3)));
     exec.AddTask("bare", o.rate_hz, [](const ttbot::rt::Tick&) {});
@@ -103,16 +106,25 @@ int main(int argc, char** argv) {
     const ttbot::rt::PeriodStats& s = exec.task_stats(0);
     char buf[1024];
     std::snprintf(buf, sizeof(buf),
-                  "{\"rate_hz\": %.6g, \"seconds\": %.6g, \"wall_s\": %.6f, \"spin_us\": %.6g, \"scheduling\": \"%s\", "
+                  "{\"rate_hz\": %.6g, \"cpu\": %d, \"seconds\": %.6g, \"wall_s\": %.6f, \"spin_us\": %.6g, \"scheduling\": \"%s\", "
                   "\"mlockall\": %s, \"ticks\": %lld, \"missed\": %lld, \"period_error_mean_ms\": %.6f, "
                   "\"period_error_p50_ms\": %.6f, \"period_error_p99_ms\": %.6f, \"period_error_p999_ms\": %.6f, "
-                  "\"period_error_max_ms\": %.6f, \"exec_time_max_ms\": %.6f}\n",
-                  o.rate_hz, o.seconds, exec.wall_s(), o.spin_us, PolicyName().c_str(), locked ? "true" : "false",
+                  "\"period_error_max_ms\": %.6f, \"exec_time_max_ms\": %.6f, \"missed_events_monotonic_s\": [",
+                  o.rate_hz, o.cpu, o.seconds, exec.wall_s(), o.spin_us, PolicyName().c_str(), locked ? "true" : "false",
                   static_cast<long long>(s.ticks()), static_cast<long long>(s.missed()), s.lateness_mean_ms(),
                   s.lateness_quantile_ms(0.5), s.lateness_quantile_ms(0.99), s.lateness_quantile_ms(0.999),
                   s.lateness_max_ms(), s.exec_max_ms());
-    std::fputs(buf, stdout);
-    if (!o.json.empty()) ttbot::common::WriteFileAtomically(o.json, buf);  // throws naming the path
+    std::string json = buf;
+    // When each miss was found (CLOCK_MONOTONIC, as ttbot-rt's summary gives them): [time, count].
+    for (std::size_t i = 0; i < s.miss_events().size(); ++i) {
+      const auto& e = s.miss_events()[i];
+      std::snprintf(buf, sizeof(buf), "%s[%.9f, %lld]", i ? ", " : "", e.monotonic_ns * 1e-9,
+                    static_cast<long long>(e.count));
+      json += buf;
+    }
+    json += "]}\n";
+    std::fputs(json.c_str(), stdout);
+    if (!o.json.empty()) ttbot::common::WriteFileAtomically(o.json, json);  // throws naming the path
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ttbot-bare-loop: %s\n", e.what());
     return 1;

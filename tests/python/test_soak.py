@@ -22,6 +22,7 @@ import json
 import math
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -97,6 +98,39 @@ def test_monitor_reads_the_loop_and_the_answers():
     assert (mon.strokes, mon.returned, len(mon.statuses)) == (1, 0, 1)
 
 
+def test_misses_are_matched_in_time():
+    """The side by side's attribution: a miss of one loop within the window of the other's is
+    counted as shared (the host held both), the rest as the loop's alone; counts, not events."""
+    from ttbot.soak.realtime import coincidence
+
+    control = [[10.000, 1], [10.500, 3], [11.0, 1]]
+    bare = [[10.003, 2], [10.9965, 1], [20.0, 1]]
+    assert coincidence(control, bare, 0.004) == {"with_the_other": 2, "alone": 3}  # 10.0 and 11.0
+    assert coincidence(bare, control, 0.004) == {"with_the_other": 3, "alone": 1}
+    assert coincidence(control, [], 0.004) == {"with_the_other": 0, "alone": 5}
+    assert coincidence(control, bare, 0.6) == {"with_the_other": 5, "alone": 0}
+
+
+def test_rate_ratio_interval_against_clopper_pearson():
+    """The control/bare miss-rate ratio's 95 % interval (Wilson, conditional on the total) against
+    the exact Clopper-Pearson interval of the same binomial, mapped the same way."""
+    from scipy.stats import beta
+
+    from ttbot.soak.realtime import rate_ratio
+
+    for c, t_c, b, t_b in [(67, 180.0, 65, 179.0), (30, 180.0, 19, 179.0), (5, 60.0, 40, 60.0)]:
+        q = rate_ratio(c, t_c, b, t_b)
+        assert q["ratio"] == pytest.approx((c / t_c) / (b / t_b))
+        n = c + b
+        cp = [beta.ppf(0.025, c, n - c + 1), beta.ppf(0.975, c + 1, n - c)]
+        ref = [(p / (1 - p)) * (t_b / t_c) for p in cp]
+        assert q["ci95"][0] < q["ratio"] < q["ci95"][1]
+        # Wilson is a little narrower than the exact interval, never by much at these counts.
+        assert ref[0] <= q["ci95"][0] * 1.02 and q["ci95"][0] <= ref[0] * 1.4
+        assert q["ci95"][1] <= ref[1] * 1.02 and ref[1] <= q["ci95"][1] * 1.25
+    assert rate_ratio(0, 60.0, 0, 60.0)["ci95"] == [0.0, float("inf")]
+
+
 def test_bare_loop_accounts_for_every_release(rt):
     """ttbot-bare-loop (the realtime side-by-side's reference loop) over 2 s at 250 Hz: 500 releases,
     each either run as a tick or skipped after an overrun and counted missed (a missed tick that
@@ -111,6 +145,11 @@ def test_bare_loop_accounts_for_every_release(rt):
     assert 500 - r["missed"] <= r["ticks"] <= 500
     assert r["period_error_p50_ms"] <= r["period_error_p99_ms"] <= r["period_error_p999_ms"] <= r["period_error_max_ms"]
     assert 1.99 <= r["wall_s"] < 2.5
+    # Each miss is also an event [CLOCK_MONOTONIC s, count] found during the run, in time order.
+    ev = r["missed_events_monotonic_s"]
+    assert sum(n for _, n in ev) == r["missed"]
+    assert all(n >= 1 for _, n in ev) and [t for t, _ in ev] == sorted(t for t, _ in ev)
+    assert all(0 < time.monotonic() - t < 30 for t, _ in ev)
     bad = subprocess.run([str(bare_loop_binary(rt)), "--seconds", "1", "--rate-hz", "0"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--rate-hz" in bad.stderr
 

@@ -23,7 +23,7 @@ def _cmd_soak(args) -> int:
 
         r = realtime.side_by_side(realtime.RealtimeOptions(
             duration=args.duration or 300.0, player=args.player, rt_priority=args.rt_priority, seed=args.seed,
-            config=args.config, json=args.json))
+            config=args.config, json=args.json, cpu=args.cpu))
         print(realtime.format_result(r))
         return 0
     from ttbot.soak.run import SoakOptions, format_result, soak
@@ -67,4 +67,7 @@ def add_parser(sub) -> None:
     s.add_argument("--rt-priority", type=int, default=0, metavar="N",
                    help="--realtime: SCHED_FIFO priority of both loops (ttbot-rt's executive.rt_priority, chrt for "
                         "the bare loop); 0: normal scheduling (default)")
+    s.add_argument("--cpu", type=int, default=None, metavar="C",
+                   help="--realtime: pin ttbot-rt's loop and the bare loop to CPU C (same priority): a stall of that "
+                        "CPU falls on both")
     s.set_defaults(func=_cmd_soak)

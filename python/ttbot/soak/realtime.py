@@ -11,6 +11,13 @@ then a busy wait: rt/clock.h), the same counting of period errors and missed dea
 scheduling for both). Whatever the host does to a sleeping, waking thread shows in both; what the
 control task shows beyond the bare loop is what the loop itself adds (its other tasks sharing the
 thread, its execution time, anything it blocks on).
+
+Each loop also reports when it missed (CLOCK_MONOTONIC, one clock for both processes), and the
+misses are matched in time (:func:`coincidence`). On a virtual machine the host stalls one vCPU
+at a time, and two unpinned loops sit on different ones; with ``--cpu C`` both are pinned to CPU C
+at the same priority: a stall of that CPU then falls on both (each misses when the stall covers
+its release and the next; stalls of one to two periods make either miss, or both), and neither
+delays the other by more than its spin and tick (~0.3 ms, never a whole period).
 """
 
 from __future__ import annotations
@@ -53,9 +60,45 @@ class RealtimeOptions:
     duration: float = 300.0  # [s] wall, both
     player: str = "A"
     rt_priority: int = 0  # SCHED_FIFO priority of both loops; 0: normal scheduling
+    cpu: Optional[int] = None  # pin both loops to this CPU
     seed: int = 1
     config: Optional[Path] = None
     json: Optional[Path] = None
+
+
+def coincidence(a: list, b: list, window_s: float) -> dict:
+    """Misses of loop A against those of loop B in time: events [[t, n], ...] (CLOCK_MONOTONIC
+    seconds, both processes' clock) of A's misses with a B miss within `window_s`, and without.
+    A host stall that holds the whole machine makes both loops miss within a period of each other;
+    a miss of one loop alone is its own, or a stall of the one CPU it ran on."""
+    import bisect
+
+    tb = [float(t) for t, _ in b]
+    shared = alone = 0
+    for t, n in a:
+        i = bisect.bisect_left(tb, float(t) - window_s)
+        if i < len(tb) and tb[i] <= float(t) + window_s:
+            shared += int(n)
+        else:
+            alone += int(n)
+    return {"with_the_other": shared, "alone": alone}
+
+
+def rate_ratio(c: int, t_c: float, b: int, t_b: float) -> dict:
+    """The ratio of two Poisson rates, c misses in t_c against b in t_b, with its 95 % interval:
+    given the c + b misses, c is binomial with p = rho t_c / (rho t_c + t_b); Wilson's interval of
+    p, mapped to rho."""
+    from ttbot.anticipation.cross_validation import wilson95
+
+    n = c + b
+    if n == 0:
+        return {"ratio": float("nan"), "ci95": [0.0, float("inf")]}
+
+    def rho(p: float) -> float:
+        return float("inf") if p >= 1.0 else (p / (1.0 - p)) * (t_b / t_c)
+
+    lo, hi = wilson95(c, n)
+    return {"ratio": rho(c / n), "ci95": [rho(lo), rho(hi)]}
 
 
 def _policy(pid: int) -> str:
@@ -86,6 +129,10 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
         raise ValueError(f"--duration must be > 0, got {opts.duration}")
     if not 0 <= opts.rt_priority <= 99:
         raise ValueError(f"--rt-priority must be in [0, 99], got {opts.rt_priority}")
+    if opts.cpu is not None:
+        if not 0 <= opts.cpu < (os.cpu_count() or 1):
+            raise ValueError(f"--cpu must name one of this machine's CPUs (0..{(os.cpu_count() or 1) - 1}), got {opts.cpu}")
+
     rt = Path(rt or paths.ttbot_rt())
     bare = Path(bare or bare_loop_binary(rt))
     base = Path(opts.config) if opts.config else paths.default_config()
@@ -93,7 +140,7 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
         tmp = Path(tmp)
         cfg = tmp / "realtime.yaml"
         over = {"executive": {"clock": "realtime", "duration_s": opts.duration, "seed": opts.seed,
-                              "rt_priority": opts.rt_priority},
+                              "rt_priority": opts.rt_priority, "cpu": -1 if opts.cpu is None else opts.cpu},
                 "world": {"opponent": {"enabled": True, "player": opts.player}}}
         cfg.write_text(_core.config_yaml(str(base), ov.dump(over)))
         config = _core.load_config(str(cfg))
@@ -111,6 +158,8 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                 bare_cmd = [str(bare), "--seconds", f"{max(opts.duration - 1.0, 1.0):g}",
                             "--rate-hz", f"{config['executive']['control_hz']:g}", "--spin-us", f"{spin_us:g}",
                             "--rt-priority", str(opts.rt_priority), "--json", str(tmp / "bare.json")]
+                if opts.cpu is not None:
+                    bare_cmd += ["--cpu", str(opts.cpu)]
                 if not config["executive"]["lock_memory"]:
                     bare_cmd.append("--no-lock-memory")
                 t0 = time.monotonic()
@@ -146,10 +195,19 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
         "load_average": os.getloadavg(),
     }
     c, b = result["control"], result["bare_loop"]
+    # In time: a miss of one loop within two control periods of a miss of the other is the host's
+    # (both were held); the rest are each loop's alone.
+    window = 2.0 / task["rate_hz"]
+    ev_c, ev_b = task.get("missed_events_monotonic_s", []), loop.pop("missed_events_monotonic_s", [])
+    result["in_time"] = {"window_s": window, "events_kept": {"control": len(ev_c), "bare_loop": len(ev_b)},
+                         "control": coincidence(ev_c, ev_b, window), "bare_loop": coincidence(ev_b, ev_c, window),
+                         "events": {"control": ev_c, "bare_loop": ev_b}}
     # Per minute of each loop's own run: the bare loop's is 1 s shorter.
     c["missed_per_min"] = c["missed"] / (summary["sim_time_s"] / 60.0)
     b["missed_per_min"] = b["missed"] / (b["seconds"] / 60.0)
     result["missed_per_min_beyond_host"] = c["missed_per_min"] - b["missed_per_min"]
+    # The goal, none beyond the host's, holds when the rates' ratio is not above 1 at 95 %.
+    result["missed_rate_ratio"] = rate_ratio(c["missed"], summary["sim_time_s"], b["missed"], b["seconds"])
     if opts.json:
         from ttbot.dataset.table import write_atomic
 
@@ -163,6 +221,7 @@ def format_result(r: dict) -> str:
     lines = [f"realtime, side by side: {r['options']['duration']:g} s of ttbot-rt's loop (rallies vs "
              f"{r['options']['player']}), the bare loop over the same time from its second 1 on; "
              f"scheduling ttbot-rt {r['scheduling']['ttbot-rt']}, bare loop {r['scheduling']['bare loop']}; "
+             f"{'' if r['options'].get('cpu') is None else 'both pinned to CPU ' + str(r['options']['cpu']) + '; '}"
              f"spin {r['spin_us']:g} us; load average {', '.join(f'{x:.2f}' for x in r['load_average'])}",
              f"  {'':<24} {'ticks':>8} {'missed':>7} {'mean [ms]':>10} {'p99 [ms]':>9} {'max [ms]':>9}"]
     for label, t in rows:
@@ -173,6 +232,16 @@ def format_result(r: dict) -> str:
     lines.append(f"  missed per minute: control {c['missed_per_min']:.2f}, bare loop {b['missed_per_min']:.2f}; beyond "
                  f"the host's {r['missed_per_min_beyond_host']:+.2f} (goal: none, <= 0) -> "
                  f"{'met' if r['missed_per_min_beyond_host'] <= 0 else 'NOT met'}")
+    if "missed_rate_ratio" in r:
+        q = r["missed_rate_ratio"]
+        lo, hi = q["ci95"]
+        lines.append(f"  rate ratio control / bare loop {q['ratio']:.2f} (95 % {lo:.2f}-{hi:.2f}): "
+                     f"{'no excess beyond the host at 95 %' if lo <= 1.0 else 'an excess beyond the host at 95 %'}")
+    if "in_time" in r:
+        it = r["in_time"]
+        lines.append(f"  in time (within {it['window_s'] * 1e3:g} ms of the other loop's): control's misses "
+                     f"{it['control']['with_the_other']} with the bare loop's, {it['control']['alone']} alone; the bare "
+                     f"loop's {it['bare_loop']['with_the_other']} with control's, {it['bare_loop']['alone']} alone")
     others = ", ".join(f"{n} {t['missed']}/{t['ticks']}" for n, t in r["other_tasks"].items())
     lines.append(f"  other tasks missed: {others}")
     return "\n".join(lines)
