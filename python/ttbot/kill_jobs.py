@@ -15,7 +15,9 @@ it. They run in this order, later ones reading what earlier ones made (their ref
 
 Volatile (not compared): striking learn's LCM logs (streams, cut short by a kill, their event
 times the wall clock's), its ttbot-rt and learner output, the learner's summary, the name of the
-namespace a start runs in, and ``striking.timings.json`` (wall-clock figures).
+namespace a start runs in, and ``striking.timings.json`` (wall-clock figures). Rewritten: its
+state (trials.json, database.striking), replaced after every stroke; a kill inside a replacement
+leaves them unlisted, and they must then parse whole (the database with its checksum).
 
 Not here: ``ttbot anticipation learn`` (LSPI, ~6 s on the full training set: its cross validation
 needs at least 25 distinct training states per fold, and the outcomes job's 3 rallies at every
@@ -76,8 +78,27 @@ def jobs(root: Path) -> Dict[str, Job]:
                                                "--frozen-serves", "6", "--seed", "3", "--workers", "1",
                                                "--out", str(d / "striking")),
             volatile=("striking/run*/*.lcmlog", "striking/run*/*.txt", "striking/run*/learner.json",
-                      "striking/run*/learner.ready", "striking/run*/learn.netns", "striking/*.timings.json")),
+                      "striking/run*/learner.ready", "striking/run*/learn.netns", "striking/*.timings.json"),
+            rewritten=("striking/run*/state/trials.json", "striking/run*/state/database.striking"),
+            complete=_striking_state_complete),
     ]}
+
+
+def _striking_state_complete(path: Path):
+    """What is wrong with a striking learner's state file (None: it is whole): trials.json parses
+    with its trials and database; database.striking passes ttbot-rt's checks, its checksum among them."""
+    import json
+
+    from ttbot.striking.database import Database
+
+    try:
+        if path.name == "database.striking":
+            Database.load(path)
+        elif not {"trials", "database"} <= set(json.loads(path.read_text())):
+            return "no trials or database"
+    except (ValueError, UnicodeDecodeError) as e:
+        return str(e)
+    return None
 
 
 def run_suite(root: Path, names: Sequence[str], kills: int, seed: int) -> List[KillReport]:

@@ -20,6 +20,9 @@ At the end of a round: the same files as the reference, each byte-identical; man
 compared without their ``code_version`` (the data sets' names the git commit, which moves while
 others commit); no temporary file is left (the resume cleaned the killed runs' ones). A job's
 `volatile` files (logs, wall-clock figures) are left out of both comparisons, and named as such.
+A job's `rewritten` files are state it replaces (atomically) as it goes, each version a resumption
+point: one a kill caught inside its replacement (dropped from its manifest, not yet listed again)
+must pass the job's `complete` check instead of equalling the reference's final version.
 
     ttbot kill-test [--kills 20] [--jobs dataset gp-fit ...] [--root DIR] [--json PATH]
 """
@@ -52,6 +55,8 @@ class Job:
     argv: Callable[[Path], List[str]]
     volatile: Tuple[str, ...] = ()  # globs (relative paths) of files not compared: logs, timings
     timeout_s: float = 900.0
+    rewritten: Tuple[str, ...] = ()  # globs of state files replaced as the job goes (module doc)
+    complete: Optional[Callable[[Path], Optional[str]]] = None  # what is wrong with one, or None
 
 
 @dataclass
@@ -88,6 +93,10 @@ def _volatile(job: Job, name: str) -> bool:
     return any(fnmatch.fnmatch(name, g) for g in job.volatile)
 
 
+def _rewritten(job: Job, name: str) -> bool:
+    return any(fnmatch.fnmatch(name, g) for g in job.rewritten)
+
+
 def _without_code_version(obj):
     if isinstance(obj, dict):
         return {k: _without_code_version(v) for k, v in obj.items() if k != "code_version"}
@@ -119,7 +128,11 @@ def check_after_kill(job: Job, folder: Path, reference: Path) -> List[str]:
         if _is_temp(name) or _is_manifest(name) or name in listed or _volatile(job, name):
             continue
         ref = reference / name
-        if not ref.is_file():
+        if _rewritten(job, name):
+            why = job.complete(folder / name) if job.complete else "no check of the job's state files"
+            if why:
+                out.append(f"{folder / name}: unlisted and not complete: {why} (a partial write?)")
+        elif not ref.is_file():
             out.append(f"{folder / name}: not a file of the reference run")
         elif (folder / name).read_bytes() != ref.read_bytes():
             out.append(f"{folder / name}: differs from the reference run's (a partial write?)")

@@ -6,6 +6,7 @@ uninterrupted run (ttbot.kill_resume, ttbot.kill_jobs; `ttbot kill-test` is the 
 The harness is first shown to catch what it is for: a writer that is not atomic, a resume that
 does not give the same result."""
 
+import json
 import os
 import signal
 import subprocess
@@ -221,3 +222,25 @@ def test_striking_learn_killed_again_and_again_replays_to_the_uninterrupted_resu
     assert r.kills >= 3 and r.problems == [], r.problems
     # Compared: striking.json, the ttbot-rt config, trials.json, database.striking and their manifest.
     assert r.identical and r.compared_files == 5
+
+
+def test_a_rewritten_state_file_a_kill_left_unlisted_must_be_complete(tmp_path):
+    def complete(path):
+        try:
+            json.loads(path.read_text())
+        except ValueError as e:
+            return str(e)
+        return None
+
+    job = kill_resume.Job("toy-state", lambda d: [], rewritten=("state.json",), complete=complete)
+    folder, reference = tmp_path / "round", tmp_path / "reference"
+    folder.mkdir()
+    reference.mkdir()
+    (reference / "state.json").write_text(json.dumps({"trials": [1, 2, 3]}))
+    (folder / "state.json").write_text(json.dumps({"trials": [1]}))  # an earlier version, whole
+    assert kill_resume.check_after_kill(job, folder, reference) == []
+    (folder / "state.json").write_text('{"trials": [1, 2')  # cut short
+    assert any("unlisted and not complete" in p for p in kill_resume.check_after_kill(job, folder, reference))
+    # Without the job's check it is compared with the reference as any other file.
+    plain = kill_resume.Job("toy-plain", lambda d: [])
+    assert any("partial write" in p for p in kill_resume.check_after_kill(plain, folder, reference))

@@ -40,6 +40,7 @@ deviation over the runs; the return rate per block beside it.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
@@ -60,6 +61,7 @@ logger = logging.getLogger(__name__)
 
 REGION_POSE = {"forehand": "forehand", "middle": "middle", "backhand": "backhand", "spread": "oracle"}
 MAX_SEGMENTS = 10
+NAMESPACE_FILE = "learn.netns"  # the name of the namespace a segment runs in, while it runs
 #: A trial's fields that ttbot-rt decides (the rest are the learner's join and update).
 ROBOT_FIELDS = ("flight_id", "reward", "truth_reward", "returned", "hit")
 
@@ -119,6 +121,7 @@ def learn(s: LearnSettings, r: int, out: Path) -> dict:
     segments until `trials` trials are done, each checked against ttbot-rt's log (a datagram the
     learner lost costs a segment). Returns the learner's summaries, one per segment this call played."""
     out.mkdir(parents=True, exist_ok=True)
+    _delete_killed_namespace(out / NAMESPACE_FILE)  # a killed start's, whatever it was doing
     segments = []
     for _ in range(MAX_SEGMENTS):
         done = _done(out / "state")
@@ -198,10 +201,8 @@ def _segment(s: LearnSettings, r: int, out: Path) -> dict:
               "--out", str(summary)]
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--lcm-url", url, "--log", str(out / "learn.lcmlog"),
               "--status-interval", "0"]
-    rt_txt, learner_txt, ns_file = out / "learn.rt.txt", out / "learner.txt", out / "learn.netns"
-    _delete_killed_namespace(ns_file)
-    with netns.private_namespace() as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
-        atomic_io.write_text(ns_file, ns.name + "\n")
+    rt_txt, learner_txt, ns_file = out / "learn.rt.txt", out / "learner.txt", out / NAMESPACE_FILE
+    with _named_namespace(ns_file) as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
         w = ns.popen_ready(worker, ready, 120, "the striking learner", env=env, stderr=w_out)
         rt = ns.popen(rt_cmd, env=env, stdout=rt_out, stderr=rt_out)
         while rt.poll() is None:
@@ -222,6 +223,24 @@ def _segment(s: LearnSettings, r: int, out: Path) -> dict:
             raise RuntimeError(f"run {r}: the striking learner exited with {w.returncode}: {_last_line(learner_txt)}")
     ns_file.unlink()
     return json.loads(summary.read_text())
+
+
+@contextlib.contextmanager
+def _named_namespace(ns_file: Path):
+    """netns.private_namespace, its name written to `ns_file` before it is made, so that a start
+    killed at any moment leaves a namespace the next one can find."""
+    from ttbot import netns
+
+    reason = netns.unavailable_reason()
+    if reason is not None:
+        raise netns.NetnsError(f"cannot create a network namespace: {reason}")
+    name = netns.unique_name()
+    atomic_io.write_text(ns_file, name + "\n")
+    ns = netns.create(name)
+    try:
+        yield ns
+    finally:
+        netns.delete(name)
 
 
 def _delete_killed_namespace(ns_file: Path) -> None:
