@@ -1,4 +1,4 @@
-"""``ttbot striking learn`` end to end (python/ttbot/striking/experiment.py, learner.py): ttbot-rt
+"""``ttbot striking learn`` end to end (python/ttbot/striking/: experiment, learning, learner, log_check): ttbot-rt
 and the learner in a private namespace, each serve held until the database updated from the last
 stroke is in. What the learner stored is what ttbot-rt planned and judged (joined on the flight id
 and t_h), the database is Sec. II-B replayed over the trials, every push was accepted before its

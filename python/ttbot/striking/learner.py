@@ -34,7 +34,7 @@ stood after trial j, rebuilt from empty by Sec. II-B over the records, version j
 uninterrupted run did. A difference is reported (``replay_differences`` in the summary, and on
 stderr), not decided here: the learner hears ttbot-rt over UDP, which can lose a datagram, and the
 driver holds every trial against ttbot-rt's complete log after the segment (log_check.py,
-experiment.py), which tells a lost datagram from a run that is not deterministic (an error there).
+learning.py), which tells a lost datagram from a run that is not deterministic (an error there).
 After the last recorded trial the rebuilt database must equal the saved one
 (:class:`ReplayMismatch`); from trial ``done`` on it learns and saves as in a fresh run. The
 replay saves nothing, so a kill during it loses nothing either.
@@ -259,7 +259,7 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
     A reader thread drains the socket all the time (ttbot-rt on the fast clock sends thousands of
     datagrams a second, which a learner busy with an update would otherwise let the kernel drop,
     results among them); the receive buffer is raised to netns.RECV_BUF_SIZE as well. A learner
-    starved of CPU loses some all the same; experiment.py finds them in ttbot-rt's log."""
+    starved of CPU loses some all the same; learning.py finds them in ttbot-rt's log."""
     import collections
     import threading
 
@@ -347,7 +347,7 @@ def learner_loop(learner: StrikingLearner, url: str, trials: int, ready_file: Op
 
 
 def worker_main(argv: List[str]) -> int:
-    """The learner process, started inside the run's network namespace (experiment.py)."""
+    """The learner process, started inside the run's network namespace (learning.py)."""
     import argparse
 
     from ttbot.dataset import table as tbl

@@ -1,5 +1,5 @@
 """A striking run's trials as ttbot-rt's own log has them: what makes a datagram the learner lost
-cost a segment instead of the run's results (experiment.py).
+cost a segment instead of the run's results (learning.py).
 
 The learner hears plans and results over UDP multicast, and a socket drops datagrams when its
 reader is not scheduled for a few tenths of a second (ttbot-rt on the fast clock sends ~5 MB/s on
