@@ -68,6 +68,6 @@ def add_parser(sub) -> None:
                    help="--realtime: SCHED_FIFO priority of both loops (ttbot-rt's executive.rt_priority, chrt for "
                         "the bare loop); 0: normal scheduling (default)")
     s.add_argument("--cpu", type=int, default=None, metavar="C",
-                   help="--realtime: pin ttbot-rt's loop and the bare loop to CPU C (same priority): a stall of that "
-                        "CPU falls on both")
+                   help="--realtime: pin ttbot-rt's loop and the bare loop to CPU C, the bare loop one SCHED_FIFO "
+                        "priority above (nothing of ttbot-rt's delays it): a stall of that CPU falls on both")
     s.set_defaults(func=_cmd_soak)

@@ -14,10 +14,12 @@ thread, its execution time, anything it blocks on).
 
 Each loop also reports when it missed (CLOCK_MONOTONIC, one clock for both processes), and the
 misses are matched in time (:func:`coincidence`). On a virtual machine the host stalls one vCPU
-at a time, and two unpinned loops sit on different ones; with ``--cpu C`` both are pinned to CPU C
-at the same priority: a stall of that CPU then falls on both (each misses when the stall covers
-its release and the next; stalls of one to two periods make either miss, or both), and neither
-delays the other by more than its spin and tick (~0.3 ms, never a whole period).
+at a time, and two unpinned loops sit on different ones. With ``--cpu C`` both are pinned to CPU C
+and the bare loop runs one SCHED_FIFO priority above ttbot-rt's loop: a stall of that CPU falls on
+both, nothing of ttbot-rt's can delay the bare loop, and the bare loop delays the control task by
+at most its spin and empty tick (~0.3 ms, a seventh of a period: never a miss by itself). Then the
+bare loop's misses are the host's on that CPU, and the control task's beyond them the loop's own
+(or a stall of one to two periods, which makes a loop miss or not by where it falls in the period).
 """
 
 from __future__ import annotations
@@ -60,7 +62,7 @@ class RealtimeOptions:
     duration: float = 300.0  # [s] wall, both
     player: str = "A"
     rt_priority: int = 0  # SCHED_FIFO priority of both loops; 0: normal scheduling
-    cpu: Optional[int] = None  # pin both loops to this CPU
+    cpu: Optional[int] = None  # pin both loops to this CPU (the bare loop one priority above)
     seed: int = 1
     config: Optional[Path] = None
     json: Optional[Path] = None
@@ -132,6 +134,8 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
     if opts.cpu is not None:
         if not 0 <= opts.cpu < (os.cpu_count() or 1):
             raise ValueError(f"--cpu must name one of this machine's CPUs (0..{(os.cpu_count() or 1) - 1}), got {opts.cpu}")
+        if not 0 < opts.rt_priority < 99:
+            raise ValueError(f"--cpu needs --rt-priority N in [1, 98] (the bare loop runs at N + 1), got {opts.rt_priority}")
 
     rt = Path(rt or paths.ttbot_rt())
     bare = Path(bare or bare_loop_binary(rt))
@@ -157,7 +161,8 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                 rt_policy = _policy(p_rt.pid)  # System::Run applied it on the loop's thread
                 bare_cmd = [str(bare), "--seconds", f"{max(opts.duration - 1.0, 1.0):g}",
                             "--rate-hz", f"{config['executive']['control_hz']:g}", "--spin-us", f"{spin_us:g}",
-                            "--rt-priority", str(opts.rt_priority), "--json", str(tmp / "bare.json")]
+                            "--rt-priority", str(opts.rt_priority + (1 if opts.cpu is not None else 0)),
+                            "--json", str(tmp / "bare.json")]
                 if opts.cpu is not None:
                     bare_cmd += ["--cpu", str(opts.cpu)]
                 if not config["executive"]["lock_memory"]:
