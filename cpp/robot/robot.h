@@ -159,6 +159,8 @@ class Robot {
   void set_model_updates(ModelUpdates* updates) { model_updates_ = updates; }
   /// The planner's selector slot, for a held serve's swap (rt/system.h: HoldServe).
   std::unique_ptr<prediction::StrikingPointSelector>* selector_slot() { return planner_->selector_slot(); }
+  /// The planner's policy slot, for a held stroke result's swap (rt/system.h: HoldResult).
+  std::unique_ptr<decision::PreparationPolicy>* policy_slot() { return planner_->policy_slot(); }
   /// The target predictor in use (NoTargetPredictor until a model is loaded or pushed).
   const prediction::TargetPredictor& target_predictor() const { return *target_predictor_; }
   int64_t target_predictions_published() const { return target_predictions_; }

@@ -26,7 +26,11 @@ struct ExecutiveConfig {
   /// ttbot-rt has accepted a striking database pushed since the last stroke's result (before the
   /// first serve: any), i.e. the learner's answer to that stroke. rt/system.h.
   bool serve_hold = false;
-  double serve_hold_timeout_s = 30.0;  ///< wall time a held serve waits at most
+  double serve_hold_timeout_s = 30.0;  ///< wall time a held serve (or stroke result) waits at most
+  /// Fast clock: after each stroke's TT_STROKE_RESULT the world waits (its clock still) until
+  /// ttbot-rt has accepted a policy pushed after it: the online LSTD-Q learner's answer, swapped in
+  /// at that step, so that a run is deterministic given its seed. rt/system.h.
+  bool result_hold = false;
   /// The simulated lab's operator: a safety fault (robot/robot.h) is RESET once the arm has been
   /// at rest this long (simulated time), as a person at the robot would after checking it; < 0:
   /// never (the fault holds until a RESET on TT_CONTROL, as on the real robot).
@@ -49,8 +53,10 @@ struct ExecutiveConfig {
     a->Visit("cpu", &cpu, "CPU to pin the loop thread to, -1 = none", Limits::Range(-1, 1023));
     a->Visit("serve_hold", &serve_hold,
              "fast clock: each launcher serve waits for a striking database pushed after every stroke (striking learn)");
-    a->Visit("serve_hold_timeout_s", &serve_hold_timeout_s, "wall time a held serve waits at most [s]",
+    a->Visit("serve_hold_timeout_s", &serve_hold_timeout_s, "wall time a held serve or stroke result waits at most [s]",
              Limits::Range(0.01, 3600.0));
+    a->Visit("result_hold", &result_hold,
+             "fast clock: after each stroke result the world waits for a policy pushed after it (anticipation online)");
     a->Visit("operator_reset_s", &operator_reset_s,
              "simulated operator: RESET a safety fault after the arm has rested this long, < 0: never (sim time) [s]",
              Limits::Range(-1, 3600.0));

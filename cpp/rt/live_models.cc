@@ -54,10 +54,15 @@ void LiveModels::SwapTargetPredictor(std::unique_ptr<prediction::TargetPredictor
   SwapOwned(gp_kind_, ttbot_msgs::model_status_t::KIND_GP, &GpBuild::predictor, predictor, utime, publisher);
 }
 
-void LiveModels::SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime,
+bool LiveModels::SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime,
                             wire::Publisher* publisher) {
-  SwapOwned(policy_kind_, ttbot_msgs::model_status_t::KIND_POLICY, &PolicyBuild::policy, policy, utime, publisher);
+  if (!SwapOwned(policy_kind_, ttbot_msgs::model_status_t::KIND_POLICY, &PolicyBuild::policy, policy, utime, publisher))
+    return false;
+  policy_accepted_.fetch_add(1, std::memory_order_relaxed);
+  return true;
 }
+
+int64_t LiveModels::policy_refused() const { return listener_->stats(policy_kind_).refused(); }
 
 bool LiveModels::SwapSelector(std::unique_ptr<prediction::StrikingPointSelector>* selector, int64_t utime,
                               wire::Publisher* publisher) {

@@ -77,7 +77,12 @@ class LiveModels final : public robot::ModelUpdates {
   /// Racket tick, before the decision step: swaps in a reaction policy built since the last call
   /// (the planner's policy pointer; the old policy goes back to the listener to be freed) and
   /// publishes its TT_MODEL_STATUS (accepted). Realtime safe.
-  void SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime, wire::Publisher* publisher);
+  /// Returns whether it swapped.
+  bool SwapPolicy(std::unique_ptr<decision::PreparationPolicy>* policy, int64_t utime, wire::Publisher* publisher);
+  /// Policies swapped in so far (readable from any thread).
+  int64_t policy_accepted() const { return policy_accepted_.load(std::memory_order_relaxed); }
+  /// Policies refused so far (by the listener: decoded, not newer, invalid).
+  int64_t policy_refused() const;
   /// Racket tick, or a held serve (rt/system.h): swaps in a striking-point selector built from a
   /// pushed database since the last call and publishes its TT_MODEL_STATUS. Returns whether it
   /// swapped. Realtime safe.
@@ -114,6 +119,7 @@ class LiveModels final : public robot::ModelUpdates {
   int policy_kind_ = -1;
   int striking_kind_ = -1;
   std::atomic<int64_t> striking_accepted_{0};
+  std::atomic<int64_t> policy_accepted_{0};
   ttbot_msgs::model_status_t status_;  // reason reserved once: assigning it never allocates
   std::atomic<int64_t> accepted_{0};
 };

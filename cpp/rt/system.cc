@@ -74,6 +74,10 @@ System::System(const SystemConfig& config, const RunOptions& options)
     throw common::ConfigError("executive.serve_hold: only with clock fast (a realtime world cannot wait)");
   if (config_.executive.serve_hold && !options_.listen)
     throw common::ConfigError("executive.serve_hold: the run does not listen for models (nothing could answer)");
+  if (config_.executive.result_hold && config_.executive.clock != ClockMode::kFast)
+    throw common::ConfigError("executive.result_hold: only with clock fast (a realtime world cannot wait)");
+  if (config_.executive.result_hold && !options_.listen)
+    throw common::ConfigError("executive.result_hold: the run does not listen for models (nothing could answer)");
   if (options_.publish || !options_.log_path.empty())
     publisher_ = std::make_unique<wire::Publisher>(config_.lcm.url, options_.log_path, config_.lcm.queue_capacity);
   else
@@ -362,6 +366,23 @@ void System::HoldServe() {
   }
 }
 
+void System::HoldResult() {
+  const int64_t before = models_->policy_accepted();
+  const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
+  while (models_->policy_accepted() <= before) {
+    if (models_->SwapPolicy(robot_->policy_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
+    if (MonotonicNowNs() > deadline) {
+      std::fprintf(stderr,
+                   "ttbot-rt: the stroke result at t = %.3f s waited %.0f s for a policy pushed after it (%lld "
+                   "accepted before, %lld refused in all); playing on\n",
+                   world_->time(), config_.executive.serve_hold_timeout_s, static_cast<long long>(before),
+                   static_cast<long long>(models_->policy_refused()));
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
 void System::JudgeStep() {
   const sim::BallTruth& b = world_->ball();
   const int incoming = IncomingBall();
@@ -458,6 +479,7 @@ void System::FinishStroke() {
   m.truth_flight_id = judged_flight_;
   publisher_->Publish(wire::kStrokeResult, m);
   if (models_) striking_accepted_at_judge_ = models_->striking_accepted();  // a held serve waits for a newer one
+  if (config_.executive.result_hold) HoldResult();
 
   StrokeTotals& s = strokes_;
   ++s.judged;

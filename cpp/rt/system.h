@@ -134,6 +134,10 @@ class System {
   /// the last stroke's result has been accepted (one lost result costs one timeout, not the run),
   /// swapping it in here (the selector is idle between ticks).
   void HoldServe();
+  /// executive.result_hold: waits (the world's clock still) until a policy pushed after the stroke
+  /// result just published has been accepted, swapping it in here, at this step of the world (a
+  /// lost result or push costs one timeout, not the run).
+  void HoldResult();
   void EpisodeFlyAlone();
 
   SystemConfig config_;

@@ -22,6 +22,7 @@ import shutil
 import signal
 import subprocess
 import time
+from pathlib import Path
 from typing import Iterator, List, Optional, Sequence
 
 #: The LCM URL to use inside a namespace; ttl=0 keeps packets on the loopback device anyway.
@@ -200,6 +201,37 @@ def private_namespace(prefix: str = "ttbot") -> Iterator[Namespace]:
         yield ns
     finally:
         delete(ns.name)
+
+
+@contextlib.contextmanager
+def recorded_namespace(record: Path) -> Iterator[Namespace]:
+    """private_namespace for a job that may be SIGKILLed: the name is written to `record` before
+    the namespace is made, and the file removed after it is deleted, so a start killed at any
+    moment leaves a namespace that :func:`delete_recorded` (the next start) can find."""
+    from ttbot import atomic_io
+
+    reason = unavailable_reason()
+    if reason is not None:
+        raise NetnsError(f"cannot create a network namespace: {reason}")
+    name = unique_name()
+    atomic_io.write_text(record, name + "\n")
+    ns = create(name)
+    try:
+        yield ns
+    finally:
+        delete(name)
+    record.unlink()
+
+
+def delete_recorded(record: Path) -> None:
+    """Deletes the namespace named in `record` by a start that was killed (its processes died with
+    it, but a namespace lives on until deleted), and the record."""
+    if not record.is_file():
+        return
+    name = record.read_text().strip()
+    if exists(name) and not Namespace(name).pids():
+        delete(name)
+    record.unlink()
 
 
 def run_in_private_namespace(cmd: Sequence[str], prefix: str = "ttbot") -> int:

@@ -3,6 +3,7 @@ decisions and result give, and what the learner does with them."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -67,6 +68,57 @@ def test_the_learner_adds_each_balls_transitions_solves_and_versions_the_policy(
     assert learner.lspi_runs and learner.lspi_runs[0]["samples"] == L0 + 5 and learner.version == 9
     # A result without decisions (a ball it never followed) changes nothing.
     assert learner.on_result(_result(99, ok=True)) is None and len(learner.records) == 2
+
+
+def test_online_every_result_is_answered_and_timings_stay_out_of_the_summary():
+    """A held result (executive.result_hold) waits for a push after it, so the online learner
+    answers every result: what it learned, or the unchanged policy under the next version; frozen,
+    none. The summary holds no wall-clock figure (a rerun's summary is byte-identical)."""
+    learner, L0 = _learner(frozen=False)
+    for d in (_d(5, 0), _d(5, 1)):
+        learner.on_decision(d)
+    p = learner.answer(_result(5, ok=True))
+    assert learner.version == 8 and learner.online.L == L0 + 2
+    w = p.weights.copy()
+    q = learner.answer(_result(99, ok=True))  # no decisions: nothing learned, answered all the same
+    assert q is not None and learner.version == 9 and learner.online.L == L0 + 2
+    np.testing.assert_array_equal(q.weights, w)
+    assert len(learner.update_ms) == 1 and set(learner.timings()) == {"update_ms_p50", "update_ms_max", "lspi_run_s"}
+    assert not {"update_ms_p50", "update_ms_max"} & set(learner.summary())
+    frozen, _ = _learner(frozen=True)
+    assert frozen.answer(_result(3, ok=True)) is None and frozen.version == 7
+    assert op.timings_path(Path("/x/online.json")) == Path("/x/online.timings.json")
+
+
+def test_the_online_run_holds_each_result_and_the_frozen_run_does_not(tmp_path):
+    """ttbot-rt's config of the two runs, read by ttbot-rt's own loader: executive.result_hold
+    online (the learner answers every result), not frozen (nothing answers)."""
+    from ttbot import _core, paths
+    from ttbot import overrides as ov
+
+    base = dict(player="A", duration_s=10.0, policy=Path("p"), gp=Path("g"), data=Path("d"), outcomes=Path("o"),
+                out=Path("x"))
+    for frozen in (False, True):
+        o = op.play_overrides(op.OnlineRun(**base, frozen=frozen), Path("p.policy"), "udpm://239.255.76.67:7667?ttl=0")
+        o["strike"].pop("policy_model", None)  # the test has no policy file; the hold does not need one
+        o.get("perception", {}).pop("target_model", None)
+        f = tmp_path / f"{frozen}.yaml"
+        f.write_text(_core.config_yaml(str(paths.default_config()), ov.dump(o)))
+        assert _core.load_config(str(f))["executive"]["result_hold"] is (not frozen)
+
+
+def test_ttbot_rt_refuses_a_result_hold_it_could_not_keep(rt, tmp_path):
+    """executive.result_hold waits with the world's clock still: on the realtime clock it cannot;
+    ttbot-rt exits 2 naming the key (and accepts it on the fast clock)."""
+    import subprocess
+
+    cfg = tmp_path / "hold.yaml"
+    for clock, code in (("realtime", 2), ("fast", 0)):
+        cfg.write_text(f"executive: {{clock: {clock}, duration_s: 0.05, result_hold: true}}\n")
+        p = subprocess.run([str(rt), "--config", str(cfg), "--lcm-url", "memq://"], capture_output=True, text=True,
+                           timeout=120)
+        assert p.returncode == code, p.stderr
+        assert (code == 0) or ("executive.result_hold: only with clock fast" in p.stderr), p.stderr
 
 
 def test_a_frozen_learner_records_and_never_pushes():

@@ -7,6 +7,10 @@ Each incoming ball's verdict comes from the run's TT_STROKE_RESULT (the stroke j
 is the robot's return rate per incoming ball, with a 95 % Wilson interval, and the difference
 with Newcombe's interval for two independent proportions (the two runs share their seeds, but
 their rallies part at the first different stroke, so the balls are not paired).
+
+The runs are on the fast clock, deterministic given their seeds, so the result is too: a killed
+play started again plays every run again and ends with the same result. The wall time of each
+run is not a result: it goes to the timings (``NAME.timings.json`` beside ``--json``).
 """
 
 from __future__ import annotations
@@ -85,7 +89,8 @@ def newcombe(k1: int, n1: int, k2: int, n2: int) -> list:
     return [float(d - np.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2)), float(d + np.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2))]
 
 
-def play(s: PlaySettings, policy: Path, gp: Path, out: Path) -> dict:
+def play(s: PlaySettings, policy: Path, gp: Path, out: Path):
+    """(result, timings): the rows and their difference, and each kind's wall time [s]."""
     from ttbot import _core, paths
     from ttbot import overrides as ov
 
@@ -104,9 +109,10 @@ def play(s: PlaySettings, policy: Path, gp: Path, out: Path) -> dict:
     rows = {}
     for name, ok in runs.items():
         k, n = int(np.sum(ok)), len(ok)
-        rows[name] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n), "wall_s": wall[name]}
+        rows[name] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n)}
     a, b = rows["learned"], rows["fixed_middle"]
     diff = {"points": 100 * (a["rate"] - b["rate"]),
             "ci95_points": [100 * v for v in newcombe(a["returned"], a["balls"], b["returned"], b["balls"])]}
-    return {"settings": {"player": s.player, "duration_s": s.duration_s, "seeds": list(s.seeds), "vision": s.vision},
-            "rows": rows, "difference": diff}
+    result = {"settings": {"player": s.player, "duration_s": s.duration_s, "seeds": list(s.seeds), "vision": s.vision},
+              "rows": rows, "difference": diff}
+    return result, {"wall_s": wall}

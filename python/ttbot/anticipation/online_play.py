@@ -130,16 +130,30 @@ class OnlineLearner:
                                   self.online.L)
         return self.policy
 
+    def answer(self, r) -> Optional[PolicyModel]:
+        """The policy to push for result `r`: what :meth:`on_result` learned or, online, the
+        unchanged policy under the next version (a held result waits for a push after it: ttbot-rt's
+        executive.result_hold); None when frozen."""
+        p = self.on_result(r)
+        if p is None and self.online is not None:
+            self.version += 1
+            p = self.policy
+        return p
+
     def summary(self, last: int = 100) -> dict:
         ok = np.array([b.returned for b in self.records], bool)
         tail = ok[-last:]
         return {"balls": len(ok), "success": float(ok.mean()) if len(ok) else None,
                 "last": last, "last_success": float(tail.mean()) if len(tail) else None,
                 "last_ci95": wilson(int(tail.sum()), len(tail)),
-                "update_ms_p50": float(np.median(self.update_ms)) if self.update_ms else None,
-                "update_ms_max": float(np.max(self.update_ms)) if self.update_ms else None,
-                "lspi_runs": self.lspi_runs,
+                "lspi_runs": [{k: v for k, v in r.items() if k != "s"} for r in self.lspi_runs],
                 "balls_detail": [b.__dict__ for b in self.records]}
+
+    def timings(self) -> dict:
+        """The wall-clock figures (not results: they differ from run to run)."""
+        return {"update_ms_p50": float(np.median(self.update_ms)) if self.update_ms else None,
+                "update_ms_max": float(np.max(self.update_ms)) if self.update_ms else None,
+                "lspi_run_s": [r["s"] for r in self.lspi_runs]}
 
 
 def initial_online(policy: PolicyModel, samples: Samples, ridge: float) -> OnlineLstdq:
@@ -159,11 +173,13 @@ def learner_loop(learner: OnlineLearner, url: str, stop_after_s: float,
 
     from ttbot import auth, models, msgs
 
-    lc = lcm.LCM(url)
+    from ttbot import netns
+
+    lc = lcm.LCM(netns.with_receive_buffer(url))  # liblcm's default buffer loses datagrams under load
     lc.subscribe("TT_DECISION", lambda ch, data: learner.on_decision(msgs.decision_t.decode(data)))
     new: List[PolicyModel] = []
     lc.subscribe("TT_STROKE_RESULT",
-                 lambda ch, data: new.append(learner.on_result(msgs.stroke_result_t.decode(data))))
+                 lambda ch, data: new.append(learner.answer(msgs.stroke_result_t.decode(data))))
     pushes = {"sent": 0, "accepted": 0, "refused": 0, "reasons": []}
 
     def on_status(_c, data):
@@ -237,10 +253,17 @@ def worker_main(argv: List[str]) -> int:
     learner = OnlineLearner(policy, online, version, a.lspi_every, a.ridge)
     pushes = learner_loop(learner, a.url, stop_after_s=5.0, ready_file=a.ready)
     out = learner.summary()
-    out["pushes"] = pushes
     out["frozen"] = bool(a.frozen)
+    # The push counts depend on which answers arrived (UDP): with the timings, beside the result.
+    tbl.write_json(timings_path(a.out), dict(learner.timings(), pushes=pushes))
     tbl.write_json(a.out, out)
     return 0
+
+
+def timings_path(result: Path) -> Path:
+    """NAME.timings.json beside NAME.json: the wall-clock figures of a result file."""
+    result = Path(result)
+    return result.with_name(result.stem + ".timings.json")
 
 
 @dataclass
@@ -260,15 +283,19 @@ class OnlineRun:
 
 
 def play_overrides(run: OnlineRun, policy_file: Path, url: str) -> dict:
+    """The run's ttbot-rt config; online, each stroke result waits for the learner's answer
+    (executive.result_hold), so that the run is deterministic given its seed."""
     from ttbot import overrides as ov
 
-    return ov.merge(ov.merge(rally_overrides(run.player, run.vision), learned_overrides(policy_file, run.gp)),
-                    {"lcm": {"url": url}})
+    o = ov.merge(ov.merge(rally_overrides(run.player, run.vision), learned_overrides(policy_file, run.gp)),
+                 {"lcm": {"url": url}})
+    return o if run.frozen else ov.merge(o, {"executive": {"result_hold": True}})
 
 
 def run(r: OnlineRun) -> dict:
     """One run (module doc): ttbot-rt and the learner in a private namespace. Returns the
-    learner's summary (also in OUT/online.json or OUT/frozen.json)."""
+    learner's summary (also in OUT/online.json or OUT/frozen.json), with the wall clock's figures
+    (OUT/online.timings.json) under "timings"."""
     import os
     import subprocess
 
@@ -296,7 +323,9 @@ def run(r: OnlineRun) -> dict:
     worker += ["--frozen"] if r.frozen else ["--data", str(r.data), "--outcomes", str(r.outcomes), "--gp", str(r.gp)]
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--clock", "fast", "--duration", str(r.duration_s),
               "--seed", str(r.seed), "--lcm-url", url, "--log", str(out / f"{tag}.lcmlog"), "--status-interval", "0"]
-    with netns.private_namespace() as ns:
+    ns_file = out / f"{tag}.netns"  # a killed start's namespace is deleted by the next
+    netns.delete_recorded(ns_file)
+    with netns.recorded_namespace(ns_file) as ns:
         w = ns.popen_ready(worker, ready, 300, "the learner", poll_s=0.1, env=env)
         with open(out / f"{tag}.rt.txt", "w") as rt_out:  # its task table
             rc = ns.run(rt_cmd, env=env, stdout=rt_out).returncode
@@ -304,7 +333,7 @@ def run(r: OnlineRun) -> dict:
             raise RuntimeError(f"ttbot-rt exited with {rc}")
         if w.wait(timeout=120) != 0:
             raise RuntimeError(f"the learner exited with {w.returncode}")
-    return json.loads(summary.read_text())
+    return dict(json.loads(summary.read_text()), timings=json.loads(timings_path(summary).read_text()))
 
 
 def compare(online: dict, frozen: dict, last: int = 100) -> dict:

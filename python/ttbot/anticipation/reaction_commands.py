@@ -149,19 +149,22 @@ def cmd_online(args) -> int:
     online = op.run(op.OnlineRun(**base))
     frozen = op.run(op.OnlineRun(**base, frozen=True))
     c = op.compare(online, frozen)
-    c["wall_s"] = time.monotonic() - t0
-    c["update_ms_p50"], c["update_ms_max"] = online["update_ms_p50"], online["update_ms_max"]
     c["lspi_runs"] = online["lspi_runs"]
-    c["pushes"] = online["pushes"]
+    # The wall clock's figures beside the result (a rerun's result is byte-identical: online_play.py).
+    timings = dict(online["timings"], wall_s=time.monotonic() - t0)
     for name in ("online", "frozen"):
         v = c[name]
         print(f"{name:>7}: {v['balls']} balls, returned {100 * v['success']:.1f} %; last {c['last']}: "
               f"{100 * v['last_success']:.1f} % [{100 * v['last_ci95'][0]:.1f}, {100 * v['last_ci95'][1]:.1f}]")
     print(f"online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
-          f"update + solve {c['update_ms_p50']:.2f} ms median per ball; pushes {c['pushes']['sent']} sent, "
-          f"{c['pushes']['accepted']} accepted, {c['pushes']['refused']} refused")
-    tbl.write_json(args.out / "learning_curve.json", c)
-    op.plot(online, frozen, args.out / "learning_curve.png")
+          f"update + solve {timings['update_ms_p50']:.2f} ms median per ball; pushes {timings['pushes']['sent']} sent, "
+          f"{timings['pushes']['accepted']} accepted, {timings['pushes']['refused']} refused")
+    tbl.write_json(op.timings_path(args.out / "learning_curve.json"), timings)
+    # The results in OUT/manifest.json: the two runs' summaries, the curve and its figure.
+    results = [args.out / n for n in ("online.json", "frozen.json", "learning_curve.json", "learning_curve.png")]
+    with file_manifest.updating(args.out, results):
+        tbl.write_json(args.out / "learning_curve.json", c)
+        op.plot(online, frozen, args.out / "learning_curve.png")
     print(f"{args.out}/learning_curve.json, {args.out}/learning_curve.png")
     return 0
 
@@ -173,14 +176,19 @@ def cmd_play(args) -> int:
 
     _, gp, policy_file = _paths(args)
     s = in_play.PlaySettings(player=args.player, duration_s=args.duration, seeds=tuple(args.seeds), vision=args.vision)
-    r = in_play.play(s, policy_file, gp, args.out)
+    r, timings = in_play.play(s, policy_file, gp, args.out)
     for name, v in r["rows"].items():
         print(f"{name:>13}: returned {v['returned']} of {v['balls']} incoming balls = {100 * v['rate']:.1f} % "
-              f"[{100 * v['ci95'][0]:.1f}, {100 * v['ci95'][1]:.1f}]  ({v['wall_s']:.0f} s wall)")
+              f"[{100 * v['ci95'][0]:.1f}, {100 * v['ci95'][1]:.1f}]  ({timings['wall_s'][name]:.0f} s wall)")
     d = r["difference"]
     print(f"learned - fixed middle: {d['points']:+.1f} points [{d['ci95_points'][0]:+.1f}, {d['ci95_points'][1]:+.1f}]")
     if args.json:
-        tbl.write_json(args.json, r)
+        # The wall times beside the result (not in it: a rerun's result is byte-identical), and the
+        # result in its manifest (JSON.manifest.json).
+        j = Path(args.json)
+        tbl.write_json(j.with_name(j.stem + ".timings.json"), timings)
+        with file_manifest.updating(j):
+            tbl.write_json(j, r)
     return 0
 
 

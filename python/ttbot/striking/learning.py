@@ -21,7 +21,6 @@ state is put back as it was before the segment and the error names the trial and
 
 from __future__ import annotations
 
-import contextlib
 import json
 import logging
 import os
@@ -32,7 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ttbot import atomic_io
+from ttbot import atomic_io, netns
 from ttbot.striking import learner as lrn
 from ttbot.striking.database import Database
 
@@ -56,7 +55,7 @@ def learn(s: LearnSettings, r: int, out: Path) -> dict:
     segments until `trials` trials are done, each checked against ttbot-rt's log (a datagram the
     learner lost costs a segment). Returns the learner's summaries, one per segment this call played."""
     out.mkdir(parents=True, exist_ok=True)
-    _delete_killed_namespace(out / NAMESPACE_FILE)  # a killed start's, whatever it was doing
+    netns.delete_recorded(out / NAMESPACE_FILE)  # a killed start's, whatever it was doing
     segments = []
     for _ in range(MAX_SEGMENTS):
         done = _done(out / "state")
@@ -117,7 +116,7 @@ def _segment(s: LearnSettings, r: int, out: Path) -> dict:
     import signal
     import subprocess
 
-    from ttbot import _core, auth, netns, paths
+    from ttbot import _core, auth, paths
     from ttbot import overrides as ov
     from ttbot.striking.experiment import run_overrides
 
@@ -138,7 +137,7 @@ def _segment(s: LearnSettings, r: int, out: Path) -> dict:
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--lcm-url", url, "--log", str(out / "learn.lcmlog"),
               "--status-interval", "0"]
     rt_txt, learner_txt, ns_file = out / "learn.rt.txt", out / "learner.txt", out / NAMESPACE_FILE
-    with _named_namespace(ns_file) as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
+    with netns.recorded_namespace(ns_file) as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
         w = ns.popen_ready(worker, ready, 120, "the striking learner", env=env, stderr=w_out)
         rt = ns.popen(rt_cmd, env=env, stdout=rt_out, stderr=rt_out)
         while rt.poll() is None:
@@ -157,39 +156,7 @@ def _segment(s: LearnSettings, r: int, out: Path) -> dict:
             w.send_signal(signal.SIGTERM)  # a result it never received: ttbot-rt is done anyway
         if w.wait(timeout=60) != 0:
             raise RuntimeError(f"run {r}: the striking learner exited with {w.returncode}: {_last_line(learner_txt)}")
-    ns_file.unlink()
     return json.loads(summary.read_text())
-
-
-@contextlib.contextmanager
-def _named_namespace(ns_file: Path):
-    """netns.private_namespace, its name written to `ns_file` before it is made, so that a start
-    killed at any moment leaves a namespace the next one can find."""
-    from ttbot import netns
-
-    reason = netns.unavailable_reason()
-    if reason is not None:
-        raise netns.NetnsError(f"cannot create a network namespace: {reason}")
-    name = netns.unique_name()
-    atomic_io.write_text(ns_file, name + "\n")
-    ns = netns.create(name)
-    try:
-        yield ns
-    finally:
-        netns.delete(name)
-
-
-def _delete_killed_namespace(ns_file: Path) -> None:
-    """The namespace of a start that was killed: its processes died with it, but a namespace lives
-    on until deleted (netns.private_namespace's cleanup never ran)."""
-    from ttbot import netns
-
-    if not ns_file.is_file():
-        return
-    name = ns_file.read_text().strip()
-    if netns.exists(name) and not netns.Namespace(name).pids():
-        netns.delete(name)
-    ns_file.unlink()
 
 
 def _last_line(path: Path) -> str:

@@ -78,9 +78,13 @@ TEST(Executive, OverrunSkipsOrCatchesUp) {
   for (bool catch_up : {false, true}) {
     Executive ex(ClockMode::kRealtime);
     int n = 0;
+    bool stalled = false;
     ex.AddTask("t", 1000, [&](const Tick& t) {
       ++n;
-      if (t.index == 10) {  // a 20 ms stall inside one tick
+      // A 20 ms stall inside one tick: the first from release 10 on (a host stall before it may
+      // have skipped release 10 itself).
+      if (t.index >= 10 && !stalled) {
+        stalled = true;
         const int64_t until = MonotonicNowNs() + 20000000;
         while (MonotonicNowNs() < until) {
         }
