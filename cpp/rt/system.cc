@@ -349,38 +349,48 @@ void System::Physics(const Tick&) {
   if (episode_on_ && judge_open_ && EpisodeVerdictSettled()) EpisodeFlyAlone();
 }
 
-void System::HoldServe() {
-  const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
-  while (models_->striking_accepted() <= striking_accepted_at_judge_) {
-    if (models_->SwapSelector(robot_->selector_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
-    if (MonotonicNowNs() > deadline) {
-      std::fprintf(stderr,
-                   "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database pushed after the last "
-                   "stroke (%lld accepted before it, %lld refused in all); serving\n",
-                   world_->time(), config_.executive.serve_hold_timeout_s,
-                   static_cast<long long>(striking_accepted_at_judge_),
-                   static_cast<long long>(models_->striking_refused()));
-      return;
-    }
+namespace {
+
+// A held step's wait (executive.serve_hold, result_hold): until accepted() exceeds `before`,
+// swapping in what has arrived meanwhile (swap() true: a model went in), at most timeout_s of wall
+// time. False when it timed out.
+template <class Accepted, class Swap>
+bool WaitForAnswer(double timeout_s, int64_t before, Accepted accepted, Swap swap) {
+  const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(timeout_s * 1e9);
+  while (accepted() <= before) {
+    if (swap()) continue;
+    if (MonotonicNowNs() > deadline) return false;
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
+  return true;
+}
+
+}  // namespace
+
+void System::HoldServe() {
+  const bool answered = WaitForAnswer(
+      config_.executive.serve_hold_timeout_s, striking_accepted_at_judge_, [&] { return models_->striking_accepted(); },
+      [&] { return models_->SwapSelector(robot_->selector_slot(), wire::ToUtime(world_->time()), publisher_.get()); });
+  if (!answered)
+    std::fprintf(stderr,
+                 "ttbot-rt: the serve at t = %.3f s waited %.0f s for a striking database pushed after the last "
+                 "stroke (%lld accepted before it, %lld refused in all); serving\n",
+                 world_->time(), config_.executive.serve_hold_timeout_s,
+                 static_cast<long long>(striking_accepted_at_judge_),
+                 static_cast<long long>(models_->striking_refused()));
 }
 
 void System::HoldResult() {
   const int64_t before = models_->policy_accepted();
-  const int64_t deadline = MonotonicNowNs() + static_cast<int64_t>(config_.executive.serve_hold_timeout_s * 1e9);
-  while (models_->policy_accepted() <= before) {
-    if (models_->SwapPolicy(robot_->policy_slot(), wire::ToUtime(world_->time()), publisher_.get())) continue;
-    if (MonotonicNowNs() > deadline) {
-      std::fprintf(stderr,
-                   "ttbot-rt: the stroke result at t = %.3f s waited %.0f s for a policy pushed after it (%lld "
-                   "accepted before, %lld refused in all); playing on\n",
-                   world_->time(), config_.executive.serve_hold_timeout_s, static_cast<long long>(before),
-                   static_cast<long long>(models_->policy_refused()));
-      return;
-    }
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-  }
+  const bool answered = WaitForAnswer(
+      config_.executive.serve_hold_timeout_s, before, [&] { return models_->policy_accepted(); },
+      [&] { return models_->SwapPolicy(robot_->policy_slot(), wire::ToUtime(world_->time()), publisher_.get()); });
+  if (!answered)
+    std::fprintf(stderr,
+                 "ttbot-rt: the stroke result at t = %.3f s waited %.0f s for a policy pushed after it (%lld "
+                 "accepted before, %lld refused in all); playing on\n",
+                 world_->time(), config_.executive.serve_hold_timeout_s, static_cast<long long>(before),
+                 static_cast<long long>(models_->policy_refused()));
 }
 
 void System::JudgeStep() {

@@ -121,6 +121,44 @@ def test_ttbot_rt_refuses_a_result_hold_it_could_not_keep(rt, tmp_path):
         assert (code == 0) or ("executive.result_hold: only with clock fast" in p.stderr), p.stderr
 
 
+def test_the_log_check_hears_what_a_learner_hearing_everything_would(tmp_path):
+    """heard_in_log reads TT_DECISION and TT_STROKE_RESULT back from an LCM log and keeps the ball
+    records a learner fed every message keeps; a learner that missed one decision differs (the run
+    is then played again)."""
+    import lcm
+
+    from ttbot import msgs
+
+    def decision(flight, k, action=0, applied=False):
+        m = msgs.decision_t()
+        m.utime, m.flight_id, m.step_source = 1000 * flight + k, flight, 0
+        m.state = list(_STATES[4 + 3 * k])
+        m.n_state = len(m.state)
+        m.action, m.applied, m.policy_version = action, applied, 7
+        return m
+
+    def result(flight, ok):
+        m = msgs.stroke_result_t()
+        m.utime, m.flight_id, m.hit, m.over_net, m.on_opponent_half = 1000 * flight + 99, flight, ok, ok, ok
+        return m
+
+    stream = [("TT_DECISION", decision(5, 0)), ("TT_DECISION", decision(5, 1, action=2, applied=True)),
+              ("TT_STROKE_RESULT", result(5, True)), ("TT_DECISION", decision(6, 0)),
+              ("TT_DECISION", decision(6, 1)), ("TT_STROKE_RESULT", result(6, False))]
+    log = lcm.EventLog(str(tmp_path / "run.lcmlog"), "w", overwrite=True)
+    for k, (channel, m) in enumerate(stream):
+        log.write_event(k, channel, m.encode())
+    log.close()
+    everything, missing_one = _learner(frozen=True)[0], _learner(frozen=True)[0]
+    for k, (channel, m) in enumerate(stream):
+        for ear in (everything, missing_one) if k != 3 else (everything,):  # one lost decision
+            (ear.on_decision if channel == "TT_DECISION" else ear.on_result)(m)
+    logged = op.heard_in_log(tmp_path / "run.lcmlog")
+    assert logged == [b.__dict__ for b in everything.records] and len(logged) == 2
+    assert logged[0]["moved"] and logged[0]["pose"] == 2 and logged[1]["n_decisions"] == 2
+    assert logged != [b.__dict__ for b in missing_one.records]
+
+
 def test_a_frozen_learner_records_and_never_pushes():
     learner, _ = _learner(frozen=True)
     learner.on_decision(_d(3, 0, action=2, applied=True))

@@ -292,10 +292,54 @@ def play_overrides(run: OnlineRun, policy_file: Path, url: str) -> dict:
     return o if run.frozen else ov.merge(o, {"executive": {"result_hold": True}})
 
 
+#: Plays of a run whose learner missed messages, before giving up.
+MAX_PLAYS = 3
+
+
+def heard_in_log(log: Path) -> List[dict]:
+    """The ball records a learner hearing every message would keep: TT_DECISION and
+    TT_STROKE_RESULT read back from ttbot-rt's own log (complete: its publisher logs all it sends)."""
+    from ttbot import msgs
+    from ttbot.logs import iter_events
+
+    ear = OnlineLearner(policy=None, online=None, version=0)  # records only
+    for _, e in iter_events(log):
+        if e.channel == "TT_DECISION":
+            ear.on_decision(msgs.decision_t.decode(e.data))
+        elif e.channel == "TT_STROKE_RESULT":
+            ear.on_result(msgs.stroke_result_t.decode(e.data))
+    return [b.__dict__ for b in ear.records]
+
+
 def run(r: OnlineRun) -> dict:
-    """One run (module doc): ttbot-rt and the learner in a private namespace. Returns the
-    learner's summary (also in OUT/online.json or OUT/frozen.json), with the wall clock's figures
-    (OUT/online.timings.json) under "timings"."""
+    """One run (module doc): ttbot-rt and the learner in a private namespace, the learner's ball
+    records then held against ttbot-rt's log: a learner that missed a datagram (UDP, a starved
+    process) learned from other transitions, so the run is played again (at most MAX_PLAYS). Returns
+    the learner's summary (also in OUT/online.json or OUT/frozen.json), with the wall clock's figures
+    (OUT/online.learner.timings.json) under "timings"."""
+    out = Path(r.out)
+    tag = "frozen" if r.frozen else "online"
+    for play in range(1, MAX_PLAYS + 1):
+        heard = _play(r)
+        logged = heard_in_log(out / f"{tag}.lcmlog")
+        if heard["balls_detail"] == logged:
+            break
+        first = next((k for k, (a, b) in enumerate(zip(heard["balls_detail"], logged)) if a != b),
+                     min(len(heard["balls_detail"]), len(logged)))
+        logger.warning("%s run, play %d: the learner heard ball %d otherwise than ttbot-rt's log has it "
+                       "(%d balls heard, %d logged): a lost datagram; playing the run again", tag, play, first,
+                       len(heard["balls_detail"]), len(logged))
+    else:
+        raise RuntimeError(f"{tag} run: the learner missed messages in {MAX_PLAYS} plays (see the warnings)")
+    from ttbot.dataset import table as tbl
+
+    timings = heard.pop("timings")
+    tbl.write_json(out / f"{tag}.json", heard)
+    return dict(heard, timings=timings)
+
+
+def _play(r: OnlineRun) -> dict:
+    """One play of run `r`: the learner's summary as it heard the run (OUT/<tag>.learner.json)."""
     import os
     import subprocess
 
@@ -317,7 +361,7 @@ def run(r: OnlineRun) -> dict:
     env["OPENBLAS_NUM_THREADS"] = "1"  # the learner's d x d updates: BLAS threads only slow them (online_lstdq.py)
     ready = out / f"{tag}.ready"
     ready.unlink(missing_ok=True)
-    summary = out / f"{tag}.json"
+    summary = out / f"{tag}.learner.json"
     worker = [sys.executable, "-m", "ttbot.anticipation.online_play", "--policy", str(start_file), "--url", url,
               "--out", str(summary), "--ready", str(ready), "--lspi-every", str(r.lspi_every)]
     worker += ["--frozen"] if r.frozen else ["--data", str(r.data), "--outcomes", str(r.outcomes), "--gp", str(r.gp)]
