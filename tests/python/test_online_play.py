@@ -87,7 +87,9 @@ def test_online_every_result_is_answered_and_timings_stay_out_of_the_summary():
     assert not {"update_ms_p50", "update_ms_max"} & set(learner.summary())
     frozen, _ = _learner(frozen=True)
     assert frozen.answer(_result(3, ok=True)) is None and frozen.version == 7
-    assert op.timings_path(Path("/x/online.json")) == Path("/x/online.timings.json")
+    from ttbot.dataset import table as tbl
+
+    assert tbl.timings_path(Path("/x/online.json")) == Path("/x/online.timings.json")
 
 
 def test_the_online_run_holds_each_result_and_the_frozen_run_does_not(tmp_path):

@@ -255,15 +255,9 @@ def worker_main(argv: List[str]) -> int:
     out = learner.summary()
     out["frozen"] = bool(a.frozen)
     # The push counts depend on which answers arrived (UDP): with the timings, beside the result.
-    tbl.write_json(timings_path(a.out), dict(learner.timings(), pushes=pushes))
+    tbl.write_json(tbl.timings_path(a.out), dict(learner.timings(), pushes=pushes))
     tbl.write_json(a.out, out)
     return 0
-
-
-def timings_path(result: Path) -> Path:
-    """NAME.timings.json beside NAME.json: the wall-clock figures of a result file."""
-    result = Path(result)
-    return result.with_name(result.stem + ".timings.json")
 
 
 @dataclass
@@ -377,7 +371,9 @@ def _play(r: OnlineRun) -> dict:
             raise RuntimeError(f"ttbot-rt exited with {rc}")
         if w.wait(timeout=120) != 0:
             raise RuntimeError(f"the learner exited with {w.returncode}")
-    return dict(json.loads(summary.read_text()), timings=json.loads(timings_path(summary).read_text()))
+    from ttbot.dataset import table as tbl
+
+    return dict(json.loads(summary.read_text()), timings=json.loads(tbl.timings_path(summary).read_text()))
 
 
 def compare(online: dict, frozen: dict, last: int = 100) -> dict:

@@ -159,7 +159,7 @@ def cmd_online(args) -> int:
     print(f"online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
           f"update + solve {timings['update_ms_p50']:.2f} ms median per ball; pushes {timings['pushes']['sent']} sent, "
           f"{timings['pushes']['accepted']} accepted, {timings['pushes']['refused']} refused")
-    tbl.write_json(op.timings_path(args.out / "learning_curve.json"), timings)
+    tbl.write_json(tbl.timings_path(args.out / "learning_curve.json"), timings)
     # The results in OUT/manifest.json: the two runs' summaries, the curve and its figure.
     results = [args.out / n for n in ("online.json", "frozen.json", "learning_curve.json", "learning_curve.png")]
     with file_manifest.updating(args.out, results):
@@ -186,7 +186,7 @@ def cmd_play(args) -> int:
         # The wall times beside the result (not in it: a rerun's result is byte-identical), and the
         # result in its manifest (JSON.manifest.json).
         j = Path(args.json)
-        tbl.write_json(j.with_name(j.stem + ".timings.json"), timings)
+        tbl.write_json(tbl.timings_path(j), timings)
         with file_manifest.updating(j):
             tbl.write_json(j, r)
     return 0

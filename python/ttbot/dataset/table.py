@@ -154,6 +154,13 @@ def write_json(path: PathLike, obj) -> None:
     write_atomic(path, (json.dumps(obj, indent=2) + "\n").encode())
 
 
+def timings_path(results_json: PathLike) -> Path:
+    """Where the wall-clock figures of a results file go: NAME.timings.json beside NAME.json, so
+    that the results themselves are byte-identical from run to run."""
+    results_json = Path(results_json)
+    return results_json.with_name(results_json.name.removesuffix(".json") + ".timings.json")
+
+
 def save(table: Table, path: PathLike) -> None:
     write_atomic(path, to_bytes(table))
 

@@ -25,11 +25,6 @@ from ttbot.striking.database import DEFAULT_CAPACITY, DEFAULT_GAMMA
 logger = logging.getLogger(__name__)
 
 
-def timings_path(results_json: Path) -> Path:
-    """Where the wall-clock figures of a results file go: NAME.timings.json beside it."""
-    return results_json.with_name(results_json.name.removesuffix(".json") + ".timings.json")
-
-
 def _print(r: dict, t: dict) -> None:
     f = r["frozen"]
     print(f"reward, first quarter {['%.3f' % v for v in r['first_quarter_mean']]}, "
@@ -65,7 +60,7 @@ def cmd_learn(args) -> int:
     from ttbot.dataset import table as tbl
 
     results = args.json or out / "striking.json"
-    tbl.write_json(timings_path(results), t)
+    tbl.write_json(tbl.timings_path(results), t)
     tbl.write_json(results, r)
     if args.plot:
         ex.plot(r, args.plot)
