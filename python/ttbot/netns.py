@@ -191,36 +191,28 @@ def _signal_all(ns: Namespace, sig: int) -> None:
 
 
 @contextlib.contextmanager
-def private_namespace(prefix: str = "ttbot") -> Iterator[Namespace]:
-    """A fresh namespace for the duration of the block; always deleted afterwards."""
+def private_namespace(prefix: str = "ttbot", record: Optional[Path] = None) -> Iterator[Namespace]:
+    """A fresh namespace for the duration of the block; always deleted afterwards.
+
+    `record`, for a job that may be SIGKILLed (then no cleanup runs): a file that names the
+    namespace while it lives, written before the namespace is made and removed after it is deleted.
+    A namespace an earlier, killed start recorded there is deleted first (:func:`delete_recorded`)."""
     reason = unavailable_reason()
     if reason is not None:
         raise NetnsError(f"cannot create a network namespace: {reason}")
-    ns = create(unique_name(prefix))
-    try:
-        yield ns
-    finally:
-        delete(ns.name)
+    name = unique_name(prefix)
+    if record is not None:
+        from ttbot import atomic_io
 
-
-@contextlib.contextmanager
-def recorded_namespace(record: Path) -> Iterator[Namespace]:
-    """private_namespace for a job that may be SIGKILLed: the name is written to `record` before
-    the namespace is made, and the file removed after it is deleted, so a start killed at any
-    moment leaves a namespace that :func:`delete_recorded` (the next start) can find."""
-    from ttbot import atomic_io
-
-    reason = unavailable_reason()
-    if reason is not None:
-        raise NetnsError(f"cannot create a network namespace: {reason}")
-    name = unique_name()
-    atomic_io.write_text(record, name + "\n")
+        delete_recorded(record)
+        atomic_io.write_text(record, name + "\n")
     ns = create(name)
     try:
         yield ns
     finally:
-        delete(name)
-    record.unlink()
+        delete(ns.name)
+    if record is not None:
+        record.unlink()
 
 
 def delete_recorded(record: Path) -> None:

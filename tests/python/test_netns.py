@@ -135,11 +135,11 @@ def test_namespace_is_deleted_when_the_block_raises():
 
 
 def test_a_recorded_namespace_left_by_a_killed_start_is_deleted_by_the_next(tmp_path):
-    """recorded_namespace names its namespace in a file while it lives; a start SIGKILLed inside
+    """private_namespace(record=) names its namespace in a file while it lives; a start SIGKILLed inside
     the block leaves both (here: a namespace made and recorded the same way, never deleted), and
     delete_recorded, the next start's first step, removes them."""
     record = tmp_path / "job.netns"
-    with netns.recorded_namespace(record) as ns:
+    with netns.private_namespace(record=record) as ns:
         assert record.read_text().strip() == ns.name and netns.exists(ns.name)
     assert not record.exists() and not netns.exists(ns.name)
     killed = netns.create(netns.unique_name())  # what a killed start leaves
@@ -147,6 +147,10 @@ def test_a_recorded_namespace_left_by_a_killed_start_is_deleted_by_the_next(tmp_
     netns.delete_recorded(record)
     assert not netns.exists(killed.name) and not record.exists()
     netns.delete_recorded(record)  # nothing recorded: nothing to do
+    killed = netns.create(netns.unique_name())
+    record.write_text(killed.name + "\n")
+    with netns.private_namespace(record=record) as ns:  # the next start clears it first
+        assert not netns.exists(killed.name) and record.read_text().strip() == ns.name
 
 
 def test_publisher_and_subscriber_exchange_every_channel_over_udpm(tmp_path):

@@ -361,9 +361,8 @@ def _play(r: OnlineRun) -> dict:
     worker += ["--frozen"] if r.frozen else ["--data", str(r.data), "--outcomes", str(r.outcomes), "--gp", str(r.gp)]
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--clock", "fast", "--duration", str(r.duration_s),
               "--seed", str(r.seed), "--lcm-url", url, "--log", str(out / f"{tag}.lcmlog"), "--status-interval", "0"]
-    ns_file = out / f"{tag}.netns"  # a killed start's namespace is deleted by the next
-    netns.delete_recorded(ns_file)
-    with netns.recorded_namespace(ns_file) as ns:
+    # A killed start's namespace is deleted by the next (its record names it).
+    with netns.private_namespace(record=out / f"{tag}.netns") as ns:
         w = ns.popen_ready(worker, ready, 300, "the learner", poll_s=0.1, env=env)
         with open(out / f"{tag}.rt.txt", "w") as rt_out:  # its task table
             rc = ns.run(rt_cmd, env=env, stdout=rt_out).returncode

@@ -137,7 +137,7 @@ def _segment(s: LearnSettings, r: int, out: Path) -> dict:
     rt_cmd = [str(paths.ttbot_rt()), "--config", str(cfg), "--lcm-url", url, "--log", str(out / "learn.lcmlog"),
               "--status-interval", "0"]
     rt_txt, learner_txt, ns_file = out / "learn.rt.txt", out / "learner.txt", out / NAMESPACE_FILE
-    with netns.recorded_namespace(ns_file) as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
+    with netns.private_namespace(record=ns_file) as ns, open(rt_txt, "w") as rt_out, open(learner_txt, "w") as w_out:
         w = ns.popen_ready(worker, ready, 120, "the striking learner", env=env, stderr=w_out)
         rt = ns.popen(rt_cmd, env=env, stdout=rt_out, stderr=rt_out)
         while rt.poll() is None:
