@@ -43,8 +43,7 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
     // added first runs first: the control task does not queue behind the cameras or the world's
     // physics catching up. On the fast clock only equal releases are ever due together, so the
     // order is the one above.
-    if (clock_.mode() == ClockMode::kRealtime && release <= clock_.NowNs()) {
-      const int64_t now = clock_.NowNs();
+    if (const int64_t now = clock_.NowNs(); clock_.mode() == ClockMode::kRealtime && release <= now) {
       for (auto& t : tasks_) {
         const int64_t r = t.Release(t.k);
         if (r <= now && r < end_ns) { release = r; next = &t; break; }
