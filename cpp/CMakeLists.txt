@@ -25,14 +25,9 @@ set(TTBOT_LAYER_EXTERNALS_sim mujoco::mujoco opencv_core opencv_imgproc)
 set(TTBOT_LAYER_EXTERNALS_rt Threads::Threads nlohmann_json::nlohmann_json)
 set(TTBOT_LAYER_EXTERNALS_robot opencv_core)
 
-# The striking kernels' exp (prediction/kernel_exp.h): without trapping math its selects and
+# The striking confidences' exp (prediction/kernel_exp.h): without trapping math its selects and
 # clamps if-convert, so the loop vectorises (FP exceptions are never enabled in ttbot).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/prediction/kernel_exp.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
-# Its sums (prediction/kernel_sums.h) may be reassociated, so that the reductions vectorise too
-# (not in kernel_exp.cc: reassociation would undo its exact range reduction); its inputs are
-# finite (kernel values, and rewards the database checked), so finite-math lets max vectorise.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/prediction/kernel_sums.cc PROPERTIES COMPILE_OPTIONS
-  "-fno-trapping-math;-fassociative-math;-fno-signed-zeros;-ffinite-math-only")
 
 add_library(ttbot_core INTERFACE)
 foreach(layer ${TTBOT_LAYERS})

@@ -63,14 +63,4 @@ void ExpNonPositive(double* x, int n) {
   for (int i = 0; i < n; ++i) x[i] = ExpOne(x[i]);
 }
 
-TTBOT_KERNEL_CLONES
-void GaussianKernel(const double* px, const double* py, const double* pz, int n, const double* q, const double* s,
-                    double* f) {
-  const double qx = q[0], qy = q[1], qz = q[2], sx = -0.5 * s[0], sy = -0.5 * s[1], sz = -0.5 * s[2];
-  for (int i = 0; i < n; ++i) {
-    const double dx = px[i] - qx, dy = py[i] - qy, dz = pz[i] - qz;
-    f[i] = ExpOne(sx * dx * dx + sy * dy * dy + sz * dz * dz);
-  }
-}
-
 }  // namespace ttbot::prediction

@@ -16,6 +16,7 @@
 // the hitting movement freezes; with a full database (N = U_N) σ² = 0 and the choice is the
 // argmax of μ, stable from one replan to the next.
 
+#include <array>
 #include <cstdint>
 
 #include "common/random.h"
@@ -49,6 +50,7 @@ class LearnedStrikingSelector final : public StrikingPointSelector {
   StrikingDatabase db_;
   common::Rng rng_;
   StrikingChoice choice_;
+  std::array<StrikingEstimate, StrikingPointSet::kCapacity> estimates_;  // of the last H
 };
 
 }  // namespace ttbot::prediction

@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "prediction/kernel_exp.h"
-#include "prediction/kernel_sums.h"
+#include "prediction/kernel_ratio_sums.h"
 
 namespace ttbot::prediction {
 
@@ -16,10 +16,18 @@ void StrikingDatabaseConfig::Check() const {
 }
 
 StrikingDatabase::StrikingDatabase(const StrikingDatabaseConfig& config)
-    : config_(config), pos_(config.capacity, 3), reward_(config.capacity), f_(config.capacity) {
+    : config_(config),
+      pos_(config.capacity, 3),
+      scaled_(config.capacity, 3),
+      reward_(config.capacity),
+      centered_reward_(config.capacity),
+      kernel_scratch_(static_cast<std::size_t>(KernelScratchSize(config.capacity))) {
   config_.Check();
+  scale_ = (0.5 * config_.sigma_h_inv2.array()).sqrt();
   pos_.setZero();
+  scaled_.setZero();
   reward_.setZero();
+  centered_reward_.setZero();
 }
 
 bool StrikingDatabase::Set(const std::vector<StrikingEntry>& entries, std::string* reason) {
@@ -34,9 +42,14 @@ bool StrikingDatabase::Set(const std::vector<StrikingEntry>& entries, std::strin
     }
   for (std::size_t i = 0; i < entries.size(); ++i) {
     pos_.row(static_cast<Eigen::Index>(i)) = entries[i].pos.transpose().array();
+    scaled_.row(static_cast<Eigen::Index>(i)) = (entries[i].pos.array() * scale_).transpose();
     reward_[static_cast<Eigen::Index>(i)] = entries[i].reward;
   }
   n_ = static_cast<int>(entries.size());
+  // The kernel sums weigh R^i − R̄ (kernel_ratio_sums.h): their single-precision rounding then
+  // scales with the rewards' spread, not their size, and one entry, or equal rewards, give μ = R̄ exactly.
+  reward_mean_ = n_ > 0 ? reward_.head(n_).mean() : 0.0;
+  centered_reward_.head(n_) = reward_.head(n_) - reward_mean_;
   return true;
 }
 
@@ -53,20 +66,39 @@ double StrikingDatabase::Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d&
 }
 
 StrikingEstimate StrikingDatabase::Evaluate(const Eigen::Vector3d& p) const {
+  qx_[0] = p[0] * scale_[0];
+  qy_[0] = p[1] * scale_[1];
+  qz_[0] = p[2] * scale_[2];
   StrikingEstimate e;
-  const double fill = static_cast<double>(n_) / config_.capacity;
-  if (n_ > 0) {
-    // One vectorised pass (kernel_exp.h); zeros below its range, so that far from every entry
-    // the sum is 0 (mu = 1).
-    GaussianKernel(pos_.col(0).data(), pos_.col(1).data(), pos_.col(2).data(), n_, p.data(),
-                   config_.sigma_h_inv2.data(), f_.data());
-    const KernelSumsResult k = KernelSums(f_.data(), reward_.data(), n_);
-    e.confidence = k.max;
-    if (k.sum > 0) e.mu = k.weighted / k.sum;
-  }
-  const double a = 1.0 - fill, b = 1.0 - e.confidence;
-  e.var = config_.gamma * a * a * b * b;
+  EvaluateScaled(1, &e);
   return e;
+}
+
+void StrikingDatabase::EvaluateSet(const StrikingPointSet& set, StrikingEstimate* out) const {
+  for (int j = 0; j < set.size; ++j) {
+    qx_[j] = set.points[j].pos[0] * scale_[0];
+    qy_[j] = set.points[j].pos[1] * scale_[1];
+    qz_[j] = set.points[j].pos[2] * scale_[2];
+  }
+  EvaluateScaled(set.size, out);
+}
+
+void StrikingDatabase::EvaluateScaled(int m, StrikingEstimate* out) const {
+  const double fill = static_cast<double>(n_) / config_.capacity;
+  const double a = 1.0 - fill;
+  if (n_ == 0) {  // the paper's empty database: every estimated reward 1, c = 0
+    for (int j = 0; j < m; ++j) out[j] = {1.0, 0.0, config_.gamma * a * a};
+    return;
+  }
+  const KernelEntries entries{scaled_.col(0).data(), scaled_.col(1).data(), scaled_.col(2).data(), centered_reward_.data(), n_};
+  KernelRatioSums(entries, qx_.data(), qy_.data(), qz_.data(), m, kernel_scratch_.data(), mu_.data(), log_max_.data());
+  ExpNonPositive(log_max_.data(), m);  // c = max_i f = e^{max g} (eq. 5), 0 below e^−708
+  for (int j = 0; j < m; ++j) {
+    const double c = log_max_[j], b = 1.0 - c;
+    // Where every kernel value underflows (c = 0) nothing is near enough to say anything: mu = 1,
+    // as for the empty database.
+    out[j] = {c > 0 ? reward_mean_ + mu_[j] : 1.0, c, config_.gamma * a * a * b * b};
+  }
 }
 
 }  // namespace ttbot::prediction

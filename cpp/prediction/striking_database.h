@@ -15,8 +15,10 @@
 // near enough to say anything), μ = 1 — the paper's "every candidate's estimated reward is 1" for
 // the empty database — and c = 0 (so σ² = γ (1 − N/U_N)²).
 //
-// Evaluate() is allocation-free: the entries sit in fixed arrays of U_N rows made at construction,
-// and the N kernel values of a query are one vectorised pass (prediction/kernel_exp.h).
+// Evaluate() and EvaluateSet() are allocation-free: the entries sit in fixed arrays of U_N rows
+// made at construction, and the kernel sums run in blocks of candidates (prediction/
+// kernel_ratio_sums.h, on R^i − R̄: μ within 2e-6 · max_i |R^i − R̄| of the exact
+// sums, with R̄ the entries' mean reward; c and σ² to rounding).
 
 #include <Eigen/Core>
 #include <array>
@@ -24,6 +26,7 @@
 #include <vector>
 
 #include "common/serialize.h"
+#include "prediction/striking_points.h"
 
 namespace ttbot::prediction {
 
@@ -83,6 +86,9 @@ class StrikingDatabase {
 
   /// Eqs. (3), (5), (6) at position p. Allocation-free.
   StrikingEstimate Evaluate(const Eigen::Vector3d& p) const;
+  /// The same at every h of `set` (out[j] for set.points[j], j < set.size), in one batch: the
+  /// selector's call. Allocation-free.
+  void EvaluateSet(const StrikingPointSet& set, StrikingEstimate* out) const;
   /// Eq. (4) between two positions.
   double Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 
@@ -92,10 +98,20 @@ class StrikingDatabase {
   StrikingEntry entry(int i) const;
 
  private:
+  // Eqs. (3), (5), (6) at the m ≤ |H| queries already scaled into qx_, qy_, qz_.
+  void EvaluateScaled(int m, StrikingEstimate* out) const;
+  using Batch = std::array<double, StrikingPointSet::kCapacity>;
+
   StrikingDatabaseConfig config_;
+  Eigen::Array3d scale_;                         // sqrt(Σ_h / 2): the kernel is exp(−|scale ∘ (p − p^i)|²)
   Eigen::Array<double, Eigen::Dynamic, 3> pos_;  // U_N rows; the first n_ in use
+  Eigen::Array<double, Eigen::Dynamic, 3> scaled_;  // scale ∘ p^i, column-major: one array per axis
   Eigen::ArrayXd reward_;
-  mutable Eigen::ArrayXd f_;  // the kernel values of the last query (scratch)
+  Eigen::ArrayXd centered_reward_;  // R^i − reward_mean_, what the kernel sums weigh
+  double reward_mean_ = 0.0;        // R̄ over the n_ entries
+  // Scratch of a query batch (at most one H): scaled queries, the sums' g, mu and log max.
+  mutable Batch qx_, qy_, qz_, mu_, log_max_;
+  mutable std::vector<double> kernel_scratch_;
   int n_ = 0;
 };
 

@@ -39,7 +39,12 @@ def test_estimate_equals_the_transcription_and_ttbot_rts(n):
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
     cpp = _core.StrikingDatabase(100, s, gamma)
     cpp.set(P, R)
-    np.testing.assert_allclose(np.c_[cpp.evaluate(q)], want, rtol=0, atol=1e-12)
+    cpp_mu, cpp_c, cpp_var = cpp.evaluate(q)
+    # ttbot-rt sums mu's kernel ratios in single precision (prediction/kernel_ratio_sums.h): within
+    # 2e-6 of the rewards' spread about their mean; c and sigma^2 are double.
+    spread = np.abs(R - R.mean()).max() if n else 0.0
+    np.testing.assert_allclose(cpp_mu, want[:, 0], rtol=0, atol=2e-6 * spread + 1e-15)
+    np.testing.assert_allclose(np.c_[cpp_c, cpp_var], want[:, 1:], rtol=0, atol=1e-12)
 
 
 def _direct_update(P, R, p, r, s, U):

@@ -144,7 +144,8 @@ def test_a_pushed_database_is_swapped_in_and_a_refused_one_changes_nothing(rt, t
     assert all(p.selector_mu == 1.0 for p in before)
     # After: each plan's mu, c, sigma^2 are the pushed database's at its striking point.
     mu, c, var = db.estimate(np.array([p.hit_pos for p in after]))
-    np.testing.assert_allclose([p.selector_mu for p in after], mu, atol=1e-9)
+    # mu's kernel ratios are single precision in ttbot-rt (prediction/kernel_ratio_sums.h).
+    np.testing.assert_allclose([p.selector_mu for p in after], mu, atol=2e-6 * np.ptp(db.rewards) + 1e-9)
     np.testing.assert_allclose([p.selector_confidence for p in after], c, atol=1e-9)
     np.testing.assert_allclose([p.selector_var for p in after], var, atol=1e-9)
     assert np.ptp(mu) > 0.05

@@ -52,11 +52,16 @@ TEST(StrikingDatabase, EstimatesEqualTheDirectTranscriptionOfEqs3To6) {
     const auto d = RandomDatabase(n, &rng);
     std::string why;
     ASSERT_TRUE(db.Set(d, &why)) << why;
+    double mean = 0, spread = 0;
+    for (const auto& e : d) mean += e.reward / n;
+    for (const auto& e : d) spread = std::max(spread, std::abs(e.reward - mean));
     for (int q = 0; q < 200; ++q) {
       const Eigen::Vector3d p = RandomDatabase(1, &rng)[0].pos;
       const StrikingEstimate e = db.Evaluate(p);
       const Direct want = DirectEstimate(d, cfg, p);
-      EXPECT_NEAR(e.mu, want.mu, 1e-12);
+      // mu's kernel ratios are single precision (prediction/kernel_ratio_sums.h): within 2e-6 of
+      // the rewards' spread about their mean; c and sigma^2 are double.
+      EXPECT_NEAR(e.mu, want.mu, 2e-6 * spread + 1e-15);
       EXPECT_NEAR(e.confidence, want.c, 1e-14);
       EXPECT_NEAR(e.var, want.var, 1e-14);
       EXPECT_NEAR(db.Kernel(p, d[0].pos), DirectEstimate({{d[0].pos, 0.0}}, cfg, p).c, 1e-14);
@@ -79,7 +84,7 @@ TEST(StrikingDatabase, EmptyFullAndOnAnEntry) {
   e = db.Evaluate(p);  // on an entry: c = 1, so sigma^2 = 0 whatever N
   EXPECT_EQ(e.confidence, 1.0);
   EXPECT_EQ(e.var, 0.0);
-  EXPECT_NEAR(e.mu, (0.3 - 0.2 * std::exp(-0.5 * 0.25 * 100.0)) / (1 + std::exp(-0.5 * 0.25 * 100.0)), 1e-15);
+  EXPECT_NEAR(e.mu, (0.3 - 0.2 * std::exp(-0.5 * 0.25 * 100.0)) / (1 + std::exp(-0.5 * 0.25 * 100.0)), 2e-6 * 0.25);
   // Far from every entry the kernel underflows: mu as for the empty database.
   e = db.Evaluate(Eigen::Vector3d(100, 0, 0));
   EXPECT_EQ(e.mu, 1.0);
