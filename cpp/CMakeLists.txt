@@ -28,6 +28,9 @@ set(TTBOT_LAYER_EXTERNALS_robot opencv_core)
 # The striking confidences' exp (prediction/kernel_exp.h): without trapping math its selects and
 # clamps if-convert, so the loop vectorises (FP exceptions are never enabled in ttbot).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/prediction/kernel_exp.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The same for the normals' Box–Muller transform (common/box_muller.h), whose sqrt never sees a
+# negative argument (−2 ln u ≥ 0), so it need not set errno.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/common/box_muller.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 
 add_library(ttbot_core INTERFACE)
 foreach(layer ${TTBOT_LAYERS})

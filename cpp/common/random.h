@@ -5,8 +5,11 @@
 // std::log/sin/cos, which agree to the last bit on glibc; other libms may differ by an ulp).
 // Not thread-safe; one Rng per consumer. Allocation-free.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+
+#include "common/box_muller.h"
 
 namespace ttbot::common {
 
@@ -53,6 +56,37 @@ class Rng {
     spare_ = r * std::sin(phi);
     has_spare_ = true;
     return mean + stddev * r * std::cos(phi);
+  }
+
+  /// n successive standard normal draws into out[0..n): the same uniforms, in the same order, as
+  /// n calls of Normal() (a pending spare first; an odd last pair's second variate becomes the
+  /// spare), through the vectorised transform of common/box_muller.h, so each value is within a
+  /// few ulp of what Normal() would give, at about a tenth of its cost. Allocation-free.
+  void Normals(double* out, int n) {
+    int k = 0;
+    if (n > 0 && has_spare_) {
+      out[k++] = spare_;
+      has_spare_ = false;
+    }
+    constexpr int kChunk = 64;
+    double u1[kChunk], u2[kChunk], z1[kChunk], z2[kChunk];
+    while (k < n) {
+      const int pairs = std::min(kChunk, (n - k + 1) / 2);
+      for (int i = 0; i < pairs; ++i) {
+        u1[i] = 1.0 - Uniform01();  // as Normal(): in (0, 1]
+        u2[i] = Uniform01();
+      }
+      BoxMuller(u1, u2, pairs, z1, z2);
+      for (int i = 0; i < pairs; ++i) {
+        out[k++] = z1[i];
+        if (k < n) {
+          out[k++] = z2[i];
+        } else {
+          spare_ = z2[i];
+          has_spare_ = true;
+        }
+      }
+    }
   }
 
  private:

@@ -7,10 +7,11 @@ namespace ttbot::prediction {
 bool LearnedStrikingSelector::Select(const StrikingPointSet& set, StrikingPoint* out) {
   if (set.size == 0) return false;
   db_.EvaluateSet(set, estimates_.data());
+  rng_.Normals(normals_.data(), set.size);  // one standard normal per h, in H's order
   StrikingChoice best;
   for (int j = 0; j < set.size; ++j) {
     const StrikingEstimate& e = estimates_[j];
-    const double r = e.mu + std::sqrt(e.var) * rng_.Normal();  // eq. (2)
+    const double r = e.mu + std::sqrt(e.var) * normals_[j];  // eq. (2)
     if (best.index < 0 || r > best.draw) {  // eq. (7); strictly greater: ties keep the earliest
       best.index = j;
       best.estimate = e;

@@ -51,6 +51,7 @@ class LearnedStrikingSelector final : public StrikingPointSelector {
   common::Rng rng_;
   StrikingChoice choice_;
   std::array<StrikingEstimate, StrikingPointSet::kCapacity> estimates_;  // of the last H
+  std::array<double, StrikingPointSet::kCapacity> normals_;             // its draws' standard normals
 };
 
 }  // namespace ttbot::prediction
