@@ -21,7 +21,7 @@ struct ExecutiveConfig {
   double spin_us = 300.0;     ///< busy wait before each control release (realtime clock), see rt/clock.h
   int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
-  int cpu = -1;               ///< pin the loop thread to this CPU; -1: no pinning
+  int cpu = -1;               ///< pin the loop thread to this CPU, and move ttbot-rt's other threads off it; -1: no pinning
   /// Fast clock: before each launcher serve the world waits (its clock stands still) until
   /// ttbot-rt has accepted a striking database pushed since the last stroke's result (before the
   /// first serve: any), i.e. the learner's answer to that stroke. rt/system.h.
@@ -50,7 +50,7 @@ struct ExecutiveConfig {
              Limits::Range(0, 5000));
     a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none", Limits::Range(0, 99));
     a->Visit("lock_memory", &lock_memory, "lock the process memory (mlockall) when permitted");
-    a->Visit("cpu", &cpu, "CPU to pin the loop thread to, -1 = none", Limits::Range(-1, 1023));
+    a->Visit("cpu", &cpu, "CPU to pin the loop thread to (ttbot-rt's other threads then run on the others), -1 = none", Limits::Range(-1, 1023));
     a->Visit("serve_hold", &serve_hold,
              "fast clock: each launcher serve waits for a striking database pushed after every stroke (striking learn)");
     a->Visit("serve_hold_timeout_s", &serve_hold_timeout_s, "wall time a held serve or stroke result waits at most [s]",

@@ -1,9 +1,13 @@
 #include "rt/scheduling.h"
 
+#include <dirent.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 namespace ttbot::rt {
 
@@ -23,6 +27,31 @@ bool ApplySchedulingPolicy(const char* who, bool lock_memory, int rt_priority, i
     if (sched_setaffinity(0, sizeof(set), &set) != 0) std::fprintf(stderr, "%s: cannot pin to CPU %d\n", who, cpu);
   }
   return locked;
+}
+
+int MoveOtherThreadsOff(const char* who, int cpu) {
+  if (cpu < 0 || cpu >= CPU_SETSIZE) return 0;
+  const pid_t self = static_cast<pid_t>(syscall(SYS_gettid));
+  DIR* dir = opendir("/proc/self/task");
+  if (dir == nullptr) {
+    std::fprintf(stderr, "%s: cannot list /proc/self/task; other threads may share CPU %d\n", who, cpu);
+    return 0;
+  }
+  int moved = 0;
+  while (const dirent* e = readdir(dir)) {
+    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (tid <= 0 || tid == self) continue;
+    cpu_set_t set;
+    if (sched_getaffinity(tid, sizeof(set), &set) != 0 || !CPU_ISSET(cpu, &set)) continue;  // gone, or already off
+    CPU_CLR(cpu, &set);
+    if (CPU_COUNT(&set) == 0) continue;  // nowhere else to go
+    if (sched_setaffinity(tid, sizeof(set), &set) == 0)
+      ++moved;
+    else
+      std::fprintf(stderr, "%s: cannot move thread %d off CPU %d\n", who, static_cast<int>(tid), cpu);
+  }
+  closedir(dir);
+  return moved;
 }
 
 }  // namespace ttbot::rt

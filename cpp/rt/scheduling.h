@@ -10,4 +10,11 @@ namespace ttbot::rt {
 /// pinned there. Returns whether the memory is locked.
 bool ApplySchedulingPolicy(const char* who, bool lock_memory, int rt_priority, int cpu);
 
+/// Gives the calling thread's CPU `cpu` to it alone: every other thread of this process (ttbot-rt's
+/// camera rendering, vision, publisher and listeners, all started before the loop) gets its CPU
+/// set minus `cpu`. A thread allowed nothing else (a one-CPU machine, or a mask of only `cpu`)
+/// keeps its set. Threads started later inherit their creator's set. Returns how many moved;
+/// what cannot be done is said on stderr under `who`.
+int MoveOtherThreadsOff(const char* who, int cpu);
+
 }  // namespace ttbot::rt

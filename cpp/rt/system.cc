@@ -234,6 +234,9 @@ void System::OperatorReset() {
 void System::Run(const std::atomic<bool>* stop) {
   ApplySchedulingPolicy("ttbot-rt", config_.executive.lock_memory, config_.executive.rt_priority,
                         config_.executive.cpu);
+  // A pinned loop gets its CPU to itself: the cameras' rendering and vision, the publisher and the
+  // listeners (all started by now) run on the others.
+  if (config_.executive.cpu >= 0) MoveOtherThreadsOff("ttbot-rt", config_.executive.cpu);
   run_wall_start_ns_ = MonotonicNowNs();
   last_status_wall_ns_ = run_wall_start_ns_;
   std::atomic<bool> stop_now{false};
