@@ -2,7 +2,7 @@
 // ttbot-rt's control task on the same machine at the same time (`ttbot soak --realtime`).
 //
 //   ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] [--cpu C]
-//                   [--no-lock-memory] [--json PATH]
+//                   [--phase-us US] [--no-lock-memory] [--json PATH]
 //
 // The loop is rt::Executive itself on the realtime clock (absolute releases, clock_nanosleep to
 // spin_us before each, then a busy wait: rt/clock.h), so its period errors and missed deadlines
@@ -11,6 +11,9 @@
 // releases already past are skipped and counted missed. It takes ttbot-rt's scheduling as
 // rt/scheduling.h applies it to both: mlockall when permitted, SCHED_FIFO N when N > 0. What the host does
 // to a waking thread shows here; what the control task shows beyond it is the loop's own.
+// --phase-us puts its releases that far into CLOCK_MONOTONIC's grid of periods (rt/clock.h): on
+// one CPU with ttbot-rt (executive.phase_us 0) at half a period, its busy wait never falls inside
+// the control task's tick.
 //
 // Exit codes: 0 success, 2 bad command line, 1 runtime failure.
 
@@ -32,7 +35,7 @@ namespace {
   std::fprintf(stderr,
                "ttbot-bare-loop: %s\n"
                "usage: ttbot-bare-loop --seconds S [--rate-hz HZ] [--spin-us US] [--rt-priority N] [--cpu C] "
-               "[--no-lock-memory] [--json PATH]\n",
+               "[--phase-us US] [--no-lock-memory] [--json PATH]\n",
                why.c_str());
   std::exit(2);
 }
@@ -51,6 +54,7 @@ struct Options {
   double spin_us = ttbot::rt::ExecutiveConfig{}.spin_us;
   int rt_priority = 0;
   int cpu = -1;  // pinned to this CPU; -1: not pinned
+  double phase_us = -1;  // releases this far into CLOCK_MONOTONIC's grid of periods; -1: from the start
   bool lock_memory = true;
   std::string json;
 };
@@ -73,6 +77,8 @@ Options Parse(int argc, char** argv) {
       o.rt_priority = static_cast<int>(ParseNumber(a, value(), 0, 99));
     } else if (a == "--cpu") {
       o.cpu = static_cast<int>(ParseNumber(a, value(), 0, 4095));
+    } else if (a == "--phase-us") {
+      o.phase_us = ParseNumber(a, value(), 0, 1e6);
     } else if (a == "--no-lock-memory") {
       o.lock_memory = false;
     } else if (a == "--json") {
@@ -102,6 +108,7 @@ int main(int argc, char** argv) {
   try {
     ttbot::rt::Executive exec(ttbot::rt::ClockMode::kRealtime, static_cast<int64_t>(std::llround(o.spin_us * 1e3)));
     exec.AddTask("bare", o.rate_hz, [](const ttbot::rt::Tick&) {});
+    if (o.phase_us >= 0) exec.SetPhase(std::llround(1e9 / o.rate_hz), std::llround(o.phase_us * 1e3));
     exec.Run(o.seconds, nullptr);
     const ttbot::rt::PeriodStats& s = exec.task_stats(0);
     char buf[1024];

@@ -16,8 +16,14 @@ int64_t MonotonicNowNs() {
 
 ExecutiveClock::ExecutiveClock(ClockMode mode, int64_t spin_ns) : mode_(mode), spin_ns_(spin_ns) {}
 
-void ExecutiveClock::Start() {
-  origin_ns_ = MonotonicNowNs();
+void ExecutiveClock::Start(int64_t grid_ns, int64_t phase_ns) {
+  const int64_t now = MonotonicNowNs();
+  origin_ns_ = now;
+  if (mode_ == ClockMode::kRealtime && grid_ns > 0) {
+    const int64_t phase = ((phase_ns % grid_ns) + grid_ns) % grid_ns;
+    origin_ns_ = (now - phase) / grid_ns * grid_ns + phase;
+    if (origin_ns_ < now) origin_ns_ += grid_ns;
+  }
   sim_ns_ = 0;
 }
 

@@ -35,7 +35,12 @@ class ExecutiveClock {
   /// Returns when NowNs() >= t_ns (realtime: sleeps; fast: sets the clock to t_ns). spin false:
   /// realtime sleeps to t_ns itself, no busy wait (for a task whose start may be a wake-up late).
   void SleepUntilNs(int64_t t_ns, bool spin = true);
-  void Start();
+  /// Time 0 is now, or (realtime, grid_ns > 0) the next instant of CLOCK_MONOTONIC that is
+  /// phase_ns past a multiple of grid_ns: two loops on one machine started with the same grid and
+  /// different phases keep their releases that far apart.
+  void Start(int64_t grid_ns = 0, int64_t phase_ns = 0);
+  /// CLOCK_MONOTONIC at time 0 (realtime).
+  int64_t origin_ns() const { return origin_ns_; }
 
  private:
   ClockMode mode_;

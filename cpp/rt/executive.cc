@@ -27,7 +27,7 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
   if (tasks_.empty()) throw std::logic_error("Executive::Run: no task");
   const int64_t end_ns = duration_s > 0 ? static_cast<int64_t>(std::llround(duration_s * 1e9)) : INT64_MAX;
   const int64_t wall0 = MonotonicNowNs();
-  clock_.Start();
+  clock_.Start(grid_ns_, phase_ns_);
   bool reached_end = false;
   while (!(stop && stop->load(std::memory_order_relaxed))) {
     // The earliest release; of equal ones, the task added first.

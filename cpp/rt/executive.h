@@ -52,6 +52,13 @@ class Executive {
   /// busy wait (precise starts, one core busy spin_ns each period); false: a plain sleep, a
   /// wake-up latency late (rt/clock.h).
   int AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up = false, bool spin = true);
+  /// Realtime clock: time 0 (every task's first release) at the next instant phase_ns past a
+  /// multiple of grid_ns of CLOCK_MONOTONIC (rt/clock.h), instead of when Run starts. Call
+  /// before Run(); grid_ns <= 0: when Run starts.
+  void SetPhase(int64_t grid_ns, int64_t phase_ns) {
+    grid_ns_ = grid_ns;
+    phase_ns_ = phase_ns;
+  }
   /// Runs until `duration_s` of executive time has passed (<= 0: forever) or *stop is true.
   void Run(double duration_s, const std::atomic<bool>* stop, const std::function<void()>& between_ticks = {});
 
@@ -79,6 +86,7 @@ class Executive {
   };
   ExecutiveClock clock_;
   std::vector<Task> tasks_;
+  int64_t grid_ns_ = 0, phase_ns_ = 0;  // SetPhase
   int64_t elapsed_ns_ = 0;
   int64_t wall_ns_ = 0;
 };

@@ -22,6 +22,10 @@ struct ExecutiveConfig {
   int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
   int cpu = -1;               ///< pin the loop thread to this CPU, and move ttbot-rt's other threads off it; -1: no pinning
+  /// Realtime clock: the releases start at this offset into CLOCK_MONOTONIC's grid of control
+  /// periods [us], so that another loop on the same CPU (the soak's bare loop, at another offset)
+  /// never runs inside the control task's; -1: when the loop starts.
+  double phase_us = -1.0;
   /// Fast clock: before each launcher serve the world waits (its clock stands still) until
   /// ttbot-rt has accepted a striking database pushed since the last stroke's result (before the
   /// first serve: any), i.e. the learner's answer to that stroke. rt/system.h.
@@ -51,6 +55,9 @@ struct ExecutiveConfig {
     a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none", Limits::Range(0, 99));
     a->Visit("lock_memory", &lock_memory, "lock the process memory (mlockall) when permitted");
     a->Visit("cpu", &cpu, "CPU to pin the loop thread to (ttbot-rt's other threads then run on the others), -1 = none", Limits::Range(-1, 1023));
+    a->Visit("phase_us", &phase_us,
+             "realtime clock: start the releases this far into CLOCK_MONOTONIC's grid of control periods [us]; -1 = when the loop starts",
+             Limits::Range(-1, 1e6));
     a->Visit("serve_hold", &serve_hold,
              "fast clock: each launcher serve waits for a striking database pushed after every stroke (striking learn)");
     a->Visit("serve_hold_timeout_s", &serve_hold_timeout_s, "wall time a held serve or stroke result waits at most [s]",

@@ -67,6 +67,8 @@ System::System(const SystemConfig& config, const RunOptions& options)
       options_(options),
       executive_(config.executive.clock, static_cast<int64_t>(config.executive.spin_us * 1e3)) {
   const double dt = 1.0 / config_.executive.physics_hz;
+  if (config_.executive.phase_us >= 0)
+    executive_.SetPhase(std::llround(1e9 / config_.executive.control_hz), std::llround(config_.executive.phase_us * 1e3));
   world_ = std::make_unique<sim::World>(config_.world, dt, static_cast<uint64_t>(config_.executive.seed));
   if (options_.listen && !options_.publish)
     throw std::invalid_argument("System: RunOptions::listen needs publish (the listeners share its LCM)");

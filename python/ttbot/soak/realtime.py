@@ -144,7 +144,11 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
         tmp = Path(tmp)
         cfg = tmp / "realtime.yaml"
         over = {"executive": {"clock": "realtime", "duration_s": opts.duration, "seed": opts.seed,
-                              "rt_priority": opts.rt_priority, "cpu": -1 if opts.cpu is None else opts.cpu},
+                              "rt_priority": opts.rt_priority, "cpu": -1 if opts.cpu is None else opts.cpu,
+                              # Pinned together, the two loops keep half a control period apart
+                              # (their busy waits never fall in each other's ticks): ttbot-rt's
+                              # releases on CLOCK_MONOTONIC's grid, the bare loop's half-way.
+                              "phase_us": -1 if opts.cpu is None else 0},
                 "world": {"opponent": {"enabled": True, "player": opts.player}}}
         cfg.write_text(_core.config_yaml(str(base), ov.dump(over)))
         config = _core.load_config(str(cfg))
@@ -164,7 +168,7 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                             "--rt-priority", str(opts.rt_priority + (1 if opts.cpu is not None else 0)),
                             "--json", str(tmp / "bare.json")]
                 if opts.cpu is not None:
-                    bare_cmd += ["--cpu", str(opts.cpu)]
+                    bare_cmd += ["--cpu", str(opts.cpu), "--phase-us", f"{0.5e6 / config['executive']['control_hz']:g}"]
                 if not config["executive"]["lock_memory"]:
                     bare_cmd.append("--no-lock-memory")
                 t0 = time.monotonic()
@@ -226,7 +230,7 @@ def format_result(r: dict) -> str:
     lines = [f"realtime, side by side: {r['options']['duration']:g} s of ttbot-rt's loop (rallies vs "
              f"{r['options']['player']}), the bare loop over the same time from its second 1 on; "
              f"scheduling ttbot-rt {r['scheduling']['ttbot-rt']}, bare loop {r['scheduling']['bare loop']}; "
-             f"{'' if r['options'].get('cpu') is None else 'both pinned to CPU ' + str(r['options']['cpu']) + '; '}"
+             f"{'' if r['options'].get('cpu') is None else 'both pinned to CPU ' + str(r['options']['cpu']) + ', releases half a period apart; '}"
              f"spin {r['spin_us']:g} us; load average {', '.join(f'{x:.2f}' for x in r['load_average'])}",
              f"  {'':<24} {'ticks':>8} {'missed':>7} {'mean [ms]':>10} {'p99 [ms]':>9} {'max [ms]':>9}"]
     for label, t in rows:
@@ -234,14 +238,14 @@ def format_result(r: dict) -> str:
                      f"{t['period_error_p99_ms']:>9.3f} {t['period_error_max_ms']:>9.3f}")
     lines.append(f"  bare loop p50 {b['period_error_p50_ms']:.3f} ms, p999 {b['period_error_p999_ms']:.3f} ms; "
                  f"control exec mean {c['exec_time_mean_ms']:.3f} ms, max {c['exec_time_max_ms']:.3f} ms")
-    lines.append(f"  missed per minute: control {c['missed_per_min']:.2f}, bare loop {b['missed_per_min']:.2f}; beyond "
-                 f"the host's {r['missed_per_min_beyond_host']:+.2f} (goal: none, <= 0) -> "
-                 f"{'met' if r['missed_per_min_beyond_host'] <= 0 else 'NOT met'}")
+    # One verdict, the ratio's below: a difference of per-minute counts has no spread of its own.
+    lines.append(f"  missed per minute: control {c['missed_per_min']:.2f}, bare loop {b['missed_per_min']:.2f}; "
+                 f"difference {r['missed_per_min_beyond_host']:+.2f}")
     if "missed_rate_ratio" in r:
         q = r["missed_rate_ratio"]
         lo, hi = q["ci95"]
         lines.append(f"  rate ratio control / bare loop {q['ratio']:.2f} (95 % {lo:.2f}-{hi:.2f}): "
-                     f"{'no excess beyond the host at 95 %' if lo <= 1.0 else 'an excess beyond the host at 95 %'}")
+                     f"{'no excess beyond the host at 95 % (goal: none) -> met' if lo <= 1.0 else 'an excess beyond the host at 95 % (goal: none) -> NOT met'}")
     if "in_time" in r:
         it = r["in_time"]
         lines.append(f"  in time (within {it['window_s'] * 1e3:g} ms of the other loop's): control's misses "

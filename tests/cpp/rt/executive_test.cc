@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <ctime>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace ttbot::rt {
@@ -151,6 +152,24 @@ TEST(Executive, OnlySpinningTasksBusyWait) {
   // the ticks and the wake-ups only.
   EXPECT_LT(cpu[0], 0.03) << "spin false busy-waited";
   EXPECT_GT(cpu[1], 3.0 * cpu[0]);
+}
+
+TEST(ExecutiveClock, APhasedStartIsTheNextInstantOnTheGrid) {
+  for (const auto& [grid, phase] : {std::pair<int64_t, int64_t>{2000000, 0}, {2000000, 1000000}, {2000000, 2500000},
+                                     {16666667, -1}}) {
+    ExecutiveClock c(ClockMode::kRealtime);
+    const int64_t before = MonotonicNowNs();
+    c.Start(grid, phase);
+    const int64_t o = c.origin_ns();
+    EXPECT_EQ(o % grid, ((phase % grid) + grid) % grid) << grid << " " << phase;
+    EXPECT_GE(o, before);
+    EXPECT_LT(o - before, grid + 1000000);  // the next grid point (a read's delay aside)
+  }
+  ExecutiveClock now(ClockMode::kRealtime);
+  const int64_t before = MonotonicNowNs();
+  now.Start();  // no grid: time 0 is now
+  EXPECT_GE(now.origin_ns(), before);
+  EXPECT_LT(now.origin_ns() - before, 1000000);
 }
 
 TEST(PeriodStats, QuantilesMatchASortedReference) {
