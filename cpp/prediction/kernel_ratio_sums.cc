@@ -79,7 +79,7 @@ __attribute__((always_inline)) inline void Block(const KernelEntries& e, const d
   const D x0 = Load<D>(qx), x1 = Load<D>(qx + L), y0 = Load<D>(qy), y1 = Load<D>(qy + L), z0 = Load<D>(qz),
           z1 = Load<D>(qz + L);
   DU* g = reinterpret_cast<DU*>(scratch);
-  D max0 = x0 - x0 - 1e300, max1 = max0;
+  D max0 = D{} - 1e300, max1 = max0;
   for (int i = 0; i < e.n; ++i) {
     const double vx = e.ux[i], vy = e.uy[i], vz = e.uz[i];
     D dx = x0 - vx, dy = y0 - vy, dz = z0 - vz;
@@ -97,7 +97,7 @@ __attribute__((always_inline)) inline void Block(const KernelEntries& e, const d
   constexpr auto kLow = std::make_index_sequence<L>{};
   constexpr auto kHigh = Shift<L>(std::make_index_sequence<L>{});
   const F floor = F{} + kFloor;
-  D sum0 = max0 - max0, sum1 = sum0, weighted0 = sum0, weighted1 = sum0;
+  D sum0 = D{}, sum1 = D{}, weighted0 = D{}, weighted1 = D{};
   for (int i0 = 0; i0 < e.n; i0 += kChunk) {
     const int i1 = i0 + kChunk < e.n ? i0 + kChunk : e.n;
     F sum = F{}, weighted = F{};
