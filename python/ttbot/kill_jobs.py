@@ -12,6 +12,12 @@ it. They run in this order, later ones reading what earlier ones made (their ref
     train-racket ttbot train-racket --strokes 2 --out racket.yaml (~50 s a run)
     striking-learn ttbot striking learn --runs 1 --trials 12 --capacity 5 --frozen-serves 6 (~15 s;
                  a private network namespace, so root; the resume replays the saved trials)
+    anticipation-learn  ttbot anticipation learn DATA --folds 3 --centres 4 8 (the outcomes job's 23
+                 training states are too few for the default grid's K of 25 to 100)
+    anticipation-play   ttbot anticipation play DATA --policy ... --duration 20 --seeds 1 2 (projected
+                 vision; ~25 s; a killed run starts its seed again)
+    anticipation-online ttbot anticipation online DATA --player C --duration 20 --lspi-every 5 (~25 s;
+                 a private network namespace, so root; the resume replays the plays it has)
 
 Volatile (not compared): striking learn's LCM logs (streams, cut short by a kill, their event
 times the wall clock's), its ttbot-rt and learner output, the learner's summary, the name of the
@@ -19,9 +25,9 @@ namespace a start runs in, and ``striking.timings.json`` (wall-clock figures). R
 state (trials.json, database.striking), replaced after every stroke; a kill inside a replacement
 leaves them unlisted, and they must then parse whole (the database with its checksum).
 
-Not here: ``ttbot anticipation learn`` (LSPI, ~6 s on the full training set: its cross validation
-needs at least 25 distinct training states per fold, and the outcomes job's 3 rallies at every
-6th frame have 23 in all), ``ttbot anticipation online`` and ``play`` (they do not resume).
+Volatile too: anticipation learn's JSON summary (wall-clock timings beside the policy's figures);
+play's run logs and timings; online's LCM logs, ttbot-rt's task tables, ready files, namespace
+records, timings and the learner's summary.
 
     ttbot kill-test [--kills 20] [--jobs NAME ...] [--root DIR] [--seed 1] [--json PATH]
 
@@ -40,7 +46,8 @@ if TYPE_CHECKING:  # the harness is imported when a kill test runs, not when the
 
 logger = logging.getLogger(__name__)
 
-ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket", "striking-learn")
+ORDER = ("dataset", "calib", "gp-fit", "gp-update", "outcomes", "train-racket", "striking-learn", "anticipation-learn",
+         "anticipation-play", "anticipation-online")
 
 _DATASET_SCRIPT = """
 import sys
@@ -61,6 +68,9 @@ def jobs(root: Path) -> Dict[str, Job]:
 
     data = str(root / "dataset" / "reference" / "data")
     gp = str(root / "gp-fit" / "reference" / "gp.model")
+    outcomes = str(root / "outcomes" / "reference" / "outcomes")
+    policy = str(root / "anticipation-learn" / "reference" / "policy.model")
+    inputs = (data, "--outcomes", outcomes, "--gp", gp)
     return {j.name: j for j in [
         # The recordings (data/logs) are renamed into place when complete and deleted once the
         # set is extracted: the reference run ends without them, so they are not compared.
@@ -81,6 +91,18 @@ def jobs(root: Path) -> Dict[str, Job]:
                       "striking/run*/learner.ready", "striking/run*/learn.netns", "striking/*.timings.json"),
             rewritten=("striking/run*/state/trials.json", "striking/run*/state/database.striking"),
             complete=_striking_state_complete),
+        Job("anticipation-learn", lambda d: _ttbot("anticipation", "learn", *inputs, "--out", str(d / "policy.model"),
+                                                   "--json", str(d / "learn.json"), "--folds", "3", "--centres", "4", "8"),
+            volatile=("learn.json",)),
+        Job("anticipation-play", lambda d: _ttbot("anticipation", "play", *inputs, "--policy", policy, "--player", "A",
+                                                  "--duration", "20", "--seeds", "1", "2", "--vision", "projected",
+                                                  "--out", str(d / "runs"), "--json", str(d / "play.json")),
+            volatile=("runs/*", "play.timings.json")),
+        # --out relative: the run folder is the working directory, and ttbot-rt's configs name it.
+        Job("anticipation-online", lambda d: _ttbot("anticipation", "online", *inputs, "--policy", policy, "--player", "C",
+                                                    "--duration", "20", "--lspi-every", "5", "--out", "online"),
+            volatile=("online/*.lcmlog", "online/*.rt.txt", "online/*.ready", "online/*.timings.json", "online/*.netns",
+                      "online/*.learner.json")),
     ]}
 
 
@@ -110,7 +132,9 @@ def run_suite(root: Path, names: Sequence[str], kills: int, seed: int) -> List[K
     unknown = [n for n in names if n not in catalogue]
     if unknown:
         raise ValueError(f"--jobs: unknown {', '.join(unknown)} (known: {', '.join(ORDER)})")
-    needs = {"gp-fit": ["dataset"], "gp-update": ["dataset", "gp-fit"], "outcomes": ["dataset"]}
+    learned = ["dataset", "gp-fit", "outcomes", "anticipation-learn"]
+    needs = {"gp-fit": ["dataset"], "gp-update": ["dataset", "gp-fit"], "outcomes": ["dataset"],
+             "anticipation-learn": learned[:3], "anticipation-play": learned, "anticipation-online": learned}
     reports = []
     for name in ORDER:
         if name not in names:

@@ -193,17 +193,24 @@ def test_the_harness_finds_a_resume_that_changes_the_result(tmp_path):
 # --- the long jobs ----------------------------------------------------------------------------
 
 # SIGKILLs per job in `make test` (the full figure, >= 20 per job, is `ttbot kill-test`).
-TEST_KILLS = {"dataset": 3, "calib": 10, "gp-fit": 10, "gp-update": 5, "outcomes": 4}
+TEST_KILLS = {"dataset": 3, "calib": 10, "gp-fit": 10, "gp-update": 5, "outcomes": 4, "anticipation-learn": 5}
 
 
 @pytest.fixture(scope="module")
-def kill_reports(tmp_path_factory):
+def kill_root(tmp_path_factory):
+    """(root, reports): the jobs of TEST_KILLS killed in ORDER; their reference runs in root feed
+    the anticipation play and online tests below."""
     root = tmp_path_factory.mktemp("kill")
     reports = {}
     for name in kill_jobs.ORDER:
         if name in TEST_KILLS:
             reports.update({r.job: r for r in kill_jobs.run_suite(root, [name], TEST_KILLS[name], seed=11)})
-    return reports
+    return root, reports
+
+
+@pytest.fixture(scope="module")
+def kill_reports(kill_root):
+    return kill_root[1]
 
 
 @pytest.mark.parametrize("job", list(TEST_KILLS))
@@ -222,6 +229,22 @@ def test_striking_learn_killed_again_and_again_replays_to_the_uninterrupted_resu
     assert r.kills >= 3 and r.problems == [], r.problems
     # Compared: striking.json, the ttbot-rt config, trials.json, database.striking and their manifest.
     assert r.identical and r.compared_files == 5
+
+
+@pytest.mark.usefixtures("rt")
+def test_anticipation_play_killed_again_and_again_ends_with_the_uninterrupted_results(kill_root):
+    # ttbot-rt's rallies with the policy the learn job made; a killed run starts its seed again.
+    r = kill_jobs.run_suite(kill_root[0], ["anticipation-play"], 3, seed=11)[0]
+    assert r.kills >= 3 and r.problems == [], r.problems
+    assert r.identical and r.compared_files >= 2  # play.json and its manifest
+
+
+@pytest.mark.usefixtures("rt", "netns_required")
+def test_anticipation_online_killed_again_and_again_replays_to_the_uninterrupted_results(kill_root):
+    # ttbot-rt and the online learner in a private namespace; each resume replays the plays it has.
+    r = kill_jobs.run_suite(kill_root[0], ["anticipation-online"], 3, seed=11)[0]
+    assert r.kills >= 3 and r.problems == [], r.problems
+    assert r.identical and r.compared_files >= 3
 
 
 def test_a_rewritten_state_file_a_kill_left_unlisted_must_be_complete(tmp_path):

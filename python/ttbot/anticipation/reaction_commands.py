@@ -3,7 +3,7 @@
     ttbot anticipation outcomes DATA --out DIR [--reps 5] [--step 2] [--quick] [--scheduler ADDRESS]
         every preparation pose x reaction time of every incoming ball of the train, test and
         other players' sets, simulated (anticipation/outcomes.py)
-    ttbot anticipation learn DATA --out POLICY [--outcomes DIR] [--gp MODEL] [--json PATH]
+    ttbot anticipation learn DATA --out POLICY [--outcomes DIR] [--gp MODEL] [--json PATH] [--folds N] [--centres K ...]
         LSPI (Algorithm 1) on the training set's episodes, its basis chosen by cross validation
         on the training set (policy_cv.py); writes a policy_model_t file
     ttbot anticipation table DATA [--outcomes DIR] [--gp MODEL] [--policy POLICY] [--json PATH] [--plot PNG]
@@ -63,6 +63,13 @@ def load_set_episodes(data: Path, outcomes: Path, gp: Path, sets):
     return {name: mdp_states.set_episodes(t, oc.load_set(outcomes, name, t), model) for name, t in tables.items()}
 
 
+def _default_centres():
+    """The default grid's centre counts (policy_cv.Grid), read when the parser is built."""
+    from ttbot.anticipation.policy_cv import Grid
+
+    return Grid.K
+
+
 def _paths(args):
     """(outcomes, gp, policy) with the DATA/ defaults (the policy only for commands that take one)."""
     out = args.outcomes or args.data / "outcomes"
@@ -81,7 +88,10 @@ def cmd_learn(args) -> int:
     outcomes, gp, _ = _paths(args)
     train = load_set_episodes(args.data, outcomes, gp, ["train"])["train"]
     t0 = time.monotonic()
-    report = policy_cv.cross_validate(train.episodes, train.rally, folds=args.folds, seed=args.seed)
+    if any(k < 1 for k in args.centres):
+        raise ValueError(f"--centres: {args.centres}, each K must be >= 1")
+    grid = policy_cv.Grid(K=tuple(args.centres))
+    report = policy_cv.cross_validate(train.episodes, train.rally, grid=grid, folds=args.folds, seed=args.seed)
     t1 = time.monotonic()
     best = report["best"]
     basis, res = policy_cv.fit(train.episodes, best["K"], best["sigma_factor"], best["ridge"], args.seed)
@@ -222,6 +232,9 @@ def add_parser(sub) -> None:
     le.add_argument("--out", type=Path, required=True, metavar="POLICY")
     le.add_argument("--folds", type=int, default=5, help="cross validation folds over rallies (default 5)")
     le.add_argument("--seed", type=int, default=0)
+    le.add_argument("--centres", type=int, nargs="+", default=list(_default_centres()), metavar="K",
+                    help="the RBF centre counts the cross validation chooses among (default 25 50 100); "
+                         "each fold needs at least K distinct training states")
     le.set_defaults(func=cmd_learn)
     ta = a.add_parser("table", help="the paper's table, Fig. 6 and Fig. 8 from the outcome tables")
     inputs(ta)
