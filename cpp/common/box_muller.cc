@@ -2,29 +2,17 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
+
+#include "common/float_bits.h"
 
 namespace ttbot::common {
 namespace {
 
-constexpr double kLn2Hi = 6.93147180369123816490e-01;   // ln 2 in two parts: e · kLn2Hi is exact
-constexpr double kLn2Lo = 1.90821492927058770002e-10;
 constexpr double kPio2Hi = 1.57079632673412561417e+00;  // π/2 in two parts: n · kPio2Hi is exact
 constexpr double kPio2Lo = 6.07710050650619224932e-11;
 constexpr double kSqrt2 = 1.41421356237309504880;
 constexpr double kTwoPow52 = 4503599627370496.0;
-constexpr double kRound = 6755399441055744.0;  // 1.5 · 2^52: adding it rounds to an integer
-
-inline int64_t Bits(double v) {
-  int64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-inline double FromBits(int64_t b) {
-  double v;
-  std::memcpy(&v, &b, sizeof v);
-  return v;
-}
+constexpr double kRound = kRoundToInt;
 
 __attribute__((always_inline)) inline double Log(double x) {
   const int64_t bits = Bits(x);

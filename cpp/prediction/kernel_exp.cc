@@ -2,27 +2,19 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
+
+#include "common/float_bits.h"
 
 namespace ttbot::prediction {
 namespace {
 
+using common::Bits;
+using common::FromBits;
+using common::kLn2Hi;
+using common::kLn2Lo;
 constexpr double kLog2e = 1.4426950408889634074;
-constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2 split in two for an exact n ln 2
-constexpr double kLn2Lo = 1.90821492927058770002e-10;
-constexpr double kRound = 6755399441055744.0;           // 1.5 · 2^52: adding it rounds to an integer
-constexpr double kLowest = -708.0;                      // 2^n stays normal (n ≥ −1022)
-
-inline int64_t Bits(double v) {
-  int64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-inline double FromBits(int64_t b) {
-  double v;
-  std::memcpy(&v, &b, sizeof v);
-  return v;
-}
+constexpr double kRound = common::kRoundToInt;
+constexpr double kLowest = -708.0;  // 2^n stays normal (n ≥ −1022)
 
 // exp(x) for one x (the loops below inline it, and vectorise it with its callers' loop).
 inline double ExpOne(double x_i) {
