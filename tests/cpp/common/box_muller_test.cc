@@ -6,22 +6,16 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <random>
 #include <vector>
 
 #include "common/random.h"
+#include "support/ulps.h"
 
 namespace ttbot::common {
 namespace {
 
-int64_t Ulps(double a, double b) {
-  int64_t ia, ib;
-  std::memcpy(&ia, &a, 8);
-  std::memcpy(&ib, &b, 8);
-  if ((ia < 0) != (ib < 0)) return a == b ? 0 : INT64_MAX;  // ±0 are equal; other sign flips are not
-  return ia > ib ? ia - ib : ib - ia;
-}
+using test_support::Ulps;
 
 TEST(BoxMullerTest, LogWithinTwoUlpOfStdLogOnTheUnitInterval) {
   std::mt19937_64 rng(7);

@@ -6,19 +6,15 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <random>
 #include <vector>
+
+#include "support/ulps.h"
 
 namespace ttbot::prediction {
 namespace {
 
-int64_t Ulps(double a, double b) {
-  int64_t ia, ib;
-  std::memcpy(&ia, &a, 8);
-  std::memcpy(&ib, &b, 8);
-  return ia > ib ? ia - ib : ib - ia;  // both positive: their bit patterns are ordered
-}
+using test_support::Ulps;
 
 TEST(KernelExpTest, WithinTwoUlpOfStdExp) {
   std::mt19937_64 rng(5);
