@@ -148,24 +148,27 @@ __attribute__((always_inline)) inline void AllBlocks(const KernelEntries& e, con
 using BlocksFn = void (*)(const KernelEntries&, const double*, const double*, const double*, int, double*, double*,
                           double*);
 
+// GCC on x86-64 builds each lane count for the CPU level it needs; other builds have 4 portable
+// lanes only.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define TTBOT_KERNEL_X86_LEVELS 1
+#define TTBOT_KERNEL_AVX2 __attribute__((target("arch=x86-64-v3")))
+#else
+#define TTBOT_KERNEL_AVX2
+#endif
+
+TTBOT_KERNEL_AVX2 void Blocks4(const KernelEntries& e, const double* qx, const double* qy, const double* qz, int m,
+                               double* s, double* mu, double* lm) {
+  AllBlocks<4>(e, qx, qy, qz, m, s, mu, lm);
+}
+#ifdef TTBOT_KERNEL_X86_LEVELS
 __attribute__((target("arch=x86-64-v4"))) void Blocks8(const KernelEntries& e, const double* qx, const double* qy,
                                                          const double* qz, int m, double* s, double* mu, double* lm) {
   AllBlocks<8>(e, qx, qy, qz, m, s, mu, lm);
 }
-__attribute__((target("arch=x86-64-v3"))) void Blocks4(const KernelEntries& e, const double* qx, const double* qy,
-                                                         const double* qz, int m, double* s, double* mu, double* lm) {
-  AllBlocks<4>(e, qx, qy, qz, m, s, mu, lm);
-}
 void Blocks2(const KernelEntries& e, const double* qx, const double* qy, const double* qz, int m, double* s,
              double* mu, double* lm) {
   AllBlocks<2>(e, qx, qy, qz, m, s, mu, lm);
-}
-#else
-void Blocks4(const KernelEntries& e, const double* qx, const double* qy, const double* qz, int m, double* s,
-             double* mu, double* lm) {
-  AllBlocks<4>(e, qx, qy, qz, m, s, mu, lm);
 }
 #endif
 
