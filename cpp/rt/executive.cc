@@ -1,5 +1,6 @@
 #include "rt/executive.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,6 +30,8 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
   const int64_t wall0 = MonotonicNowNs();
   clock_.Start(grid_ns_, phase_ns_);
   bool reached_end = false;
+  int64_t free_at = 0;  // when the last tick ended (executive clock): the loop was busy until then
+  int last_task = -1;
   while (!(stop && stop->load(std::memory_order_relaxed))) {
     // The earliest release; of equal ones, the task added first.
     Task* next = &tasks_[0];
@@ -50,6 +53,15 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
       }
     }
     clock_.SleepUntilNs(release, next->spin);
+    // Woken late (a stall, or a wake-up latency, while it slept): a task added before the one
+    // chosen may have come due meanwhile, and goes first as above.
+    if (clock_.mode() == ClockMode::kRealtime) {
+      const int64_t now = clock_.NowNs();
+      for (auto& t : tasks_) {
+        if (&t == next) break;
+        if (const int64_t r = t.Release(t.k); r <= now && r < end_ns) { release = r; next = &t; break; }
+      }
+    }
 
     const int64_t start = clock_.NowNs();
     const int64_t exec0 = MonotonicNowNs();
@@ -62,14 +74,19 @@ void Executive::Run(double duration_s, const std::atomic<bool>* stop, const std:
 
     const int64_t deadline = next->Release(next->k + 1);
     const int64_t done = clock_.NowNs();
-    if (clock_.mode() == ClockMode::kRealtime && done > deadline) next->stats.AddMissed(1, MonotonicNowNs());
+    // A miss's cause: the part of its lateness spent on other ticks after its release, the rest
+    // waiting (period_stats.h).
+    const MissCause cause{start - release, std::max<int64_t>(0, std::min(free_at, start) - release), last_task};
+    if (clock_.mode() == ClockMode::kRealtime && done > deadline) next->stats.AddMissed(1, MonotonicNowNs(), cause);
     ++next->k;
     // Re-synchronise after an overrun of more than a period: releases already past are skipped.
     if (clock_.mode() == ClockMode::kRealtime && !next->catch_up && done > next->Release(next->k) + next->period_ns) {
       const int64_t k_now = static_cast<int64_t>(std::floor(done / next->period_ns));
-      next->stats.AddMissed(k_now - next->k, MonotonicNowNs());
+      next->stats.AddMissed(k_now - next->k, MonotonicNowNs(), cause);
       next->k = k_now;
     }
+    free_at = done;
+    last_task = static_cast<int>(next - tasks_.data());
   }
   elapsed_ns_ = reached_end ? end_ns : clock_.NowNs();
   wall_ns_ = MonotonicNowNs() - wall0;

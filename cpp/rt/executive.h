@@ -11,9 +11,13 @@
 //     if realtime and r_i(k_i) <= now:      // several releases already past (a stall):
 //       i = the first added of the tasks due   //   the first added (control) goes first
 //     clock.SleepUntil(r_i(k_i))            // realtime: sleep; fast: jump the simulated clock
+//     if realtime and woken late:           // a stall while it slept: a task added before i
+//       i = the first added of the tasks due   //   that came due meanwhile goes first
 //     t0 = now; { TickScope; task_i(tick) }; t1 = now
 //     stats_i.Record(lateness = t0 - r_i(k_i), exec = t1 - t0)
-//     if t1 > r_i(k_i + 1): missed_i += 1   // finished after its deadline (the next release)
+//     if t1 > r_i(k_i + 1): missed_i += 1   // finished after its deadline (the next release), with
+//                                           //   its cause: lateness, the part of it spent on other
+//                                           //   ticks after r_i(k_i), the task that ran before
 //     k_i += 1; if now > r_i(k_i) + period_i and task i does not catch up:
 //       skip the releases already past, count them missed
 // A task that catches up (the world's physics: simulated time must stay locked to the wall

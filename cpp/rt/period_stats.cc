@@ -7,11 +7,11 @@ namespace ttbot::rt {
 
 PeriodStats::PeriodStats() : histogram_(kBins + 1, 0) { miss_events_.reserve(kMaxMissEvents); }
 
-void PeriodStats::AddMissed(int64_t n, int64_t monotonic_ns) {
+void PeriodStats::AddMissed(int64_t n, int64_t monotonic_ns, const MissCause& cause) {
   if (n <= 0) return;
   missed_ += n;
   if (monotonic_ns > 0 && miss_events_.size() < static_cast<std::size_t>(kMaxMissEvents))
-    miss_events_.push_back({monotonic_ns, n});  // within the reserved capacity: no allocation
+    miss_events_.push_back({monotonic_ns, n, cause});  // within the reserved capacity: no allocation
 }
 
 void PeriodStats::Record(int64_t lateness_ns, int64_t exec_ns) {

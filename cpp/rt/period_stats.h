@@ -10,13 +10,22 @@
 
 namespace ttbot::rt {
 
+/// What stood before a missed tick's start (rt/executive.cc): its start lateness, how much of
+/// it the loop spent finishing other tasks' ticks after the release (queued_ns), and which task
+/// ran last before it (-1: none). The rest of the lateness is waiting: a wake-up, or a stall.
+struct MissCause {
+  int64_t lateness_ns = 0;
+  int64_t queued_ns = 0;
+  int after_task = -1;
+};
+
 class PeriodStats {
  public:
   PeriodStats();
   /// lateness_ns: start time minus release time (>= 0); exec_ns: time spent in the callback.
   void Record(int64_t lateness_ns, int64_t exec_ns);
   /// n deadlines missed, found at `monotonic_ns` (CLOCK_MONOTONIC; <= 0: not kept as an event).
-  void AddMissed(int64_t n, int64_t monotonic_ns = 0);
+  void AddMissed(int64_t n, int64_t monotonic_ns = 0, const MissCause& cause = {});
 
   int64_t ticks() const { return ticks_; }
   int64_t missed() const { return missed_; }
@@ -30,6 +39,7 @@ class PeriodStats {
   struct MissEvent {
     int64_t monotonic_ns;
     int64_t count;
+    MissCause cause;
   };
   static constexpr int kMaxMissEvents = 16384;
   /// The first kMaxMissEvents miss events, in time order.

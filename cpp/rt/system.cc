@@ -604,8 +604,15 @@ std::string System::SummaryJson() const {
                                       {"missed", ps.missed()}};
     if (executive_.mode() == ClockMode::kRealtime) {  // when, for a comparison in time (period_stats.h)
       ordered_json events = ordered_json::array();
-      for (const auto& e : ps.miss_events()) events.push_back({e.monotonic_ns * 1e-9, e.count});
+      ordered_json causes = ordered_json::array();  // beside each event: what stood before the tick
+      for (const auto& e : ps.miss_events()) {
+        events.push_back({e.monotonic_ns * 1e-9, e.count});
+        causes.push_back({{"lateness_ms", e.cause.lateness_ns * 1e-6},
+                          {"queued_ms", e.cause.queued_ns * 1e-6},
+                          {"after", e.cause.after_task >= 0 ? executive_.task_name(e.cause.after_task) : ""}});
+      }
       tasks[executive_.task_name(i)]["missed_events_monotonic_s"] = events;
+      tasks[executive_.task_name(i)]["missed_events_cause"] = causes;
     }
   }
   j["tasks"] = tasks;

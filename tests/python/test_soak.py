@@ -150,6 +150,9 @@ def test_bare_loop_accounts_for_every_release(rt):
     assert sum(n for _, n in ev) == r["missed"]
     assert all(n >= 1 for _, n in ev) and [t for t, _ in ev] == sorted(t for t, _ in ev)
     assert all(0 < time.monotonic() - t < 30 for t, _ in ev)
+    # Beside each event, the missed tick's start lateness: a tick that starts a period late ends late.
+    late = r["missed_events_lateness_ms"]
+    assert len(late) == len(ev) and all(x >= 0 for x in late)
     bad = subprocess.run([str(bare_loop_binary(rt)), "--seconds", "1", "--rate-hz", "0"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--rate-hz" in bad.stderr
 

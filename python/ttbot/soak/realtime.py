@@ -198,7 +198,8 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                     "period_error_max_ms": task["period_error_max_ms"],
                     "exec_time_mean_ms": task["exec_time_mean_ms"], "exec_time_max_ms": task["exec_time_max_ms"]},
         "bare_loop": loop,
-        "other_tasks": {n: {"missed": t["missed"], "ticks": t["ticks"], "period_error_p99_ms": t["period_error_p99_ms"]}
+        "other_tasks": {n: {"missed": t["missed"], "ticks": t["ticks"], "period_error_p99_ms": t["period_error_p99_ms"],
+                            "exec_time_mean_ms": t["exec_time_mean_ms"], "exec_time_max_ms": t["exec_time_max_ms"]}
                         for n, t in summary["tasks"].items() if n != CONTROL_TASK},
         "strokes": summary.get("strokes", {}),
         "load_average": os.getloadavg(),
@@ -210,7 +211,11 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
     ev_c, ev_b = task.get("missed_events_monotonic_s", []), loop.pop("missed_events_monotonic_s", [])
     result["in_time"] = {"window_s": window, "events_kept": {"control": len(ev_c), "bare_loop": len(ev_b)},
                          "control": coincidence(ev_c, ev_b, window), "bare_loop": coincidence(ev_b, ev_c, window),
-                         "events": {"control": ev_c, "bare_loop": ev_b}}
+                         "events": {"control": ev_c, "bare_loop": ev_b},
+                         # what stood before each missed tick: its lateness, the part spent on the
+                         # loop's other ticks after the release, the task that ran last (period_stats.h)
+                         "causes": {"control": task.get("missed_events_cause", []),
+                                    "bare_loop_lateness_ms": loop.pop("missed_events_lateness_ms", [])}}
     # Per minute of each loop's own run: the bare loop's is 1 s shorter.
     c["missed_per_min"] = c["missed"] / (summary["sim_time_s"] / 60.0)
     b["missed_per_min"] = b["missed"] / (b["seconds"] / 60.0)

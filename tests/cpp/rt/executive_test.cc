@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/time.h>
+
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <ctime>
 #include <random>
 #include <utility>
@@ -128,6 +132,66 @@ TEST(Executive, AfterAStallTheFirstAddedTaskRunsFirst) {
   EXPECT_EQ(order[stall_end], 0);
   // Physics catches up: every one of its 60 releases ran.
   EXPECT_EQ(std::count(order.begin(), order.end(), 1), 60);
+}
+
+// A stall while the loop sleeps to another task's release (here a signal handler that holds the
+// thread, as a host holds a virtual CPU): when it wakes, the task added first goes first if it
+// came due meanwhile, although the loop had chosen the other before it slept.
+std::atomic<int64_t> g_hold_until_ns{0};  // lock-free, so a signal handler may read it
+void HoldThread(int) {
+  while (MonotonicNowNs() < g_hold_until_ns.load()) {
+  }
+}
+
+TEST(Executive, AfterAStallInASleepTheFirstAddedTaskRunsFirst) {
+  struct sigaction sa {};
+  sa.sa_handler = HoldThread;
+  ASSERT_EQ(sigaction(SIGALRM, &sa, nullptr), 0);
+  Executive ex(ClockMode::kRealtime);
+  std::vector<std::pair<int, int64_t>> ran;  // (task, release)
+  ran.reserve(64);
+  ex.AddTask("control", 50, [&](const Tick& t) { ran.push_back({0, t.release_ns}); });
+  ex.AddTask("physics", 100, [&](const Tick& t) { ran.push_back({1, t.release_ns}); }, /*catch_up=*/true,
+             /*spin=*/false);
+  // At 25 ms the loop sleeps to physics' 30 ms release; the hold lasts to 45 ms, past control's 40 ms.
+  const int64_t t0 = MonotonicNowNs();
+  g_hold_until_ns = t0 + 45000000;
+  itimerval it{};
+  it.it_value.tv_usec = 25000;
+  ASSERT_EQ(setitimer(ITIMER_REAL, &it, nullptr), 0);
+  ex.Run(0.08, nullptr);
+  signal(SIGALRM, SIG_DFL);
+  // Where physics' 30 ms release ran, control's 40 ms one had run already.
+  const auto at = [&](int task, int64_t release) {
+    return std::find(ran.begin(), ran.end(), std::pair<int, int64_t>{task, release}) - ran.begin();
+  };
+  ASSERT_LT(at(1, 30000000), static_cast<std::ptrdiff_t>(ran.size()));
+  ASSERT_LT(at(0, 40000000), static_cast<std::ptrdiff_t>(ran.size()));
+  EXPECT_LT(at(0, 40000000), at(1, 30000000));
+  // Physics still ran every release, its late ones back to back.
+  EXPECT_EQ(std::count_if(ran.begin(), ran.end(), [](const auto& e) { return e.first == 1; }), 8);
+}
+
+// A miss records what stood before it: here control's 20 ms release came while another task's
+// tick (15 ms, 25 ms of work) ran, so its lateness was all queueing behind that task.
+TEST(Executive, AMissRecordsTheTickItQueuedBehind) {
+  Executive ex(ClockMode::kRealtime);
+  ex.AddTask("control", 100, [](const Tick&) {});
+  ex.AddTask("cameras", 200, [](const Tick& t) {
+    if (t.index == 3) {  // the 15 ms release
+      const int64_t until = MonotonicNowNs() + 25000000;
+      while (MonotonicNowNs() < until) {
+      }
+    }
+  }, /*catch_up=*/false, /*spin=*/false);
+  ex.Run(0.06, nullptr);
+  const auto& events = ex.task_stats(0).miss_events();
+  ASSERT_FALSE(events.empty());
+  const MissCause& c = events.front().cause;
+  EXPECT_EQ(c.after_task, 1);
+  EXPECT_GT(c.lateness_ns, 19000000);            // released at 20 ms, started after 40 ms
+  EXPECT_LE(c.queued_ns, c.lateness_ns);
+  EXPECT_GT(c.queued_ns, c.lateness_ns - 1000000);  // all but the loop's own step after the tick
 }
 
 // A task added with spin false sleeps to its releases: the loop's thread does not busy-wait for
