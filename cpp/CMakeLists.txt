@@ -101,7 +101,7 @@ endif()
 # The executive with one task that does nothing: the host's own timer behaviour beside ttbot-rt's
 # control task, same machine, same time (`ttbot soak --realtime`). Built from the executive's own
 # sources rather than the rt layer, so that nothing else (world, cameras, wire) is linked in.
-add_executable(ttbot-bare-loop app/ttbot_bare_loop_main.cc rt/clock.cc rt/executive.cc rt/period_stats.cc
+add_executable(ttbot-bare-loop app/ttbot_bare_loop_main.cc rt/clock.cc rt/executive.cc rt/tick_lock.cc rt/period_stats.cc
   rt/scheduling.cc common/tick_scope.cc common/atomic_file.cc common/async_stage.cc)
 add_dependencies(ttbot-bare-loop ttbot_app_includes)
 target_include_directories(ttbot-bare-loop PRIVATE ${PROJECT_SOURCE_DIR}/cpp)

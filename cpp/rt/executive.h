@@ -23,6 +23,13 @@
 // A task that catches up (the world's physics: simulated time must stay locked to the wall
 // clock) instead runs its late releases back to back.
 //
+// Realtime clock: tasks added with own_thread run this same loop on a second thread, which
+// SetOwnThreadStart can give its own scheduling (ttbot-rt: the control task alone on its CPU,
+// executive.control_thread). The two threads' ticks, and between_ticks, take turns under one lock
+// (rt/tick_lock.h), so the tasks see one tick at a time as on one thread; what the second thread
+// gains is its own wake-ups and sleeps, and a CPU of its own. On the fast clock every task runs on
+// the caller's thread, in the order above.
+//
 // Tasks must not allocate or block (see tick_scope.h). Run() itself allocates nothing.
 
 #include <atomic>
@@ -36,6 +43,8 @@
 #include "rt/period_stats.h"
 
 namespace ttbot::rt {
+
+class TickLock;
 
 struct Tick {
   int64_t index;       ///< k, from 0
@@ -55,7 +64,11 @@ class Executive {
   /// releases back to back instead of skipping them. spin: wait for its releases with the clock's
   /// busy wait (precise starts, one core busy spin_ns each period); false: a plain sleep, a
   /// wake-up latency late (rt/clock.h).
-  int AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up = false, bool spin = true);
+  /// own_thread: on the realtime clock, run it on the second thread (see above).
+  int AddTask(const std::string& name, double rate_hz, TaskFn fn, bool catch_up = false, bool spin = true,
+              bool own_thread = false);
+  /// Runs first on the second thread (its scheduling: priority, CPU), before its first release.
+  void SetOwnThreadStart(std::function<void()> fn) { own_thread_start_ = std::move(fn); }
   /// Realtime clock: time 0 (every task's first release) at the next instant phase_ns past a
   /// multiple of grid_ns of CLOCK_MONOTONIC (rt/clock.h), instead of when Run starts. Call
   /// before Run(); grid_ns <= 0: when Run starts.
@@ -84,12 +97,18 @@ class Executive {
     TaskFn fn;
     bool catch_up = false;
     bool spin = true;
+    bool own_thread = false;
     int64_t k = 0;
     PeriodStats stats;
     int64_t Release(int64_t k_) const { return static_cast<int64_t>(std::llround(k_ * period_ns)); }
   };
+  /// One thread's loop over its tasks until end_ns, *stop or *stop_too; true when it reached end_ns.
+  bool RunLoop(const std::vector<Task*>& tasks, int64_t end_ns, const std::atomic<bool>* stop,
+               const std::atomic<bool>* stop_too, const std::function<void()>& between_ticks, TickLock* lock);
+
   ExecutiveClock clock_;
   std::vector<Task> tasks_;
+  std::function<void()> own_thread_start_;
   int64_t grid_ns_ = 0, phase_ns_ = 0;  // SetPhase
   int64_t elapsed_ns_ = 0;
   int64_t wall_ns_ = 0;

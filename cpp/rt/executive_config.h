@@ -22,6 +22,10 @@ struct ExecutiveConfig {
   int rt_priority = 0;        ///< SCHED_FIFO priority of the loop thread; 0: normal scheduling
   bool lock_memory = true;    ///< mlockall() so that page faults never hit a tick (when allowed)
   int cpu = -1;               ///< pin the loop thread to this CPU, and move ttbot-rt's other threads off it; -1: no pinning
+  /// Realtime clock: the control task runs on a thread of its own, one SCHED_FIFO priority above
+  /// the loop's (when rt_priority > 0) and, with cpu set, alone on that CPU while the rest of the
+  /// loop runs on the others. Ticks still take turns (rt/executive.h). Fast clock: no effect.
+  bool control_thread = false;
   /// Realtime clock: the releases start at this offset into CLOCK_MONOTONIC's grid of control
   /// periods [us], so that another loop on the same CPU (the soak's bare loop, at another offset)
   /// never runs inside the control task's; -1: when the loop starts.
@@ -52,9 +56,11 @@ struct ExecutiveConfig {
     a->Visit("stats_hz", &stats_hz, "TT_LOOP_STATS publication rate [Hz]", Limits::Range(0.01, 100));
     a->Visit("spin_us", &spin_us, "busy wait before each control-task release to hide wake-up latency [us] (realtime clock; the other tasks sleep to theirs)",
              Limits::Range(0, 5000));
-    a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none", Limits::Range(0, 99));
+    a->Visit("rt_priority", &rt_priority, "SCHED_FIFO priority of the loop thread, 0 = none (control_thread: the control thread's is one more)", Limits::Range(0, 98));
     a->Visit("lock_memory", &lock_memory, "lock the process memory (mlockall) when permitted");
     a->Visit("cpu", &cpu, "CPU to pin the loop thread to (ttbot-rt's other threads then run on the others), -1 = none", Limits::Range(-1, 1023));
+    a->Visit("control_thread", &control_thread,
+             "realtime clock: the control task on its own thread, one priority above the loop's, alone on executive.cpu if set");
     a->Visit("phase_us", &phase_us,
              "realtime clock: start the releases this far into CLOCK_MONOTONIC's grid of control periods [us]; -1 = when the loop starts",
              Limits::Range(-1, 1e6));

@@ -128,7 +128,8 @@ System::System(const SystemConfig& config, const RunOptions& options)
   // (rt/executive.h). Only its releases are waited for with the busy wait (executive.spin_us):
   // the others sleep to their release, so the loop's thread spins no more than a bare control
   // loop does (on a virtual machine a spinning vCPU is the one the host preempts).
-  executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); });
+  executive_.AddTask("control", e.control_hz, [this](const Tick& t) { Control(t); }, /*catch_up=*/false, /*spin=*/true,
+                     /*own_thread=*/e.control_thread);
   executive_.AddTask("ball_cameras", e.ball_camera_hz, [this](const Tick& t) { BallCameras(t); }, /*catch_up=*/false,
                      /*spin=*/false);
   executive_.AddTask("racket_cameras", e.racket_camera_hz, [this](const Tick& t) { RacketCameras(t); },
@@ -234,11 +235,20 @@ void System::OperatorReset() {
 }
 
 void System::Run(const std::atomic<bool>* stop) {
-  ApplySchedulingPolicy("ttbot-rt", config_.executive.lock_memory, config_.executive.rt_priority,
-                        config_.executive.cpu);
+  const auto& e = config_.executive;
   // A pinned loop gets its CPU to itself: the cameras' rendering and vision, the publisher and the
-  // listeners (all started by now) run on the others.
-  if (config_.executive.cpu >= 0) MoveOtherThreadsOff("ttbot-rt", config_.executive.cpu);
+  // listeners (all started by now) run on the others. With its own thread the control task is what
+  // gets the CPU, and the rest of the loop runs beside those threads.
+  const bool control_apart = e.control_thread && e.clock == ClockMode::kRealtime;
+  ApplySchedulingPolicy("ttbot-rt", e.lock_memory, e.rt_priority, control_apart ? -1 : e.cpu);
+  if (control_apart) {
+    executive_.SetOwnThreadStart([&e] {
+      ApplySchedulingPolicy("ttbot-rt control", false, e.rt_priority > 0 ? e.rt_priority + 1 : 0, e.cpu);
+      if (e.cpu >= 0) MoveOtherThreadsOff("ttbot-rt", e.cpu);
+    });
+  } else if (e.cpu >= 0) {
+    MoveOtherThreadsOff("ttbot-rt", e.cpu);
+  }
   run_wall_start_ns_ = MonotonicNowNs();
   last_status_wall_ns_ = run_wall_start_ns_;
   std::atomic<bool> stop_now{false};

@@ -23,7 +23,7 @@ def _cmd_soak(args) -> int:
 
         r = realtime.side_by_side(realtime.RealtimeOptions(
             duration=args.duration or 300.0, player=args.player, rt_priority=args.rt_priority, seed=args.seed,
-            config=args.config, json=args.json, cpu=args.cpu))
+            config=args.config, json=args.json, cpu=args.cpu, control_thread=args.control_thread))
         print(realtime.format_result(r))
         return 0
     from ttbot.soak.run import SoakOptions, format_result, soak
@@ -70,4 +70,7 @@ def add_parser(sub) -> None:
     s.add_argument("--cpu", type=int, default=None, metavar="C",
                    help="--realtime: pin ttbot-rt's loop and the bare loop to CPU C, the bare loop one SCHED_FIFO "
                         "priority above (nothing of ttbot-rt's delays it): a stall of that CPU falls on both")
+    s.add_argument("--control-thread", action="store_true",
+                   help="--realtime: ttbot-rt's control task on its own thread (executive.control_thread), one priority "
+                        "above the rest of its loop; with --cpu alone on CPU C beside the bare loop")
     s.set_defaults(func=_cmd_soak)

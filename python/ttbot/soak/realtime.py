@@ -20,6 +20,10 @@ both, nothing of ttbot-rt's can delay the bare loop, and the bare loop delays th
 at most its spin and empty tick (~0.3 ms, a seventh of a period: never a miss by itself). Then the
 bare loop's misses are the host's on that CPU, and the control task's beyond them the loop's own
 (or a stall of one to two periods, which makes a loop miss or not by where it falls in the period).
+
+``--control-thread`` sets ``executive.control_thread``: the control task runs on a thread of its
+own, one priority above the rest of ttbot-rt's loop, and with ``--cpu C`` alone on CPU C beside the
+bare loop (then one priority above it), while the loop's other tasks run on the other CPUs.
 """
 
 from __future__ import annotations
@@ -63,6 +67,7 @@ class RealtimeOptions:
     player: str = "A"
     rt_priority: int = 0  # SCHED_FIFO priority of both loops; 0: normal scheduling
     cpu: Optional[int] = None  # pin both loops to this CPU (the bare loop one priority above)
+    control_thread: bool = False  # executive.control_thread: the control task on its own thread
     seed: int = 1
     config: Optional[Path] = None
     json: Optional[Path] = None
@@ -103,6 +108,19 @@ def rate_ratio(c: int, t_c: float, b: int, t_b: float) -> dict:
     return {"ratio": rho(c / n), "ci95": [rho(lo), rho(hi)]}
 
 
+def _highest_priority_thread(pid: int) -> int:
+    """The thread of process `pid` with the highest SCHED_FIFO priority (pid itself if none is)."""
+    best, best_prio = pid, -1
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        try:
+            prio = os.sched_getparam(int(tid)).sched_priority
+        except OSError:
+            continue
+        if prio > best_prio:
+            best, best_prio = int(tid), prio
+    return best
+
+
 def _policy(pid: int) -> str:
     try:
         policy = os.sched_getscheduler(pid)
@@ -134,8 +152,10 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
     if opts.cpu is not None:
         if not 0 <= opts.cpu < (os.cpu_count() or 1):
             raise ValueError(f"--cpu must name one of this machine's CPUs (0..{(os.cpu_count() or 1) - 1}), got {opts.cpu}")
-        if not 0 < opts.rt_priority < 99:
-            raise ValueError(f"--cpu needs --rt-priority N in [1, 98] (the bare loop runs at N + 1), got {opts.rt_priority}")
+        top = 97 if opts.control_thread else 98
+        if not 0 < opts.rt_priority <= top:
+            raise ValueError(f"--cpu needs --rt-priority N in [1, {top}] (the bare loop runs at N + "
+                             f"{99 - top}), got {opts.rt_priority}")
 
     rt = Path(rt or paths.ttbot_rt())
     bare = Path(bare or bare_loop_binary(rt))
@@ -148,7 +168,8 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                               # Pinned together, the two loops keep half a control period apart
                               # (their busy waits never fall in each other's ticks): ttbot-rt's
                               # releases on CLOCK_MONOTONIC's grid, the bare loop's half-way.
-                              "phase_us": -1 if opts.cpu is None else 0},
+                              "phase_us": -1 if opts.cpu is None else 0,
+                              "control_thread": opts.control_thread},
                 "world": {"opponent": {"enabled": True, "player": opts.player}}}
         cfg.write_text(_core.config_yaml(str(base), ov.dump(over)))
         config = _core.load_config(str(cfg))
@@ -163,9 +184,14 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                 # with it, so that both see the same minutes of the host.
                 _wait_for_loop(p_rt, err_path, timeout_s=300.0)
                 rt_policy = _policy(p_rt.pid)  # System::Run applied it on the loop's thread
+                if opts.control_thread:  # the control thread: the one of ttbot-rt's on the highest priority
+                    rt_policy += "; control thread " + _policy(_highest_priority_thread(p_rt.pid))
                 bare_cmd = [str(bare), "--seconds", f"{max(opts.duration - 1.0, 1.0):g}",
                             "--rate-hz", f"{config['executive']['control_hz']:g}", "--spin-us", f"{spin_us:g}",
-                            "--rt-priority", str(opts.rt_priority + (1 if opts.cpu is not None else 0)),
+                            # pinned: above whatever of ttbot-rt's shares the CPU (the control
+                            # thread runs one above the loop's priority)
+                            "--rt-priority", str(opts.rt_priority + (0 if opts.cpu is None else
+                                                                     2 if opts.control_thread else 1)),
                             "--json", str(tmp / "bare.json")]
                 if opts.cpu is not None:
                     bare_cmd += ["--cpu", str(opts.cpu), "--phase-us", f"{0.5e6 / config['executive']['control_hz']:g}"]

@@ -11,6 +11,8 @@
 #include <csignal>
 #include <ctime>
 #include <random>
+#include <stdexcept>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -192,6 +194,68 @@ TEST(Executive, AMissRecordsTheTickItQueuedBehind) {
   EXPECT_GT(c.lateness_ns, 19000000);            // released at 20 ms, started after 40 ms
   EXPECT_LE(c.queued_ns, c.lateness_ns);
   EXPECT_GT(c.queued_ns, c.lateness_ns - 1000000);  // all but the loop's own step after the tick
+}
+
+// A task with own_thread runs, on the realtime clock, on a second thread (started by the
+// executive, its start hook first); the others stay on the caller's. The two threads' ticks take
+// turns: never two at once. Every release is accounted for on both.
+TEST(Executive, AnOwnThreadTaskRunsApartAndTicksTakeTurns) {
+  Executive ex(ClockMode::kRealtime);
+  std::atomic<int> inside{0}, most_inside{0};
+  std::thread::id control_id, physics_id, hook_id;
+  auto enter = [&] {
+    const int n = ++inside;
+    int m = most_inside.load();
+    while (n > m && !most_inside.compare_exchange_weak(m, n)) {
+    }
+    const int64_t until = MonotonicNowNs() + 20000;  // 20 us of work, so overlaps would show
+    while (MonotonicNowNs() < until) {
+    }
+    --inside;
+  };
+  ex.AddTask("control", 500, [&](const Tick&) { control_id = std::this_thread::get_id(); enter(); },
+             /*catch_up=*/false, /*spin=*/true, /*own_thread=*/true);
+  ex.AddTask("physics", 1000, [&](const Tick&) { physics_id = std::this_thread::get_id(); enter(); },
+             /*catch_up=*/true, /*spin=*/false);
+  ex.SetOwnThreadStart([&] { hook_id = std::this_thread::get_id(); });
+  ex.Run(0.3, nullptr);
+  EXPECT_EQ(physics_id, std::this_thread::get_id());
+  EXPECT_NE(control_id, std::this_thread::get_id());
+  EXPECT_EQ(hook_id, control_id);
+  EXPECT_EQ(most_inside.load(), 1);
+  // Every release: run, or skipped after an overrun and counted missed (a late tick is in both).
+  EXPECT_GE(ex.task_stats(0).ticks() + ex.task_stats(0).missed(), 150);
+  EXPECT_LE(ex.task_stats(0).ticks(), 150);
+  EXPECT_EQ(ex.task_stats(1).ticks(), 300);  // physics catches up: all of its releases ran
+}
+
+// A task of the second thread that throws ends the whole run, and Run rethrows it.
+TEST(Executive, AThrowOnTheOwnThreadEndsTheRunAndIsRethrown) {
+  Executive ex(ClockMode::kRealtime);
+  int physics = 0;
+  ex.AddTask("control", 500, [](const Tick& t) { if (t.index == 5) throw std::runtime_error("control failed"); },
+             false, true, /*own_thread=*/true);
+  ex.AddTask("physics", 1000, [&](const Tick&) { ++physics; }, true, false);
+  const int64_t t0 = MonotonicNowNs();
+  EXPECT_THROW(ex.Run(0, nullptr), std::runtime_error);  // 0: forever, unless it ends the run
+  EXPECT_LT(MonotonicNowNs() - t0, 2000000000);
+  EXPECT_GT(physics, 5);
+}
+
+// On the fast clock own_thread changes nothing: one thread, the same order of ticks.
+TEST(Executive, OnTheFastClockAnOwnThreadTaskStaysInLockStep) {
+  std::vector<std::pair<int, int64_t>> order[2];
+  for (int own = 0; own < 2; ++own) {
+    Executive ex(ClockMode::kFast);
+    order[own].reserve(1024);
+    ex.AddTask("control", 500, [&](const Tick& t) { order[own].push_back({0, t.release_ns}); }, false, true, own == 1);
+    ex.AddTask("cameras", 200, [&](const Tick& t) { order[own].push_back({1, t.release_ns}); }, false, false);
+    ex.AddTask("physics", 1000, [&](const Tick& t) { order[own].push_back({2, t.release_ns}); }, true, false);
+    ex.SetOwnThreadStart([] { ADD_FAILURE() << "no second thread on the fast clock"; });
+    ex.Run(0.1, nullptr);
+  }
+  EXPECT_EQ(order[0].size(), 50u + 20u + 100u);
+  EXPECT_EQ(order[0], order[1]);
 }
 
 // A task added with spin false sleeps to its releases: the loop's thread does not busy-wait for

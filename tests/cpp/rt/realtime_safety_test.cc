@@ -389,6 +389,24 @@ TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
   EXPECT_GT(system.executive().task_stats(0).ticks(), 0);
 }
 
+// The same with the control task on its own thread (executive.control_thread): its ticks and the
+// loop's take turns under the tick lock, outside any tick, so still no tick blocks or allocates;
+// every control release is accounted for, and the robot still strikes.
+TEST(RealtimeSafety, WholeLoopWithTheControlThreadNeverBlocks) {
+  SystemConfig config = FastConfig(2.5);
+  config.executive.clock = ClockMode::kRealtime;
+  config.executive.control_thread = true;
+  System system(config);
+  const Counts n = RunCounted(&system);
+  EXPECT_EQ(n.allocations, 0);
+  EXPECT_EQ(n.blocking, 0);
+  EXPECT_EQ(n.lock_step_waits, 0);
+  EXPECT_GE(system.world().flight_id(), 1);
+  const PeriodStats& control = system.executive().task_stats(0);
+  EXPECT_GE(control.ticks() + control.missed(), 1250);  // 500 Hz for 2.5 s
+  EXPECT_GT(system.planner().plan().plan_id, 5);       // the ball was seen and planned for
+}
+
 // A CRF model, a GP target model, a reaction policy and a striking database pushed over LCM
 // mid-run (rt/live_models.h): decoded, validated and built on the listener thread, swapped in by
 // the racket tick, the old trackers, predictor, policy and selector freed off the loop — no
