@@ -30,7 +30,8 @@
 // gains is its own wake-ups and sleeps, and a CPU of its own. On the fast clock every task runs on
 // the caller's thread, in the order above.
 //
-// Tasks must not allocate or block (see tick_scope.h). Run() itself allocates nothing.
+// Tasks must not allocate or block (see tick_scope.h). Run() allocates only before the first
+// release (the task lists, the second thread and its lock).
 
 #include <atomic>
 #include <cmath>

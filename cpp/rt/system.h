@@ -16,6 +16,9 @@
 //                           when a stroke is decided, TT_OPPONENT_STROKE and TT_RALLY
 // Between ticks: TT_CONTROL commands (start/stop serving, serve, shutdown) and, on the fast
 // clock, back-pressure on the publisher so that no message is ever dropped there.
+// With executive.control_thread (realtime clock) the control task runs on a thread of its own,
+// alone on executive.cpu, one priority above the rest; its ticks and the others' take turns under
+// the executive's tick lock, so the order above holds for each thread, not between them.
 
 #include <atomic>
 #include <stdexcept>
