@@ -131,6 +131,17 @@ def test_rate_ratio_interval_against_clopper_pearson():
     assert rate_ratio(0, 60.0, 0, 60.0)["ci95"] == [0.0, float("inf")]
 
 
+def test_realtime_priorities_leave_room_above_the_control_thread():
+    """Pinned, the bare loop runs above everything of ttbot-rt's on its CPU: N + 1 above the loop's
+    thread, N + 2 with the control thread (at N + 1). So N may be at most 98, or 97 with the thread."""
+    from ttbot.soak.realtime import RealtimeOptions, side_by_side
+
+    with pytest.raises(ValueError, match=r"\[1, 97\]"):
+        side_by_side(RealtimeOptions(duration=1.0, rt_priority=98, cpu=0, control_thread=True))
+    with pytest.raises(ValueError, match=r"\[1, 98\]"):
+        side_by_side(RealtimeOptions(duration=1.0, rt_priority=99, cpu=0))
+
+
 def test_bare_loop_accounts_for_every_release(rt):
     """ttbot-bare-loop (the realtime side-by-side's reference loop) over 2 s at 250 Hz: 500 releases,
     each either run as a tick or skipped after an overrun and counted missed (a missed tick that
