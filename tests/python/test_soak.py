@@ -142,6 +142,14 @@ def test_realtime_priorities_leave_room_above_the_control_thread():
         side_by_side(RealtimeOptions(duration=1.0, rt_priority=99, cpu=0))
 
 
+def test_pinned_loops_sit_half_a_period_apart_either_way_round():
+    from ttbot.soak.realtime import RealtimeOptions, phases_us
+
+    assert phases_us(RealtimeOptions(cpu=1, rt_priority=50), 500.0) == (0.0, 1000.0)
+    assert phases_us(RealtimeOptions(cpu=1, rt_priority=50, swap_phase=True), 500.0) == (1000.0, 0.0)
+    assert phases_us(RealtimeOptions(), 500.0) == (-1.0, -1.0)
+
+
 def test_bare_loop_accounts_for_every_release(rt):
     """ttbot-bare-loop (the realtime side-by-side's reference loop) over 2 s at 250 Hz: 500 releases,
     each either run as a tick or skipped after an overrun and counted missed (a missed tick that

@@ -23,7 +23,8 @@ def _cmd_soak(args) -> int:
 
         r = realtime.side_by_side(realtime.RealtimeOptions(
             duration=args.duration or 300.0, player=args.player, rt_priority=args.rt_priority, seed=args.seed,
-            config=args.config, json=args.json, cpu=args.cpu, control_thread=args.control_thread))
+            config=args.config, json=args.json, cpu=args.cpu, control_thread=args.control_thread,
+            swap_phase=args.swap_phase))
         print(realtime.format_result(r))
         return 0
     from ttbot.soak.run import SoakOptions, format_result, soak
@@ -73,4 +74,7 @@ def add_parser(sub) -> None:
     s.add_argument("--control-thread", action="store_true",
                    help="--realtime: ttbot-rt's control task on its own thread (executive.control_thread), one priority "
                         "above the rest of its loop; with --cpu alone on CPU C beside the bare loop")
+    s.add_argument("--swap-phase", action="store_true",
+                   help="--realtime --cpu: ttbot-rt's releases half a period into CLOCK_MONOTONIC's grid and the bare loop's "
+                        "on it (the default is the other way round); pool runs of both")
     s.set_defaults(func=_cmd_soak)

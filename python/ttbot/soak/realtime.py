@@ -21,6 +21,10 @@ at most its spin and empty tick (~0.3 ms, a seventh of a period: never a miss by
 bare loop's misses are the host's on that CPU, and the control task's beyond them the loop's own
 (or a stall of one to two periods, which makes a loop miss or not by where it falls in the period).
 
+Which loop sits on the grid and which half a period into it matters: two bare loops swapped
+their miss rates when their phases were swapped (docs/reliability.md). ``--swap-phase`` puts
+ttbot-rt half-way and the bare loop on the grid, so that runs of both arrangements can be pooled.
+
 ``--control-thread`` sets ``executive.control_thread``: the control task runs on a thread of its
 own, one priority above the rest of ttbot-rt's loop, and with ``--cpu C`` alone on CPU C beside the
 bare loop (then one priority above it), while the loop's other tasks run on the other CPUs.
@@ -68,6 +72,7 @@ class RealtimeOptions:
     rt_priority: int = 0  # SCHED_FIFO priority of both loops; 0: normal scheduling
     cpu: Optional[int] = None  # pin both loops to this CPU (the bare loop one priority above)
     control_thread: bool = False  # executive.control_thread: the control task on its own thread
+    swap_phase: bool = False  # pinned: ttbot-rt's releases half a period into the grid, the bare loop's on it
     seed: int = 1
     config: Optional[Path] = None
     json: Optional[Path] = None
@@ -106,6 +111,16 @@ def rate_ratio(c: int, t_c: float, b: int, t_b: float) -> dict:
 
     lo, hi = wilson95(c, n)
     return {"ratio": rho(c / n), "ci95": [rho(lo), rho(hi)]}
+
+
+def phases_us(opts: RealtimeOptions, control_hz: float) -> tuple:
+    """(ttbot-rt's executive.phase_us, the bare loop's --phase-us): pinned, one on CLOCK_MONOTONIC's
+    grid of control periods and the other half a period into it (ttbot-rt on the grid unless
+    swap_phase); not pinned, -1 for both (each from its start)."""
+    if opts.cpu is None:
+        return -1.0, -1.0
+    half = 0.5e6 / control_hz
+    return (half, 0.0) if opts.swap_phase else (0.0, half)
 
 
 def _highest_priority_thread(pid: int) -> int:
@@ -163,12 +178,13 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
     with tempfile.TemporaryDirectory(prefix="ttbot-soak-rt-") as tmp:
         tmp = Path(tmp)
         cfg = tmp / "realtime.yaml"
+        rt_phase, bare_phase = phases_us(opts, float(_core.load_config(str(base))["executive"]["control_hz"]))
         over = {"executive": {"clock": "realtime", "duration_s": opts.duration, "seed": opts.seed,
                               "rt_priority": opts.rt_priority, "cpu": -1 if opts.cpu is None else opts.cpu,
                               # Pinned together, the two loops keep half a control period apart
                               # (their busy waits never fall in each other's ticks): ttbot-rt's
                               # releases on CLOCK_MONOTONIC's grid, the bare loop's half-way.
-                              "phase_us": -1 if opts.cpu is None else 0,
+                              "phase_us": rt_phase,
                               "control_thread": opts.control_thread},
                 "world": {"opponent": {"enabled": True, "player": opts.player}}}
         cfg.write_text(_core.config_yaml(str(base), ov.dump(over)))
@@ -194,7 +210,7 @@ def side_by_side(opts: RealtimeOptions, rt: Optional[Path] = None, bare: Optiona
                                                                      2 if opts.control_thread else 1)),
                             "--json", str(tmp / "bare.json")]
                 if opts.cpu is not None:
-                    bare_cmd += ["--cpu", str(opts.cpu), "--phase-us", f"{0.5e6 / config['executive']['control_hz']:g}"]
+                    bare_cmd += ["--cpu", str(opts.cpu), "--phase-us", f"{bare_phase:g}"]
                 if not config["executive"]["lock_memory"]:
                     bare_cmd.append("--no-lock-memory")
                 t0 = time.monotonic()
