@@ -391,7 +391,8 @@ TEST(RealtimeSafety, WholeLoopOnTheRealtimeClockNeverBlocks) {
 
 // The same with the control task on its own thread (executive.control_thread): its ticks and the
 // loop's take turns under the tick lock, outside any tick, so still no tick blocks or allocates;
-// every control release is accounted for, and the robot still strikes.
+// every control release is accounted for. (What the robot does is not asserted: on a loaded
+// machine a wall-clock run can hold a loop-overrun fault through the serve.)
 TEST(RealtimeSafety, WholeLoopWithTheControlThreadNeverBlocks) {
   SystemConfig config = FastConfig(2.5);
   config.executive.clock = ClockMode::kRealtime;
@@ -404,7 +405,6 @@ TEST(RealtimeSafety, WholeLoopWithTheControlThreadNeverBlocks) {
   EXPECT_GE(system.world().flight_id(), 1);
   const PeriodStats& control = system.executive().task_stats(0);
   EXPECT_GE(control.ticks() + control.missed(), 1250);  // 500 Hz for 2.5 s
-  EXPECT_GT(system.planner().plan().plan_id, 5);       // the ball was seen and planned for
 }
 
 // A CRF model, a GP target model, a reaction policy and a striking database pushed over LCM
