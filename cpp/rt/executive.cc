@@ -103,22 +103,21 @@ bool Executive::RunLoop(const std::vector<Task*>& tasks, int64_t end_ns, const s
     // added first runs first: the control task does not queue behind the cameras or the world's
     // physics catching up. On the fast clock only equal releases are ever due together, so the
     // order is the one above.
-    if (const int64_t now = clock_.NowNs(); realtime && release <= now) {
+    auto first_added_due = [&](int64_t now) {
       for (Task* t : tasks) {
-        const int64_t r = t->Release(t->k);
-        if (r <= now && r < end_ns) { release = r; next = t; break; }
+        if (const int64_t r = t->Release(t->k); r <= now && r < end_ns) {
+          release = r;
+          next = t;
+          return;
+        }
       }
-    }
+    };
+    if (const int64_t now = clock_.NowNs(); realtime && release <= now) first_added_due(now);
     clock_.SleepUntilNs(release, next->spin);
     // Woken late (a stall, or a wake-up latency, while it slept): a task added before the one
-    // chosen may have come due meanwhile, and goes first as above.
-    if (realtime) {
-      const int64_t now = clock_.NowNs();
-      for (Task* t : tasks) {
-        if (t == next) break;
-        if (const int64_t r = t->Release(t->k); r <= now && r < end_ns) { release = r; next = t; break; }
-      }
-    }
+    // chosen may have come due meanwhile, and goes first as above (the chosen one is due by now,
+    // so none added after it is taken instead).
+    if (realtime) first_added_due(clock_.NowNs());
     // With a second thread, its ticks and this one's take turns: the wait for the other's tick
     // counts as this one's lateness, and as queued behind another tick.
     const int64_t lock_wait = lock ? lock->Lock() : 0;
