@@ -26,28 +26,33 @@ TEST(TickLock, AFreeLockIsTakenWithoutWaiting) {
   lock.Unlock();
 }
 
-// Held 2 ms by another thread, longer than the 0.3 ms spin: Lock spins, then blocks, and returns
-// once the holder lets go, with the wait it took.
+// Held by another thread for 20 ms after this one is about to take it, longer than the 0.3 ms
+// spin: Lock spins, then blocks, and returns once the holder lets go, with the wait it took. (The
+// hold counts from "about to", so a preemption between the two threads' steps cannot let the
+// holder finish before Lock is called.)
 TEST(TickLock, WaitsForTheHolderPastItsSpinAndReportsTheWait) {
   TickLock lock(300000);
-  std::atomic<bool> held{false};
+  std::atomic<bool> held{false}, about_to_lock{false};
   std::atomic<int64_t> released_at{0};
   std::thread holder([&] {
     lock.Lock();
     held = true;
-    BusyFor(2000000);
+    while (!about_to_lock) {
+    }
+    BusyFor(20000000);
     released_at = MonotonicNowNs();
     lock.Unlock();
   });
   while (!held) {
   }
+  about_to_lock = true;
   const int64_t t0 = MonotonicNowNs();
   const int64_t waited = lock.Lock();
   const int64_t t1 = MonotonicNowNs();
   lock.Unlock();
   holder.join();
   EXPECT_GE(t1, released_at.load());  // it did not get in while held
-  EXPECT_GT(waited, 1000000);          // most of the 2 ms: the holder had just started
+  EXPECT_GT(waited, 1000000);          // most of the 20 ms: the holder had just started
   EXPECT_LE(waited, t1 - t0);
 }
 
