@@ -28,6 +28,11 @@ set(TTBOT_LAYER_EXTERNALS_robot opencv_core)
 # The striking confidences' exp (prediction/kernel_exp.h): without trapping math its selects and
 # clamps if-convert, so the loop vectorises (FP exceptions are never enabled in ttbot).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/prediction/kernel_exp.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The GP query's products (prediction/gp_query_kernels.h): their dot products vectorise only if
+# the sums may be reassociated (lane-wise partial sums; ~1e-16 relative, well inside the 1e-9
+# agreement with Python), and the squared distances' loops like the striking exp's.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/prediction/gp_query_kernels.cc PROPERTIES COMPILE_OPTIONS
+  "-fno-trapping-math;-fassociative-math;-fno-signed-zeros")
 # The same for the normals' Box–Muller transform (common/box_muller.h), whose sqrt never sees a
 # negative argument (−2 ln u ≥ 0), so it need not set errno.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/common/box_muller.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")

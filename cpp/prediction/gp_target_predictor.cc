@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "prediction/gp_query_kernels.h"
 
 namespace ttbot::prediction {
 namespace {
@@ -21,22 +22,6 @@ Eigen::MatrixXd Kernel(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q, doubl
   for (Eigen::Index j = 0; j < Q.rows(); ++j)
     for (Eigen::Index i = 0; i < P.rows(); ++i) K(i, j) = s2 * std::exp(-0.5 * (P.row(i) - Q.row(j)).squaredNorm());
   return K;
-}
-
-// out = k(rows of P, x): the squared distances summed one input at a time over all rows (explicit
-// differences, vectorised over the rows), then one vectorised exp. Allocation-free.
-template <class Out>
-void KernelVector(const Eigen::MatrixXd& P, const Eigen::VectorXd& x, double s2, Out&& out) {
-  out.setZero();
-  for (Eigen::Index i = 0; i < P.cols(); ++i) out.array() += (P.col(i).array() - x[i]).square();
-  out = s2 * (-0.5 * out.array()).exp();
-}
-
-// x^T M x for a symmetric M, from its upper triangle.
-double SymmetricQuadratic(const Eigen::MatrixXd& M, const Eigen::VectorXd& x) {
-  double s = 0;
-  for (Eigen::Index j = 0; j < x.size(); ++j) s += x[j] * (2.0 * M.col(j).head(j).dot(x.head(j)) + M(j, j) * x[j]);
-  return s;
 }
 
 // As sparse_gp._inv_spd: the inverse by a Cholesky solve of the identity, symmetrised.
@@ -101,7 +86,7 @@ GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.versio
   for (int a = 0; a < 2; ++a) Fit(m, a, members);
   u_.resize(d_);
   ul_.resize(d_);
-  for (Eigen::VectorXd* v : {&ku_, &wu_, &r_}) v->resize(n_inducing_);
+  for (Eigen::VectorXd* v : {&ku_, &wu_, &r_, &work_}) v->resize(n_inducing_);
   for (Eigen::VectorXd* v : {&kb_, &c_, &g_}) v->resize(max_block_);
 }
 
@@ -120,7 +105,8 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
   // the bracket is as well conditioned as the noise allows, where A itself is not (~1e10).
   const Eigen::LLT<Eigen::MatrixXd> llt(kuu);
   if (llt.info() != Eigen::Success) Fail(axis + "K_uu is not positive definite");
-  ax.linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(B, B));
+  const Eigen::MatrixXd linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(B, B));
+  ax.linv_t = linv.transpose();  // the query reads it by columns (gp_query_kernels.h)
   Eigen::MatrixXd A = Eigen::MatrixXd::Identity(B, B);
   Eigen::VectorXd t = Eigen::VectorXd::Zero(B);
   ax.blocks.resize(members.size());
@@ -136,7 +122,7 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
       yc[b][i] = m.train_y(a, idx[i]) - ax.y_mean;
     }
     blk.u = Scaled(rows, ax.length_scale);
-    blk.vt = Kernel(blk.u, ax.z, ax.s2) * ax.linv.transpose();  // V_b^T = K_bu L^-T
+    blk.vt = Kernel(blk.u, ax.z, ax.s2) * ax.linv_t;  // V_b^T = K_bu L^-T
     Eigen::MatrixXd lam = Kernel(blk.u, blk.u, ax.s2) - blk.vt * blk.vt.transpose();  // K_bb - Q_bb
     lam.diagonal().array() += ax.noise;
     blk.lam_inv = InvSpd(0.5 * (lam + lam.transpose()), axis + "Lambda of block " + std::to_string(b));
@@ -155,29 +141,30 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
 
 int GpTargetPredictor::BlockOf(const double* u) {
   // One input at a time over all centres (vectorised); lowest index on a tie (minCoeff keeps the first).
-  block_d2_.setZero();
-  for (int i = 0; i < d_; ++i) block_d2_.array() += ((block_center_.col(i).array() - u[i]) * inv_block_scale_[i]).square();
+  const int nb = static_cast<int>(block_center_.rows());
+  gp_kernels::WeightedSquaredDistances(block_center_.data(), nb, nb, d_, u, inv_block_scale_.data(), block_d2_.data());
   Eigen::Index best = 0;
   block_d2_.minCoeff(&best);
   return static_cast<int>(best);
 }
 
 void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double* var) {
+  namespace k = gp_kernels;
   const Block& blk = ax.blocks[b];
-  const int nb = block_size_[b];
+  const int nb = block_size_[b], B = n_inducing_;
   ul_ = u_.cwiseQuotient(ax.length_scale);
-  KernelVector(ax.z, ul_, ax.s2, ku_);
-  wu_.noalias() = ax.linv.triangularView<Eigen::Lower>() * ku_;  // L^-1 k_u
-  auto kb = kb_.head(nb), c = c_.head(nb), g = g_.head(nb);
-  KernelVector(blk.u, ul_, ax.s2, kb);
-  c = kb;
-  c.noalias() -= blk.vt * wu_;  // k_b - K_bu K_uu^-1 k_u
-  *mean = ax.y_mean + wu_.dot(ax.beta) + c.dot(blk.w);
-  g.noalias() = blk.lam_inv * c;
-  r_ = wu_;
-  r_.noalias() -= blk.vt.transpose() * g;  // L^-1 (k_u - K_ub g)
-  const double q_a = SymmetricQuadratic(ax.a_inv, r_);
-  *var = std::max(0.0, ax.s2 - wu_.squaredNorm() - c.dot(g) + q_a + ax.noise);
+  double *ku = ku_.data(), *a = wu_.data(), *kb = kb_.data(), *c = c_.data(), *g = g_.data(), *r = r_.data();
+  k::SquaredExponential(ax.z.data(), B, B, d_, ul_.data(), ax.s2, ku);
+  k::UpperTransposeTimes(ax.linv_t.data(), B, B, ku, a);  // a = L^-1 k_u
+  k::SquaredExponential(blk.u.data(), nb, nb, d_, ul_.data(), ax.s2, kb);
+  for (int i = 0; i < nb; ++i) c[i] = kb[i];
+  k::SubtractTimes(blk.vt.data(), nb, nb, B, a, c);  // c = k_b - V_b^T a = k_b - K_bu K_uu^-1 k_u
+  *mean = ax.y_mean + k::Dot(a, ax.beta.data(), B) + k::Dot(c, blk.w.data(), nb);
+  k::Times(blk.lam_inv.data(), nb, nb, nb, c, g);  // g = Lambda_b^-1 c
+  for (int i = 0; i < B; ++i) r[i] = a[i];
+  k::SubtractTransposeTimes(blk.vt.data(), nb, nb, B, g, r);  // r = a - V_b g = L^-1 (k_u - K_ub g)
+  const double q_a = k::SymmetricQuadratic(ax.a_inv.data(), B, B, r, work_.data());
+  *var = std::max(0.0, ax.s2 - k::Dot(a, a, B) - k::Dot(c, g, nb) + q_a + ax.noise);
 }
 
 void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double var[2]) {
@@ -190,6 +177,16 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
   }
   for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
   const int b = BlockOf(u_.data());
+  // The block's matrices (~60 kB per axis, a different block from query to query) are asked of
+  // memory now, all at once: waiting for them line by line was a third of a query's time.
+  for (const Axis& ax : axes_) {
+    const Block& blk = ax.blocks[b];
+    for (const Eigen::MatrixXd* m : {&blk.vt, &blk.lam_inv, &blk.u}) {
+      const char* p = reinterpret_cast<const char*>(m->data());
+      const long bytes = static_cast<long>(m->size()) * static_cast<long>(sizeof(double));
+      for (long o = 0; o < bytes; o += 64) __builtin_prefetch(p + o, 0, 2);  // to L2 (prefetcht1)
+    }
+  }
   for (int a = 0; a < 2; ++a) PredictAxis(axes_[a], b, &mean[a], &var[a]);
 }
 

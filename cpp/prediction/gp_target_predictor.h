@@ -7,7 +7,7 @@
 // Each axis is a partially independent conditional (PIC) sparse GP (Snelson and Ghahramani 2007)
 // with an ARD squared-exponential kernel; both share the standardisation, the B inducing inputs
 // and the blocks of the training set. python/ttbot/anticipation/sparse_gp.py (PicAxis.fit,
-// PicAxis.predict) is the reference this reproduces, in the same order of operations:
+// PicAxis.predict) is the reference this reproduces, step by step:
 //
 //   construction (allocating, off the loop), per axis, with k(a, b) = s2 exp(-|a/l - b/l|^2 / 2)
 //   by explicit differences, whitened by L = chol(K_uu):
@@ -25,9 +25,11 @@
 // implementations agree to 1e-9 where explicit inverses of A would not.
 //
 // A query costs O(B^2 + B n_b + n_b^2) per axis and allocates nothing: every buffer is sized at
-// construction for B and the largest block. For speed (tens of microseconds at the paper's
-// scale), the kernel vectors are computed one input at a time over all points (vectorised), and
-// the two B x B quadratic forms read only their matrix's upper triangle.
+// construction for B and the largest block. The products are prediction/gp_query_kernels.h's,
+// built for the CPU the query runs on (AVX-512 or AVX2 with FMA where there is one): the kernel
+// vectors one input at a time over all points, L^-1 k_u reading only the upper triangle of L^-T
+// (stored so) and r^T M^-1 r only M^-1's upper one. Its sums are reassociated (vector lanes), so the order of
+// operations is Python's up to that: the two agree to 1e-9, not bit for bit.
 
 #include <array>
 #include <cstdint>
@@ -107,7 +109,7 @@ class GpTargetPredictor final : public TargetPredictor {
     double y_mean = 0, s2 = 1, noise = 1;
     Eigen::VectorXd length_scale;  // (d)
     Eigen::MatrixXd z;             // (B, d): inducing inputs / length scales, one per row
-    Eigen::MatrixXd linv;          // (B, B): L^-1, L = chol(K_uu), lower triangular
+    Eigen::MatrixXd linv_t;        // (B, B): L^-T, L = chol(K_uu): upper triangular
     Eigen::MatrixXd a_inv;         // (B, B): (I + sum V_b Lambda_b^-1 V_b^T)^-1
     Eigen::VectorXd beta;          // (B): a_inv sum V_b Lambda_b^-1 y_b
     std::vector<Block> blocks;
@@ -123,7 +125,7 @@ class GpTargetPredictor final : public TargetPredictor {
   std::vector<int> block_size_;
   std::array<Axis, 2> axes_;
   // Query buffers, sized at construction.
-  Eigen::VectorXd u_, ul_, ku_, wu_, kb_, c_, g_, r_;
+  Eigen::VectorXd u_, ul_, ku_, wu_, kb_, c_, g_, r_, work_;
   Eigen::VectorXd block_d2_;  // (n_blocks): BlockOf's squared distances
 };
 
