@@ -72,26 +72,9 @@ inline void StrictUpperDots(const double* U, int ld, int n, const double* __rest
   for (; j < n; ++j) out[j] = OneDot(Column(U, ld, j), x, j);
 }
 
-}  // namespace
-
-TTBOT_GP_CLONES
-void SquaredExponential(const double* P, int ld, int n, int d, const double* x, double s2, double* out) {
-  for (int i = 0; i < n; ++i) out[i] = 0.0;
-  for (int k = 0; k < d; ++k) {
-    const double* col = Column(P, ld, k);
-    const double xk = x[k];
-    for (int i = 0; i < n; ++i) {
-      const double e = col[i] - xk;
-      out[i] += e * e;
-    }
-  }
-  for (int i = 0; i < n; ++i) out[i] *= -0.5;
-  ExpNonPositive(out, n);
-  for (int i = 0; i < n; ++i) out[i] *= s2;
-}
-
-TTBOT_GP_CLONES
-void WeightedSquaredDistances(const double* P, int ld, int n, int d, const double* x, const double* w, double* out) {
+// out[i] = sum_k ((P(i, k) - x[k]) w[k])^2.
+inline void Distances(const double* P, int ld, int n, int d, const double* __restrict__ x, const double* __restrict__ w,
+                      double* __restrict__ out) {
   for (int i = 0; i < n; ++i) out[i] = 0.0;
   for (int k = 0; k < d; ++k) {
     const double* col = Column(P, ld, k);
@@ -101,6 +84,22 @@ void WeightedSquaredDistances(const double* P, int ld, int n, int d, const doubl
       out[i] += e * e;
     }
   }
+}
+
+}  // namespace
+
+TTBOT_GP_CLONES
+void SquaredExponential(const double* P, int ld, int n, int d, const double* x, const double* w, double s2,
+                        double* out) {
+  Distances(P, ld, n, d, x, w, out);
+  for (int i = 0; i < n; ++i) out[i] *= -0.5;
+  ExpNonPositive(out, n);
+  for (int i = 0; i < n; ++i) out[i] *= s2;
+}
+
+TTBOT_GP_CLONES
+void WeightedSquaredDistances(const double* P, int ld, int n, int d, const double* x, const double* w, double* out) {
+  Distances(P, ld, n, d, x, w, out);
 }
 
 TTBOT_GP_CLONES
@@ -115,12 +114,6 @@ void SubtractTimes(const double* A, int ld, int m, int n, const double* x, doubl
 }
 
 TTBOT_GP_CLONES
-void Times(const double* A, int ld, int m, int n, const double* x, double* y) {
-  for (int i = 0; i < m; ++i) y[i] = 0.0;
-  AddTimes(A, ld, m, n, x, 1.0, y);
-}
-
-TTBOT_GP_CLONES
 double Dot(const double* a, const double* b, int n) { return OneDot(a, b, n); }
 
 TTBOT_GP_CLONES
@@ -132,6 +125,21 @@ void SubtractTransposeTimes(const double* A, int ld, int m, int n, const double*
     for (int k = 0; k < 4; ++k) y[j + k] -= s[k];
   }
   for (; j < n; ++j) y[j] -= OneDot(Column(A, ld, j), x, m);
+}
+
+TTBOT_GP_CLONES
+void SymmetricTimes(const double* S, int ld, int n, const double* __restrict__ x, double* __restrict__ y) {
+  for (int j = 0; j < n; ++j) y[j] = 0.0;
+  for (int j = 0; j < n; ++j) {  // column j's strict upper part serves y[j] (a dot) and y[0..j) (an axpy)
+    const double* col = Column(S, ld, j);
+    const double xj = x[j];
+    double s = 0.0;
+    for (int i = 0; i < j; ++i) {
+      s += col[i] * x[i];
+      y[i] += col[i] * xj;
+    }
+    y[j] += s + col[j] * xj;
+  }
 }
 
 TTBOT_GP_CLONES

@@ -13,9 +13,10 @@
 
 namespace ttbot::prediction::gp_kernels {
 
-/// out[i] = s2 exp(-|P_i - x|^2 / 2) for the n rows P_i of P (n x d, already divided by the
-/// length scales, as x is): the squared distances one input at a time, then prediction/kernel_exp.h.
-void SquaredExponential(const double* P, int ld, int n, int d, const double* x, double s2, double* out);
+/// out[i] = s2 exp(-sum_k ((P(i, k) - x[k]) w[k])^2 / 2) for the n rows of P (n x d), w the
+/// inverse length scales: the squared distances one input at a time, then prediction/kernel_exp.h.
+void SquaredExponential(const double* P, int ld, int n, int d, const double* x, const double* w, double s2,
+                        double* out);
 
 /// out[i] = sum_k ((P(i, k) - x[k]) w[k])^2 for the n rows of P (n x d).
 void WeightedSquaredDistances(const double* P, int ld, int n, int d, const double* x, const double* w, double* out);
@@ -30,8 +31,8 @@ void SubtractTimes(const double* A, int ld, int m, int n, const double* x, doubl
 /// y -= A^T x, A m x n (x has m entries, y n).
 void SubtractTransposeTimes(const double* A, int ld, int m, int n, const double* x, double* y);
 
-/// y = A x, A m x n.
-void Times(const double* A, int ld, int m, int n, const double* x, double* y);
+/// y = S x for a symmetric n x n S, from its upper triangle (the strict lower part is not read).
+void SymmetricTimes(const double* S, int ld, int n, const double* x, double* y);
 
 /// x^T S x for a symmetric n x n S, from its upper triangle; work holds n doubles.
 double SymmetricQuadratic(const double* S, int ld, int n, const double* x, double* work);

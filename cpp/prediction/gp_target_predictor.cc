@@ -83,9 +83,10 @@ GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.versio
   inv_block_scale_ = m.block_scale.cwiseInverse();
   block_center_ = m.block_center;
   block_d2_.resize(nb);
+  inducing_u_ = m.inducing_u;
+  block_u_.resize(nb);
   for (int a = 0; a < 2; ++a) Fit(m, a, members);
   u_.resize(d_);
-  ul_.resize(d_);
   for (Eigen::VectorXd* v : {&ku_, &wu_, &r_, &work_}) v->resize(n_inducing_);
   for (Eigen::VectorXd* v : {&kb_, &c_, &g_}) v->resize(max_block_);
 }
@@ -96,10 +97,11 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
   ax.y_mean = m.target_mean[a];
   ax.s2 = m.signal_var[a];
   ax.noise = m.noise_var[a];
-  ax.length_scale = m.length_scale.row(a).transpose();
-  ax.z = Scaled(m.inducing_u, ax.length_scale);
+  const Eigen::VectorXd length_scale = m.length_scale.row(a).transpose();
+  ax.inv_length_scale = length_scale.cwiseInverse();
+  const Eigen::MatrixXd z = Scaled(m.inducing_u, length_scale);
   const int B = n_inducing_;
-  Eigen::MatrixXd kuu = Kernel(ax.z, ax.z, ax.s2);
+  Eigen::MatrixXd kuu = Kernel(z, z, ax.s2);
   kuu.diagonal().array() += m.jitter * ax.s2;
   // Whitened by L = chol(K_uu) (V_b = L^-1 K_ub): A = L (I + sum V_b Lambda_b^-1 V_b^T) L^T, and
   // the bracket is as well conditioned as the noise allows, where A itself is not (~1e10).
@@ -121,9 +123,10 @@ void GpTargetPredictor::Fit(const GpTargetModel& m, int a, const std::vector<std
       rows.row(i) = m.train_u.row(idx[i]);
       yc[b][i] = m.train_y(a, idx[i]) - ax.y_mean;
     }
-    blk.u = Scaled(rows, ax.length_scale);
-    blk.vt = Kernel(blk.u, ax.z, ax.s2) * ax.linv_t;  // V_b^T = K_bu L^-T
-    Eigen::MatrixXd lam = Kernel(blk.u, blk.u, ax.s2) - blk.vt * blk.vt.transpose();  // K_bb - Q_bb
+    if (a == 0) block_u_[b] = rows;
+    const Eigen::MatrixXd u = Scaled(rows, length_scale);
+    blk.vt = Kernel(u, z, ax.s2) * ax.linv_t;  // V_b^T = K_bu L^-T
+    Eigen::MatrixXd lam = Kernel(u, u, ax.s2) - blk.vt * blk.vt.transpose();  // K_bb - Q_bb
     lam.diagonal().array() += ax.noise;
     blk.lam_inv = InvSpd(0.5 * (lam + lam.transpose()), axis + "Lambda of block " + std::to_string(b));
     A += blk.vt.transpose() * blk.lam_inv * blk.vt;
@@ -152,15 +155,14 @@ void GpTargetPredictor::PredictAxis(const Axis& ax, int b, double* mean, double*
   namespace k = gp_kernels;
   const Block& blk = ax.blocks[b];
   const int nb = block_size_[b], B = n_inducing_;
-  ul_ = u_.cwiseQuotient(ax.length_scale);
   double *ku = ku_.data(), *a = wu_.data(), *kb = kb_.data(), *c = c_.data(), *g = g_.data(), *r = r_.data();
-  k::SquaredExponential(ax.z.data(), B, B, d_, ul_.data(), ax.s2, ku);
+  k::SquaredExponential(inducing_u_.data(), B, B, d_, u_.data(), ax.inv_length_scale.data(), ax.s2, ku);
   k::UpperTransposeTimes(ax.linv_t.data(), B, B, ku, a);  // a = L^-1 k_u
-  k::SquaredExponential(blk.u.data(), nb, nb, d_, ul_.data(), ax.s2, kb);
+  k::SquaredExponential(block_u_[b].data(), nb, nb, d_, u_.data(), ax.inv_length_scale.data(), ax.s2, kb);
   for (int i = 0; i < nb; ++i) c[i] = kb[i];
   k::SubtractTimes(blk.vt.data(), nb, nb, B, a, c);  // c = k_b - V_b^T a = k_b - K_bu K_uu^-1 k_u
   *mean = ax.y_mean + k::Dot(a, ax.beta.data(), B) + k::Dot(c, blk.w.data(), nb);
-  k::Times(blk.lam_inv.data(), nb, nb, nb, c, g);  // g = Lambda_b^-1 c
+  k::SymmetricTimes(blk.lam_inv.data(), nb, nb, c, g);  // g = Lambda_b^-1 c
   for (int i = 0; i < B; ++i) r[i] = a[i];
   k::SubtractTransposeTimes(blk.vt.data(), nb, nb, B, g, r);  // r = a - V_b g = L^-1 (k_u - K_ub g)
   const double q_a = k::SymmetricQuadratic(ax.a_inv.data(), B, B, r, work_.data());
@@ -177,15 +179,21 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
   }
   for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
   const int b = BlockOf(u_.data());
-  // The block's matrices (~60 kB per axis, a different block from query to query) are asked of
-  // memory now, all at once: waiting for them line by line was a third of a query's time.
+  // The block's data (~48 kB per axis, a different block from query to query) is asked of memory
+  // now, all at once: waiting for it line by line was a third of a query's time. Of Lambda_b^-1
+  // only the upper triangle is read.
+  const auto prefetch = [](const double* p, long n) {
+    const char* c = reinterpret_cast<const char*>(p);
+    const long bytes = n * static_cast<long>(sizeof(double));
+    for (long o = 0; o < bytes; o += 64) __builtin_prefetch(c + o, 0, 2);  // to L2
+    __builtin_prefetch(c + bytes - 1, 0, 2);  // the last line, when p is not on a line's start
+  };
+  prefetch(block_u_[b].data(), block_u_[b].size());
   for (const Axis& ax : axes_) {
     const Block& blk = ax.blocks[b];
-    for (const Eigen::MatrixXd* m : {&blk.vt, &blk.lam_inv, &blk.u}) {
-      const char* p = reinterpret_cast<const char*>(m->data());
-      const long bytes = static_cast<long>(m->size()) * static_cast<long>(sizeof(double));
-      for (long o = 0; o < bytes; o += 64) __builtin_prefetch(p + o, 0, 2);  // to L2 (prefetcht1)
-    }
+    prefetch(blk.vt.data(), blk.vt.size());
+    const long nb = blk.lam_inv.rows();
+    for (long j = 0; j < nb; ++j) prefetch(blk.lam_inv.data() + j * nb, j + 1);
   }
   for (int a = 0; a < 2; ++a) PredictAxis(axes_[a], b, &mean[a], &var[a]);
 }

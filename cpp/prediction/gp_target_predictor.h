@@ -100,15 +100,13 @@ class GpTargetPredictor final : public TargetPredictor {
 
  private:
   struct Block {
-    Eigen::MatrixXd u;        // (n_b, d): members' inputs / length scales, one per row
     Eigen::MatrixXd vt;       // (n_b, B): V_b^T = K_bu L^-T
-    Eigen::MatrixXd lam_inv;  // (n_b, n_b): Lambda_b^-1
+    Eigen::MatrixXd lam_inv;  // (n_b, n_b): Lambda_b^-1, symmetric; the query reads its upper triangle
     Eigen::VectorXd w;        // (n_b)
   };
   struct Axis {
     double y_mean = 0, s2 = 1, noise = 1;
-    Eigen::VectorXd length_scale;  // (d)
-    Eigen::MatrixXd z;             // (B, d): inducing inputs / length scales, one per row
+    Eigen::VectorXd inv_length_scale;  // (d)
     Eigen::MatrixXd linv_t;        // (B, B): L^-T, L = chol(K_uu): upper triangular
     Eigen::MatrixXd a_inv;         // (B, B): (I + sum V_b Lambda_b^-1 V_b^T)^-1
     Eigen::VectorXd beta;          // (B): a_inv sum V_b Lambda_b^-1 y_b
@@ -122,10 +120,13 @@ class GpTargetPredictor final : public TargetPredictor {
   int d_ = 0, n_inducing_ = 0, max_block_ = 0;
   Eigen::VectorXd input_mean_, input_scale_, inv_block_scale_;
   Eigen::MatrixXd block_center_;  // (n_blocks, d)
+  // The standardised inputs, shared by both axes (each scales the differences by its length scales).
+  Eigen::MatrixXd inducing_u_;            // (B, d)
+  std::vector<Eigen::MatrixXd> block_u_;  // per block (n_b, d): its members' inputs, one per row
   std::vector<int> block_size_;
   std::array<Axis, 2> axes_;
   // Query buffers, sized at construction.
-  Eigen::VectorXd u_, ul_, ku_, wu_, kb_, c_, g_, r_, work_;
+  Eigen::VectorXd u_, ku_, wu_, kb_, c_, g_, r_, work_;
   Eigen::VectorXd block_d2_;  // (n_blocks): BlockOf's squared distances
 };
 

@@ -52,9 +52,6 @@ TEST_F(GpQueryKernels, ProductsEqualEigens) {
     SubtractTimes(P.data(), ld, c.m, c.n, xn.data(), y.data());
     EXPECT_LT((y - (y0m - A * xn)).cwiseAbs().maxCoeff(), kTol * scale);
 
-    Times(P.data(), ld, c.m, c.n, xn.data(), y.data());
-    EXPECT_LT((y - A * xn).cwiseAbs().maxCoeff(), kTol * scale);
-
     Eigen::VectorXd z = y0n;
     SubtractTransposeTimes(P.data(), ld, c.m, c.n, xm.data(), z.data());
     EXPECT_LT((z - (y0n - A.transpose() * xm)).cwiseAbs().maxCoeff(), kTol * scale);
@@ -80,6 +77,10 @@ TEST_F(GpQueryKernels, TrianglesReadOnlyTheirHalfAndEqualEigens) {
     UpperTransposeTimes(P.data(), ld, n, x.data(), y.data());
     EXPECT_LT((y - U.transpose() * x).cwiseAbs().maxCoeff(), kTol * scale);
 
+    Eigen::VectorXd sy(n);
+    SymmetricTimes(P.data(), ld, n, x.data(), sy.data());
+    EXPECT_LT((sy - S * x).cwiseAbs().maxCoeff(), kTol * scale);
+
     std::vector<double> work(n);
     const double q = SymmetricQuadratic(P.data(), ld, n, x.data(), work.data());
     EXPECT_NEAR(q, x.dot(S * x), kTol * scale * scale);
@@ -93,11 +94,11 @@ TEST_F(GpQueryKernels, KernelVectorsAndDistancesEqualTheirDefinitions) {
     const Eigen::MatrixXd P = 0.4 * Padded(n, d);
     const Eigen::VectorXd x = 0.4 * Vec(d), w = Vec(d).cwiseAbs();
     std::vector<double> k(n), dist(n);
-    SquaredExponential(P.data(), ld, n, d, x.data(), 0.3, k.data());
+    SquaredExponential(P.data(), ld, n, d, x.data(), w.data(), 0.3, k.data());
     WeightedSquaredDistances(P.data(), ld, n, d, x.data(), w.data(), dist.data());
     for (int i = 0; i < n; ++i) {
       const Eigen::VectorXd diff = P.row(i).transpose() - x;
-      const double want = 0.3 * std::exp(-0.5 * diff.squaredNorm());
+      const double want = 0.3 * std::exp(-0.5 * diff.cwiseProduct(w).squaredNorm());
       EXPECT_NEAR(k[i], want, 1e-14 * want);  // kernel_exp.h: within 2 ulp of std::exp; the sum reordered
       EXPECT_NEAR(dist[i], diff.cwiseProduct(w).squaredNorm(), 1e-13 * (1 + dist[i]));
     }
