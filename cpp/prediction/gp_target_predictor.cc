@@ -65,6 +65,20 @@ GpTargetPredictor::GpTargetPredictor(const GpTargetModel& m) : version_(m.versio
   CheckShape("train_y", m.train_y.rows(), m.train_y.cols(), 2, n);
   CheckShape("length_scale", m.length_scale.rows(), m.length_scale.cols(), 2, d_);
   if (!(m.jitter >= 0)) Fail("jitter must be >= 0");
+  const int k = m.n_var_bins();
+  if (k > 0) {
+    CheckShape("phase_weights", m.phase_weights.size(), 1, d_, 1);
+    CheckShape("var_scale", m.var_scale.rows(), m.var_scale.cols(), 2, k);
+    if (!std::isfinite(m.phase_bias) || !m.phase_weights.allFinite() || !m.var_bin_start.allFinite())
+      Fail("the calibration's phase_bias, phase_weights and var_bin_start must be finite");
+    for (int i = 1; i < k; ++i)
+      if (!(m.var_bin_start[i] > m.var_bin_start[i - 1])) Fail("var_bin_start must increase strictly");
+    if (!m.var_scale.allFinite() || !(m.var_scale.array() > 0).all()) Fail("var_scale must be finite and > 0");
+    phase_bias_ = m.phase_bias;
+    phase_weights_ = m.phase_weights;
+    var_bin_start_ = m.var_bin_start;
+    var_scale_ = m.var_scale;
+  }
   // Blocks' members in increasing sample order (sparse_gp.Partition.members).
   std::vector<std::vector<int>> members(nb);
   for (int i = 0; i < n; ++i) {
@@ -196,6 +210,12 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
     for (long j = 0; j < nb; ++j) prefetch(blk.lam_inv.data() + j * nb, j + 1);
   }
   for (int a = 0; a < 2; ++a) PredictAxis(axes_[a], b, &mean[a], &var[a]);
+  if (var_bin_start_.size() > 0) {  // the calibration: the phase's bin scales both variances
+    const double p = phase_bias_ + gp_kernels::Dot(u_.data(), phase_weights_.data(), d_);
+    const double* s = var_bin_start_.data();
+    const int bin = std::max(0, static_cast<int>(std::upper_bound(s, s + var_bin_start_.size(), p) - s) - 1);
+    for (int a = 0; a < 2; ++a) var[a] *= var_scale_(a, bin);
+  }
 }
 
 bool GpTargetPredictor::Predict(const TargetObservation& obs, TargetPrediction* out) {

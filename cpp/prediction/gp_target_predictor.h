@@ -61,11 +61,19 @@ struct GpTargetModel {
   Eigen::Vector2d signal_var = Eigen::Vector2d::Ones();  ///< s2 [m^2] > 0
   Eigen::Vector2d noise_var = Eigen::Vector2d::Ones();   ///< sigma2 [m^2] > 0
   double jitter = 1e-8;             ///< K_uu += jitter s2 I, >= 0
+  // The variance calibration (python/ttbot/anticipation/calibration.py; none when var_bin_start is
+  // empty): the phase p = phase_bias + u . phase_weights [s]; its bin k the last with
+  // var_bin_start[k] <= p (0 below the first); each axis's variance times var_scale(a, k).
+  double phase_bias = 0;
+  Eigen::VectorXd phase_weights;    ///< (d), or empty without a calibration
+  Eigen::VectorXd var_bin_start;    ///< (k) strictly increasing
+  Eigen::MatrixXd var_scale;        ///< (2, k) > 0
 
   int n_inputs() const { return static_cast<int>(input_mean.size()); }
   int n_train() const { return static_cast<int>(train_u.rows()); }
   int n_inducing() const { return static_cast<int>(inducing_u.rows()); }
   int n_blocks() const { return static_cast<int>(block_center.rows()); }
+  int n_var_bins() const { return static_cast<int>(var_bin_start.size()); }
 };
 
 class GpTargetPredictor final : public TargetPredictor {
@@ -85,8 +93,9 @@ class GpTargetPredictor final : public TargetPredictor {
     return TargetInputs(obs, feature_set_, out);
   }
 
-  /// Mean and variance of X (index 0) and Z (1) at raw (unstandardised) inputs x[0..d-1]; with
-  /// FEATURES_STROKE_SWING and x[15] NaN (no swing seen), the prior. Allocation-free.
+  /// Mean and variance of X (index 0) and Z (1) at raw (unstandardised) inputs x[0..d-1], the
+  /// variances calibrated when the model has a calibration; with FEATURES_STROKE_SWING and x[15]
+  /// NaN (no swing seen), the prior (not calibrated). Allocation-free.
   void PredictInputs(const double* x, double mean[2], double var[2]);
   /// The block a standardised input u[0..d-1] joins (nearest centre, lowest index on a tie).
   /// Allocation-free.
@@ -128,6 +137,9 @@ class GpTargetPredictor final : public TargetPredictor {
   // Query buffers, sized at construction.
   Eigen::VectorXd u_, ku_, wu_, kb_, c_, g_, r_, work_;
   Eigen::VectorXd block_d2_;  // (n_blocks): BlockOf's squared distances
+  double phase_bias_ = 0;
+  Eigen::VectorXd phase_weights_, var_bin_start_;  // empty: no calibration
+  Eigen::MatrixXd var_scale_;                       // (2, k)
 };
 
 }  // namespace ttbot::prediction

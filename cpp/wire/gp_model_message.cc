@@ -34,14 +34,21 @@ void AddRows(const Rows2& rows, ModelChecksum* c) {
 
 }  // namespace
 
-std::size_t GpModelEncodedBytes(int n_inputs, int n_train, int n_inducing, int n_blocks) {
-  const std::size_t d = n_inputs, n = n_train, B = n_inducing, nb = n_blocks;
+namespace {
+// Bytes up to and including jitter: the offset of n_var_bins.
+std::size_t BytesBeforeCalibration(std::size_t d, std::size_t n, std::size_t B, std::size_t nb) {
   const std::size_t doubles = 3 * d + n * d + nb * d + B * d + 2 + 2 * n + 2 * d + 2 + 2 + 1;
   return kSizesEnd + 8 * doubles + 4 * n;
 }
+}  // namespace
+
+std::size_t GpModelEncodedBytes(int n_inputs, int n_train, int n_inducing, int n_blocks, int n_var_bins) {
+  const std::size_t d = n_inputs, k = n_var_bins;
+  return BytesBeforeCalibration(d, n_train, n_inducing, n_blocks) + 4 + 8 * (1 + d + k + 2 * k);
+}
 
 std::size_t GpModelMaxBytes() {
-  return GpModelEncodedBytes(prediction::kMaxTargetInputs, kMaxGpTrain, kMaxGpInducing, kMaxGpTrain);
+  return GpModelEncodedBytes(prediction::kMaxTargetInputs, kMaxGpTrain, kMaxGpInducing, kMaxGpTrain, kMaxGpVarBins);
 }
 
 uint32_t GpModelChecksum(const Msg& m) {
@@ -61,6 +68,11 @@ uint32_t GpModelChecksum(const Msg& m) {
   c.Doubles(std::begin(m.signal_var), std::end(m.signal_var));
   c.Doubles(std::begin(m.noise_var), std::end(m.noise_var));
   c.Double(m.jitter);
+  c.Int32(m.n_var_bins);
+  c.Double(m.phase_bias);
+  c.Doubles(m.phase_weights.begin(), m.phase_weights.end());
+  c.Doubles(m.var_bin_start.begin(), m.var_bin_start.end());
+  AddRows(m.var_scale, &c);
   return c.value();
 }
 
@@ -90,6 +102,13 @@ Msg GpModelMessage(const prediction::GpTargetModel& model, int64_t version, int6
     m.noise_var[a] = model.noise_var[a];
   }
   m.jitter = model.jitter;
+  m.n_var_bins = model.n_var_bins();
+  m.phase_bias = model.n_var_bins() > 0 ? model.phase_bias : 0.0;
+  m.phase_weights = model.n_var_bins() > 0 ? VectorValues(model.phase_weights) : std::vector<double>(m.n_inputs, 0.0);
+  m.var_bin_start = VectorValues(model.var_bin_start);
+  m.var_scale.assign(2, std::vector<double>(m.n_var_bins));
+  for (int a = 0; a < 2; ++a)
+    for (int i = 0; i < m.n_var_bins; ++i) m.var_scale[a][i] = model.var_scale(a, i);
   m.checksum = GpModelChecksum(m);
   return m;
 }
@@ -130,8 +149,21 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
     *reason = "n_blocks " + std::to_string(nb) + " is out of range [1, n_train = " + std::to_string(n) + "]";
     return false;
   }
+  // The calibration's size follows the arrays these sizes fix.
+  const std::size_t var_bins_at = BytesBeforeCalibration(d, n, B, nb);
+  if (size < var_bins_at + 4) {
+    *reason = "truncated: " + std::to_string(size) + " bytes, a gp_target_model_t of n_train " + std::to_string(n) +
+              ", n_inducing " + std::to_string(B) + ", n_blocks " + std::to_string(nb) + " has at least " +
+              std::to_string(GpModelEncodedBytes(d, n, B, nb, 0));
+    return false;
+  }
+  const int32_t k = PeekInt32(data, var_bins_at);
+  if (k < 0 || k > kMaxGpVarBins) {
+    *reason = "n_var_bins " + std::to_string(k) + " is out of range [0, " + std::to_string(kMaxGpVarBins) + "]";
+    return false;
+  }
   // 2. LCM's decode, of exactly the bytes these sizes take (so nothing is allocated for more).
-  const std::size_t expected = GpModelEncodedBytes(d, n, B, nb);
+  const std::size_t expected = GpModelEncodedBytes(d, n, B, nb, k);
   if (size != expected) {
     *reason = std::string(size < expected ? "truncated" : "malformed") + ": " + std::to_string(size) +
               " bytes, a gp_target_model_t of n_train " + std::to_string(n) + ", n_inducing " + std::to_string(B) +
@@ -188,6 +220,17 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
     *reason = "jitter is " + FieldNumber(msg.jitter) + ", must be >= 0";
     return false;
   }
+  if (!GoodField("phase_bias", msg.phase_bias, false, reason) ||
+      !GoodFields("phase_weights", msg.phase_weights, false, reason) ||
+      !GoodFields("var_bin_start", msg.var_bin_start, false, reason) ||
+      !GoodFieldRows("var_scale", msg.var_scale, true, reason))
+    return false;
+  for (int i = 1; i < k; ++i)
+    if (!(msg.var_bin_start[i] > msg.var_bin_start[i - 1])) {
+      *reason = FieldAt("var_bin_start", i) + " is " + FieldNumber(msg.var_bin_start[i]) +
+                ", not above the one before: the starts must increase strictly";
+      return false;
+    }
   prediction::GpTargetModel m;
   m.version = msg.version;
   m.feature_set = msg.feature_set;
@@ -207,6 +250,12 @@ bool DecodeGpModel(const uint8_t* data, std::size_t size, prediction::GpTargetMo
     m.noise_var[a] = msg.noise_var[a];
   }
   m.jitter = msg.jitter;
+  if (k > 0) {
+    m.phase_bias = msg.phase_bias;
+    m.phase_weights = Eigen::Map<const Eigen::VectorXd>(msg.phase_weights.data(), d);
+    m.var_bin_start = Eigen::Map<const Eigen::VectorXd>(msg.var_bin_start.data(), k);
+    RowsToMatrix(msg.var_scale, &m.var_scale);
+  }
   *model = std::move(m);
   return true;
 }

@@ -8,7 +8,7 @@
 //   1. the declared sizes, read from the raw bytes at their fixed offsets (model_header.h) before
 //      anything is decoded, so that a huge declared array never allocates: feature_set
 //      FEATURES_STROKE with n_inputs 15 or FEATURES_STROKE_SWING with 16, n_train 1..kMaxGpTrain, n_inducing 1..kMaxGpInducing,
-//      n_blocks 1..n_train;
+//      n_blocks 1..n_train, and n_var_bins 0..kMaxGpVarBins at the offset those fix;
 //   2. the LCM decode, which must consume the message exactly (a truncated body or trailing
 //      bytes are refused);
 //   3. the checksum against the payload's canonical bytes (model_checksum.h): every field after
@@ -16,7 +16,8 @@
 //      binary64, arrays row-major;
 //   4. the fields: every number finite; input_scale, block_scale, length_scale, signal_var,
 //      noise_var > 0; jitter >= 0; block_of within 0..n_blocks-1, every block non-empty and of at
-//      most kMaxGpBlock samples (a block's exact covariance is n_b^2).
+//      most kMaxGpBlock samples (a block's exact covariance is n_b^2); the calibration's
+//      var_bin_start strictly increasing and var_scale > 0.
 // The header's kind and version are the listener's to check (wire/model_listener.h). Building
 // the predictor (Cholesky factorisations) is the caller's next step and may still refuse.
 
@@ -34,9 +35,10 @@ namespace ttbot::wire {
 inline constexpr int kMaxGpTrain = 200000;
 inline constexpr int kMaxGpInducing = 4096;
 inline constexpr int kMaxGpBlock = 4096;
+inline constexpr int kMaxGpVarBins = 64;
 
 /// Encoded size of a gp_target_model_t with these sizes (fingerprint included).
-std::size_t GpModelEncodedBytes(int n_inputs, int n_train, int n_inducing, int n_blocks);
+std::size_t GpModelEncodedBytes(int n_inputs, int n_train, int n_inducing, int n_blocks, int n_var_bins = 0);
 /// Encoded size of the largest valid message: the listener's bound.
 std::size_t GpModelMaxBytes();
 

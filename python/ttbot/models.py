@@ -101,6 +101,8 @@ def gp_payload(m: "msgs.gp_target_model_t") -> bytes:
         np.asarray(m.block_of, dtype="<i4").reshape(-1).tobytes(),
         _f8(m.block_scale), _f8(m.block_center), _f8(m.inducing_u), _f8(m.target_mean), _f8(m.train_y),
         _f8(m.length_scale), _f8(m.signal_var), _f8(m.noise_var), _f8([m.jitter]),
+        np.asarray([m.n_var_bins], dtype="<i4").tobytes(), _f8([m.phase_bias]), _f8(m.phase_weights),
+        _f8(m.var_bin_start), _f8(m.var_scale),
     ])
 
 

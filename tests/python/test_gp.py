@@ -192,9 +192,11 @@ def test_cpp_predictor_equals_python_with_the_swing_input(tmp_path):
     rng = np.random.default_rng(8)
     X = np.c_[rng.normal(size=(400, 15)), rng.uniform(0.0, 0.45, 400)]
     Y = np.c_[np.tanh(X[:, 0] + 3 * X[:, 15]), 0.1 * X[:, 9]] + 0.02 * rng.normal(size=(400, 2))
-    model = fit.fit(samples.Samples(X, Y, np.arange(400) // 8, np.zeros(400)),
+    t_hit = np.clip(0.45 - X[:, 15] + 0.03 * rng.normal(size=400), 0.0, None)  # so the calibration has its bins
+    model = fit.fit(samples.Samples(X, Y, np.arange(400) // 8, t_hit),
                     fit.FitOptions(budget=25, max_block=20, n_opt=150, restarts=1))
     assert model.feature_set == target_model.FEATURES_STROKE_SWING
+    assert model.calibration.n_bins == 8 and np.ptp(model.calibration.scale) > 0.1
     path = model.save(tmp_path / "swing.model", version=3)
     cpp = _core.GpTargetPredictor.from_file(str(path))
     Xq = np.c_[rng.normal(size=(60, 15)), rng.uniform(0.0, 0.45, 60)]
@@ -214,3 +216,35 @@ def test_wilson_interval_of_the_coverage():
     lo, hi = wilson95(95, 100)  # the textbook case: 0.888 to 0.978
     assert lo == pytest.approx(0.8882, abs=2e-4) and hi == pytest.approx(0.9785, abs=2e-4)
     assert wilson95(0, 10)[0] == pytest.approx(0.0, abs=1e-12) and wilson95(10, 10)[1] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_the_variance_calibration_gives_each_phase_its_coverage():
+    """Noise 4x larger late in the stroke than early: one noise level makes the late intervals too
+    narrow and the early ones too wide; the phase-binned scale (calibration.py) brings both to 95 %
+    on fresh samples. The phase is one input (the regression recovers it)."""
+    rng = np.random.default_rng(11)
+
+    def draw(n):
+        X = rng.normal(size=(n, 15))
+        t = rng.uniform(0.0, 0.4, n)
+        X[:, 14] = t
+        sd = np.where(t < 0.2, 0.02, 0.08)
+        Y = np.c_[np.tanh(X[:, 0]), 0.2 * X[:, 3]] + sd[:, None] * rng.normal(size=(n, 2))
+        return samples.Samples(X, Y, np.arange(n) // 6, t), t
+
+    s, _ = draw(900)
+    opt = fit.FitOptions(budget=30, max_block=32, n_opt=300, restarts=1, var_bins=4)
+    model = fit.fit(s, opt)
+    plain = fit.fit(s, fit.FitOptions(**{**opt.__dict__, "var_folds": 0}), hypers=model.hypers)
+    assert plain.calibration is None and model.calibration.n_bins == 4
+    fresh, t = draw(4000)
+    late, early = t >= 0.2, t < 0.2
+    for m, want in ((plain, None), (model, (0.92, 0.98))):
+        mean, var = m.predict(fresh.X)
+        inside = np.abs(fresh.Y - mean) <= 1.959964 * np.sqrt(var)
+        cover_late, cover_early = inside[late].mean(0), inside[early].mean(0)
+        if want is None:  # one noise level: too narrow late, too wide early, on both axes
+            assert (cover_late < 0.90).all() and (cover_early > 0.99).all(), (cover_late, cover_early)
+        else:
+            assert ((want[0] <= cover_late) & (cover_late <= want[1])).all(), cover_late
+            assert ((want[0] <= cover_early) & (cover_early <= want[1])).all(), cover_early

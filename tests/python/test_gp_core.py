@@ -39,6 +39,8 @@ def _message(U, Y, std, hypers, part, y_mean, n_strokes=0):
     m.signal_var = [h.signal_var for h in hypers]
     m.noise_var = [h.noise_var for h in hypers]
     m.jitter = DEFAULT_JITTER
+    m.n_var_bins, m.phase_bias, m.phase_weights = 0, 0.0, [0.0] * U.shape[1]  # no calibration
+    m.var_bin_start, m.var_scale = [], [[], []]
     return m
 
 

@@ -4,12 +4,14 @@
 -> each axis's hyperparameters by maximum marginal likelihood of the exact GP (exact_gp.optimise)
 on a seeded random subset of `n_opt` samples (the exact likelihood of all samples is cubic in
 their number; see _subset) -> the partition (inducing inputs and blocks, sparse_gp.partition) in the inputs scaled by
-the axes' geometric-mean length scales -> the PIC predictor of each axis.
+the axes' geometric-mean length scales -> the PIC predictor of each axis -> the phase-dependent
+variance calibration (calibration.py; beyond the paper).
 
 ``update``: the new strokes' samples join the knowledge base. The standardisation, the
 hyperparameters and the B inducing inputs stay; each new sample joins its nearest block and
 blocks that outgrow the bound are halved, so a prediction costs the same however many strokes
-the knowledge base holds (the budget). ``refit=True`` re-optimises the hyperparameters too.
+the knowledge base holds (the budget). The variance calibration is kept as it was. ``refit=True``
+re-optimises the hyperparameters too.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from typing import Optional
 
 import numpy as np
 
-from ttbot.anticipation import exact_gp
+from ttbot.anticipation import calibration, exact_gp
 from ttbot.anticipation.kernel import Standardiser
 from ttbot.anticipation.samples import Samples
 from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, partition
@@ -38,6 +40,8 @@ class FitOptions:
     restarts: int = 4  # random L-BFGS-B starts per axis, besides the default and the phase-local one
     seed: int = 0
     jitter: float = DEFAULT_JITTER
+    var_bins: int = 8  # phase bins of the variance calibration (calibration.py)
+    var_folds: int = 5  # its cross-fitting folds; 0: no calibration
 
 
 def _subset(n: int, k: int, seed: int) -> np.ndarray:
@@ -88,8 +92,19 @@ def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = No
     if hypers is None:
         hypers = hyperparameters(U, s.Y, opt)
     part = partition(U, opt.budget, opt.max_block, block_scale(hypers), opt.seed)
-    return TargetModel(st, part, U, s.Y.copy(), s.Y.mean(0), tuple(hypers), opt.jitter,
-                       int(len(np.unique(s.stroke))))
+    model = TargetModel(st, part, U, s.Y.copy(), s.Y.mean(0), tuple(hypers), opt.jitter,
+                        int(len(np.unique(s.stroke))))
+    if opt.var_folds:
+        def sub(rows):  # the same rules on some of the samples: the calibration's cross-fitting
+            p = partition(U[rows], opt.budget, opt.max_block, block_scale(hypers), opt.seed)
+            return TargetModel(st, p, U[rows], s.Y[rows], model.y_mean, tuple(hypers), opt.jitter, 0)
+
+        t0 = time.monotonic()
+        model.calibration = calibration.fit(model, s, sub, opt.var_folds, opt.var_bins, opt.seed)
+        logger.info("variance calibration: %d bins, scales X %s, Z %s (%.1f s)", model.calibration.n_bins,
+                    np.array2string(model.calibration.scale[0], precision=2),
+                    np.array2string(model.calibration.scale[1], precision=2), time.monotonic() - t0)
+    return model
 
 
 def update(model: TargetModel, s: Samples, refit: bool = False, opt: FitOptions = FitOptions()) -> TargetModel:
@@ -100,4 +115,4 @@ def update(model: TargetModel, s: Samples, refit: bool = False, opt: FitOptions 
     hypers = hyperparameters(U_all, Y_all, opt) if refit else model.hypers
     part = model.part.grow(U_all)
     return TargetModel(model.standardiser, part, U_all, Y_all, model.y_mean, tuple(hypers), model.jitter,
-                       model.n_strokes + int(len(np.unique(s.stroke))))
+                       model.n_strokes + int(len(np.unique(s.stroke))), calibration=model.calibration)

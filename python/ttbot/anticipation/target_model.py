@@ -17,6 +17,7 @@ from typing import List, Optional, Tuple, Union
 import numpy as np
 
 from ttbot.anticipation import model_file
+from ttbot.anticipation.calibration import Calibration
 from ttbot.anticipation.kernel import Hyper, Standardiser
 from ttbot.anticipation.model_file import ModelFileError
 from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, Partition, PicAxis
@@ -39,6 +40,7 @@ class TargetModel:
     jitter: float
     n_strokes: int
     axes: Optional[List[PicAxis]] = None
+    calibration: Optional[Calibration] = None  # the phase-dependent variance scale (calibration.py)
 
     def __post_init__(self):
         if self.axes is None:
@@ -60,7 +62,8 @@ class TargetModel:
     def predict(self, X: np.ndarray):
         """Means (q, 2) and variances (q, 2) [m, m^2] at raw input rows X (q, d). A row whose
         time since the swing start is NaN (none seen yet) gets the prior; a row with another
-        input NaN (no observation) gets NaN."""
+        input NaN (no observation) gets NaN. The variances are calibrated (calibration.py) when
+        the model has a calibration."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         mean, var = np.full((len(X), 2), np.nan), np.full((len(X), 2), np.nan)
         no_swing = np.zeros(len(X), bool)
@@ -72,6 +75,8 @@ class TargetModel:
             U = self.standardiser(X[ok])
             out = [ax.predict(U) for ax in self.axes]
             mean[ok], var[ok] = np.stack([m for m, _ in out], 1), np.stack([v for _, v in out], 1)
+            if self.calibration is not None:
+                var[ok] *= self.calibration.factors(U)
         return mean, var
 
     # --- the message / file -------------------------------------------------------------------
@@ -98,6 +103,12 @@ class TargetModel:
         m.signal_var = [h.signal_var for h in self.hypers]
         m.noise_var = [h.noise_var for h in self.hypers]
         m.jitter = float(self.jitter)
+        c = self.calibration
+        m.n_var_bins = 0 if c is None else c.n_bins
+        m.phase_bias = 0.0 if c is None else float(c.bias)
+        m.phase_weights = [0.0] * d if c is None else [float(v) for v in c.weights]
+        m.var_bin_start = [] if c is None else [float(v) for v in c.starts]
+        m.var_scale = [[], []] if c is None else c.scale.tolist()
         m.checksum = models.checksum(models.gp_payload(m))
         return m
 
@@ -114,9 +125,13 @@ class TargetModel:
                          np.asarray(m.block_scale, float), int(np.bincount(m.block_of).max()))
         hypers = tuple(Hyper(np.asarray(m.length_scale[a], float), float(m.signal_var[a]), float(m.noise_var[a]))
                        for a in range(2))
+        cal = None
+        if m.n_var_bins > 0:
+            cal = Calibration(float(m.phase_bias), np.asarray(m.phase_weights, float),
+                              np.asarray(m.var_bin_start, float), np.asarray(m.var_scale, float).reshape(2, m.n_var_bins))
         return cls(Standardiser(np.asarray(m.input_mean, float), np.asarray(m.input_scale, float)), part,
                    np.asarray(m.train_u, float).reshape(n, d), np.asarray(m.train_y, float).reshape(2, n).T,
-                   np.asarray(m.target_mean, float), hypers, float(m.jitter), int(m.n_strokes))
+                   np.asarray(m.target_mean, float), hypers, float(m.jitter), int(m.n_strokes), calibration=cal)
 
     @classmethod
     def load(cls, path: Union[str, Path]) -> "TargetModel":
@@ -145,13 +160,18 @@ def check_message(m) -> None:
     if m.checksum != want:
         raise ModelFileError(f"checksum {m.checksum} != payload's {want}")
     for name in ("input_mean", "input_scale", "train_u", "block_scale", "block_center", "inducing_u", "target_mean",
-                 "train_y", "length_scale", "signal_var", "noise_var"):
+                 "train_y", "length_scale", "signal_var", "noise_var", "phase_bias", "phase_weights", "var_bin_start",
+                 "var_scale"):
         v = np.asarray(getattr(m, name), float)
         if not np.isfinite(v).all():
             raise ModelFileError(f"{name} has a non-finite value at {np.argwhere(~np.isfinite(v))[0].tolist()}")
-    for name in ("input_scale", "block_scale", "length_scale", "signal_var", "noise_var"):
+    for name in ("input_scale", "block_scale", "length_scale", "signal_var", "noise_var", "var_scale"):
         if (np.asarray(getattr(m, name), float) <= 0).any():
             raise ModelFileError(f"{name} must be > 0")
+    if m.n_var_bins < 0:
+        raise ModelFileError(f"n_var_bins {m.n_var_bins} is negative")
+    if m.n_var_bins > 1 and not (np.diff(np.asarray(m.var_bin_start, float)) > 0).all():
+        raise ModelFileError("var_bin_start must increase strictly")
     if not (np.isfinite(m.jitter) and m.jitter >= 0):
         raise ModelFileError(f"jitter {m.jitter} must be >= 0")
     b = np.asarray(m.block_of)

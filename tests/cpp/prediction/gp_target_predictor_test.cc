@@ -226,6 +226,36 @@ TEST(GpTargetPredictor, PredictsFromTheStrokeFeaturesAndNeedsARacketAndABall) {
   }
 }
 
+TEST(GpTargetPredictor, TheCalibrationScalesEachVarianceByItsPhaseBinAndLeavesTheMeans) {
+  RandomGpOptions o;
+  o.n = 40;
+  o.n_blocks = 3;
+  o.var_bins = 4;  // starts 0.0, 0.1, 0.2, 0.3; p = 0.2 + 0.05 u_0 - 0.03 u_4
+  const GpTargetModel cal = RandomGpModel(o);
+  GpTargetModel plain = cal;
+  plain.var_bin_start.resize(0);
+  GpTargetPredictor pc(cal), pp(plain);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int seen[4] = {0, 0, 0, 0};
+  for (int q = 0; q < 400; ++q) {
+    double x[15];
+    for (int i = 0; i < 15; ++i) x[i] = cal.input_mean[i] + cal.input_scale[i] * 2.5 * normal(rng);
+    const double u0 = (x[0] - cal.input_mean[0]) / cal.input_scale[0], u4 = (x[4] - cal.input_mean[4]) / cal.input_scale[4];
+    const double p = 0.2 + 0.05 * u0 - 0.03 * u4;
+    const int bin = p < 0.1 ? 0 : p < 0.2 ? 1 : p < 0.3 ? 2 : 3;  // below the first start: bin 0
+    ++seen[bin];
+    double mc[2], vc[2], mp[2], vp[2];
+    pc.PredictInputs(x, mc, vc);
+    pp.PredictInputs(x, mp, vp);
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_EQ(mc[a], mp[a]);
+      EXPECT_NEAR(vc[a], vp[a] * cal.var_scale(a, bin), 1e-15 * vc[a]);
+    }
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(seen[k], 10) << "bin " << k << " was not exercised";
+}
+
 TEST(GpTargetPredictor, RefusesInconsistentModelsNamingWhatIsWrong) {
   RandomGpOptions o;
   o.n = 30;
@@ -249,6 +279,17 @@ TEST(GpTargetPredictor, RefusesInconsistentModelsNamingWhatIsWrong) {
   m = good;
   m.block_of.setZero();
   EXPECT_NE(message(m).find("block 1 is empty"), std::string::npos) << message(m);
+  o.var_bins = 3;
+  const GpTargetModel calibrated = RandomGpModel(o);
+  m = calibrated;
+  m.var_scale(1, 2) = 0.0;
+  EXPECT_NE(message(m).find("var_scale must be finite and > 0"), std::string::npos) << message(m);
+  m = calibrated;
+  m.var_bin_start[1] = m.var_bin_start[0];
+  EXPECT_NE(message(m).find("var_bin_start must increase strictly"), std::string::npos) << message(m);
+  m = calibrated;
+  m.phase_weights.conservativeResize(14);
+  EXPECT_NE(message(m).find("phase_weights is 14 x 1"), std::string::npos) << message(m);
   m = good;
   m.length_scale.conservativeResize(2, 14);
   EXPECT_NE(message(m).find("length_scale is 2 x 14"), std::string::npos) << message(m);

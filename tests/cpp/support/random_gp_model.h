@@ -16,6 +16,7 @@ struct RandomGpOptions {
   int n_blocks = 1;
   bool inducing_are_samples = false;  ///< Z = the training inputs (then n_inducing = n)
   double jitter = 1e-8;
+  int var_bins = 0;  ///< > 0: a variance calibration of this many phase bins
   unsigned seed = 1;
 };
 
@@ -74,6 +75,19 @@ inline prediction::GpTargetModel RandomGpModel(const RandomGpOptions& o) {
     count[m.block_of[i]] += 1;
   }
   for (int b = 0; b < o.n_blocks; ++b) m.block_center.row(b) /= count[b];
+  if (o.var_bins > 0) {  // phase p = 0.2 + 0.05 u_0 - 0.03 u_4, bins 0.1 s apart around it
+    m.phase_bias = 0.2;
+    m.phase_weights = Eigen::VectorXd::Zero(d);
+    m.phase_weights[0] = 0.05;
+    m.phase_weights[4] = -0.03;
+    m.var_bin_start.resize(o.var_bins);
+    m.var_scale.resize(2, o.var_bins);
+    for (int k = 0; k < o.var_bins; ++k) {
+      m.var_bin_start[k] = 0.2 + 0.1 * (k - o.var_bins / 2);
+      m.var_scale(0, k) = 0.5 + 0.4 * k;
+      m.var_scale(1, k) = 1.5 - 0.1 * k;
+    }
+  }
   return m;
 }
 

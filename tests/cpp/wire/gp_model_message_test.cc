@@ -20,6 +20,7 @@
 #include "support/canonical_bytes.h"
 #include "support/random_gp_model.h"
 #include "wire/model_checksum.h"
+#include "wire/model_fields.h"
 #include "wire/model_header.h"
 
 namespace ttbot::wire {
@@ -32,6 +33,7 @@ prediction::GpTargetModel Model() {
   o.n = 40;
   o.n_inducing = 6;
   o.n_blocks = 4;
+  o.var_bins = 3;
   return test_support::RandomGpModel(o);
 }
 
@@ -57,7 +59,7 @@ TEST(GpModelMessage, RoundTripsAndItsChecksumIsTheCanonicalBytesCrc) {
   const prediction::GpTargetModel model = Model();
   const Msg msg = GpModelMessage(model, 77, 1234);
   const std::vector<uint8_t> bytes = EncodeGpModel(msg);
-  EXPECT_EQ(bytes.size(), GpModelEncodedBytes(15, 40, 6, 4));
+  EXPECT_EQ(bytes.size(), GpModelEncodedBytes(15, 40, 6, 4, 3));
   ModelHeader h;
   ASSERT_TRUE(PeekModelHeader(bytes.data(), bytes.size(), &h));
   EXPECT_EQ(h.version, 77);
@@ -81,6 +83,11 @@ TEST(GpModelMessage, RoundTripsAndItsChecksumIsTheCanonicalBytesCrc) {
   for (double v : msg.signal_var) c.Double(v);
   for (double v : msg.noise_var) c.Double(v);
   c.Double(msg.jitter);
+  c.Int32(3);
+  c.Double(msg.phase_bias);
+  c.Doubles(msg.phase_weights);
+  c.Doubles(msg.var_bin_start);
+  c.Rows(msg.var_scale);
   // The payload is the encoding minus the header, so the canonical form has as many bytes.
   EXPECT_EQ(c.bytes.size(), bytes.size() - kModelHeaderBytes);
   EXPECT_EQ(msg.checksum, static_cast<int64_t>(Crc32(c.bytes.data(), c.bytes.size())));
@@ -155,6 +162,19 @@ TEST(GpModelMessage, BadMessagesAreRefusedNamingTheField) {
   EXPECT_EQ(Refusal(Resealed(m)), "jitter is -1, must be >= 0");
 
   m = good;
+  m.var_scale[1][2] = 0.0;
+  EXPECT_EQ(Refusal(Resealed(m)), "var_scale[1][2] is 0, must be > 0");
+
+  m = good;
+  m.phase_weights[4] = std::nan("");
+  EXPECT_EQ(Refusal(Resealed(m)), "phase_weights[4] is nan");
+
+  m = good;
+  m.var_bin_start[2] = m.var_bin_start[1];
+  EXPECT_EQ(Refusal(Resealed(m)), "var_bin_start[2] is " + FieldNumber(m.var_bin_start[1]) +
+                                      ", not above the one before: the starts must increase strictly");
+
+  m = good;
   m.block_of[11] = 4;
   EXPECT_EQ(Refusal(Resealed(m)), "block_of[11] is 4, not a block of 0..3");
 
@@ -210,8 +230,10 @@ TEST(GpModelMessage, DeclaredSizesOutOfRangeAreRefusedBeforeAnyAllocation) {
       {with(n_blocks_at, 41), "n_blocks 41 is out of range [1, n_train = 40]"},
       // In range, but more than the bytes hold: refused by size before decoding.
       {with(n_train_at, 199'999), "truncated: " + std::to_string(good.size()) +
-                                      " bytes, a gp_target_model_t of n_train 199999, n_inducing 6, n_blocks 4 has " +
-                                      std::to_string(GpModelEncodedBytes(15, 199'999, 6, 4))},
+                                      " bytes, a gp_target_model_t of n_train 199999, n_inducing 6, n_blocks 4 has at least " +
+                                      std::to_string(GpModelEncodedBytes(15, 199'999, 6, 4, 0))},
+      // n_var_bins sits where the arrays before it end.
+      {with(good.size() - 4 - 8 * (1 + 15 + 3 + 6), 65), "n_var_bins 65 is out of range [0, 64]"},
   };
   for (const Case& c : cases) {
     prediction::GpTargetModel m;

@@ -457,6 +457,11 @@ void Fill(gp_target_model_t* m) {
   m->noise_var[0] = 5e-4;
   m->noise_var[1] = 4e-4;
   m->jitter = 1e-8;
+  m->n_var_bins = 2;
+  m->phase_bias = 0.25;
+  m->phase_weights = RampVec(3, 0.01);
+  m->var_bin_start = RampVec(2, 0.1);
+  m->var_scale = {RampVec(2, 0.7), RampVec(2, 1.3)};
 }
 void ExpectEqual(const gp_target_model_t& got, const gp_target_model_t& want) {
   EXPECT_FIELD(utime); EXPECT_FIELD(kind); EXPECT_FIELD(version); EXPECT_FIELD(checksum);
@@ -465,13 +470,16 @@ void ExpectEqual(const gp_target_model_t& got, const gp_target_model_t& want) {
   EXPECT_FIELD(train_u); EXPECT_FIELD(block_of); EXPECT_FIELD(block_scale); EXPECT_FIELD(block_center);
   EXPECT_FIELD(inducing_u); EXPECT_ARRAY(target_mean); EXPECT_FIELD(train_y); EXPECT_FIELD(length_scale);
   EXPECT_ARRAY(signal_var); EXPECT_ARRAY(noise_var); EXPECT_FIELD(jitter);
+  EXPECT_FIELD(n_var_bins); EXPECT_FIELD(phase_bias); EXPECT_FIELD(phase_weights); EXPECT_FIELD(var_bin_start);
+  EXPECT_FIELD(var_scale);
 }
 int EncodedSize(const gp_target_model_t& m) {
   const int d = m.n_inputs, n = m.n_train;
   return 8 + 8 + 1 + 8 + 8 + 1 + 5 * 4 + 2 * d * 8 + n * d * 8 + n * 4 + d * 8 + m.n_blocks * d * 8 +
-         m.n_inducing * d * 8 + 2 * 8 + 2 * n * 8 + 2 * d * 8 + 2 * 8 + 2 * 8 + 8;
+         m.n_inducing * d * 8 + 2 * 8 + 2 * n * 8 + 2 * d * 8 + 2 * 8 + 2 * 8 + 8 +
+         4 + 8 + d * 8 + m.n_var_bins * 8 + 2 * m.n_var_bins * 8;
 }
-constexpr uint64_t Fingerprint(const gp_target_model_t*) { return 0xe6ff0782885f6950ull; }
+constexpr uint64_t Fingerprint(const gp_target_model_t*) { return 0x8a5df6f667f33425ull; }
 
 void Fill(policy_model_t* m) {
   m->utime = 1'700'000'000'000'019;
