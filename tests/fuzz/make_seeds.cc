@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
     o.n = n;
     o.n_inducing = inducing;
     o.n_blocks = blocks;
+    o.var_bins = n > 6 ? 3 : 0;  // the larger one has a variance calibration
     Model("gp_model", ttbot_msgs::model_status_t::KIND_GP, name,
           wire::EncodeGpModel(wire::GpModelMessage(test_support::RandomGpModel(o), 3, 1000)));
   }

@@ -41,7 +41,7 @@ class FitOptions:
     seed: int = 0
     jitter: float = DEFAULT_JITTER
     var_bins: int = 8  # phase bins of the variance calibration (calibration.py)
-    var_folds: int = 5  # its cross-fitting folds; 0: no calibration
+    var_folds: int = 5  # its cross-fitting folds; 0, or fewer than 2 strokes per fold: no calibration
 
 
 def _subset(n: int, k: int, seed: int) -> np.ndarray:
@@ -94,7 +94,10 @@ def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = No
     part = partition(U, opt.budget, opt.max_block, block_scale(hypers), opt.seed)
     model = TargetModel(st, part, U, s.Y.copy(), s.Y.mean(0), tuple(hypers), opt.jitter,
                         int(len(np.unique(s.stroke))))
-    if opt.var_folds:
+    if opt.var_folds and model.n_strokes < 2 * opt.var_folds:
+        logger.warning("no variance calibration: %d strokes, it needs at least %d (2 per fold)", model.n_strokes,
+                       2 * opt.var_folds)
+    elif opt.var_folds:
         def sub(rows):  # the same rules on some of the samples: the calibration's cross-fitting
             p = partition(U[rows], opt.budget, opt.max_block, block_scale(hypers), opt.seed)
             return TargetModel(st, p, U[rows], s.Y[rows], model.y_mean, tuple(hypers), opt.jitter, 0)
