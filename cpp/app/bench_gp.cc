@@ -47,6 +47,11 @@ prediction::GpTargetModel RandomModel(std::mt19937_64* rng) {
   }
   for (int b = 0; b < n_blocks; ++b) m.block_center.row(b) /= count[b];
   m.block_scale = Eigen::VectorXd::Ones(d);
+  // A variance calibration of 8 phase bins, as `ttbot gp fit` makes by default.
+  m.phase_bias = 0.2;
+  m.phase_weights = 0.01 * Eigen::VectorXd::Ones(d);
+  m.var_bin_start = Eigen::VectorXd::LinSpaced(8, 0.0, 0.35);
+  m.var_scale = Eigen::MatrixXd::Constant(2, 8, 1.1);
   return m;
 }
 
@@ -66,7 +71,7 @@ Result BenchGpQuery(double seconds) {
     DoNotOptimize(mean[0] + mean[1] + var[0] + var[1]);
   });
   r.note = "n " + std::to_string(kSamples) + ", B " + std::to_string(p.n_inducing()) + ", " +
-           std::to_string(p.n_blocks()) + " blocks of <= " + std::to_string(p.max_block()) + ", goal p99 <= " +
+           std::to_string(p.n_blocks()) + " blocks of <= " + std::to_string(p.max_block()) + ", 8 phase bins, goal p99 <= " +
            Num(kGpQueryP99GoalUs) + " us";
   r.extra_json = "\"p99_goal_us\": " + Num(kGpQueryP99GoalUs);
   return r;
