@@ -2,8 +2,8 @@
 // The dense products of one GP target query (prediction/gp_target_predictor.h), written as plain
 // loops over column-major arrays and built for the CPU they run on: GCC target_clones for
 // x86-64-v4 (AVX-512), x86-64-v3 (AVX2, FMA) and the baseline, chosen once at load time. The rest
-// of ttbot is built for the baseline (SSE2, no FMA), where these ~45 000 multiply-adds per query
-// took most of its ~11 us; Eigen picks its packet width from the compile flags, so it cannot be
+// of ttbot is built for the baseline (SSE2, no FMA), where these ~45 000 multiply-adds took most
+// of a query's time; Eigen picks its packet width from the compile flags, so it cannot be
 // dispatched per CPU without building it twice (an ODR hazard).
 //
 // The reductions (dot products) are summed in vector lanes, so results differ from a sequential

@@ -194,8 +194,8 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
   for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
   const int b = BlockOf(u_.data());
   // The block's data (~48 kB per axis, a different block from query to query) is asked of memory
-  // now, all at once: waiting for it line by line was a third of a query's time. Of Lambda_b^-1
-  // only the upper triangle is read.
+  // now, all at once, rather than line by line as the products reach it: a fifth off the query's
+  // p99 (ttbot-bench gp_query). Of Lambda_b^-1 only the upper triangle is read.
   const auto prefetch = [](const double* p, long n) {
     const char* c = reinterpret_cast<const char*>(p);
     const long bytes = n * static_cast<long>(sizeof(double));
