@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -192,6 +193,10 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
     return;
   }
   for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
+  if (!u_.allFinite()) {  // no observation (the kernels' exp would read a NaN distance as 0)
+    mean[0] = mean[1] = var[0] = var[1] = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   const int b = BlockOf(u_.data());
   // The block's data (~48 kB per axis, a different block from query to query) is asked of memory
   // now, all at once, rather than line by line as the products reach it: a fifth off the query's

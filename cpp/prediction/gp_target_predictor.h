@@ -10,7 +10,7 @@
 // PicAxis.predict) is the reference this reproduces, step by step:
 //
 //   construction (allocating, off the loop), per axis, with k(a, b) = s2 exp(-|a/l - b/l|^2 / 2)
-//   by explicit differences, whitened by L = chol(K_uu):
+//   by explicit differences (the query: ((a - b) / l) as (a - b) times 1/l), whitened by L = chol(K_uu):
 //     K_uu = k(Z, Z) + jitter s2 I = L L^T;  per block b:  V_b^T = k(U_b, Z) L^-T,
 //     Lambda_b = K_bb - V_b^T V_b + sigma2 I;  M = I + sum_b V_b Lambda_b^-1 V_b^T,
 //     beta = M^-1 sum_b V_b Lambda_b^-1 y_b;  w_b = Lambda_b^-1 (y_b - V_b^T beta)
@@ -20,6 +20,7 @@
 //     c = k_b - V_b^T a,  g = Lambda_b^-1 c,  r = a - V_b g
 //     mean = y_mean + a^T beta + c^T w_b
 //     var  = max(0, s2 - a^T a - c^T g + r^T M^-1 r + sigma2)   (the target's variance)
+//   then, with a calibration, var *= var_scale(axis, bin of the phase) (GpTargetModel)
 // M is A = K_uu + sum K_ub Lambda_b^-1 K_bu of sparse_gp.py whitened (A = L M L^T): A's condition
 // number reaches ~1e10 at this problem's noise, M's stays near n s2 / sigma2, so the two
 // implementations agree to 1e-9 where explicit inverses of A would not.
@@ -95,7 +96,8 @@ class GpTargetPredictor final : public TargetPredictor {
 
   /// Mean and variance of X (index 0) and Z (1) at raw (unstandardised) inputs x[0..d-1], the
   /// variances calibrated when the model has a calibration; with FEATURES_STROKE_SWING and x[15]
-  /// NaN (no swing seen), the prior (not calibrated). Allocation-free.
+  /// NaN (no swing seen), the prior (not calibrated); any other input not finite: NaN means and
+  /// variances (no observation). Allocation-free.
   void PredictInputs(const double* x, double mean[2], double var[2]);
   /// The block a standardised input u[0..d-1] joins (nearest centre, lowest index on a tie).
   /// Allocation-free.

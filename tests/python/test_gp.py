@@ -248,3 +248,21 @@ def test_the_variance_calibration_gives_each_phase_its_coverage():
         else:
             assert ((want[0] <= cover_late) & (cover_late <= want[1])).all(), cover_late
             assert ((want[0] <= cover_early) & (cover_early <= want[1])).all(), cover_early
+
+
+def test_calibration_options_are_checked_before_the_fit_and_update_keeps_it():
+    from ttbot.anticipation import calibration
+
+    s = samples.Samples(np.zeros((4, 15)), np.zeros((4, 2)), np.arange(4), np.zeros(4))
+    for folds, bins, msg in ((1, 8, "var_folds 1"), (5, 0, "var_bins 0"), (5, 65, "var_bins 65")):
+        with pytest.raises(ValueError, match=msg):
+            fit.fit(s, fit.FitOptions(var_folds=folds, var_bins=bins))
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(240, 15))
+    Y = np.c_[np.tanh(X[:, 0]), 0.1 * X[:, 2]] + 0.02 * rng.normal(size=(240, 2))
+    t = rng.uniform(0.0, 0.4, 240)
+    model = fit.fit(samples.Samples(X, Y, np.arange(240) // 8, t), fit.FitOptions(budget=15, max_block=16, n_opt=100,
+                                                                                   restarts=0, var_bins=3))
+    grown = fit.update(model, samples.Samples(X[:40] + 0.1, Y[:40], 100 + np.arange(40) // 8, t[:40]))
+    assert grown.calibration is model.calibration and len(grown.U) == 280
+    assert calibration.bin_starts(np.full(50, 0.2) + 1e-12 * np.arange(50), 4).tolist() == [0.2]  # near-constant: one bin

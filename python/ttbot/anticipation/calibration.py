@@ -35,6 +35,16 @@ import numpy as np
 
 Z95 = 1.959963984540054
 RIDGE = 1e-3  # the phase regression's ridge, on standardised inputs
+MAX_BINS = 64  # wire/gp_model_message.h kMaxGpVarBins
+MIN_EDGE_GAP_S = 1e-9  # bin edges closer than this to the one before are dropped (a near-constant phase)
+
+
+def check_options(folds: int, bins: int) -> None:
+    """folds 0 (no calibration) or >= 2; bins 1..MAX_BINS."""
+    if folds != 0 and folds < 2:
+        raise ValueError(f"var_folds {folds}: 0 (no calibration) or at least 2")
+    if not 1 <= bins <= MAX_BINS:
+        raise ValueError(f"var_bins {bins}: 1 to {MAX_BINS}")
 
 
 @dataclass
@@ -63,6 +73,10 @@ class Calibration:
         if self.weights.shape != (d,) or self.scale.shape != (2, len(self.starts)):
             raise ValueError(f"calibration sizes: weights {self.weights.shape}, starts {self.starts.shape}, "
                              f"scale {self.scale.shape} for {d} inputs")
+        if not (np.isfinite(self.bias) and np.isfinite(self.weights).all() and np.isfinite(self.starts).all()):
+            raise ValueError("calibration phase_bias, phase_weights and bin starts must be finite")
+        if not 1 <= len(self.starts) <= MAX_BINS:
+            raise ValueError(f"calibration has {len(self.starts)} bins, not 1 to {MAX_BINS}")
         if len(self.starts) > 1 and not (np.diff(self.starts) > 0).all():
             raise ValueError("calibration bin starts must increase strictly")
         if not (np.isfinite(self.scale).all() and (self.scale > 0).all()):
@@ -87,8 +101,10 @@ def bin_starts(p: np.ndarray, bins: int) -> np.ndarray:
     for k in range(1, bins):
         i = int(round(k * len(ps) / bins))
         if 0 < i < len(ps) and ps[i - 1] < ps[i]:
-            starts.append(0.5 * (ps[i - 1] + ps[i]))
-    return np.unique(starts)
+            edge = 0.5 * (ps[i - 1] + ps[i])
+            if edge > starts[-1] + MIN_EDGE_GAP_S:
+                starts.append(edge)
+    return np.asarray(starts)
 
 
 def quantile_scale(z: np.ndarray) -> float:
@@ -101,8 +117,9 @@ def fit(model, s, build_sub, folds: int = 5, bins: int = 8, seed: int = 0) -> Ca
     inputs, in order). build_sub(rows) returns the uncalibrated model of those sample rows (the
     same hyperparameters and partition rule); each fold of strokes is predicted by the model of
     the others."""
-    if folds < 2 or bins < 1:
-        raise ValueError(f"need folds >= 2 and bins >= 1, got {folds}, {bins}")
+    check_options(folds, bins)
+    if folds == 0:
+        raise ValueError("folds 0 means no calibration")
     strokes = np.unique(s.stroke)
     if len(strokes) < folds:
         raise ValueError(f"{len(strokes)} strokes cannot make {folds} folds")

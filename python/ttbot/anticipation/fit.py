@@ -11,7 +11,8 @@ variance calibration (calibration.py; beyond the paper).
 hyperparameters and the B inducing inputs stay; each new sample joins its nearest block and
 blocks that outgrow the bound are halved, so a prediction costs the same however many strokes
 the knowledge base holds (the budget). The variance calibration is kept as it was. ``refit=True``
-re-optimises the hyperparameters too.
+re-optimises the hyperparameters too, and drops the calibration (its scales were measured
+against the old ones).
 """
 
 from __future__ import annotations
@@ -85,6 +86,7 @@ def block_scale(hypers) -> np.ndarray:
 
 def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = None) -> TargetModel:
     """The target model of the samples `s` (`hypers`: given, instead of fitted)."""
+    calibration.check_options(opt.var_folds, opt.var_bins)  # before the long part
     if len(s) < 2:
         raise ValueError(f"need at least 2 training samples, got {len(s)}")
     st = Standardiser.fit(s.X)
@@ -117,5 +119,11 @@ def update(model: TargetModel, s: Samples, refit: bool = False, opt: FitOptions 
     Y_all = np.vstack([model.Y, s.Y])
     hypers = hyperparameters(U_all, Y_all, opt) if refit else model.hypers
     part = model.part.grow(U_all)
+    # The calibration's scales are residuals over the old hyperparameters' variances: kept as they
+    # are when those stay, dropped when they are refitted (the old samples' times before the hit,
+    # which a new calibration needs, are not in the model).
+    cal = None if refit else model.calibration
+    if refit and model.calibration is not None:
+        logger.warning("--refit: the variance calibration is dropped (fit the model again to have one)")
     return TargetModel(model.standardiser, part, U_all, Y_all, model.y_mean, tuple(hypers), model.jitter,
-                       model.n_strokes + int(len(np.unique(s.stroke))), calibration=model.calibration)
+                       model.n_strokes + int(len(np.unique(s.stroke))), calibration=cal)

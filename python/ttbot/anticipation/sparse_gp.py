@@ -29,7 +29,7 @@ V_b^T, and with a = L^-1 k_u, beta' = L^T beta = M^-1 sum V_b Lambda_b^-1 y_b:
     c = k_b - V_b^T a,   g = Lambda_b^-1 c,   r = a - V_b g
     mean = y_mean + a^T beta' + c^T w_b,   var = s2 - a^T a - c^T g + r^T M^-1 r + sigma2
 
-(cpp/prediction/gp_target_predictor.h does the same, in the same order). Two limits give the exact GP, and the tests hold them: one block
+(cpp/prediction/gp_target_predictor.h does the same steps; its sums are reassociated, so the two agree to 1e-9, not bit for bit). Two limits give the exact GP, and the tests hold them: one block
 holding every sample (then K_*f and K_ff are exact), and Z = the training inputs (then Q = K).
 
 How the inducing inputs and blocks are chosen (:func:`partition`): in the standardised inputs

@@ -17,7 +17,7 @@ from typing import List, Optional, Tuple, Union
 import numpy as np
 
 from ttbot.anticipation import model_file
-from ttbot.anticipation.calibration import Calibration
+from ttbot.anticipation.calibration import MAX_BINS, Calibration
 from ttbot.anticipation.kernel import Hyper, Standardiser
 from ttbot.anticipation.model_file import ModelFileError
 from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, Partition, PicAxis
@@ -168,8 +168,8 @@ def check_message(m) -> None:
     for name in ("input_scale", "block_scale", "length_scale", "signal_var", "noise_var", "var_scale"):
         if (np.asarray(getattr(m, name), float) <= 0).any():
             raise ModelFileError(f"{name} must be > 0")
-    if m.n_var_bins < 0:
-        raise ModelFileError(f"n_var_bins {m.n_var_bins} is negative")
+    if not 0 <= m.n_var_bins <= MAX_BINS:
+        raise ModelFileError(f"n_var_bins {m.n_var_bins} is out of range [0, {MAX_BINS}]")
     if m.n_var_bins > 1 and not (np.diff(np.asarray(m.var_bin_start, float)) > 0).all():
         raise ModelFileError("var_bin_start must increase strictly")
     if not (np.isfinite(m.jitter) and m.jitter >= 0):

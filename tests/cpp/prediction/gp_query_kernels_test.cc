@@ -19,7 +19,7 @@ constexpr double kTol = 1e-13;  // relative to the magnitude of the sum: reassoc
 struct Case {
   int m, n;
 };
-const Case kCases[] = {{1, 1}, {2, 3}, {3, 4}, {4, 5}, {5, 7}, {8, 8}, {13, 9}, {48, 100}, {100, 48}, {100, 100}};
+const Case kCases[] = {{1, 1}, {2, 3}, {3, 4}, {4, 5}, {6, 6}, {5, 7}, {8, 8}, {13, 9}, {7, 10}, {48, 100}, {100, 48}, {100, 100}};
 
 class GpQueryKernels : public ::testing::Test {
  protected:

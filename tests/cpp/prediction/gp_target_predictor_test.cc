@@ -243,7 +243,9 @@ TEST(GpTargetPredictor, TheCalibrationScalesEachVarianceByItsPhaseBinAndLeavesTh
     for (int i = 0; i < 15; ++i) x[i] = cal.input_mean[i] + cal.input_scale[i] * 2.5 * normal(rng);
     const double u0 = (x[0] - cal.input_mean[0]) / cal.input_scale[0], u4 = (x[4] - cal.input_mean[4]) / cal.input_scale[4];
     const double p = 0.2 + 0.05 * u0 - 0.03 * u4;
-    const int bin = p < 0.1 ? 0 : p < 0.2 ? 1 : p < 0.3 ? 2 : 3;  // below the first start: bin 0
+    int bin = 0;  // the last start <= p; below the first start: bin 0
+    for (int k = 1; k < 4; ++k)
+      if (cal.var_bin_start[k] <= p) bin = k;
     ++seen[bin];
     double mc[2], vc[2], mp[2], vp[2];
     pc.PredictInputs(x, mc, vc);
@@ -254,6 +256,12 @@ TEST(GpTargetPredictor, TheCalibrationScalesEachVarianceByItsPhaseBinAndLeavesTh
     }
   }
   for (int k = 0; k < 4; ++k) EXPECT_GT(seen[k], 10) << "bin " << k << " was not exercised";
+  // An input that is not finite (other than the swing time) is no observation: NaN, as Python.
+  double x[15], mean[2], var[2];
+  for (int i = 0; i < 15; ++i) x[i] = cal.input_mean[i];
+  x[7] = std::nan("");
+  pc.PredictInputs(x, mean, var);
+  for (int a = 0; a < 2; ++a) EXPECT_TRUE(std::isnan(mean[a]) && std::isnan(var[a]));
 }
 
 TEST(GpTargetPredictor, RefusesInconsistentModelsNamingWhatIsWrong) {
