@@ -193,7 +193,7 @@ void GpTargetPredictor::PredictInputs(const double* x, double mean[2], double va
     return;
   }
   for (int i = 0; i < d_; ++i) u_[i] = (x[i] - input_mean_[i]) / input_scale_[i];
-  if (!u_.allFinite()) {  // no observation (the kernels' exp would read a NaN distance as 0)
+  if (!u_.allFinite()) {  // no observation (the kernels' exp gives 0, not NaN, for a NaN argument)
     mean[0] = mean[1] = var[0] = var[1] = std::numeric_limits<double>::quiet_NaN();
     return;
   }
