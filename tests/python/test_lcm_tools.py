@@ -86,6 +86,12 @@ def _udp_port_bound(ns, port, program):
     return any(f":{port} " in line and f'"{program}"' in line for line in out.splitlines())
 
 
+def _udp_recv_queue(ns, port, program):
+    """Bytes waiting in `program`'s UDP socket on `port` (ss's Recv-Q; 0 when it has none)."""
+    out = ns.run(["ss", "-H", "-u", "-a", "-n", "-p"], capture_output=True, text=True).stdout
+    return sum(int(line.split()[1]) for line in out.splitlines() if f":{port} " in line and f'"{program}"' in line)
+
+
 def _udp_counters(ns):
     """The namespace's Udp counters of /proc/net/snmp (InDatagrams, RcvbufErrors, ...)."""
     text = ns.run(["cat", "/proc/net/snmp"], capture_output=True, text=True, check=True).stdout
@@ -133,6 +139,9 @@ def test_logplayer_replay_recorded_by_lcm_logger_keeps_every_channel(rt, tmp_pat
                       capture_output=True, text=True, timeout=60)
         replay_s = time.monotonic() - t0
         time.sleep(0.3)  # the last datagrams are still in flight
+        # Under load the logger may still be reading: SIGINT only once its socket is drained.
+        _wait_until("lcm-logger draining its socket", lambda: _udp_recv_queue(ns, LCM_PORT, "lcm-logger") == 0,
+                    10, rec)
         udp = {k: v - udp_before[k] for k, v in _udp_counters(ns).items()}
         rec.send_signal(signal.SIGINT)  # lcm-logger flushes and closes its log on SIGINT
         rec_out, _ = rec.communicate(timeout=10)
