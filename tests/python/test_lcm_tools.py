@@ -80,16 +80,20 @@ def _wait_until(what, ok, timeout_s, proc=None, poll_s=0.05, detail=lambda: ""):
         time.sleep(poll_s)
 
 
+def _udp_sockets(ns, port, program):
+    """ss's lines (State Recv-Q Send-Q ...) of `program`'s UDP sockets on `port` in the namespace."""
+    out = ns.run(["ss", "-H", "-u", "-a", "-n", "-p"], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if f":{port} " in line and f'"{program}"' in line]
+
+
 def _udp_port_bound(ns, port, program):
     """Whether `program` holds a UDP socket on `port` in the namespace (lcm subscribes there)."""
-    out = ns.run(["ss", "-H", "-u", "-a", "-n", "-p"], capture_output=True, text=True).stdout
-    return any(f":{port} " in line and f'"{program}"' in line for line in out.splitlines())
+    return bool(_udp_sockets(ns, port, program))
 
 
 def _udp_recv_queue(ns, port, program):
-    """Bytes waiting in `program`'s UDP socket on `port` (ss's Recv-Q; 0 when it has none)."""
-    out = ns.run(["ss", "-H", "-u", "-a", "-n", "-p"], capture_output=True, text=True).stdout
-    return sum(int(line.split()[1]) for line in out.splitlines() if f":{port} " in line and f'"{program}"' in line)
+    """Bytes waiting in `program`'s UDP sockets on `port` (ss's Recv-Q)."""
+    return sum(int(line.split()[1]) for line in _udp_sockets(ns, port, program))
 
 
 def _udp_counters(ns):

@@ -93,19 +93,19 @@ def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = No
     U = st(s.X)
     if hypers is None:
         hypers = hyperparameters(U, s.Y, opt)
-    part = partition(U, opt.budget, opt.max_block, block_scale(hypers), opt.seed)
-    model = TargetModel(st, part, U, s.Y.copy(), s.Y.mean(0), tuple(hypers), opt.jitter,
-                        int(len(np.unique(s.stroke))))
+    y_mean = s.Y.mean(0)
+
+    def pic(rows, n_strokes=0):  # the model of these sample rows; all of them, or the calibration's folds
+        part = partition(U[rows], opt.budget, opt.max_block, block_scale(hypers), opt.seed)
+        return TargetModel(st, part, U[rows], s.Y[rows], y_mean, tuple(hypers), opt.jitter, n_strokes)
+
+    model = pic(np.arange(len(s)), int(len(np.unique(s.stroke))))
     if opt.var_folds and model.n_strokes < 2 * opt.var_folds:
         logger.warning("no variance calibration: %d strokes, it needs at least %d (2 per fold)", model.n_strokes,
                        2 * opt.var_folds)
     elif opt.var_folds:
-        def sub(rows):  # the same rules on some of the samples: the calibration's cross-fitting
-            p = partition(U[rows], opt.budget, opt.max_block, block_scale(hypers), opt.seed)
-            return TargetModel(st, p, U[rows], s.Y[rows], model.y_mean, tuple(hypers), opt.jitter, 0)
-
         t0 = time.monotonic()
-        model.calibration = calibration.fit(model, s, sub, opt.var_folds, opt.var_bins, opt.seed)
+        model.calibration = calibration.fit(model, s, pic, opt.var_folds, opt.var_bins, opt.seed)
         logger.info("variance calibration: %d bins, scales X %s, Z %s (%.1f s)", model.calibration.n_bins,
                     np.array2string(model.calibration.scale[0], precision=2),
                     np.array2string(model.calibration.scale[1], precision=2), time.monotonic() - t0)
