@@ -104,6 +104,22 @@ def test_the_fit_finds_the_irrelevant_inputs():
     assert h.noise_var == pytest.approx(0.05 ** 2, rel=0.5)
 
 
+def test_the_search_gives_the_same_hyperparameters_in_workers_as_in_process():
+    """Each start runs on one BLAS thread wherever it runs, so two worker processes find exactly
+    what one process does; and the best start is the one with the highest log p."""
+    rng = np.random.default_rng(4)
+    U = rng.normal(size=(120, 3))
+    y = np.sin(U[:, 0]) + 0.1 * rng.normal(size=120)
+    jobs = exact_gp.jobs_for(U, y - y.mean(), restarts=2, seed=3)
+    one = [exact_gp.run_job(j) for j in jobs]
+    h1 = exact_gp.optimise(U, y - y.mean(), restarts=2, seed=3, workers=1)
+    h2 = exact_gp.optimise(U, y - y.mean(), restarts=2, seed=3, workers=2)
+    np.testing.assert_array_equal(h1.theta, h2.theta)
+    best = max(one, key=lambda r: r[0])
+    np.testing.assert_array_equal(h1.theta, Hyper.from_theta(best[1]).theta)
+    assert all(exact_gp.log_marginal_likelihood(U, y - y.mean(), h1.theta, False)[0] >= v - 1e-9 for v, _, _ in one)
+
+
 def _small_model():
     rng = np.random.default_rng(5)
     X = rng.normal(size=(300, 15))

@@ -31,7 +31,7 @@ HELD_OUT_SETS = ("test", "other_players")
 def options(args) -> gp_fit.FitOptions:
     d = gp_fit.FitOptions()
     return gp_fit.FitOptions(budget=args.budget or d.budget, max_block=args.max_block or d.max_block,
-                             n_opt=args.n_opt or d.n_opt, restarts=args.restarts or d.restarts, seed=args.seed,
+                             n_opt=args.n_opt or d.n_opt, restarts=d.restarts if args.restarts is None else args.restarts, seed=args.seed,
                              var_bins=d.var_bins if args.var_bins is None else args.var_bins,
                              var_folds=d.var_folds if args.var_folds is None else args.var_folds)
 
@@ -111,7 +111,8 @@ def add_parser(sub) -> None:
         p.add_argument("--budget", type=int, metavar="B", help=f"global inducing inputs (default {d.budget})")
         p.add_argument("--max-block", type=int, help=f"most samples in a local block (default {d.max_block})")
         p.add_argument("--n-opt", type=int, help=f"samples of the hyperparameter fit (default {d.n_opt})")
-        p.add_argument("--restarts", type=int, help=f"L-BFGS-B starts per axis (default {d.restarts})")
+        p.add_argument("--restarts", type=int,
+                       help=f"random L-BFGS-B starts per axis, besides two fixed ones (default {d.restarts})")
         p.add_argument("--seed", type=int, default=0)
         p.add_argument("--var-bins", type=int, help=f"phase bins of the variance calibration (default {d.var_bins})")
         p.add_argument("--var-folds", type=int,

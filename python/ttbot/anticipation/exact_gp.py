@@ -9,9 +9,8 @@ likelihood (Rasmussen and Williams 2006, Algorithm 2.1 and Sec. 5.4.1).
 with theta = (log l_1..d, log s2, log sigma2) (kernel.py): dK/dlog l_i = K_f o D_i / l_i^2
 (D_i the squared differences of input i), dK/dlog s2 = K_f, dK/dlog sigma2 = sigma2 I.
 
-:func:`optimise` maximises log p with scipy's L-BFGS-B from several starts (coarse to fine, see
-there): the first at unit length scales, s2 = var(y) and sigma2 = var(y) / 10, the others given
-or drawn around it in log space from a seeded generator. The targets are centred by their mean
+:func:`optimise` maximises log p with scipy's L-BFGS-B from several starts (:func:`starts_for`),
+each run on all the samples, in worker processes when asked. The targets are centred by their mean
 (the GP's constant mean).
 """
 
@@ -19,10 +18,11 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 import scipy.optimize as sopt
 
 from ttbot.anticipation.kernel import Hyper, se_ard
@@ -46,15 +46,19 @@ def log_marginal_likelihood(U: np.ndarray, y: np.ndarray, theta: np.ndarray,
     n, d = U.shape
     Kf = se_ard(U, U, h)
     K = Kf + h.noise_var * np.eye(n)
-    try:
-        L = np.linalg.cholesky(K)
-    except np.linalg.LinAlgError:
+    # LAPACK directly: K^-1 from the factor by potri costs half of cho_solve(L, I), and the
+    # gradient needs K^-1 at every step of the search.
+    L, info = lapack.dpotrf(K, lower=1, clean=1)
+    if info != 0:
         return -np.inf, (np.zeros_like(theta) if gradient else None)
-    alpha = sla.cho_solve((L, True), y)
+    alpha, _ = lapack.dpotrs(L, y, lower=1)
     lml = -0.5 * y @ alpha - np.log(np.diag(L)).sum() - 0.5 * n * np.log(2 * np.pi)
     if not gradient:
         return float(lml), None
-    Kinv = sla.cho_solve((L, True), np.eye(n))
+    Kinv, info = lapack.dpotri(L, lower=1)  # its lower triangle
+    if info != 0:
+        return -np.inf, np.zeros_like(theta)
+    Kinv = np.tril(Kinv) + np.tril(Kinv, -1).T
     W = np.outer(alpha, alpha) - Kinv
     WK = W * Kf
     grad = np.empty(d + 2)
@@ -81,40 +85,75 @@ def _run(U, y, theta0, b, max_iter):
     return (-res.fun if np.isfinite(res.fun) else -np.inf), res.x, res.nit
 
 
-def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 3, seed: int = 0, max_iter: int = 200,
-             starts: Sequence[np.ndarray] = (), coarse_n: int = 300) -> Hyper:
-    """The hyperparameters of the best of several L-BFGS-B runs (y centred).
+@dataclass(frozen=True)
+class SearchJob:
+    """One L-BFGS-B run of the search (picklable: the runs go to worker processes)."""
 
-    The log likelihood has several local optima here (which inputs matter is a discrete
-    choice), so the search is coarse to fine: every start — the default one, the given
-    `starts` (theta vectors), and `restarts - 1` random ones — runs on a seeded subset of
-    `coarse_n` samples; the best two go on to the full set from where they ended."""
-    n, d = U.shape
-    if n < 2:
-        raise ValueError(f"need at least 2 samples to fit hyperparameters, got {n}")
-    y_var = float(max(np.var(y), 1e-12))
+    U: np.ndarray
+    y: np.ndarray  # centred
+    theta0: np.ndarray
+    max_iter: int = 200
+
+
+def run_job(job: SearchJob) -> Tuple[float, np.ndarray, int]:
+    """(log p, theta, iterations) of one start, on one BLAS thread: the runs are the parallel
+    part, and a fixed thread count keeps the result the same however many workers run them."""
+    with _one_blas_thread():
+        return _run(job.U, job.y, job.theta0, bounds(job.U.shape[1], float(max(np.var(job.y), 1e-12))), job.max_iter)
+
+
+def _one_blas_thread():
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
+
+
+def starts_for(d: int, y_var: float, restarts: int = 1, seed: int = 0, starts: Sequence[np.ndarray] = ()):
+    """The search's starts: the default one (unit length scales, s2 = var(y), sigma2 = var(y) / 10),
+    the given `starts` (theta vectors, clipped to the bounds), and `restarts` random ones drawn
+    around the default in log space (N(0, 1) per parameter, seeded)."""
     b = bounds(d, y_var)
     lo, hi = np.array([x[0] for x in b]), np.array([x[1] for x in b])
     start = np.r_[np.zeros(d), np.log(y_var), np.log(0.1 * y_var)]
     rng = np.random.default_rng(seed)
-    cands = [start] + [np.clip(np.asarray(s, float), lo, hi) for s in starts]
-    cands += [np.clip(start + rng.normal(0.0, 1.0, d + 2), lo, hi) for _ in range(max(0, restarts - 1))]
-    if n > coarse_n and len(cands) > 2:
-        sub = np.sort(rng.choice(n, size=coarse_n, replace=False))
-        coarse = [_run(U[sub], y[sub] - y[sub].mean(), c, b, max_iter) for c in cands]
-        for i, (v, _, it) in enumerate(coarse):
-            logger.debug("coarse start %d: log p = %.3f after %d iterations", i, v, it)
-        order = np.argsort([-v for v, _, _ in coarse])
-        cands = [coarse[i][1] for i in order[:2]]
-    best_theta, best = None, -np.inf
-    for i, c in enumerate(cands):
-        v, theta, it = _run(U, y, c, b, max_iter)
-        logger.debug("start %d: log p = %.3f after %d iterations", i, v, it)
-        if v > best:
-            best, best_theta = v, theta
-    if best_theta is None:
+    return ([start] + [np.clip(np.asarray(s, float), lo, hi) for s in starts]
+            + [np.clip(start + rng.normal(0.0, 1.0, d + 2), lo, hi) for _ in range(max(0, restarts))])
+
+
+def jobs_for(U: np.ndarray, y: np.ndarray, restarts: int = 1, seed: int = 0, max_iter: int = 200,
+             starts: Sequence[np.ndarray] = ()) -> List[SearchJob]:
+    n, d = U.shape
+    if n < 2:
+        raise ValueError(f"need at least 2 samples to fit hyperparameters, got {n}")
+    y_var = float(max(np.var(y), 1e-12))
+    return [SearchJob(U, y, th, max_iter) for th in starts_for(d, y_var, restarts, seed, starts)]
+
+
+def best_of(results) -> Hyper:
+    """The hyperparameters of the run with the highest log p."""
+    v, theta, _ = max(results, key=lambda r: r[0])
+    if not np.isfinite(v):
         raise RuntimeError("the marginal likelihood could not be evaluated at any start (K not positive definite)")
-    return Hyper.from_theta(best_theta)
+    return Hyper.from_theta(theta)
+
+
+def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 1, seed: int = 0, max_iter: int = 200,
+             starts: Sequence[np.ndarray] = (), workers: int = 1) -> Hyper:
+    """The hyperparameters of the best of several L-BFGS-B runs on all of (U, y) (y centred); the
+    starts are :func:`starts_for`'s. The log likelihood has several local optima here (which
+    inputs matter is a discrete choice). Every start runs on all the samples: screening them on
+    a subset of 300 and refining the best two, as done before, was tried. On the seed-1
+    knowledge base it led X to a log p of -303 on the 1000 samples fitted, where the default
+    start run on the 1000 reaches -240 (with the racket's lateral position relevant instead of
+    ignored); the optimum of a random start that beat the others on the subset lost on the whole."""
+    from ttbot.executor import LocalExecutor
+
+    jobs = jobs_for(U, y, restarts, seed, max_iter, starts)
+    with LocalExecutor(min(workers, len(jobs))) as ex:
+        results = ex.map(run_job, jobs)
+    for i, (v, _, it) in enumerate(results):
+        logger.debug("start %d: log p = %.3f after %d iterations", i, v, it)
+    return best_of(results)
 
 
 @dataclass

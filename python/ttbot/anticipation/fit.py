@@ -18,6 +18,7 @@ against the old ones).
 from __future__ import annotations
 
 import logging
+import os
 import time
 from dataclasses import dataclass
 from typing import Optional
@@ -38,7 +39,8 @@ class FitOptions:
     budget: int = 100  # B, global inducing inputs
     max_block: int = 64  # most samples in a local block
     n_opt: int = 1000  # samples of the hyperparameter fit
-    restarts: int = 4  # random L-BFGS-B starts per axis, besides the default and the phase-local one
+    restarts: int = 1  # random L-BFGS-B starts per axis, besides the default and the phase-local one
+    workers: int = 0  # processes of the hyperparameter search (0: one per core)
     seed: int = 0
     jitter: float = DEFAULT_JITTER
     var_bins: int = 8  # phase bins of the variance calibration (calibration.py)
@@ -66,17 +68,28 @@ def _phase_local_starts(d: int, y_var: float):
 
 
 def hyperparameters(U: np.ndarray, Y: np.ndarray, opt: FitOptions):
-    """Both axes' hyperparameters, fitted on the same subset (_subset)."""
+    """Both axes' hyperparameters, fitted on the same subset (_subset). Every start of both axes
+    is one job, so the two cores share the work (exact_gp.run_job)."""
+    from ttbot.executor import LocalExecutor
+
     rows = _subset(len(U), opt.n_opt, opt.seed)
-    out = []
+    jobs = []
     for a in range(2):
         y = Y[rows, a]
-        t0 = time.monotonic()
-        h = exact_gp.optimise(U[rows], y - y.mean(), restarts=opt.restarts, seed=opt.seed + a,
-                              starts=_phase_local_starts(U.shape[1], float(np.var(y))))
-        logger.info("axis %s: l = %s, s2 = %.3g, sigma2 = %.3g (%.1f s)", "XZ"[a],
-                    np.array2string(h.length_scale, precision=2), h.signal_var, h.noise_var, time.monotonic() - t0)
+        jobs.append(exact_gp.jobs_for(U[rows], y - y.mean(), restarts=opt.restarts, seed=opt.seed + a,
+                                      starts=_phase_local_starts(U.shape[1], float(np.var(y)))))
+    t0 = time.monotonic()
+    with LocalExecutor(min(opt.workers or os.cpu_count() or 1, 2 * len(jobs[0]))) as ex:
+        results = ex.map(exact_gp.run_job, jobs[0] + jobs[1])
+    out = []
+    for a in range(2):
+        mine = results[a * len(jobs[0]):(a + 1) * len(jobs[0])]
+        h = exact_gp.best_of(mine)
+        logger.info("axis %s: l = %s, s2 = %.3g, sigma2 = %.3g (log p per start %s)", "XZ"[a],
+                    np.array2string(h.length_scale, precision=2), h.signal_var, h.noise_var,
+                    " ".join(f"{v:.1f}" for v, _, _ in mine))
         out.append(h)
+    logger.info("hyperparameters: %d L-BFGS-B runs in %.1f s", len(results), time.monotonic() - t0)
     return tuple(out)
 
 

@@ -5,7 +5,7 @@ with ``python -m ttbot.anticipation.lspi_bench``; not a timed test, the machine 
   = 320k samples, for K = 50, 100, 200: goal well under 60 s each;
 - one Online LSTD-Q update + solve (Algorithm 2, online_lstdq.py) at K = 200 (dim phi = 802):
   goal <= 5 ms; and the kept inverse against a direct solve afterwards. Timed with the default
-  BLAS threads and with one (threadpoolctl, when installed): on a 2-core machine that also runs
+  BLAS threads and with one (threadpoolctl): on a 2-core machine that also runs
   simulations, OpenBLAS's threads make an 800 x 800 matrix-vector product ~100x slower than one
   thread does, so one BLAS thread (OPENBLAS_NUM_THREADS=1) is the setting for online updates.
 
@@ -47,15 +47,12 @@ def synthetic_episodes(n_episodes: int = 500, T: int = 40, R: int = 5, seed: int
 
 
 def run(Ks=(50, 100, 200), online_updates: int = 200) -> dict:
-    """Every figure with the default BLAS threads, and again with one (when threadpoolctl is
-    installed)."""
+    """Every figure with the default BLAS threads, and again with one."""
     samples = eps.from_episodes(synthetic_episodes())
     out = {"samples": len(samples), "lspi_goal_s": LSPI_GOAL_S, "online_goal_ms": ONLINE_GOAL_MS,
            "default BLAS threads": _run(samples, Ks, online_updates)}
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return out
+    from threadpoolctl import threadpool_limits
+
     with threadpool_limits(1):
         out["1 BLAS thread"] = _run(samples, Ks, online_updates)
     return out
