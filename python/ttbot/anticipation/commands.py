@@ -32,6 +32,7 @@ def options(args) -> gp_fit.FitOptions:
     d = gp_fit.FitOptions()
     return gp_fit.FitOptions(budget=args.budget or d.budget, max_block=args.max_block or d.max_block,
                              n_opt=args.n_opt or d.n_opt, restarts=d.restarts if args.restarts is None else args.restarts, seed=args.seed,
+                             inducing_iters=d.inducing_iters if args.inducing_iters is None else args.inducing_iters,
                              var_bins=d.var_bins if args.var_bins is None else args.var_bins,
                              var_folds=d.var_folds if args.var_folds is None else args.var_folds)
 
@@ -72,7 +73,7 @@ def cmd_eval(args) -> int:
         kb = smp.samples(sets["knowledge_base"])
         held = smp.stack([smp.samples(sets[n], smp.EVAL_TIMES) for n in HELD_OUT_SETS])
         model = gp_fit.fit(kb, opt)
-        out["sparse_vs_exact"] = sve.budget_sweep(model, held, args.budgets, opt.max_block, opt.seed)
+        out["sparse_vs_exact"] = sve.budget_sweep(model, held, args.budgets, opt)
         scale = None
         try:
             more = smp.samples(cv.load_sets(args.data, [MORE_STROKES_SET])[MORE_STROKES_SET])
@@ -113,6 +114,8 @@ def add_parser(sub) -> None:
         p.add_argument("--n-opt", type=int, help=f"samples of the hyperparameter fit (default {d.n_opt})")
         p.add_argument("--restarts", type=int,
                        help=f"random L-BFGS-B starts per axis, besides two fixed ones (default {d.restarts})")
+        p.add_argument("--inducing-iters", type=int,
+                       help=f"L-BFGS-B iterations on the inducing inputs, 0: k-means centres (default {d.inducing_iters})")
         p.add_argument("--seed", type=int, default=0)
         p.add_argument("--var-bins", type=int, help=f"phase bins of the variance calibration (default {d.var_bins})")
         p.add_argument("--var-folds", type=int,

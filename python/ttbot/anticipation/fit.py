@@ -4,8 +4,9 @@
 -> each axis's hyperparameters by maximum marginal likelihood of the exact GP (exact_gp.optimise)
 on a seeded random subset of `n_opt` samples (the exact likelihood of all samples is cubic in
 their number; see _subset) -> the partition (inducing inputs and blocks, sparse_gp.partition) in the inputs scaled by
-the axes' geometric-mean length scales -> the PIC predictor of each axis -> the phase-dependent
-variance calibration (calibration.py; beyond the paper).
+the axes' geometric-mean length scales -> the inducing inputs moved to maximise the PITC
+likelihood (inducing.py) -> the PIC predictor of each axis -> the phase-dependent variance
+calibration (calibration.py; beyond the paper).
 
 ``update``: the new strokes' samples join the knowledge base. The standardisation, the
 hyperparameters and the B inducing inputs stay; each new sample joins its nearest block and
@@ -25,10 +26,10 @@ from typing import Optional
 
 import numpy as np
 
-from ttbot.anticipation import calibration, exact_gp
+from ttbot.anticipation import calibration, exact_gp, inducing
 from ttbot.anticipation.kernel import Standardiser
 from ttbot.anticipation.samples import Samples
-from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, partition
+from ttbot.anticipation.sparse_gp import DEFAULT_JITTER, Partition, partition
 from ttbot.anticipation.target_model import TargetModel
 
 logger = logging.getLogger(__name__)
@@ -43,6 +44,7 @@ class FitOptions:
     workers: int = 0  # processes of the hyperparameter search (0: one per core)
     seed: int = 0
     jitter: float = DEFAULT_JITTER
+    inducing_iters: int = 25  # L-BFGS-B iterations on the inducing inputs (inducing.py); 0: k-means centres
     var_bins: int = 8  # phase bins of the variance calibration (calibration.py)
     var_folds: int = 5  # its cross-fitting folds; 0, or fewer than 2 strokes per fold: no calibration
 
@@ -97,6 +99,17 @@ def block_scale(hypers) -> np.ndarray:
     return np.sqrt(hypers[0].length_scale * hypers[1].length_scale)
 
 
+def sparse_partition(U: np.ndarray, Y: np.ndarray, y_mean: np.ndarray, hypers, opt: FitOptions,
+                     budget: Optional[int] = None) -> Partition:
+    """The blocks and the inducing inputs of the standardised samples U: k-means (sparse_gp.partition),
+    then the inducing inputs moved by the PITC likelihood (inducing.py). `budget`: B, if not opt's."""
+    part = partition(U, opt.budget if budget is None else budget, opt.max_block, block_scale(hypers), opt.seed)
+    if len(part.inducing) >= len(U):  # B = N: the inducing inputs are the samples, nothing to move
+        return part
+    Z = inducing.optimise(part.inducing, U, Y, y_mean, hypers, part.members(), opt.jitter, opt.inducing_iters)
+    return Partition(Z, part.block_of, part.centers, part.scale, part.max_block)
+
+
 def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = None) -> TargetModel:
     """The target model of the samples `s` (`hypers`: given, instead of fitted)."""
     calibration.check_options(opt.var_folds, opt.var_bins)  # before the long part
@@ -108,9 +121,18 @@ def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = No
         hypers = hyperparameters(U, s.Y, opt)
     y_mean = s.Y.mean(0)
 
-    def pic(rows, n_strokes=0):  # the model of these sample rows; all of them, or the calibration's folds
-        part = partition(U[rows], opt.budget, opt.max_block, block_scale(hypers), opt.seed)
-        return TargetModel(st, part, U[rows], s.Y[rows], y_mean, tuple(hypers), opt.jitter, n_strokes)
+    part = sparse_partition(U, s.Y, y_mean, hypers, opt)
+    Z = part.inducing
+
+    def pic(rows, n_strokes=0):
+        """The model of these sample rows (all of them, or a calibration fold's): their own blocks,
+        and the inducing inputs found on all the samples, which like the hyperparameters belong
+        to the fit (a fold's model does not search them again: 5 searches would double the time)."""
+        p = part if len(rows) == len(U) else partition(U[rows], opt.budget, opt.max_block, block_scale(hypers),
+                                                       opt.seed)
+        if len(p.inducing) < len(rows):
+            p = Partition(Z, p.block_of, p.centers, p.scale, p.max_block)
+        return TargetModel(st, p, U[rows], s.Y[rows], y_mean, tuple(hypers), opt.jitter, n_strokes)
 
     model = pic(np.arange(len(s)), int(len(np.unique(s.stroke))))
     if opt.var_folds and model.n_strokes < 2 * opt.var_folds:

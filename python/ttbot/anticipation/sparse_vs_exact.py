@@ -29,7 +29,6 @@ from ttbot.anticipation import fit as gp_fit
 from ttbot.anticipation import samples as smp
 from ttbot.anticipation.exact_gp import ExactGP
 from ttbot.anticipation.kernel import se_ard
-from ttbot.anticipation.sparse_gp import partition
 from ttbot.anticipation.target_model import TargetModel
 
 logger = logging.getLogger(__name__)
@@ -59,13 +58,15 @@ class _Exact:
         return np.stack([m for m, _ in out], 1), np.stack([v for _, v in out], 1)
 
 
-def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[int], max_block: int,
-                 seed: int = 0) -> dict:
+def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[int],
+                 opt: gp_fit.FitOptions = gp_fit.FitOptions()) -> dict:
+    """Each B's sparse model is built as ``fit`` builds the model (gp_fit.sparse_partition: blocks
+    of at most opt.max_block, inducing inputs searched for opt.inducing_iters iterations)."""
     exact = _Exact(model)
     m_ex, _ = exact.predict(held_out.X)
     rows = []
     for B in [b for b in budgets if b < len(model.U)]:
-        part = partition(model.U, int(B), max_block, gp_fit.block_scale(model.hypers), seed)
+        part = gp_fit.sparse_partition(model.U, model.Y, model.y_mean, model.hypers, opt, budget=int(B))
         sparse = TargetModel(model.standardiser, part, model.U, model.Y, model.y_mean, model.hypers, model.jitter,
                              model.n_strokes)
         m_sp, _ = sparse.predict(held_out.X)
@@ -80,7 +81,7 @@ def budget_sweep(model: TargetModel, held_out: smp.Samples, budgets: Sequence[in
     exact_us = 1e6 * query_time(exact.predict, held_out.X)
     rows.append({"B": int(len(model.U)), "whole_set": True, "rms_vs_exact_cm": [0.0, 0.0],
                  "x_error_cm": float(100 * np.abs(m_ex[:, 0] - held_out.Y[:, 0]).mean()), "query_us": exact_us})
-    return {"n_train": int(len(model.U)), "max_block": int(max_block),
+    return {"n_train": int(len(model.U)), "max_block": int(opt.max_block), "inducing_iters": int(opt.inducing_iters),
             "exact_x_error_cm": float(100 * np.abs(m_ex[:, 0] - held_out.Y[:, 0]).mean()),
             "exact_query_us": exact_us, "sweep": rows}
 
