@@ -127,8 +127,8 @@ def summarise(times, Y, mean, var, rmean, rvar, players, folds, seed, opt) -> di
     out = {
         "protocol": f"{folds}-fold cross validation by stroke over knowledge_base + other_players (seed {seed}); "
                     f"GP and ridge learned on the training folds only",
-        "options": {k: getattr(opt, k) for k in ("budget", "max_block", "n_opt", "restarts", "seed", "jitter",
-                                                 "var_bins", "var_folds")},
+        "options": {k: getattr(opt, k) for k in ("budget", "max_block", "n_opt", "restarts", "inducing_iters", "seed",
+                                                 "jitter", "var_bins", "var_folds")},
         "t_before_hit_s": [float(t) for t in times],
         "strokes": [int(o.sum()) for o in ok],
         "x_error_cm": [100 * v for v in _curve(err[..., 0], ok)],
