@@ -4,8 +4,8 @@
 -> each axis's hyperparameters by maximum marginal likelihood of the exact GP (exact_gp.optimise)
 on a seeded random subset of `n_opt` samples (the exact likelihood of all samples is cubic in
 their number; see _subset) -> the partition (inducing inputs and blocks, sparse_gp.partition) in the inputs scaled by
-the axes' geometric-mean length scales -> the inducing inputs moved to maximise the PITC
-likelihood (inducing.py) -> the PIC predictor of each axis -> the phase-dependent variance
+the axes' geometric-mean length scales -> the inducing inputs moved to maximise Titsias's
+variational bound (inducing.py) -> the PIC predictor of each axis -> the phase-dependent variance
 calibration (calibration.py; beyond the paper).
 
 ``update``: the new strokes' samples join the knowledge base. The standardisation, the
@@ -102,11 +102,11 @@ def block_scale(hypers) -> np.ndarray:
 def sparse_partition(U: np.ndarray, Y: np.ndarray, y_mean: np.ndarray, hypers, opt: FitOptions,
                      budget: Optional[int] = None) -> Partition:
     """The blocks and the inducing inputs of the standardised samples U: k-means (sparse_gp.partition),
-    then the inducing inputs moved by the PITC likelihood (inducing.py). `budget`: B, if not opt's."""
+    then the inducing inputs moved by Titsias's bound (inducing.py). `budget`: B, if not opt's."""
     part = partition(U, opt.budget if budget is None else budget, opt.max_block, block_scale(hypers), opt.seed)
     if len(part.inducing) >= len(U):  # B = N: the inducing inputs are the samples, nothing to move
         return part
-    Z = inducing.optimise(part.inducing, U, Y, y_mean, hypers, part.members(), opt.jitter, opt.inducing_iters)
+    Z = inducing.optimise(part.inducing, U, Y, y_mean, hypers, opt.jitter, opt.inducing_iters)
     return Partition(Z, part.block_of, part.centers, part.scale, part.max_block)
 
 
