@@ -57,7 +57,7 @@ def figure7(r: dict, path: Path) -> None:
         ax.set_title(f"sparse vs exact ({s['n_train']} samples)")
         h1, l1 = ax.get_legend_handles_labels()
         h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, fontsize=8)
+        ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="center left")
         ax.grid(alpha=0.3)
     fig.tight_layout()
     from ttbot.plots import save
