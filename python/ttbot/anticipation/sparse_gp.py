@@ -35,7 +35,8 @@ holding every sample (then K_*f and K_ff are exact), and Z = the training inputs
 How the inducing inputs and blocks are chosen (:func:`partition`): in the standardised inputs
 scaled by the two axes' geometric-mean length scale (distances as both kernels see them),
 - the inducing inputs are the B centres of k-means (k-means++ start, seeded) over the samples;
-  with B >= n they are the samples themselves;
+  with B >= n they are the samples themselves. The fit then moves them by Titsias's variational
+  bound (inducing.py, fit.sparse_partition);
 - the blocks are k-means clusters of mean size max_block / 2; a cluster larger than max_block
   is halved at the median of its widest scaled input until none is. A block's centre is the mean
   of its members. :meth:`Partition.grow` adds samples to the nearest block and halves blocks
