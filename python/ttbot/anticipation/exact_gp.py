@@ -137,6 +137,23 @@ def best_of(results) -> Hyper:
     return Hyper.from_theta(theta)
 
 
+def search(job_lists: Sequence[List[SearchJob]], workers: int = 1):
+    """Runs every start of every problem (one list of jobs each) as one map over `workers`
+    processes, so several axes share the cores; per problem, its best hyperparameters and every
+    start's (log p, theta, iterations)."""
+    from ttbot.executor import LocalExecutor
+
+    flat = [j for jobs in job_lists for j in jobs]
+    with LocalExecutor(max(1, min(workers, len(flat)))) as ex:
+        results = ex.map(run_job, flat)
+    out, k = [], 0
+    for jobs in job_lists:
+        mine = results[k:k + len(jobs)]
+        k += len(jobs)
+        out.append((best_of(mine), mine))
+    return out
+
+
 def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 1, seed: int = 0, max_iter: int = 200,
              starts: Sequence[np.ndarray] = (), workers: int = 1) -> Hyper:
     """The hyperparameters of the best of several L-BFGS-B runs on all of (U, y) (y centred); the
@@ -146,14 +163,10 @@ def optimise(U: np.ndarray, y: np.ndarray, restarts: int = 1, seed: int = 0, max
     knowledge base it led X to a log p of -303 on the 1000 samples fitted, where the default
     start run on the 1000 reaches -240 (with the racket's lateral position relevant instead of
     ignored); the optimum of a random start that beat the others on the subset lost on the whole."""
-    from ttbot.executor import LocalExecutor
-
-    jobs = jobs_for(U, y, restarts, seed, max_iter, starts)
-    with LocalExecutor(min(workers, len(jobs))) as ex:
-        results = ex.map(run_job, jobs)
+    [(h, results)] = search([jobs_for(U, y, restarts, seed, max_iter, starts)], workers)
     for i, (v, _, it) in enumerate(results):
         logger.debug("start %d: log p = %.3f after %d iterations", i, v, it)
-    return best_of(results)
+    return h
 
 
 @dataclass

@@ -71,9 +71,7 @@ def _phase_local_starts(d: int, y_var: float):
 
 def hyperparameters(U: np.ndarray, Y: np.ndarray, opt: FitOptions):
     """Both axes' hyperparameters, fitted on the same subset (_subset). Every start of both axes
-    is one job, so the two cores share the work (exact_gp.run_job)."""
-    from ttbot.executor import LocalExecutor
-
+    is one job of one search, so the two cores share the work (exact_gp.search)."""
     rows = _subset(len(U), opt.n_opt, opt.seed)
     jobs = []
     for a in range(2):
@@ -81,18 +79,13 @@ def hyperparameters(U: np.ndarray, Y: np.ndarray, opt: FitOptions):
         jobs.append(exact_gp.jobs_for(U[rows], y - y.mean(), restarts=opt.restarts, seed=opt.seed + a,
                                       starts=_phase_local_starts(U.shape[1], float(np.var(y)))))
     t0 = time.monotonic()
-    with LocalExecutor(min(opt.workers or os.cpu_count() or 1, 2 * len(jobs[0]))) as ex:
-        results = ex.map(exact_gp.run_job, jobs[0] + jobs[1])
-    out = []
-    for a in range(2):
-        mine = results[a * len(jobs[0]):(a + 1) * len(jobs[0])]
-        h = exact_gp.best_of(mine)
+    found = exact_gp.search(jobs, opt.workers or os.cpu_count() or 1)
+    for a, (h, runs) in enumerate(found):
         logger.info("axis %s: l = %s, s2 = %.3g, sigma2 = %.3g (log p per start %s)", "XZ"[a],
                     np.array2string(h.length_scale, precision=2), h.signal_var, h.noise_var,
-                    " ".join(f"{v:.1f}" for v, _, _ in mine))
-        out.append(h)
-    logger.info("hyperparameters: %d L-BFGS-B runs in %.1f s", len(results), time.monotonic() - t0)
-    return tuple(out)
+                    " ".join(f"{v:.1f}" for v, _, _ in runs))
+    logger.info("hyperparameters: %d L-BFGS-B runs in %.1f s", sum(len(j) for j in jobs), time.monotonic() - t0)
+    return tuple(h for h, _ in found)
 
 
 def block_scale(hypers) -> np.ndarray:
@@ -128,10 +121,11 @@ def fit(s: Samples, opt: FitOptions = FitOptions(), hypers: Optional[tuple] = No
         """The model of these sample rows (all of them, or a calibration fold's): their own blocks,
         and the inducing inputs found on all the samples, which like the hyperparameters belong
         to the fit (a fold's model does not search them again: 5 searches would double the time)."""
-        p = part if len(rows) == len(U) else partition(U[rows], opt.budget, opt.max_block, block_scale(hypers),
-                                                       opt.seed)
-        if len(p.inducing) < len(rows):
-            p = Partition(Z, p.block_of, p.centers, p.scale, p.max_block)
+        if len(rows) == len(U):
+            p = part
+        else:  # a fold: its own blocks; the fit's inducing inputs unless B covers the fold's samples
+            p = partition(U[rows], opt.budget, opt.max_block, block_scale(hypers), opt.seed,
+                          inducing=Z if len(Z) < len(rows) else None)
         return TargetModel(st, p, U[rows], s.Y[rows], y_mean, tuple(hypers), opt.jitter, n_strokes)
 
     model = pic(np.arange(len(s)), int(len(np.unique(s.stroke))))

@@ -124,13 +124,16 @@ def _kmeans(S: np.ndarray, k: int, seed: int) -> np.ndarray:
     return centers
 
 
-def partition(U: np.ndarray, n_inducing: int, max_block: int, scale: np.ndarray, seed: int = 0) -> Partition:
-    """Chooses the inducing inputs and blocks (module doc)."""
+def partition(U: np.ndarray, n_inducing: int, max_block: int, scale: np.ndarray, seed: int = 0,
+              inducing: Optional[np.ndarray] = None) -> Partition:
+    """Chooses the inducing inputs and blocks (module doc); `inducing`: given inducing inputs
+    instead (then n_inducing is not used)."""
     n = len(U)
     if n_inducing < 1 or max_block < 1:
         raise ValueError(f"need n_inducing >= 1 and max_block >= 1, got {n_inducing}, {max_block}")
     S = U / scale
-    inducing = U.copy() if n_inducing >= n else _kmeans(S, n_inducing, seed) * scale
+    if inducing is None:
+        inducing = U.copy() if n_inducing >= n else _kmeans(S, n_inducing, seed) * scale
     k = max(1, int(np.ceil(2 * n / max_block)))
     if k >= n:
         block_of = np.arange(n, dtype=np.int64)
