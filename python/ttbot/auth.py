@@ -175,8 +175,11 @@ def launcher_env(env: MutableMapping[str, str]) -> MutableMapping[str, str]:
     `env`'s ``TTBOT_KEY_FILE``, so that the ttbot-rt and the senders it starts use that key."""
     p = key_path(env.get(KEY_ENV) or None)
     if not p.exists():
-        init_key(p)
-        print(f"ttbot: made a key for signing commands and models: {p} (mode 0600)", file=sys.stderr)
+        try:
+            init_key(p)
+            print(f"ttbot: made a key for signing commands and models: {p} (mode 0600)", file=sys.stderr)
+        except FileExistsError:
+            pass  # a parallel job (another run of the same sweep) made it first: use that one
     env[KEY_ENV] = str(p)
     return env
 

@@ -217,6 +217,31 @@ def test_key_init_interrupted_leaves_no_key_file(tmp_path, monkeypatch):
     assert key.read_text() == old and [p.name for p in key.parent.iterdir()] == ["key"]
 
 
+def test_parallel_jobs_that_both_find_no_key_share_the_one_made_first(tmp_path):
+    # Runs of one sweep start side by side (the striking experiment's process pool). On a machine
+    # without a key each finds none; the one that links its key second must use the first one's,
+    # not fail. Here the other job links its key in the window between the check and the link.
+    key = tmp_path / "k" / "key"
+    real_link = auth.os.link
+
+    def racing_link(src, dst):
+        auth.os.link = real_link
+        other = tmp_path / "other"
+        other.write_text("ab" * 32 + "\n")
+        other.chmod(0o600)
+        real_link(other, dst)  # the other job wins
+        real_link(src, dst)    # raises FileExistsError, as the loser's link does
+
+    auth.os.link = racing_link
+    try:
+        env = auth.launcher_env({auth.KEY_ENV: str(key)})
+    finally:
+        auth.os.link = real_link
+    assert env[auth.KEY_ENV] == str(key)
+    assert auth.read_key(key) == bytes.fromhex("ab" * 32)
+    assert [p.name for p in key.parent.iterdir()] == ["key"]  # the loser's temporary is gone
+
+
 def test_ttbot_rt_refuses_a_key_others_can_read(rt, tmp_path):
     p = tmp_path / "key"
     auth.init_key(p)
