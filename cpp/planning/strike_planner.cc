@@ -156,6 +156,7 @@ bool StrikePlanner::OnBallState(const BallSample& state, int track_id, decision:
 
   predictor_.Predict(state, prediction_.get());
   prediction::BuildStrikingPointSet(*prediction_, config_.prediction, state.t, points_.get());
+  points_->t_reachable = sequencer_.EarliestReachableHit(state.t);
   StrikingPoint h;
   const bool have_h = selector_->Select(*points_, &h);
   selection_learned_ = have_h && selector_->Detail(&selection_);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ttbot::planning {
 
@@ -88,6 +89,17 @@ bool StrokeSequencer::PlanHittingMovement(const JointState& hit, double t_hit, d
   if (t_hit - t0 < 1e-3) return false;
   *out = Quintic(start, hit, t_hit - t0);
   return true;
+}
+
+double StrokeSequencer::EarliestReachableHit(double t) const {
+  switch (phase_) {
+    case Phase::kPreparing:
+      return std::max(t, move_t0_ + move_.duration()) + config_.min_hit_duration_s;
+    case Phase::kReady:
+      return t + config_.min_hit_duration_s;
+    default:
+      return -std::numeric_limits<double>::infinity();
+  }
 }
 
 void StrokeSequencer::CancelHit(double t) {

@@ -45,6 +45,12 @@ struct SequencerConfig {
   double freeze_before_hit_s = 0.03;    ///< no replanning closer to the hit than this
   double follow_through_s = 0.25;       ///< decelerate to rest after the hit
   double return_duration_s = 0.5;       ///< back to the awaiting pose (in time for the next ball of a rally)
+  /// The shortest hitting movement worth planning: a striking point sooner than this after the
+  /// hitting movement could start is out of the arm's reach in time (EarliestReachableHit; the
+  /// learned striking-point selector does not choose it). 0.15 s: from the forehand preparation
+  /// pose, a quintic of 0.15 s reaches 94 % of the forehand serves' striking states within the
+  /// WAM's joint velocity and acceleration limits (plan_checks.h; README, "Where to strike").
+  double min_hit_duration_s = 0.15;
 
   template <class A> void Serialize(A* a) {
     using common::Limits;
@@ -56,6 +62,8 @@ struct SequencerConfig {
              Limits::Range(0, 0.5));
     a->Visit("follow_through_s", &follow_through_s, "follow-through to rest after the hit [s]", Limits::Range(0.05, 2));
     a->Visit("return_duration_s", &return_duration_s, "return to the awaiting pose [s]", Limits::Range(0.1, 5));
+    a->Visit("min_hit_duration_s", &min_hit_duration_s,
+             "shortest hitting movement: sooner striking points are out of reach in time [s]", Limits::Range(0, 2));
   }
 };
 
@@ -76,6 +84,11 @@ class StrokeSequencer {
   /// starting at the latest of t, the end of the preparation and t_hit − hit_duration_s. False
   /// (and *out untouched) when no phase with a hit is running or less than 1 ms would be left.
   bool PlanHittingMovement(const JointState& hit, double t_hit, double t, Quintic* out) const;
+  /// The earliest striking time the arm can reach from the movement running at t, before the
+  /// hitting movement has begun: the preparation's end (preparing) or t (ready), plus
+  /// min_hit_duration_s. −∞ in the other phases: once hitting, the movement is replanned from
+  /// where it is; before a preparation, the pose and its timing are not known yet.
+  double EarliestReachableHit(double t) const;
   /// Forgets a pending hit target without changing the movement.
   void ClearHitTarget() { has_target_ = false; }
   /// Stops where the reference is (zero velocity over follow_through_s) and stays there.

@@ -6,6 +6,10 @@
 //   R_j ~ N(μ(h_j), σ²(h_j))                                                          (eq. 2)
 //
 // from its own seeded RNG (common/random.h), and strikes at h_k with R_k ≥ R_m for all m (eq. 7).
+// The argmax runs over the points of H the arm can still reach in time (t ≥ H's t_reachable, the
+// strike planner's StrokeSequencer::EarliestReachableHit: the preparation's end plus the shortest
+// hitting movement), over all of H when none can be: H is "the part of the predicted trajectory
+// inside the robot's workspace" (eq. 1), and a point the arm cannot get to in time is not.
 // Ties (equal draws, e.g. σ² = 0 and equal μ) go to the earliest h. The choice and what was behind
 // it (index, μ, σ², the draw) are kept for TT_STRIKE_PLAN (last_choice()). Allocation-free.
 //

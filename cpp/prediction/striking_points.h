@@ -21,6 +21,7 @@
 //   gets only H and must not allocate either.
 
 #include <array>
+#include <limits>
 
 #include "prediction/ball_trajectory.h"
 #include "prediction/stroke_outcome.h"
@@ -37,11 +38,16 @@ struct StrikingPointSet {
   double plane_x = 0.0;       ///< x_h [m] of the prediction
   /// Index in `points` of the exact hitting-plane crossing, or −1 when it is not in H.
   int plane_crossing_index = -1;
+  /// The earliest striking time the arm can still reach (the strike planner's
+  /// StrokeSequencer::EarliestReachableHit; −∞: no bound). The learned selector chooses among
+  /// the points from there on; the virtual plane keeps to its plane.
+  double t_reachable = -std::numeric_limits<double>::infinity();
 
   void Clear() {
     size = 0;
     truncated = false;
     plane_crossing_index = -1;
+    t_reachable = -std::numeric_limits<double>::infinity();
   }
   /// Appends (dropping and flagging beyond kCapacity); returns the index or −1.
   int Push(const StrikingPoint& h) {

@@ -11,12 +11,18 @@
 //     while none is open (a launcher's serve has no swing);
 // the first incoming track after a swing is bound to the ball the swing opened, and a track
 // restarted within max_gap_s (perception lost and found the same ball) stays with it.
+// A track that cannot rise to the playing surface (ballistic apex z + max(v_z, 0)² / 2g below
+// min_apex_z, the table top plus the ball's radius) opens and binds nothing: it is a ball on the
+// floor, e.g. the robot's return come back off the floor behind the opponent's end (seen in a
+// striking run: x 2.6 m, z 3 cm, v_x −2.6 m/s, where preparing for it kept the arm from the next
+// serve). A low ball struck upwards still qualifies.
 // It closes when a track leaves towards the opponent (the robot's return, a rally's feed), when
 // the ball is past the robot (x below past_x; such a ball never opens one), or when it has not
 // been seen for max_gap_s.
 // The decision window of the preparation policy is the time an incoming ball is open.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <limits>
 
 #include "perception/swing_detector.h"
@@ -28,9 +34,12 @@ class IncomingBall {
   /// `past_x`: a ball below this x is behind the robot; `min_speed`: a track opens or binds an
   /// incoming ball only when it comes at least this fast (a slow one is clutter the filter
   /// followed; balls in play come at 3–20 m/s); `max_gap_s`: longer unseen, the ball is gone.
+  /// `min_apex_z`, `gravity`: a track must be able to rise this high [m] under gravity [m/s²].
   IncomingBall(const perception::SwingDetectorConfig& swing, double past_x, double min_speed = 1.5,
-               double max_gap_s = 0.5)
-      : swing_(swing), past_x_(past_x), min_speed_(min_speed), max_gap_s_(max_gap_s) {}
+               double max_gap_s = 0.5, double min_apex_z = -std::numeric_limits<double>::infinity(),
+               double gravity = 9.81)
+      : swing_(swing), past_x_(past_x), min_speed_(min_speed), max_gap_s_(max_gap_s), min_apex_z_(min_apex_z),
+        gravity_(gravity) {}
 
   /// A ball state of perceived track `track` at t.
   void OnBallState(double t, int track, const Eigen::Vector3d& pos, const Eigen::Vector3d& vel) {
@@ -43,6 +52,8 @@ class IncomingBall {
       }
       const bool same = open_ && bound_ && track == track_;
       if (!same && vel.x() > -min_speed_) return;  // too slow to be a ball in play
+      if (!same && pos.z() + 0.5 * std::max(vel.z(), 0.0) * std::max(vel.z(), 0.0) / gravity_ < min_apex_z_)
+        return;  // a ball on the floor
       if (!open_) Open(t, /*by_swing=*/false);
       if (!bound_) flight_start_t_ = t;
       bound_ = true;
@@ -84,7 +95,7 @@ class IncomingBall {
   }
 
   perception::SwingDetector swing_;
-  double past_x_, min_speed_, max_gap_s_;
+  double past_x_, min_speed_, max_gap_s_, min_apex_z_, gravity_;
   int flight_id_ = 0;
   bool open_ = false, bound_ = false, has_swing_ = false;
   int track_ = -1;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <vector>
 
 namespace ttbot::planning {
@@ -89,6 +90,35 @@ TEST(StrokeSequencer, PreparationCompletesBeforeALateHit) {
   // Less time, more acceleration: compare with the on-time plan's peak.
   const Quintic on_time(s.hitting_movement().start(), HitState(), c.hit_duration_s);
   EXPECT_GT(s.hitting_movement().Peaks().acceleration.maxCoeff(), 4.0 * on_time.Peaks().acceleration.maxCoeff());
+}
+
+TEST(StrokeSequencer, TheEarliestReachableHitLeavesTheShortestHittingMovement) {
+  const SequencerConfig c = TestConfig();
+  StrokeSequencer s(c, JointVector::Zero());
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(s.EarliestReachableHit(0.1), -inf);  // awaiting: no pose, no timing yet
+  JointState last;
+  RunTicks(&s, 0.0, 0.5, &last);
+  s.StartPreparation(PreparationPose::kForehand, 0.5);
+  RunTicks(&s, 0.5, 0.6, &last);
+  ASSERT_EQ(s.phase(), Phase::kPreparing);
+  // Preparing: the preparation ends at 0.9 s, then the hitting movement needs min_hit_duration_s.
+  EXPECT_DOUBLE_EQ(s.EarliestReachableHit(0.6), 0.5 + c.preparation_duration_s + c.min_hit_duration_s);
+  // A point there gets a hitting movement of exactly that length; one before it is refused.
+  Quintic planned;
+  const double t_min = s.EarliestReachableHit(0.6);
+  ASSERT_TRUE(s.PlanHittingMovement(HitState(), t_min, 0.6, &planned));
+  EXPECT_NEAR(planned.duration(), c.min_hit_duration_s, 1e-12);
+  EXPECT_FALSE(s.PlanHittingMovement(HitState(), 0.5 + c.preparation_duration_s, 0.6, &planned));  // "too_late"
+  // Ready: from now.
+  s.SetHitTarget(HitState(), 2.0, 0.6);
+  RunTicks(&s, 0.6, 1.2, &last);
+  ASSERT_EQ(s.phase(), Phase::kReady);
+  EXPECT_DOUBLE_EQ(s.EarliestReachableHit(1.2), 1.2 + c.min_hit_duration_s);
+  // Hitting: replanned from where the movement is, no bound.
+  RunTicks(&s, 1.2, 1.7, &last);
+  ASSERT_EQ(s.phase(), Phase::kHitting);
+  EXPECT_EQ(s.EarliestReachableHit(1.7), -inf);
 }
 
 TEST(StrokeSequencer, ReplanningStopsAtTheFreeze) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -151,6 +152,58 @@ TEST(LearnedStrikingSelector, AFullDatabaseStrikesAtTheBestEstimateAndTiesGoToTh
   EXPECT_EQ(flat.last_choice().index, 0);
   StrikingPointSet empty;
   EXPECT_FALSE(flat.Select(empty, &h));
+}
+
+TEST(LearnedStrikingSelector, ChoosesOnlyAmongPointsTheArmCanStillReach) {
+  // With the reach bound just after the unbounded choice, eq. (7) runs over the later points
+  // only; every point is still drawn for, so the stream after the Select is the same with and
+  // without the bound.
+  StrikingDatabaseConfig cfg;
+  cfg.capacity = 10;  // not full: sigma^2 > 0, the draws matter
+  std::string why;
+  const std::vector<StrikingEntry> d = {{Eigen::Vector3d(-1.6, -0.4, 1), 0.9}, {Eigen::Vector3d(-1.9, 0.4, 1), 0.2}};
+  LearnedStrikingSelector bounded(cfg, 9), free(cfg, 9);
+  ASSERT_TRUE(bounded.database().Set(d, &why));
+  ASSERT_TRUE(free.database().Set(d, &why));
+  StrikingPointSet set = Line(31);
+  StrikingPoint h;
+  ASSERT_TRUE(free.Select(set, &h));
+  const int k = free.last_choice().index + 1;  // the bound: just after the unbounded choice
+  ASSERT_LT(k, set.size);
+  set.t_reachable = set.points[k].t - 1e-12;
+  ASSERT_TRUE(bounded.Select(set, &h));
+  EXPECT_GE(bounded.last_choice().index, k);
+  EXPECT_GE(h.t, set.t_reachable);
+  // The argmax of the same draws over the reachable points, written out.
+  common::Rng rng(9);
+  std::vector<double> z(set.size);
+  rng.Normals(z.data(), set.size);
+  int want = k;
+  double best = -1e9;
+  for (int j = k; j < set.size; ++j) {
+    const Direct e = DirectEstimate(d, cfg, set.points[j].pos);
+    const double r = e.mu + std::sqrt(e.var) * z[j];
+    if (r > best) best = r, want = j;
+  }
+  EXPECT_EQ(bounded.last_choice().index, want);
+  EXPECT_NEAR(bounded.last_choice().draw, best, 1e-5);
+  // Same stream afterwards: one more Select without the bound agrees in both.
+  set.t_reachable = -std::numeric_limits<double>::infinity();
+  StrikingPoint a, b;
+  ASSERT_TRUE(bounded.Select(set, &a));
+  ASSERT_TRUE(free.Select(set, &b));
+  EXPECT_EQ(bounded.last_choice().index, free.last_choice().index);
+  EXPECT_EQ(bounded.last_choice().draw, free.last_choice().draw);
+  // No point reachable: the choice is over all of H, as without the bound.
+  set.t_reachable = 1e9;
+  LearnedStrikingSelector late(cfg, 9);
+  ASSERT_TRUE(late.database().Set(d, &why));
+  ASSERT_TRUE(late.Select(set, &h));
+  LearnedStrikingSelector unbounded(cfg, 9);
+  ASSERT_TRUE(unbounded.database().Set(d, &why));
+  set.t_reachable = -std::numeric_limits<double>::infinity();
+  ASSERT_TRUE(unbounded.Select(set, &h));
+  EXPECT_EQ(late.last_choice().index, unbounded.last_choice().index);
 }
 
 TEST(LearnedStrikingSelector, DrawsFollowTheNormalOfEq2) {

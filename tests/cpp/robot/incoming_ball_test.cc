@@ -54,6 +54,28 @@ TEST(IncomingBall, ALauncherBallOpensItWithoutASwing) {
   EXPECT_EQ(b.flight_id(), 2);
 }
 
+TEST(IncomingBall, ABallOnTheFloorOpensNothingALowBallStruckUpwardsDoes) {
+  // Table top 0.76 m plus the ball's 0.02 m: a track must be able to rise to 0.78 m.
+  IncomingBall b(perception::SwingDetectorConfig{}, -1.9, 1.5, 0.5, 0.78, 9.81);
+  // The robot's return, come back off the floor behind the opponent's end (a striking run's).
+  b.OnBallState(0.10, 5, Eigen::Vector3d(2.62, 0.47, 0.03), Eigen::Vector3d(-2.57, 0.06, -1.15));
+  EXPECT_FALSE(b.open());
+  // Rising off the floor at 3.8 m/s: apex 0.03 + 3.8^2 / 19.62 = 0.766 m, still short of the top.
+  b.OnBallState(0.15, 6, Eigen::Vector3d(2.5, 0.47, 0.03), Eigen::Vector3d(-2.5, 0.06, 3.8));
+  EXPECT_FALSE(b.open());
+  // A ball struck from 0.5 m at 3 m/s upwards rises to 0.96 m: in play.
+  b.OnBallState(0.20, 7, Eigen::Vector3d(1.6, 0.0, 0.5), Eigen::Vector3d(-5.0, 0.0, 3.0));
+  ASSERT_TRUE(b.open());
+  EXPECT_EQ(b.flight_id(), 1);
+  // Once bound, the same track stays the incoming ball even as it drops below the top.
+  b.OnBallState(0.60, 7, Eigen::Vector3d(-1.5, 0.0, 0.7), Eigen::Vector3d(-4.0, 0.0, -2.0));
+  EXPECT_TRUE(b.open());
+  // Without the bound (the default) the floor ball opens one, as before.
+  IncomingBall any = Make();
+  any.OnBallState(0.10, 5, Eigen::Vector3d(2.62, 0.47, 0.03), Eigen::Vector3d(-2.57, 0.06, -1.15));
+  EXPECT_TRUE(any.open());
+}
+
 TEST(IncomingBall, SlowTracksAndSwingsDuringAnIncomingBallDoNotCount) {
   IncomingBall b = Make();
   b.OnBallState(0.1, 3, kIncomingPos, Eigen::Vector3d(-0.8, 0.5, 0.0));  // clutter the filter followed
