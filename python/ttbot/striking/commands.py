@@ -11,6 +11,9 @@
     ttbot striking both --policy POLICY --gp MODEL --striking DB [--player A] [--duration 300]
                         [--seeds 1 2 3] [--vision images] [--json PATH]
         rallies with both papers' learned parts, each alone and neither (both_papers.py)
+    ttbot striking hit-durations LOG... [--pose forehand] [--json PATH]
+        the shortest feasible hitting movements to the logged plans' hit states, the derivation of
+        sequencer.min_hit_duration_s (hit_duration.py)
 """
 
 from __future__ import annotations
@@ -123,3 +126,5 @@ def add_parser(sub) -> None:
     bo.add_argument("--workers", type=int)
     bo.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     bo.set_defaults(func=cmd_both)
+    from ttbot.striking import hit_duration
+    hit_duration.add_parser(st)
