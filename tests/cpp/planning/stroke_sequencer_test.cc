@@ -104,7 +104,8 @@ TEST(StrokeSequencer, TheEarliestReachableHitLeavesTheShortestHittingMovement) {
   ASSERT_EQ(s.phase(), Phase::kPreparing);
   // Preparing: the preparation ends at 0.9 s, then the hitting movement needs min_hit_duration_s.
   EXPECT_DOUBLE_EQ(s.EarliestReachableHit(0.6), 0.5 + c.preparation_duration_s + c.min_hit_duration_s);
-  // A point there gets a hitting movement of exactly that length; one before it is refused.
+  // A point there gets a hitting movement of exactly that length. The sequencer itself refuses
+  // only a point at the preparation's end (less than 1 ms left); the bound is the selector's.
   Quintic planned;
   const double t_min = s.EarliestReachableHit(0.6);
   ASSERT_TRUE(s.PlanHittingMovement(HitState(), t_min, 0.6, &planned));
