@@ -16,7 +16,9 @@ every 1/60 s). Reported per time:
 - middle_pose_x_error_cm: mean |X| (the distance from the middle preparation pose, X = 0);
 - coverage_95 (X), coverage_95_z: share of targets within mean +- 1.96 sd, and its Wilson 95 %
   interval over the held-out strokes (coverage_95_interval, coverage_95_z_interval);
-- nlpd, ridge_nlpd: mean negative log predictive density per axis (X and Z averaged) [nats].
+- nlpd, ridge_nlpd: mean negative log predictive density per axis (X and Z averaged) [nats];
+- ridge_est_time_x_error_cm, pooled_ridge_x_error_cm (and _z_): the references that, like the GP,
+  are not told the time to the hit (timing_references.py).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 
 from ttbot.anticipation import fit as gp_fit
 from ttbot.anticipation import samples as smp
+from ttbot.anticipation import timing_references
 from ttbot.dataset import cues, loader
 from ttbot.dataset import table as tbl
 
@@ -83,10 +86,12 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
     shape = (len(times), n_strokes, 2)
     mean, var = np.full(shape, np.nan), np.full(shape, np.nan)
     rmean, rvar = np.full(shape, np.nan), np.full(shape, np.nan)
+    emean, pmean = np.full(shape, np.nan), np.full(shape, np.nan)  # timing_references
     for f in range(folds):
         train_strokes = np.flatnonzero(fold_of != f)
         test = np.flatnonzero(fold_of == f)
         model = gp_fit.fit(train_all.take(np.isin(train_all.stroke, train_strokes)), opt)
+        refs = timing_references.fit([F for F, _ in per_time], per_time[0][1], times, train_strokes)
         for i, (F, Y) in enumerate(per_time):
             X = F[:, :15]  # the ridge's inputs: loader.FEATURES (an instant with these has an observation)
             ok_tr = train_strokes[np.isfinite(X[train_strokes]).all(1)]
@@ -97,11 +102,18 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
             ridge = cues.ridge_fit(X[ok_tr], Y[ok_tr])
             rmean[i, ok_te] = ridge(X[ok_te])
             rvar[i, ok_te] = (ridge(X[ok_tr]) - Y[ok_tr]).var(0)
+            emean[i, ok_te], pmean[i, ok_te], _ = refs.predict(F[ok_te])
         logger.info("fold %d/%d: %d held-out strokes", f + 1, folds, len(test))
         if progress:
             progress(1)
     Y = np.stack([y for _, y in per_time])  # (times, strokes, 2)
-    return summarise(times, Y, mean, var, rmean, rvar, players, folds, seed, opt)
+    out = summarise(times, Y, mean, var, rmean, rvar, players, folds, seed, opt)
+    ok = np.isfinite(mean[..., 0])
+    for key, m in (("ridge_est_time", emean), ("pooled_ridge", pmean)):
+        e = np.abs(m - Y)
+        out[f"{key}_x_error_cm"] = [100 * v for v in _curve(e[..., 0], ok)]
+        out[f"{key}_z_error_cm"] = [100 * v for v in _curve(e[..., 1], ok)]
+    return out
 
 
 def wilson95(k: int, n: int):
@@ -164,4 +176,10 @@ def format_curve(r: dict) -> str:
                      f"  {r['z_error_cm'][i]:>11.2f}  {r['ridge_z_error_cm'][i]:>9.2f}  {r['coverage_95'][i]:>9.3f}"
                      f"  {r['coverage_95_z'][i]:>9.3f}  {r['nlpd'][i]:>5.2f}  {r['ridge_nlpd'][i]:>10.2f}")
     lines.append(f"NLPD over all times: GP {r['nlpd_overall']:.3f}, ridge {r['ridge_nlpd_overall']:.3f} nats per axis")
+    if "ridge_est_time_x_error_cm" in r:  # runs before timing_references lack them
+        lines.append(" references not told the time to the hit: t [s], |X| [cm] of the ridge at the estimated time,"
+                     " GP / it, the pooled ridge, GP / it")
+        for i, t in enumerate(r["t_before_hit_s"]):
+            e, p = r["ridge_est_time_x_error_cm"][i], r["pooled_ridge_x_error_cm"][i]
+            lines.append(f"{t:>17.3f}  {e:>11.2f}  {r['x_error_cm'][i] / e:>5.2f}  {p:>11.2f}  {r['x_error_cm'][i] / p:>5.2f}")
     return "\n".join(lines)
