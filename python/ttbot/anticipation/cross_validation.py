@@ -31,7 +31,7 @@ import numpy as np
 from ttbot.anticipation import fit as gp_fit
 from ttbot.anticipation import samples as smp
 from ttbot.anticipation import timing_references
-from ttbot.dataset import cues, loader
+from ttbot.dataset import loader
 from ttbot.dataset import table as tbl
 
 logger = logging.getLogger(__name__)
@@ -99,7 +99,7 @@ def cross_validate(directory, folds: int = 10, seed: int = 0, opt: gp_fit.FitOpt
             if len(ok_te) == 0:
                 continue
             mean[i, ok_te], var[i, ok_te] = model.predict(F[ok_te])  # the prior before a swing is seen
-            ridge = cues.ridge_fit(X[ok_tr], Y[ok_tr])
+            ridge = refs.per_time[i]  # the reference: cues.ridge_fit on this time's training instants (ok_tr)
             rmean[i, ok_te] = ridge(X[ok_te])
             rvar[i, ok_te] = (ridge(X[ok_tr]) - Y[ok_tr]).var(0)
             emean[i, ok_te], pmean[i, ok_te], _ = refs.predict(F[ok_te])
