@@ -35,8 +35,10 @@ class IncomingBall {
   /// incoming ball only when it comes at least this fast (a slow one is clutter the filter
   /// followed; balls in play come at 3–20 m/s); `max_gap_s`: longer unseen, the ball is gone.
   /// `min_apex_z`, `gravity`: a track must be able to rise this high [m] under gravity [m/s²].
-  IncomingBall(const perception::SwingDetectorConfig& swing, double past_x, double min_speed = 1.5,
-               double max_gap_s = 0.5, double min_apex_z = -std::numeric_limits<double>::infinity(),
+  static constexpr double kMinSpeed = 1.5;  ///< [m/s] the default min_speed
+  static constexpr double kMaxGapS = 0.5;   ///< [s] the default max_gap_s
+  IncomingBall(const perception::SwingDetectorConfig& swing, double past_x, double min_speed = kMinSpeed,
+               double max_gap_s = kMaxGapS, double min_apex_z = -std::numeric_limits<double>::infinity(),
                double gravity = 9.81)
       : swing_(swing), past_x_(past_x), min_speed_(min_speed), max_gap_s_(max_gap_s), min_apex_z_(min_apex_z),
         gravity_(gravity) {}

@@ -18,7 +18,7 @@ Robot::Robot(const RobotConfig& config, const RobotPorts& ports, RobotParts part
       target_predictor_(parts.target_predictor ? std::move(parts.target_predictor)
                                                : std::make_unique<prediction::NoTargetPredictor>()),
       // A ball 0.3 m beyond the hitting plane is past the robot.
-      incoming_(config.swing, config.strike.prediction.hitting_plane_x - 0.3, 1.5, 0.5,
+      incoming_(config.swing, config.strike.prediction.hitting_plane_x - 0.3, IncomingBall::kMinSpeed, IncomingBall::kMaxGapS,
                 config.strike.prediction.table.height + config.strike.prediction.ball.radius,
                 config.strike.prediction.ball.gravity),
       own_reward_(config.reward, config.strike.prediction.ball.gravity) {
