@@ -398,6 +398,7 @@ BallFilter::Outcome BallFilter::InitPoint(double t, const Vector3d& z) {
     std::copy(win_z_.begin() + first, win_z_.begin() + win_n_, win_z_.begin());
     win_n_ = config_.init_points;
   }
+  track_start_t_ = win_t_[0];
   est_.t = t;
   Store<6>(x, P, &est_);
   if (spin_) est_.spin_cov = config_.spin_prior_sigma * config_.spin_prior_sigma * Matrix3d::Identity();

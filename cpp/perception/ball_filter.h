@@ -194,6 +194,8 @@ class BallFilter {
   int64_t new_flights() const { return new_flights_; }  ///< re-initialisations (K far points)
   int64_t bounces() const { return bounces_; }       ///< bounces applied to the track
   int64_t ignored() const { return ignored_; }       ///< out-of-order / pre-Reset points
+  /// Time of the first point of the current track's initial fit (valid once it is kTracking).
+  double track_start_time() const { return track_start_t_; }
 
   // Building blocks, public for tests and the Python reference comparison.
   /// One RK4 step of length h of the spin-free model (drag and gravity); `jac` (if not null) gets
@@ -244,6 +246,7 @@ class BallFilter {
   BallEstimate est_;
   double reset_t_;
   double last_accept_t_ = 0;
+  double track_start_t_ = 0;
   // Init points, then (polyfit) the sliding window since the last bounce, oldest first.
   std::array<double, BallFilterConfig::kMaxPoints> win_t_{};
   std::array<Eigen::Vector3d, BallFilterConfig::kMaxPoints> win_z_{};

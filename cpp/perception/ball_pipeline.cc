@@ -126,7 +126,7 @@ void BallPipeline::DropSlowTrack(double t) {
   // dropped, and remembered as clutter.
   const bool tracked = filter_.status() == BallFilter::Status::kTracking;
   const double speed = filter_.estimate().vel.norm();
-  const bool init = result_.outcome == BallFilter::Outcome::kInitialised;
+  const bool init = TrackStarted();
   if (!tracked || init || speed >= config_.hover_speed) slow_since_ = t;
   if (!tracked || !((init && speed < config_.min_flight_speed) || t - slow_since_ >= config_.slow_track_s)) return;
   clutter_p_ = filter_.estimate().pos;
@@ -149,19 +149,32 @@ void BallPipeline::ReleasePoints(double t, bool was_tracking) {
       result_.have_point && (o == Outcome::kAccepted || (o == Outcome::kRejected && was_tracking && near_track));
   result_.released = pending_.data();
   result_.released_n = 0;
-  if (!result_.have_point || result_.point_ok) return;
+  // Only points the filter took wait: one it ignored (a repeated or older frame time) can never
+  // start a track, and a reported one is out already.
+  if (!result_.have_point || result_.point_ok || o == Outcome::kIgnored) return;
   if (pending_n_ == static_cast<int>(pending_.size())) {  // keep the newest
     for (int i = 1; i < pending_n_; ++i) pending_[i - 1] = pending_[i];
     --pending_n_;
   }
   pending_[pending_n_++] = {t, result_.point.point, result_.camera_mask, result_.point.rms_reprojection_px};
-  if (o == Outcome::kInitialised) {
-    // The filter's initial fit used the last init_points points.
-    const int n = std::min(pending_n_, config_.filter.init_points);
-    for (int i = 0; i < n; ++i) pending_[i] = pending_[pending_n_ - n + i];
+  if (TrackStarted()) {
+    // The track starts at its initial fit's first point. The filter took every waiting point
+    // from there on in order (its initial fit, and after a new flight's far points the ones it
+    // then accepted); the older ones were not the ball's.
+    const double t0 = filter_.track_start_time();
+    int n = 0;
+    for (int i = 0; i < pending_n_; ++i)
+      if (pending_[i].t >= t0) pending_[n++] = pending_[i];
     result_.released_n = n;
     pending_n_ = 0;
   }
+}
+
+bool BallPipeline::TrackStarted() const {
+  // A new flight's far points start the track at once when there are init_points of them.
+  const BallFilter::Outcome o = result_.outcome;
+  return o == BallFilter::Outcome::kInitialised ||
+         (o == BallFilter::Outcome::kNewFlight && filter_.status() == BallFilter::Status::kTracking);
 }
 
 void BallPipeline::UpdateFlight(double t) {
@@ -173,7 +186,7 @@ void BallPipeline::UpdateFlight(double t) {
     last_track_v_ = e.vel;
   };
   if (result_.outcome == BallFilter::Outcome::kAccepted) remember();
-  if (result_.outcome != BallFilter::Outcome::kInitialised) return;
+  if (!TrackStarted()) return;
   const int direction = e.vel.x() < 0 ? -1 : 1;
   const double jump = (e.pos - (last_track_p_ + (t - last_track_t_) * last_track_v_)).norm();
   if (direction != last_direction_ || t - last_track_t_ > config_.new_flight_gap_s || jump > config_.new_flight_jump_m) {

@@ -19,7 +19,12 @@
 //
 // Reported points: a tracked ball's points are reported at once (point_ok: accepted, or gated by
 // the filter but within gated_report_m of its prediction); the points that start a track wait until it is one (fast enough for a ball) and
-// are released then (released/released_n); those of dropped (slow) tracks are never reported.
+// are released then (released/released_n): those from the filter's first fitted point on (a new
+// flight's far points that were reported at once are not repeated); those of dropped (slow)
+// tracks, those before the fitted ones, and those the filter ignored (a frame time seen before)
+// are never reported. A released point can be older than one reported at once by the old track,
+// by less than the filter's lost_timeout (a new flight's far points follow the last accepted one
+// within it).
 //
 // Clutter: a new track slower than min_flight_speed (a ball-coloured object that moves, such as a
 // logo on the opponent's shirt, triangulates to a real 3-D point) is dropped, and points within
@@ -134,6 +139,7 @@ class BallPipeline {
   bool SearchCombinations(const CameraCandidates* candidates);
   void UpdateFlight(double t);
   void ReleasePoints(double t, bool was_tracking);
+  bool TrackStarted() const;  // this frame set's point started the filter's track
   bool IsKnownClutter(double t);  // this frame set's point is known clutter (and follows it)
   void DropSlowTrack(double t);   // a slow or hovering track is clutter
 

@@ -167,6 +167,11 @@ void Robot::PublishDetections(const BallFrameSet& set) {
 }
 
 bool Robot::PerceiveBall(double now, bool lockstep, prediction::BallSample* est, int* flight_id) {
+  // On the realtime clock a late tick can read the clock the previous one read (the world has not
+  // stepped since): nothing new has been exposed, and a second frame set at that time would be a
+  // repeat of one already seen.
+  if (now <= last_camera_tick_t_) return false;
+  last_camera_tick_t_ = now;
   BallCameraPort& cams = *ports_.ball_cameras;
   const int nc = cams.num_cameras();
   BallFrameSet set;

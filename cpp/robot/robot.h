@@ -192,6 +192,7 @@ class Robot {
   kinematics::JointVector q_des_ = kinematics::JointVector::Zero(), qd_des_ = kinematics::JointVector::Zero(),
                           qdd_des_ = kinematics::JointVector::Zero(), command_ = kinematics::JointVector::Zero();
   double last_ball_t_ = -1e9;  // exposure of the newest ball state [s]
+  double last_camera_tick_t_ = -1e9;  // clock at the last ball camera tick [s]
   std::unique_ptr<planning::StrikePlanner> planner_;
   std::unique_ptr<perception::BallPipeline> ball_pipeline_;
   std::unique_ptr<RacketTracking> racket_tracking_;

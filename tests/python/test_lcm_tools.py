@@ -115,13 +115,19 @@ def _events(path):
 # lcm-logplayer -> lcm-logger
 # ---------------------------------------------------------------------------------------
 
+# Half the log's rate (1400 messages/s): lcm-logger's 30-message queue (see _realtime_priority)
+# then outlasts a 21 ms stall instead of 11 ms. At speed 1 a CI run lost 2.2 % of the events with
+# the logger at chrt --fifo 10 and every datagram in its socket (no RcvbufErrors).
+REPLAY_SPEED = 0.5
+
+
 def test_logplayer_replay_recorded_by_lcm_logger_keeps_every_channel(rt, tmp_path):
     player = _program("lcm-logplayer", "liblcm-bin")
     logger = _program("lcm-logger", "liblcm-bin")
     original, rerecorded = tmp_path / "rt.lcmlog", tmp_path / "replayed.lcmlog"
 
-    # A fast-clock run stamps its log with simulated time, so 3 s of play replay in 3 s at
-    # speed 1. memq:// keeps ttbot-rt's own publishing inside its process.
+    # A fast-clock run stamps its log with simulated time, so 3 s of play replay in 3 s / SPEED.
+    # memq:// keeps ttbot-rt's own publishing inside its process.
     run = subprocess.run([str(rt), "--config", str(paths.default_config()), "--clock", "fast",
                           "--duration", "3", "--lcm-url", "memq://", "--log", str(original)],
                          capture_output=True, text=True, timeout=120)
@@ -139,7 +145,7 @@ def test_logplayer_replay_recorded_by_lcm_logger_keeps_every_channel(rt, tmp_pat
         time.sleep(0.2)  # bound; let it reach its dispatch loop
         udp_before = _udp_counters(ns)
         t0 = time.monotonic()
-        play = ns.run([player, "--speed=1", f"--lcm-url={URL}", str(original)],
+        play = ns.run([player, f"--speed={REPLAY_SPEED}", f"--lcm-url={URL}", str(original)],
                       capture_output=True, text=True, timeout=60)
         replay_s = time.monotonic() - t0
         time.sleep(0.3)  # the last datagrams are still in flight
@@ -166,9 +172,10 @@ def test_logplayer_replay_recorded_by_lcm_logger_keeps_every_channel(rt, tmp_pat
     for c, n in orig_counts.items():
         assert abs(new_counts[c] - n) <= 0.01 * n, (c, n, new_counts[c], udp, priority)
 
-    # Speed 1: the player keeps the log's timing (it may run late under load, never early).
-    assert replay_s >= 0.97 * before["span_s"], (replay_s, before["span_s"])
-    assert 0.97 * before["span_s"] <= after["span_s"] <= 1.5 * before["span_s"] + 0.5
+    # The player keeps the log's timing, stretched by 1 / SPEED (it may run late under load, never early).
+    span = before["span_s"] / REPLAY_SPEED
+    assert replay_s >= 0.97 * span, (replay_s, span)
+    assert 0.97 * span <= after["span_s"] <= 1.5 * span + 0.5
 
     # Every re-recorded event is an original one, byte for byte, and decodes with its type.
     orig_events, new_events = _events(original), _events(rerecorded)

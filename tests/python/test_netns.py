@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 import ttbot
 from ttbot import _core, cli, logs, msgs, netns, paths
@@ -28,6 +29,7 @@ import lcm
 from ttbot import _core, msgs
 
 lc = lcm.LCM(sys.argv[1])
+may_go_back = json.loads(sys.argv[2]) if len(sys.argv) > 2 else {}  # channel: largest step back [us]
 counts, first, last_utime, errors = {}, {}, {}, []
 
 def on_message(channel, data):
@@ -43,9 +45,10 @@ def on_message(channel, data):
         errors.append(f"{channel}: does not decode as {info[0]}: {e}")
         return
     counts[channel] = counts.get(channel, 0) + 1
-    if msg.utime < last_utime.get(channel, msg.utime):
-        errors.append(f"{channel}: utime went back from {last_utime[channel]} to {msg.utime}")
-    last_utime[channel] = msg.utime
+    newest = last_utime.get(channel, msg.utime)
+    if msg.utime < newest - may_go_back.get(channel, 0):
+        errors.append(f"{channel}: utime went back from {newest} to {msg.utime}")
+    last_utime[channel] = max(newest, msg.utime)
     if channel not in first:
         first[channel] = {s: (list(v) if isinstance(v, tuple) else v)
                           for s in msg.__slots__ for v in [getattr(msg, s)]}
@@ -85,8 +88,8 @@ def _child_env():
     return env
 
 
-def _start_subscriber(ns):
-    sub = ns.popen([sys.executable, "-c", SUBSCRIBER, URL], stdin=subprocess.PIPE,
+def _start_subscriber(ns, may_go_back=None):
+    sub = ns.popen([sys.executable, "-c", SUBSCRIBER, URL, json.dumps(may_go_back or {})], stdin=subprocess.PIPE,
                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_child_env())
     line = sub.stdout.readline()
     if line.strip() != "ready":
@@ -199,8 +202,14 @@ def test_ttbot_rt_publishes_every_channel_over_udpm_in_private_namespace(rt, tmp
     cmd = [str(rt), "--config", str(paths.default_config()), "--clock", "realtime",
            "--duration", "3", "--lcm-url", URL, "--log", str(log), "--summary", str(summary)]
 
+    # A new track's first points are published once it is one (perception/ball_pipeline.h), after
+    # the points the old track reported at once: TT_BALL_POSITION may step back, by less than the
+    # filter's lost_timeout (msgs/ball_position_t.lcm). Every other channel's utime only advances.
+    printed = subprocess.run([str(rt), "--config", str(paths.default_config()), "--print-config"],
+                             capture_output=True, text=True, check=True).stdout
+    lost_timeout = yaml.safe_load(printed)["perception"]["ball"]["filter"]["lost_timeout"]
     with netns.private_namespace() as ns:
-        sub = _start_subscriber(ns)
+        sub = _start_subscriber(ns, {"TT_BALL_POSITION": round(1e6 * lost_timeout)})
         run = ns.run(cmd, capture_output=True, text=True, timeout=120)
         time.sleep(0.3)  # the last datagrams are still in flight
         result = _stop_subscriber(sub)

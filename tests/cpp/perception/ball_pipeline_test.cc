@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -137,6 +138,58 @@ TEST(BallPipeline, NewServeWhileTheOldBallIsSeenIsANewFlightAndAShortGapIsNot) {
     pipe.Process(t, (f.Observe(&rig, t, serve.p, true), f.cand));
   EXPECT_EQ(pipe.last().flight_id, 3);
   EXPECT_GT(pipe.last().state.vel.x(), 4.0);
+}
+
+// What the robot publishes as TT_BALL_POSITION, in its order: each frame set's released points,
+// then its own point when it is the ball's. A frame set processed twice (a realtime tick that read
+// the clock of the previous one) must not come back later among a new track's first points: in a
+// CI run it did, 0.38 s after it was seen, when the ball was hit back.
+TEST(BallPipeline, AFrameSetSeenTwiceIsReportedOnceAndANewTrackReleasesOnlyItsOwnPoints) {
+  sim::ProjectedBallConfig pc;
+  pc.false_blob_rate = 0;
+  pc.drop_probability = 0;
+  pc.miss_probability = 0;
+  Rig rig(pc);
+  BallPipeline pipe(rig.cameras.data(), 4, DefaultConfig());
+  Frames f;
+  std::vector<std::pair<double, Eigen::Vector3d>> truth, reported;
+  const auto process = [&](double t, const Eigen::Vector3d& p) {
+    const FrameSetResult& r = pipe.Process(t, (f.Observe(&rig, t, p, true), f.cand));
+    for (int i = 0; i < r.released_n; ++i) reported.emplace_back(r.released[i].t, r.released[i].point);
+    if (r.point_ok) reported.emplace_back(t, r.point.point);
+  };
+  Ball b{{1.5, 0.0, 1.0}, {-6.0, 0.0, 1.8}};
+  double t = 0;
+  for (int k = 0; k < 60; ++k, t += 0.005, b.Advance(0.005)) {
+    truth.emplace_back(t, b.p);
+    process(t, b.p);
+    if (k == 20) process(t, b.p);  // the same exposure time again, with new detection noise
+  }
+  EXPECT_EQ(pipe.last().flight_id, 1);
+  // Hit back: the first point after the hit lies within gated_report_m of the prediction and is
+  // reported at once; the next ones are far and start the new flight's track.
+  b.v = Eigen::Vector3d(5.0, 0.5, 1.5);
+  for (int k = 0; k < 30; ++k, t += 0.005, b.Advance(0.005)) {
+    truth.emplace_back(t, b.p);
+    process(t, b.p);
+  }
+  EXPECT_EQ(pipe.last().flight_id, 2);
+  ASSERT_FALSE(reported.empty());
+  double newest = -1;
+  std::vector<double> times;
+  for (const auto& [rt, p] : reported) {
+    times.push_back(rt);
+    // A released point may precede one reported at once, by at most a new track's first points.
+    const int frames = pipe.filter().config().reinit_frames + pipe.filter().config().init_points;
+    EXPECT_GE(rt, newest - frames * 0.005 - 1e-9) << "a point of " << rt << " s reported after one of " << newest << " s";
+    newest = std::max(newest, rt);
+    const auto it = std::find_if(truth.begin(), truth.end(), [&](const auto& e) { return std::abs(e.first - rt) < 1e-9; });
+    ASSERT_NE(it, truth.end());
+    EXPECT_LT((p - it->second).norm(), 0.02) << "at " << rt << " s";
+  }
+  std::sort(times.begin(), times.end());
+  EXPECT_EQ(std::adjacent_find(times.begin(), times.end()), times.end()) << "a frame time reported twice";
+  EXPECT_GE(reported.size(), truth.size() - 2);  // every frame set's point but at most the hit's
 }
 
 TEST(BallPipeline, OneDeadCameraStillGivesPoints) {
