@@ -144,13 +144,13 @@ TEST(BallPipeline, NewServeWhileTheOldBallIsSeenIsANewFlightAndAShortGapIsNot) {
 // then its own point when it is the ball's. A frame set processed twice (a realtime tick that read
 // the clock of the previous one) must not come back later among a new track's first points: in a
 // CI run it did, 0.38 s after it was seen, when the ball was hit back.
-TEST(BallPipeline, AFrameSetSeenTwiceIsReportedOnceAndANewTrackReleasesOnlyItsOwnPoints) {
+void FrameSetSeenTwiceThenHitBack(const BallPipelineConfig& config) {
   sim::ProjectedBallConfig pc;
   pc.false_blob_rate = 0;
   pc.drop_probability = 0;
   pc.miss_probability = 0;
   Rig rig(pc);
-  BallPipeline pipe(rig.cameras.data(), 4, DefaultConfig());
+  BallPipeline pipe(rig.cameras.data(), 4, config);
   Frames f;
   std::vector<std::pair<double, Eigen::Vector3d>> truth, reported;
   const auto process = [&](double t, const Eigen::Vector3d& p) {
@@ -190,6 +190,18 @@ TEST(BallPipeline, AFrameSetSeenTwiceIsReportedOnceAndANewTrackReleasesOnlyItsOw
   std::sort(times.begin(), times.end());
   EXPECT_EQ(std::adjacent_find(times.begin(), times.end()), times.end()) << "a frame time reported twice";
   EXPECT_GE(reported.size(), truth.size() - 2);  // every frame set's point but at most the hit's
+}
+
+TEST(BallPipeline, AFrameSetSeenTwiceIsReportedOnceAndANewTrackReleasesOnlyItsOwnPoints) {
+  FrameSetSeenTwiceThenHitBack(DefaultConfig());
+}
+
+// With reinit_frames >= init_points the far points start the new track at once (the filter's
+// kNewFlight, already tracking): it is a new flight all the same, and releases its points.
+TEST(BallPipeline, FarPointsThatStartTheTrackAtOnceAreANewFlight) {
+  BallPipelineConfig c = DefaultConfig();
+  c.filter.reinit_frames = c.filter.init_points + 1;
+  FrameSetSeenTwiceThenHitBack(c);
 }
 
 TEST(BallPipeline, OneDeadCameraStillGivesPoints) {
