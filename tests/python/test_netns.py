@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 
 import pytest
-import yaml
 
 import ttbot
 from ttbot import _core, cli, logs, msgs, netns, paths
@@ -205,9 +204,7 @@ def test_ttbot_rt_publishes_every_channel_over_udpm_in_private_namespace(rt, tmp
     # A new track's first points are published once it is one (perception/ball_pipeline.h), after
     # the points the old track reported at once: TT_BALL_POSITION may step back, by less than the
     # filter's lost_timeout (msgs/ball_position_t.lcm). Every other channel's utime only advances.
-    printed = subprocess.run([str(rt), "--config", str(paths.default_config()), "--print-config"],
-                             capture_output=True, text=True, check=True).stdout
-    lost_timeout = yaml.safe_load(printed)["perception"]["ball"]["filter"]["lost_timeout"]
+    lost_timeout = _core.load_config(str(paths.default_config()))["perception"]["ball"]["filter"]["lost_timeout"]
     with netns.private_namespace() as ns:
         sub = _start_subscriber(ns, {"TT_BALL_POSITION": round(1e6 * lost_timeout)})
         run = ns.run(cmd, capture_output=True, text=True, timeout=120)

@@ -177,10 +177,10 @@ void FrameSetSeenTwiceThenHitBack(const BallPipelineConfig& config) {
   ASSERT_FALSE(reported.empty());
   double newest = -1;
   std::vector<double> times;
+  // A released point may precede one reported at once, by at most a new track's first points.
+  const int frames = pipe.filter().config().reinit_frames + pipe.filter().config().init_points;
   for (const auto& [rt, p] : reported) {
     times.push_back(rt);
-    // A released point may precede one reported at once, by at most a new track's first points.
-    const int frames = pipe.filter().config().reinit_frames + pipe.filter().config().init_points;
     EXPECT_GE(rt, newest - frames * 0.005 - 1e-9) << "a point of " << rt << " s reported after one of " << newest << " s";
     newest = std::max(newest, rt);
     const auto it = std::find_if(truth.begin(), truth.end(), [&](const auto& e) { return std::abs(e.first - rt) < 1e-9; });
