@@ -182,3 +182,28 @@ def test_newcombe_interval_of_a_difference_matches_his_example():
 
     lo, hi = newcombe(56, 70, 48, 80)
     assert lo == pytest.approx(0.0524, abs=5e-4) and hi == pytest.approx(0.3339, abs=5e-4)
+
+
+def _summary(returned):
+    return {"balls_detail": [{"returned": bool(v)} for v in returned]}
+
+
+def test_seeds_pool_each_runs_last_balls_with_wilson_and_newcombe_intervals():
+    """Two seeds' last 100 balls pooled: the counts by hand, Wilson's interval of 175/200 from its
+    formula, and the difference's interval from Newcombe's method 10 on the two Wilson intervals."""
+    runs = [{"seed": 3, "online": _summary([0] * 40 + [1] * 90 + [0] * 10), "frozen": _summary([1] * 95 + [0] * 5)},
+            {"seed": 4, "online": _summary([1] * 85 + [0] * 15), "frozen": _summary([0] * 7 + [1] * 92 + [0] * 1)}]
+    p = op.pooled(runs, last=100)
+    assert p["seeds"] == [3, 4]
+    assert (p["online"]["returned"], p["online"]["balls"]) == (175, 200)  # the first 40 of seed 3 are not among the last
+    assert (p["frozen"]["returned"], p["frozen"]["balls"]) == (187, 200)
+    z, n, ph = 1.959963984540054, 200, 175 / 200
+    centre, half = (ph + z * z / (2 * n)) / (1 + z * z / n), z * np.sqrt(ph * (1 - ph) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    np.testing.assert_allclose(p["online"]["ci95"], [centre - half, centre + half], rtol=1e-12)
+    assert p["difference_points"] == pytest.approx(-6.0)
+    (l1, u1), (l2, u2) = p["online"]["ci95"], p["frozen"]["ci95"]
+    d = 0.875 - 0.935
+    lo, hi = d - np.hypot(0.875 - l1, u2 - 0.935), d + np.hypot(u1 - 0.875, 0.935 - l2)
+    np.testing.assert_allclose(p["difference_ci95_points"], [100 * lo, 100 * hi], rtol=1e-12)
+    assert p["difference_ci95_points"][0] < -6.0 < p["difference_ci95_points"][1] < 0.5
+

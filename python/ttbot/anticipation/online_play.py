@@ -42,7 +42,7 @@ import numpy as np
 from ttbot import atomic_io
 from ttbot.anticipation import lspi, lstdq
 from ttbot.anticipation.episodes import CONTINUOUS, S0, S1, WAIT, Samples
-from ttbot.anticipation.in_play import learned_overrides, rally_overrides, returned, wilson
+from ttbot.anticipation.in_play import learned_overrides, newcombe, rally_overrides, returned, wilson
 from ttbot.anticipation.online_lstdq import OnlineLstdq
 from ttbot.anticipation.policy_model import PolicyModel
 
@@ -375,6 +375,12 @@ def _play(r: OnlineRun) -> dict:
     return dict(json.loads(summary.read_text()), timings=json.loads(tbl.timings_path(summary).read_text()))
 
 
+def last_returned(summary: dict, last: int = 100) -> tuple:
+    """(returned, balls) over the last `last` balls of a run summary."""
+    ok = [bool(b["returned"]) for b in summary["balls_detail"]][-last:]
+    return int(sum(ok)), len(ok)
+
+
 def compare(online: dict, frozen: dict, last: int = 100) -> dict:
     """The last `last` balls of the online run against the frozen run on the same seeds."""
     return {"last": last, "online": {k: online[k] for k in ("balls", "success", "last_success", "last_ci95")},
@@ -382,23 +388,49 @@ def compare(online: dict, frozen: dict, last: int = 100) -> dict:
             "difference_points": 100 * (online["last_success"] - frozen["last_success"])}
 
 
+def pooled(runs: List[dict], last: int = 100) -> dict:
+    """The last `last` balls of every seed's online run against those of its frozen run, pooled
+    over the seeds (`runs`: {"seed", "online", "frozen"} summaries): each side's returned of balls
+    with its Wilson interval, and the difference with Newcombe's interval (in_play.newcombe)."""
+    out: dict = {"last": last, "seeds": [int(r["seed"]) for r in runs]}
+    for side in ("online", "frozen"):
+        k = sum(last_returned(r[side], last)[0] for r in runs)
+        n = sum(last_returned(r[side], last)[1] for r in runs)
+        out[side] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n)}
+    a, b = out["online"], out["frozen"]
+    if a["balls"] and b["balls"]:
+        out["difference_points"] = 100 * (a["rate"] - b["rate"])
+        out["difference_ci95_points"] = [100 * v for v in newcombe(a["returned"], a["balls"], b["returned"], b["balls"])]
+    return out
+
+
 def plot(online: dict, frozen: dict, path: Path, window: int = 50) -> None:
+    """The learning curves of one seed's online and frozen runs (:func:`plot_runs`)."""
+    plot_runs([{"seed": None, "online": online, "frozen": frozen}], path, window)
+
+
+def plot_runs(runs: List[dict], path: Path, window: int = 50) -> None:
+    """Moving means over `window` balls of each run's online (solid) and frozen (dashed) returns;
+    `runs`: {"seed", "online", "frozen"} summaries, one colour per seed."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    for name, r in (("online LSTD-Q", online), ("frozen", frozen)):
-        ok = np.array([b["returned"] for b in r["balls_detail"]], float)
-        if len(ok) >= window:
-            m = np.convolve(ok, np.ones(window) / window, mode="valid")
-            ax.plot(np.arange(window, len(ok) + 1), 100 * m, label=f"{name} ({window}-ball mean)")
+    for i, run in enumerate(runs):
+        tag = "" if len(runs) == 1 else f", seed {run['seed']}"
+        for name, style in (("online", "-"), ("frozen", "--")):
+            ok = np.array([b["returned"] for b in run[name]["balls_detail"]], float)
+            if len(ok) >= window:
+                m = np.convolve(ok, np.ones(window) / window, mode="valid")
+                label = ("online LSTD-Q" if name == "online" else "frozen") + f" ({window}-ball mean{tag})"
+                ax.plot(np.arange(window, len(ok) + 1), 100 * m, style, color=f"C{i}", label=label)
     ax.set_xlabel("incoming ball")
     ax.set_ylabel("returned [%]")
     ax.set_ylim(0, 100)
     ax.set_title("online adaptation (Algorithm 2)")
-    ax.legend()
+    ax.legend(fontsize=7 if len(runs) > 1 else None)
     fig.tight_layout()
     from ttbot.plots import save
 

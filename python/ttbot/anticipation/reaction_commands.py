@@ -9,7 +9,7 @@
     ttbot anticipation table DATA [--outcomes DIR] [--gp MODEL] [--policy POLICY] [--json PATH] [--plot PNG]
         the paper's table, Fig. 6 and Fig. 8 (reaction_table.py)
 
-    ttbot anticipation online DATA --player P --duration S [--epsilon E] [--policy POLICY] [--out DIR]
+    ttbot anticipation online DATA --player P --duration S [--epsilon E] [--seeds S ...] [--policy POLICY] [--out DIR]
         online LSTD-Q (Algorithm 2) in ttbot-rt's rallies, and the same seeds with the policy frozen
         (online_play.py)
 
@@ -148,33 +148,56 @@ def cmd_table(args) -> int:
 
 
 def cmd_online(args) -> int:
+    """One seed: OUT/online.json, OUT/frozen.json, OUT/learning_curve.{json,png}. Several seeds:
+    each seed's runs in OUT/seed_<S>/ and, in OUT/learning_curve.json, each seed's comparison
+    (`per_seed`) and the last balls of all seeds pooled (`pooled`, online_play.pooled)."""
     from ttbot.anticipation import online_play as op
     from ttbot.dataset import table as tbl
 
     outcomes, gp, policy_file = _paths(args)
-    base = dict(player=args.player, duration_s=args.duration, policy=policy_file, gp=gp,
-                data=args.data, outcomes=outcomes, out=args.out, epsilon=args.epsilon, seed=args.seed,
-                vision=args.vision, lspi_every=args.lspi_every)
+    seeds = list(dict.fromkeys(args.seeds))  # in order, each once
     t0 = time.monotonic()
-    online = op.run(op.OnlineRun(**base))
-    frozen = op.run(op.OnlineRun(**base, frozen=True))
-    c = op.compare(online, frozen)
-    c["lspi_runs"] = online["lspi_runs"]
+    runs, per_seed, timings = [], [], {}
+    for seed in seeds:
+        out = args.out if len(seeds) == 1 else args.out / f"seed_{seed}"
+        base = dict(player=args.player, duration_s=args.duration, policy=policy_file, gp=gp,
+                    data=args.data, outcomes=outcomes, out=out, epsilon=args.epsilon, seed=seed,
+                    vision=args.vision, lspi_every=args.lspi_every)
+        online = op.run(op.OnlineRun(**base))
+        frozen = op.run(op.OnlineRun(**base, frozen=True))
+        c = dict(op.compare(online, frozen), seed=seed, lspi_runs=online["lspi_runs"])
+        runs.append({"seed": seed, "online": online, "frozen": frozen})
+        per_seed.append(c)
+        timings[str(seed)] = online["timings"]
+        for name in ("online", "frozen"):
+            v = c[name]
+            print(f"seed {seed} {name:>7}: {v['balls']} balls, returned {100 * v['success']:.1f} %; last {c['last']}: "
+                  f"{100 * v['last_success']:.1f} % [{100 * v['last_ci95'][0]:.1f}, {100 * v['last_ci95'][1]:.1f}]")
+        t = online["timings"]
+        print(f"seed {seed}: online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
+              f"update + solve {t['update_ms_p50']:.2f} ms median per ball; pushes {t['pushes']['sent']} sent, "
+              f"{t['pushes']['accepted']} accepted, {t['pushes']['refused']} refused")
+    if len(seeds) == 1:
+        result = per_seed[0]
+        timings = dict(timings[str(seeds[0])], wall_s=time.monotonic() - t0)
+    else:
+        result = {"per_seed": per_seed, "pooled": op.pooled(runs)}
+        timings = {"per_seed": timings, "wall_s": time.monotonic() - t0}
+        pl = result["pooled"]
+        if "difference_points" in pl:
+            lo, hi = pl["difference_ci95_points"]
+            print(f"seeds {', '.join(map(str, seeds))} pooled, the last {pl['last']} balls of each: online "
+                  f"{pl['online']['returned']}/{pl['online']['balls']}, frozen {pl['frozen']['returned']}/"
+                  f"{pl['frozen']['balls']}: {pl['difference_points']:+.1f} points [{lo:+.1f}, {hi:+.1f}]")
     # The wall clock's figures beside the result (a rerun's result is byte-identical: online_play.py).
-    timings = dict(online["timings"], wall_s=time.monotonic() - t0)
-    for name in ("online", "frozen"):
-        v = c[name]
-        print(f"{name:>7}: {v['balls']} balls, returned {100 * v['success']:.1f} %; last {c['last']}: "
-              f"{100 * v['last_success']:.1f} % [{100 * v['last_ci95'][0]:.1f}, {100 * v['last_ci95'][1]:.1f}]")
-    print(f"online - frozen over the last {c['last']} balls: {c['difference_points']:+.1f} points; "
-          f"update + solve {timings['update_ms_p50']:.2f} ms median per ball; pushes {timings['pushes']['sent']} sent, "
-          f"{timings['pushes']['accepted']} accepted, {timings['pushes']['refused']} refused")
     tbl.write_json(tbl.timings_path(args.out / "learning_curve.json"), timings)
-    # The results in OUT/manifest.json: the two runs' summaries, the curve and its figure.
-    results = [args.out / n for n in ("online.json", "frozen.json", "learning_curve.json", "learning_curve.png")]
+    # The results in OUT/manifest.json: the runs' summaries, the curve and its figure.
+    names = ["online.json", "frozen.json"] if len(seeds) == 1 else [
+        f"seed_{s}/{n}" for s in seeds for n in ("online.json", "frozen.json")]
+    results = [args.out / n for n in names + ["learning_curve.json", "learning_curve.png"]]
     with file_manifest.updating(args.out, results):
-        tbl.write_json(args.out / "learning_curve.json", c)
-        op.plot(online, frozen, args.out / "learning_curve.png")
+        tbl.write_json(args.out / "learning_curve.json", result)
+        op.plot_runs(runs if len(seeds) > 1 else [dict(runs[0], seed=None)], args.out / "learning_curve.png")
     print(f"{args.out}/learning_curve.json, {args.out}/learning_curve.png")
     return 0
 
@@ -248,7 +271,8 @@ def add_parser(sub) -> None:
     on.add_argument("--epsilon", type=float, default=0.05, help="exploration of the online run (default 0.05)")
     on.add_argument("--policy", type=Path, metavar="POLICY", help="the starting policy (DATA/policy.model)")
     on.add_argument("--out", type=Path, default=Path("out/online"), metavar="DIR")
-    on.add_argument("--seed", type=int, default=1)
+    on.add_argument("--seeds", type=int, nargs="+", default=[1],
+                    help="ttbot-rt seeds: an online and a frozen run each; several are pooled (default 1)")
     on.add_argument("--vision", choices=["projected", "images"], default="projected")
     on.add_argument("--lspi-every", type=int, default=50, help="re-run LSPI on the grown D every N balls")
     on.set_defaults(func=cmd_online)

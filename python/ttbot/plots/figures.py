@@ -3,7 +3,8 @@
 
 Each JSON is what the figure's command writes with ``--json`` (its draw function takes exactly
 that), except ``anticipation_online``: ``{"online": ..., "frozen": ...}``, the two run summaries
-``ttbot anticipation online`` writes as ``online.json`` and ``frozen.json``. ``DATA/README.md``
+``ttbot anticipation online`` writes as ``online.json`` and ``frozen.json`` (with ``--seeds``
+several: ``{"runs": [{"seed", "online", "frozen"}, ...]}``, from each ``seed_<S>/``). ``DATA/README.md``
 says which command and settings produced each one.
 
 ``--rerun`` first re-runs the evaluations that take minutes (:data:`RERUN`) into ``DATA``; the
@@ -30,7 +31,10 @@ logger = logging.getLogger(__name__)
 def _online(r, path):
     from ttbot.anticipation import online_play
 
-    online_play.plot(r["online"], r["frozen"], path)
+    if "runs" in r:  # several seeds: [{"seed", "online", "frozen"}]
+        online_play.plot_runs(r["runs"], path)
+    else:
+        online_play.plot(r["online"], r["frozen"], path)
 
 
 def _lazy(module: str, function: str = "draw") -> Callable:
