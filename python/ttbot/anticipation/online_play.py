@@ -394,8 +394,8 @@ def pooled(runs: List[dict], last: int = 100) -> dict:
     with its Wilson interval, and the difference with Newcombe's interval (in_play.newcombe)."""
     out: dict = {"last": last, "seeds": [int(r["seed"]) for r in runs]}
     for side in ("online", "frozen"):
-        k = sum(last_returned(r[side], last)[0] for r in runs)
-        n = sum(last_returned(r[side], last)[1] for r in runs)
+        k, n = np.sum([last_returned(r[side], last) for r in runs], axis=0, dtype=int) if runs else (0, 0)
+        k, n = int(k), int(n)
         out[side] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n)}
     a, b = out["online"], out["frozen"]
     if a["balls"] and b["balls"]:

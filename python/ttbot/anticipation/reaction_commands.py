@@ -197,7 +197,7 @@ def cmd_online(args) -> int:
     results = [args.out / n for n in names + ["learning_curve.json", "learning_curve.png"]]
     with file_manifest.updating(args.out, results):
         tbl.write_json(args.out / "learning_curve.json", result)
-        op.plot_runs(runs if len(seeds) > 1 else [dict(runs[0], seed=None)], args.out / "learning_curve.png")
+        op.plot_runs(runs, args.out / "learning_curve.png")  # one seed: no seed in the legend
     print(f"{args.out}/learning_curve.json, {args.out}/learning_curve.png")
     return 0
 
