@@ -80,6 +80,17 @@ def overrides(s: PlaySettings, seed: int, policy: Path = None, gp: Path = None) 
     return ov.merge(o, {"strike": {"policy": "fixed", "pose": "middle"}})
 
 
+def rate_row(k: int, n: int) -> dict:
+    """k returned of n balls: the rate and its Wilson interval (None and [0, 1] for n = 0)."""
+    return {"returned": int(k), "balls": int(n), "rate": k / n if n else None, "ci95": wilson(k, n)}
+
+
+def difference_points(a: dict, b: dict) -> tuple:
+    """(points, [lo, hi]): rate_row a minus rate_row b in points, with Newcombe's 95 % interval."""
+    return (100 * (a["rate"] - b["rate"]),
+            [100 * v for v in newcombe(a["returned"], a["balls"], b["returned"], b["balls"])])
+
+
 def newcombe(k1: int, n1: int, k2: int, n2: int) -> list:
     """95 % interval of p1 - p2 (Newcombe 1998, method 10: from the two Wilson intervals)."""
     p1, p2 = k1 / n1, k2 / n2
@@ -106,13 +117,9 @@ def play(s: PlaySettings, policy: Path, gp: Path, out: Path):
             _core.run_system(cfg, ov.dump(o), str(log))
             wall[name] += time.monotonic() - t0
             runs[name] += results_of_log(log)
-    rows = {}
-    for name, ok in runs.items():
-        k, n = int(np.sum(ok)), len(ok)
-        rows[name] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n)}
-    a, b = rows["learned"], rows["fixed_middle"]
-    diff = {"points": 100 * (a["rate"] - b["rate"]),
-            "ci95_points": [100 * v for v in newcombe(a["returned"], a["balls"], b["returned"], b["balls"])]}
+    rows = {name: rate_row(int(np.sum(ok)), len(ok)) for name, ok in runs.items()}
+    points, ci = difference_points(rows["learned"], rows["fixed_middle"])
+    diff = {"points": points, "ci95_points": ci}
     result = {"settings": {"player": s.player, "duration_s": s.duration_s, "seeds": list(s.seeds), "vision": s.vision},
               "rows": rows, "difference": diff}
     return result, {"wall_s": wall}

@@ -42,7 +42,7 @@ import numpy as np
 from ttbot import atomic_io
 from ttbot.anticipation import lspi, lstdq
 from ttbot.anticipation.episodes import CONTINUOUS, S0, S1, WAIT, Samples
-from ttbot.anticipation.in_play import learned_overrides, newcombe, rally_overrides, returned, wilson
+from ttbot.anticipation.in_play import difference_points, learned_overrides, rally_overrides, rate_row, returned, wilson
 from ttbot.anticipation.online_lstdq import OnlineLstdq
 from ttbot.anticipation.policy_model import PolicyModel
 
@@ -391,16 +391,13 @@ def compare(online: dict, frozen: dict, last: int = 100) -> dict:
 def pooled(runs: List[dict], last: int = 100) -> dict:
     """The last `last` balls of every seed's online run against those of its frozen run, pooled
     over the seeds (`runs`: {"seed", "online", "frozen"} summaries): each side's returned of balls
-    with its Wilson interval, and the difference with Newcombe's interval (in_play.newcombe)."""
+    with its Wilson interval, and the difference with Newcombe's interval (in_play.difference_points)."""
     out: dict = {"last": last, "seeds": [int(r["seed"]) for r in runs]}
     for side in ("online", "frozen"):
-        k, n = np.sum([last_returned(r[side], last) for r in runs], axis=0, dtype=int) if runs else (0, 0)
-        k, n = int(k), int(n)
-        out[side] = {"returned": k, "balls": n, "rate": k / n if n else None, "ci95": wilson(k, n)}
-    a, b = out["online"], out["frozen"]
-    if a["balls"] and b["balls"]:
-        out["difference_points"] = 100 * (a["rate"] - b["rate"])
-        out["difference_ci95_points"] = [100 * v for v in newcombe(a["returned"], a["balls"], b["returned"], b["balls"])]
+        counts = [last_returned(r[side], last) for r in runs]
+        out[side] = rate_row(sum(k for k, _ in counts), sum(n for _, n in counts))
+    if out["online"]["balls"] and out["frozen"]["balls"]:
+        out["difference_points"], out["difference_ci95_points"] = difference_points(out["online"], out["frozen"])
     return out
 
 
